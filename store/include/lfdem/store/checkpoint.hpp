@@ -1,0 +1,86 @@
+// Checkpoint files: one HDF5 file per committed checkpoint, holding the engine's full
+// EngineState (arrays as datasets, scalars as attributes) plus the run spec, the code
+// version, the strain, the format version and a content checksum in root attributes.
+//
+// Layout of `<data-dir>/jobs/<id>/ckpt-<strain %010.4f>.h5` (see store/README.md):
+//   attributes  format_version, code_version, spec, strain, content_checksum,
+//               state_version, lees_edwards_shift, state_strain, time, dt, shear_rate,
+//               max_contact_velocity, steps, output_index, rng_state
+//   datasets    positions (N,3), radii (N), displacement (N,3), box (3),
+//               pair_i (P), pair_j (P), pair_contact (P), pair_stretch (P,3)
+//
+// The file is built in memory and committed through Env::write_file_atomic (temp file,
+// fsync, rename, fsync of the directory). Only after write_checkpoint returns ok may the
+// caller record it with JobStore::record_checkpoint. Free functions, no shared state:
+// thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lfdem/state.hpp"
+#include "lfdem/store/env.hpp"
+#include "lfdem/store/job_store.hpp"
+#include "lfdem/store/status.hpp"
+
+namespace lfdem::store {
+
+inline constexpr int kCheckpointFormatVersion = 1;
+
+struct CheckpointData {
+  EngineState state;
+  std::string spec;          // run spec JSON text
+  std::string code_version;  // e.g. "0.1.0+<git>"
+  double strain = 0;         // equals state.strain
+  int format_version = kCheckpointFormatVersion;
+};
+
+struct CheckpointWritten {
+  std::string file;      // name inside the job directory
+  std::string path;      // full path
+  double strain = 0;
+  std::uint64_t bytes = 0;
+  std::string checksum;  // whole-file "fnv1a64:<16 hex>", to record in the job store
+};
+
+// "ckpt-00001.0000.h5" for strain 1.
+std::string checkpoint_file_name(double strain);
+
+// Writes and commits the checkpoint of `state` into `job_dir` (created if missing).
+// On error nothing has replaced an existing file of the same name.
+Result<CheckpointWritten> write_checkpoint(Env& env, const std::string& job_dir,
+                                           const EngineState& state, const std::string& spec,
+                                           const std::string& code_version);
+
+// Reads and validates: the file opens, the format version matches, every dataset is present
+// with consistent lengths, the content checksum matches and, when `expected_checksum` is given
+// (the one recorded in the job store), so does the whole-file checksum. kCorruption or
+// kNotFound name the problem.
+Result<CheckpointData> read_checkpoint(Env& env, const std::string& path,
+                                       const std::optional<std::string>& expected_checksum =
+                                           std::nullopt);
+
+struct SkippedCheckpoint {
+  CheckpointRecord record;
+  Status why;
+};
+
+struct CheckpointSearch {
+  std::optional<CheckpointRecord> record;  // the checkpoint chosen, none if no good one
+  std::optional<CheckpointData> data;      // set together with record
+  std::vector<SkippedCheckpoint> skipped;  // newer ones that failed validation, newest first
+};
+
+// Tries `records` from the highest strain down and returns the first that validates against
+// its recorded checksum, with every one skipped on the way and why. No good checkpoint is not
+// an error: record and data are then empty (and skipped says why, if there were any).
+CheckpointSearch load_latest_good_checkpoint(Env& env,
+                                             const std::vector<CheckpointRecord>& records,
+                                             const std::string& job_dir);
+
+// FNV-1a 64 of `bytes` as "fnv1a64:<16 lowercase hex>".
+std::string fnv1a64_hex(std::string_view bytes);
+
+}  // namespace lfdem::store

@@ -1,0 +1,62 @@
+// The file and clock environment of store/ (LevelDB's Env): every file the store reads or
+// writes itself goes through this interface, so tests can swap in FaultInjectionEnv.
+// (SQLite and the in-place HDF5 results file do their own I/O; see store/README.md.)
+//
+// Thread safety: implementations must be safe to call from several threads at once.
+// PosixEnv holds no state at all.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lfdem/store/status.hpp"
+
+namespace lfdem::store {
+
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  // Durably replaces `path` with `data`: write_file(path + ".tmp"), then rename_file over
+  // `path` (which fsyncs the directory). Readers see either the old or the new content.
+  // Built from the primitives below, so a fault injected into any of them shows here.
+  Status write_file_atomic(const std::string& path, std::string_view data);
+
+  // Creates or truncates `path`, writes `data` and fsyncs it. Not atomic by itself.
+  virtual Status write_file(const std::string& path, std::string_view data) = 0;
+  // Appends to `path` (created if absent); with `sync`, fsyncs before returning.
+  virtual Status append_file(const std::string& path, std::string_view data, bool sync) = 0;
+  // Cuts `path` to `size` bytes and fsyncs it.
+  virtual Status truncate_file(const std::string& path, std::uint64_t size) = 0;
+
+  virtual Result<std::string> read_file(const std::string& path) = 0;
+  virtual Result<std::uint64_t> file_size(const std::string& path) = 0;
+  virtual bool file_exists(const std::string& path) = 0;
+  // Names (not paths) of the entries of `dir`, sorted, without "." and "..".
+  virtual Result<std::vector<std::string>> list_dir(const std::string& dir) = 0;
+
+  // Renames and fsyncs the destination's directory, so the rename survives a crash.
+  virtual Status rename_file(const std::string& from, const std::string& to) = 0;
+  virtual Status remove_file(const std::string& path) = 0;  // ok if already absent
+  virtual Status create_dirs(const std::string& dir) = 0;   // mkdir -p
+  virtual Status sync_file(const std::string& path) = 0;    // fsync a file written elsewhere
+  virtual Status sync_dir(const std::string& dir) = 0;
+
+  virtual std::chrono::system_clock::time_point now() = 0;
+};
+
+// The real thing: POSIX open/write/fsync/rename. Stateless.
+std::shared_ptr<Env> make_posix_env();
+
+// "2024-05-01T12:34:56.789Z"
+std::string format_utc(std::chrono::system_clock::time_point t);
+
+// "<dir>/<name>" without doubling the slash.
+std::string join_path(std::string_view dir, std::string_view name);
+std::string parent_dir(std::string_view path);
+
+}  // namespace lfdem::store

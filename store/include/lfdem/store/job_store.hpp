@@ -1,0 +1,172 @@
+// The job table: a SQLite database (WAL mode, busy timeout, foreign keys on) holding every job
+// with its spec, state, progress, timestamps, attempts, error and owner, plus the list of
+// committed checkpoints of each job.
+//
+// JobStore owns a small pool of SQLite connections (one per concurrently calling thread,
+// handed out under a mutex) and is THREAD-SAFE: any number of threads may call any method at
+// once. Every claim and state change runs in a BEGIN IMMEDIATE transaction, so two workers
+// never claim the same job and a late update never overwrites a newer state; writers queue
+// on SQLite's lock for up to `busy_timeout_ms` instead of failing with "database is locked".
+//
+// Strains are dimensionless (cumulated shear strain); times are ISO-8601 UTC strings taken
+// from Env::now(); wall_seconds is wall-clock seconds spent running, summed over attempts.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lfdem/store/env.hpp"
+#include "lfdem/store/status.hpp"
+
+struct sqlite3;
+
+namespace lfdem::store {
+
+enum class JobState { kQueued, kRunning, kPaused, kCompleted, kFailed, kCancelled };
+
+const char* job_state_name(JobState s);  // "queued", "running", ...
+std::optional<JobState> parse_job_state(std::string_view name);
+const std::vector<JobState>& all_job_states();
+// completed, failed, cancelled: a worker's late update never changes them.
+bool is_closed(JobState s);
+
+struct Progress {
+  double strain = 0;              // strain reached (after a resume: the checkpoint's strain)
+  double target_strain = 0;       // total strain of the run
+  std::optional<double> eta_r;    // latest relative viscosity, none before the first row
+  double wall_seconds = 0;        // s, wall clock spent running, all attempts
+  double steps_per_second = 0;    // latest integration rate, 1/s
+};
+
+struct CheckpointRecord {
+  std::string job_id;
+  double strain = 0;
+  std::string file;          // name inside the job directory, e.g. "ckpt-00001.0000.h5"
+  std::string committed_at;  // ISO-8601 UTC
+  std::uint64_t bytes = 0;
+  std::string checksum;      // whole-file checksum, "fnv1a64:<16 hex>" (see checkpoint.hpp)
+};
+
+struct Job {
+  std::string id;    // "j-000001", assigned in creation order, never reused
+  std::string name;
+  int priority = 0;  // higher runs first; ties go to the older job
+  JobState state = JobState::kQueued;
+  std::string spec;       // run spec JSON text
+  std::string spec_hash;  // "fnv1a64:<hex>" of the canonical (key-sorted, compact) spec JSON
+  std::optional<std::string> idempotency_key;
+  Progress progress;
+  std::string created_at;
+  std::optional<std::string> started_at;   // first claim
+  std::string updated_at;
+  std::optional<std::string> finished_at;  // entering completed, failed or cancelled
+  int attempts = 0;                         // claims so far
+  std::optional<std::string> error;         // why it failed (set by fail())
+  std::optional<std::string> owner;         // worker id while running
+  std::vector<CheckpointRecord> checkpoints;  // oldest (lowest strain) first
+};
+
+struct NewJob {
+  std::string name;
+  int priority = 0;
+  std::string spec;            // must parse as a JSON object
+  double target_strain = 0;    // the spec's total strain, as the caller's parser read it
+  std::optional<std::string> idempotency_key;
+};
+
+struct CreateResult {
+  Job job;
+  bool created = true;  // false: the idempotency key was already used, `job` is the first one
+};
+
+struct ListOptions {
+  std::optional<JobState> state;  // filter; none = all
+  int limit = 50;                 // clamped to [1, 1000]
+  std::string cursor;             // from the previous page's next_cursor; empty = first page
+};
+
+struct JobPage {
+  std::vector<Job> jobs;    // in id (creation) order
+  std::string next_cursor;  // empty when this was the last page; opaque to callers
+};
+
+struct StoreOptions {
+  int busy_timeout_ms = 5000;
+};
+
+class JobStore {
+ public:
+  // Opens or creates the database at `path` (its directory must exist), applies the schema
+  // and checks schema_version. `env` supplies the clock.
+  static Result<std::unique_ptr<JobStore>> open(const std::string& path,
+                                                std::shared_ptr<Env> env,
+                                                StoreOptions options = {});
+  ~JobStore();
+  JobStore(const JobStore&) = delete;
+  JobStore& operator=(const JobStore&) = delete;
+
+  static constexpr int kSchemaVersion = 1;
+
+  // Inserts a queued job. With an idempotency key already in use, returns the existing job
+  // (created = false) when its spec_hash equals this spec's, kConflict otherwise.
+  Result<CreateResult> create(const NewJob& job);
+  Result<Job> get(const std::string& id);
+  Result<JobPage> list(const ListOptions& options);
+
+  // Atomically takes the best queued job (highest priority, then oldest): state -> running,
+  // owner = worker, attempts + 1, started_at set on the first claim, progress.strain reset to
+  // the newest recorded checkpoint's strain (0 without one). std::nullopt when none is queued.
+  Result<std::optional<Job>> claim_next(const std::string& worker);
+
+  // Only while the job is running under `worker`; otherwise kConflict and nothing changes
+  // (a late update from a worker that lost the job, or on a closed job, is dropped).
+  Status update_progress(const std::string& id, const std::string& worker, const Progress& p);
+
+  // State changes; each checks the transition and reports kConflict naming the current state
+  // when it is not allowed, kNotFound for an unknown id. All return the job after the change.
+  Result<Job> cancel(const std::string& id);  // queued|running|paused -> cancelled
+  Result<Job> pause(const std::string& id);   // queued|running -> paused
+  Result<Job> resume(const std::string& id);  // paused -> queued
+  // running (owned by worker) -> completed / failed.
+  Result<Job> complete(const std::string& id, const std::string& worker);
+  Result<Job> fail(const std::string& id, const std::string& worker, const std::string& error);
+  // running (owned by worker) -> queued: a clean shutdown hands the job back.
+  Result<Job> release(const std::string& id, const std::string& worker);
+  // completed -> queued with a larger total strain; sets progress.target_strain and the spec's
+  // top-level "strain" member to `new_target_strain` (kInvalidArgument unless it exceeds the
+  // strain reached).
+  Result<Job> extend(const std::string& id, double new_target_strain);
+  // The general form the above use: `to` must be reachable from the current state (table in
+  // store/README.md); `worker`, when given, must own the job. Prefer the named methods.
+  Result<Job> set_state(const std::string& id, JobState to,
+                        const std::optional<std::string>& worker = std::nullopt,
+                        const std::optional<std::string>& error = std::nullopt);
+
+  // Call after the checkpoint file is durably in place (write_checkpoint returned ok).
+  // Allowed while the job is queued, running or paused (a pause writes its checkpoint after
+  // the state changed); kConflict on a closed job. Re-recording the same file replaces it.
+  Status record_checkpoint(const CheckpointRecord& record);
+  Result<std::vector<CheckpointRecord>> list_checkpoints(const std::string& id);  // by strain
+
+  // Jobs a dead process left running go back to queued (owner cleared) so that a worker
+  // resumes them from their last checkpoint. Call once at daemon start, before any worker
+  // claims. Returns the ids requeued.
+  Result<std::vector<std::string>> requeue_orphans();
+
+  // Number of jobs in every state (all states present, zeros included), for /metrics.
+  Result<std::map<JobState, std::int64_t>> count_by_state();
+
+ private:
+  class Pool;
+  JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool);
+
+  std::shared_ptr<Env> env_;
+  std::unique_ptr<Pool> pool_;
+};
+
+}  // namespace lfdem::store

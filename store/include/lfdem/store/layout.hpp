@@ -1,0 +1,21 @@
+// Where a job's files live under the data directory. Pure functions of their arguments.
+//
+//   <data-dir>/jobs.db                    the SQLite job table (plus -wal, -shm)
+//   <data-dir>/jobs/<id>/ckpt-*.h5        checkpoints
+//   <data-dir>/jobs/<id>/results.h5       time series (HDF5, derived from the log)
+//   <data-dir>/jobs/<id>/results.log      time series (append-only, authoritative)
+#pragma once
+
+#include <string>
+
+namespace lfdem::store {
+
+std::string database_path(const std::string& data_dir);
+std::string job_dir(const std::string& data_dir, const std::string& job_id);
+inline constexpr const char* kResultsFileName = "results.h5";
+inline constexpr const char* kResultsLogName = "results.log";
+
+// True for names a download may serve: "results.h5" and "ckpt-*.h5" (no slashes, no "..").
+bool is_servable_file_name(const std::string& name);
+
+}  // namespace lfdem::store
