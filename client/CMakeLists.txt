@@ -1,0 +1,17 @@
+# lfdemctl: the HTTP client of lfdemd. Links cpp-httplib and nlohmann-json only, never the engine.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LFDEM_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(lfdemctl_lib STATIC
+  src/api.cpp
+  src/args.cpp
+  src/commands.cpp
+  src/format.cpp)
+target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
+                                          Threads::Threads)
+target_compile_options(lfdemctl_lib PRIVATE -Wall -Wextra)
+
+add_executable(lfdemctl src/main.cpp)
+target_link_libraries(lfdemctl PRIVATE lfdemctl_lib)
+target_compile_options(lfdemctl PRIVATE -Wall -Wextra)

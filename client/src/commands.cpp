@@ -1,0 +1,282 @@
+// The lfdemctl commands.
+#include "commands.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "format.hpp"
+
+namespace lfdemctl {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+struct Ctx {
+  const Invocation& inv;
+  ApiClient& api;
+  std::ostream& out;
+  std::ostream& err;
+};
+
+int fail(Ctx& c, const ApiResponse& r) {
+  c.err << describe_failure(r) << "\n";
+  return r.transport_error.empty() ? kExitServer : kExitUnreachable;
+}
+
+std::string job_path(const std::string& id) { return "/v1/jobs/" + url_encode(id); }
+
+// Prints a JSON response body as-is (--json) or through a formatter.
+int print_doc(Ctx& c, const ApiResponse& r, const std::function<std::string(const json&)>& human) {
+  if (!r.ok()) return fail(c, r);
+  json j = json::parse(r.body, nullptr, false);
+  if (j.is_discarded()) {
+    c.err << "error: the server sent invalid JSON\n";
+    return kExitServer;
+  }
+  if (c.inv.json)
+    c.out << j.dump(2) << "\n";
+  else
+    c.out << human(j);
+  return kExitOk;
+}
+
+int wait_for_end(Ctx& c, const std::string& id, json& job) {
+  for (;;) {
+    ApiResponse r = c.api.get(job_path(id));
+    if (!r.ok()) return fail(c, r);
+    job = json::parse(r.body, nullptr, false);
+    if (is_terminal_state(job.value("state", std::string()))) return kExitOk;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+}
+
+int exit_for_state(const json& job) {
+  return job.value("state", std::string()) == "completed" ? kExitOk : kExitServer;
+}
+
+int cmd_submit(Ctx& c) {
+  json spec;
+  std::string error;
+  if (!load_spec_for_submit(c.inv.positional[0], spec, error)) {
+    c.err << "error: " << error << "\n";
+    return kExitUsage;
+  }
+  if (c.inv.has("--name")) spec["name"] = c.inv.get("--name");
+  if (c.inv.has("--priority")) {
+    try {
+      spec["priority"] = std::stoi(c.inv.get("--priority"));
+    } catch (...) {
+      c.err << "error: --priority needs an integer\n";
+      return kExitUsage;
+    }
+  }
+  std::vector<std::pair<std::string, std::string>> headers;
+  if (c.inv.has("--idempotency-key"))
+    headers.emplace_back("Idempotency-Key", c.inv.get("--idempotency-key"));
+  ApiResponse r = c.api.post("/v1/jobs", spec.dump(), headers);
+  if (!r.ok()) return fail(c, r);
+  json job = json::parse(r.body, nullptr, false);
+  const std::string id = id_string(job.value("id", json()));
+  if (!c.inv.flags.count("--wait")) {
+    if (c.inv.json)
+      c.out << job.dump(2) << "\n";
+    else
+      c.out << "submitted job " << id << " (" << job.value("state", std::string()) << ")\n";
+    return kExitOk;
+  }
+  if (!c.inv.json) c.out << "submitted job " << id << ", waiting...\n" << std::flush;
+  int rc = wait_for_end(c, id, job);
+  if (rc != kExitOk) return rc;
+  c.out << (c.inv.json ? job.dump(2) + "\n" : format_job(job));
+  return exit_for_state(job);
+}
+
+int cmd_list(Ctx& c) {
+  json all = json::array();
+  std::string cursor;
+  for (;;) {
+    std::string q = "/v1/jobs?limit=" + url_encode(c.inv.get("--limit", "100"));
+    if (c.inv.has("--state")) q += "&state=" + url_encode(c.inv.get("--state"));
+    if (!cursor.empty()) q += "&cursor=" + url_encode(cursor);
+    ApiResponse r = c.api.get(q);
+    if (!r.ok()) return fail(c, r);
+    json page = json::parse(r.body, nullptr, false);
+    for (const auto& j : page.value("jobs", json::array())) all.push_back(j);
+    const json next = page.value("next_cursor", json());
+    // With an explicit --limit the user asked for one page.
+    if (!next.is_string() || c.inv.has("--limit")) break;
+    cursor = next.get<std::string>();
+  }
+  if (c.inv.json)
+    c.out << json{{"jobs", all}}.dump(2) << "\n";
+  else
+    c.out << format_job_table(all);
+  return kExitOk;
+}
+
+int cmd_watch(Ctx& c) {
+  const std::string id = c.inv.positional[0];
+  const bool tty = !c.inv.json && isatty(STDOUT_FILENO);
+  json last;
+  auto show = [&](const json& job) {
+    last = job;
+    if (c.inv.json)
+      c.out << job.dump() << "\n" << std::flush;
+    else if (tty)
+      c.out << "\r" << progress_line(job, 30) << "\033[K" << std::flush;
+    else
+      c.out << progress_line(job, 20) << "\n" << std::flush;
+  };
+  bool use_sse = !c.inv.flags.count("--poll");
+  if (use_sse) {
+    ApiResponse r = c.api.events(job_path(id) + "/events", [&](const std::string& ev,
+                                                              const std::string& data) {
+      json job = json::parse(data, nullptr, false);
+      if (job.is_object()) show(job);
+      return ev != "end";
+    });
+    // A server that has no watcher slot left answers 429/503: fall back to polling.
+    if (r.status == 429 || r.status == 503)
+      use_sse = false;
+    else if (!r.ok())
+      return fail(c, r);
+  }
+  while (!use_sse && !is_terminal_state(last.value("state", std::string()))) {
+    ApiResponse r = c.api.get(job_path(id));
+    if (!r.ok()) return fail(c, r);
+    show(json::parse(r.body, nullptr, false));
+    if (!is_terminal_state(last.value("state", std::string())))
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  if (tty) c.out << "\n";
+  if (!last.is_object()) {
+    ApiResponse r = c.api.get(job_path(id));
+    if (!r.ok()) return fail(c, r);
+    last = json::parse(r.body, nullptr, false);
+  }
+  return exit_for_state(last);
+}
+
+int cmd_timeseries(Ctx& c) {
+  std::string q = job_path(c.inv.positional[0]) + "/timeseries?format=";
+  const bool csv = c.inv.has("--csv");
+  q += csv ? "csv" : "json";
+  if (c.inv.has("--columns")) q += "&columns=" + url_encode(c.inv.get("--columns"));
+  if (c.inv.has("--from-strain")) q += "&from_strain=" + url_encode(c.inv.get("--from-strain"));
+  if (!csv) return print_doc(c, c.api.get(q), format_timeseries);
+  const std::string file = c.inv.get("--csv");
+  if (file == "-") {
+    ApiResponse r = c.api.download(q, c.out);
+    return r.ok() ? kExitOk : fail(c, r);
+  }
+  std::ofstream f(file, std::ios::binary);
+  if (!f) {
+    c.err << "error: cannot write " << file << "\n";
+    return kExitUsage;
+  }
+  ApiResponse r = c.api.download(q, f);
+  if (!r.ok()) return fail(c, r);
+  if (!c.inv.json) c.out << "wrote " << file << "\n";
+  return kExitOk;
+}
+
+int cmd_action(Ctx& c, const std::string& action, const json& body) {
+  ApiResponse r = c.api.post(job_path(c.inv.positional[0]) + "/" + action, body.dump());
+  return print_doc(c, r, [&](const json& job) {
+    return action + ": job " + id_string(job.value("id", json())) + " is now " +
+           job.value("state", std::string()) + "\n";
+  });
+}
+
+int cmd_download(Ctx& c) {
+  const std::string name = c.inv.positional[1];
+  const std::string file = c.inv.get("-o", fs::path(name).filename().string());
+  const std::string tmp = file + ".part";
+  ApiResponse r;
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) {
+      c.err << "error: cannot write " << tmp << "\n";
+      return kExitUsage;
+    }
+    r = c.api.download(job_path(c.inv.positional[0]) + "/files/" + url_encode(name), f);
+  }
+  std::error_code ec;
+  if (!r.ok()) {
+    fs::remove(tmp, ec);
+    return fail(c, r);
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    c.err << "error: cannot rename " << tmp << ": " << ec.message() << "\n";
+    return kExitUsage;
+  }
+  if (!c.inv.json) c.out << "wrote " << file << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+bool load_spec_for_submit(const std::string& path, json& spec, std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = "cannot read spec file " + path;
+    return false;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  spec = json::parse(ss.str(), nullptr, false);
+  if (spec.is_discarded() || !spec.is_object()) {
+    error = path + " is not a JSON object";
+    return false;
+  }
+  auto conf = spec.find("configuration");
+  if (conf != spec.end() && conf->is_object()) {
+    auto file = conf->find("file");
+    if (file != conf->end() && file->is_string()) {
+      fs::path p(file->get<std::string>());
+      if (p.is_relative()) {
+        fs::path base = fs::absolute(fs::path(path)).parent_path();
+        *file = (base / p).lexically_normal().string();
+      }
+    }
+  }
+  return true;
+}
+
+int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::ostream& err) {
+  Ctx c{inv, api, out, err};
+  const std::string& cmd = inv.command;
+  if (cmd == "submit") return cmd_submit(c);
+  if (cmd == "list") return cmd_list(c);
+  if (cmd == "status") return print_doc(c, api.get(job_path(inv.positional[0])), format_job);
+  if (cmd == "watch") return cmd_watch(c);
+  if (cmd == "timeseries") return cmd_timeseries(c);
+  if (cmd == "result")
+    return print_doc(c, api.get(job_path(inv.positional[0]) + "/result"), format_result);
+  if (cmd == "cancel" || cmd == "pause" || cmd == "resume")
+    return cmd_action(c, cmd, json::object());
+  if (cmd == "extend") {
+    double s = 0;
+    try {
+      s = std::stod(inv.get("--strain"));
+    } catch (...) {
+      err << "error: --strain needs a number\n";
+      return kExitUsage;
+    }
+    return cmd_action(c, "extend", json{{"strain", s}});
+  }
+  if (cmd == "download") return cmd_download(c);
+  err << "error: unknown command " << cmd << "\n";
+  return kExitUsage;
+}
+
+}  // namespace lfdemctl

@@ -1,0 +1,28 @@
+// Human-readable rendering of lfdemd's JSON documents (job, job list, result, time series) and
+// the watch progress line. Pure functions of their arguments; thread-safe.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace lfdemctl {
+
+// The job id as it appears in URLs, whether the server sends a number or a string.
+std::string id_string(const nlohmann::json& id);
+
+bool is_terminal_state(const std::string& state);
+
+std::string format_job(const nlohmann::json& job);
+std::string format_job_table(const nlohmann::json& jobs);  // array of job documents
+std::string format_result(const nlohmann::json& result);
+std::string format_timeseries(const nlohmann::json& ts);   // {"columns":[...],"rows":[...]}
+
+// One progress line: "[#####.....]  45.0%  strain 0.135/0.300  eta_r 12.3  left 5s".
+// width is the bar's number of cells.
+std::string progress_line(const nlohmann::json& job, int width);
+
+// "1h02m", "3m05s", "12s", "-" for unknown.
+std::string format_duration(double seconds);
+
+}  // namespace lfdemctl

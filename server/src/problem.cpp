@@ -1,0 +1,65 @@
+// RFC 9457 problem documents.
+#include "lfdem/server/problem.hpp"
+
+#include <cctype>
+
+namespace lfdem::server {
+namespace {
+
+std::string slug(const std::string& title) {
+  std::string s;
+  for (char c : title) {
+    if (std::isalnum(static_cast<unsigned char>(c)))
+      s.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+    else if (!s.empty() && s.back() != '-')
+      s.push_back('-');
+  }
+  while (!s.empty() && s.back() == '-') s.pop_back();
+  return s;
+}
+
+Problem make(int status, const char* title, std::string detail, std::string field = {}) {
+  Problem p;
+  p.status = status;
+  p.title = title;
+  p.detail = std::move(detail);
+  p.field = std::move(field);
+  return p;
+}
+
+}  // namespace
+
+nlohmann::json Problem::to_json() const {
+  nlohmann::json j;
+  j["type"] = type.empty() ? "/problems/" + slug(title) : type;
+  j["title"] = title;
+  j["status"] = status;
+  j["detail"] = detail;
+  if (!field.empty()) j["field"] = field;
+  return j;
+}
+
+Problem Problem::bad_request(std::string detail, std::string field) {
+  return make(400, field.empty() ? "Bad request" : "Invalid field", std::move(detail),
+              std::move(field));
+}
+Problem Problem::not_found(std::string detail) {
+  return make(404, "Not found", std::move(detail));
+}
+Problem Problem::conflict(std::string detail, std::string field) {
+  return make(409, "Conflict with the job state", std::move(detail), std::move(field));
+}
+Problem Problem::unauthorized(std::string detail) {
+  return make(401, "Unauthorized", std::move(detail));
+}
+Problem Problem::unavailable(std::string detail) {
+  return make(503, "Service unavailable", std::move(detail));
+}
+Problem Problem::too_many(std::string detail) {
+  return make(429, "Too many requests", std::move(detail));
+}
+Problem Problem::internal(std::string detail) {
+  return make(500, "Internal error", std::move(detail));
+}
+
+}  // namespace lfdem::server
