@@ -1,0 +1,110 @@
+// validate(RunConfig), validate(GenerateParams) and default_kn: each rule names its field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+
+#include "lfdem/config.hpp"
+
+namespace lfdem {
+namespace {
+
+// The message must start with the field path followed by a space.
+void expect_rejected(const RunConfig& cfg, const std::string& field) {
+  const std::string e = validate(cfg);
+  EXPECT_EQ(e.rfind(field + " ", 0), 0u) << "expected '" << field << " ...', got '" << e << "'";
+}
+
+void expect_rejected(const GenerateParams& p, const std::string& field) {
+  const std::string e = validate(p);
+  EXPECT_EQ(e.rfind(field + " ", 0), 0u) << "expected '" << field << " ...', got '" << e << "'";
+}
+
+TEST(ValidateRunConfig, DefaultsAreValid) { EXPECT_EQ(validate(RunConfig{}), ""); }
+
+TEST(ValidateRunConfig, EachRuleNamesItsField) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    std::string field;
+    std::function<void(RunConfig&)> spoil;
+  };
+  const Case cases[] = {
+      {"model.friction", [](RunConfig& c) { c.model.friction = -1; }},
+      {"model.debye_length", [](RunConfig& c) { c.model.debye_length = -0.1; }},
+      {"model.repulsion_amplitude", [](RunConfig& c) { c.model.repulsion_amplitude = -1; }},
+      {"model.lub_regularization", [](RunConfig& c) { c.model.lub_regularization = 0; }},
+      {"model.lub_max_gap", [](RunConfig& c) { c.model.lub_max_gap = 0; }},
+      {"model.kn", [](RunConfig& c) { c.model.kn = -1; }},
+      {"model.kn", [nan](RunConfig& c) { c.model.kn = nan; }},
+      {"model.kt", [](RunConfig& c) { c.model.kt = -1; }},
+      {"model.contact_relaxation_time", [](RunConfig& c) { c.model.contact_relaxation_time = -1; }},
+      {"model.drag", [](RunConfig& c) { c.model.drag = 0; }},
+      {"control.stress", [](RunConfig& c) { c.control.value = 0; }},
+      {"control.rate",
+       [](RunConfig& c) {
+         c.control.mode = ControlMode::Rate;
+         c.control.value = -2;
+       }},
+      {"integrator.disp_max", [](RunConfig& c) { c.integrator.disp_max = 0; }},
+      {"integrator.fixed_dt", [](RunConfig& c) { c.integrator.fixed_dt = -1e-4; }},
+      {"integrator.initial_dt", [](RunConfig& c) { c.integrator.initial_dt = 0; }},
+      {"output.every_strain", [](RunConfig& c) { c.output.every_strain = 0; }},
+      {"strain", [](RunConfig& c) { c.target_strain = 0; }},
+      {"strain", [](RunConfig& c) { c.target_strain = std::numeric_limits<double>::infinity(); }},
+  };
+  for (const Case& k : cases) {
+    RunConfig cfg;
+    k.spoil(cfg);
+    expect_rejected(cfg, k.field);
+  }
+}
+
+TEST(ValidateRunConfig, BoundaryValuesAccepted) {
+  RunConfig cfg;
+  cfg.model.friction = 0;
+  cfg.model.debye_length = 0;
+  cfg.model.kn = 0;
+  cfg.model.kt = 0;
+  cfg.model.contact_relaxation_time = 0;
+  cfg.integrator.fixed_dt = 1e-4;
+  EXPECT_EQ(validate(cfg), "");
+}
+
+TEST(ValidateGenerate, EachRuleNamesItsField) {
+  GenerateParams p;
+  EXPECT_EQ(validate(p), "");
+  p.particles = 1;
+  expect_rejected(p, "configuration.generate.particles");
+  p = {};
+  p.phi = 0.74;
+  expect_rejected(p, "configuration.generate.phi");
+  p.phi = 0;
+  expect_rejected(p, "configuration.generate.phi");
+  p = {};
+  p.size_ratio = 0.9;
+  expect_rejected(p, "configuration.generate.size_ratio");
+  p = {};
+  p.large_fraction = 1.1;
+  expect_rejected(p, "configuration.generate.large_fraction");
+  p.large_fraction = -0.1;
+  expect_rejected(p, "configuration.generate.large_fraction");
+  // Two particles of ratio 4 cannot fill a periodic box without touching their own images.
+  p = {};
+  p.particles = 2;
+  p.size_ratio = 4;
+  expect_rejected(p, "configuration.generate.particles");
+  EXPECT_NE(validate(p).find("box side"), std::string::npos);
+}
+
+TEST(DefaultKn, ScalesWithStressAboveTen) {
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 0.01}), 2000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 10}), 2000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 100}), 20000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Rate, 0.1}), 2000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Rate, 1}), 20000);
+}
+
+}  // namespace
+}  // namespace lfdem
