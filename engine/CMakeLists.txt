@@ -1,0 +1,16 @@
+# The physics engine links only Eigen, CHOLMOD and the standard library.
+file(GLOB LFDEM_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(lfdem_engine STATIC ${LFDEM_ENGINE_SOURCES})
+target_include_directories(lfdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lfdem_engine PUBLIC Eigen3::Eigen PRIVATE lfdem_cholmod)
+target_compile_options(lfdem_engine PRIVATE -Wall -Wextra)
+set_target_properties(lfdem_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Run-spec parsing (JSON -> typed config), shared by the lfdem command and the daemon.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/spec/CMakeLists.txt)
+  add_subdirectory(spec)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()

@@ -1,0 +1,44 @@
+// A particle configuration: positions, radii and the periodic box. Plain data.
+// Lengths in a_s. Positions lie in [0, L) on each axis.
+#pragma once
+
+#include <array>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "lfdem/config.hpp"
+
+namespace lfdem {
+
+struct Configuration {
+  std::vector<std::array<double, 3>> positions;
+  std::vector<double> radii;
+  std::array<double, 3> box{0, 0, 0};  // Lx, Ly, Lz
+  double lees_edwards_shift = 0.0;     // delta_x in [0, Lx)
+  int size() const { return static_cast<int>(radii.size()); }
+};
+
+// Particle counts of spec §9 for (N, phi, delta, zeta).
+struct SpeciesCounts {
+  int small = 0;
+  int large = 0;
+  double box_side = 0;  // cube side L
+};
+SpeciesCounts species_counts(const GenerateParams& p);
+
+// Random bidisperse configuration with overlaps relaxed away (spec §9). Deterministic in seed.
+// Throws std::invalid_argument if p is invalid.
+Configuration generate_bidisperse(const GenerateParams& p);
+
+// Reference-code text format: "# np1 np2 vf lx ly lz vf1 vf2 disp" header line, a line of those
+// values, then "x y z a" per particle. Throws std::runtime_error naming the line and the reason.
+Configuration read_text_configuration(std::istream& in);
+Configuration read_text_configuration_file(const std::string& path);
+void write_text_configuration(std::ostream& out, const Configuration& c);
+
+// Empty string if the configuration is usable: every particle inside the box, positive radii,
+// no two particles overlapping. Otherwise the reason, naming the particle(s).
+std::string check_configuration(const Configuration& c);
+
+}  // namespace lfdem

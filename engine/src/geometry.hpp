@@ -1,0 +1,77 @@
+// Periodic Lees-Edwards box, pair geometry and the O(N) cell-list pair search (spec §2).
+// Lengths in a_s. Pure data and functions; no ownership beyond the vectors returned.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <vector>
+
+namespace lfdem::detail {
+
+using Vec3 = Eigen::Vector3d;
+
+struct Box {
+  double Lx = 0, Ly = 0, Lz = 0;
+  double shift = 0;  // Lees-Edwards offset delta_x, in [0, Lx)
+
+  double volume() const { return Lx * Ly * Lz; }
+
+  // Minimum image of r = x_j - x_i in place. Returns the pair flag m (-1, 0, +1) of spec §2.3:
+  // the relative total velocity of j seen from i gains m * gamma_dot * Lz e_x.
+  int minimum_image(Vec3& r) const {
+    int m = 0;
+    if (r.z() > 0.5 * Lz) {
+      r.z() -= Lz;
+      r.x() -= shift;
+      m = -1;
+    } else if (r.z() < -0.5 * Lz) {
+      r.z() += Lz;
+      r.x() += shift;
+      m = 1;
+    }
+    r.x() -= Lx * std::floor(r.x() / Lx + 0.5);
+    r.y() -= Ly * std::floor(r.y() / Ly + 0.5);
+    return m;
+  }
+
+  // Wraps a position into the box. Returns +1 when the particle left through the top (its
+  // stored x velocity must then lose gamma_dot Lz), -1 through the bottom, else 0.
+  int wrap(Vec3& x) const {
+    int crossed = 0;
+    if (x.z() >= Lz) {
+      x.z() -= Lz;
+      x.x() -= shift;
+      crossed = 1;
+    } else if (x.z() < 0) {
+      x.z() += Lz;
+      x.x() += shift;
+      crossed = -1;
+    }
+    x.x() -= Lx * std::floor(x.x() / Lx);
+    x.y() -= Ly * std::floor(x.y() / Ly);
+    // Guard against x == L after rounding.
+    if (x.x() >= Lx) x.x() -= Lx;
+    if (x.y() >= Ly) x.y() -= Ly;
+    if (x.z() >= Lz) x.z() -= Lz;
+    return crossed;
+  }
+};
+
+// Range of a pair (spec §2.4): pairs live while r < cutoff.
+inline double pair_cutoff(double ai, double aj, double lub_max_gap) {
+  const double q = ai / aj;
+  if (q > 0.5 && q < 2) return (2 + lub_max_gap) * (ai + aj) / 2;
+  return ai + aj + lub_max_gap * std::min(ai, aj);
+}
+
+struct FoundPair {
+  int i, j;  // i < j
+};
+
+// All pairs (i < j) with minimum-image distance below pair_cutoff, sorted by (i, j). Uses a
+// cell list whose edge is at least the largest cutoff; cells across z are searched at the
+// Lees-Edwards-shifted x position.
+std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<double>& a,
+                                  const Box& box, double lub_max_gap);
+
+}  // namespace lfdem::detail

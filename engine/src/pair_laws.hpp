@@ -1,0 +1,57 @@
+// Pair interaction laws as pure functions of geometry, radii and parameters (spec §3.3, §4, §5,
+// §8). Internal units: 6 pi eta0 = 1, lengths a_s, forces F_R*. n points from i to j.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "lubrication.hpp"
+
+namespace lfdem::detail {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+inline Mat3 cross_matrix(const Vec3& n) {  // [n]x v = n x v
+  Mat3 m;
+  m << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
+  return m;
+}
+
+inline Mat3 sym_outer(const Vec3& a, const Vec3& b) {  // sym(ab)
+  return 0.5 * (a * b.transpose() + b * a.transpose());
+}
+
+// The three 6x6 blocks a pair adds to R_FU (rows F;T, columns U;Omega): (i,i), (i,j), (j,j).
+// The (j,i) block is the transpose of (i,j).
+struct PairBlocks {
+  Mat6 ii, ij, jj;
+};
+PairBlocks resistance_blocks(const PairResistance& r, const Vec3& n);
+
+// R_FE:E for a lubricated pair: forces and torques on i and j (stacked F;T).
+void rfe_forces(const PairResistance& r, const Vec3& n, const Mat3& E, Vec6& fi, Vec6& fj);
+
+// -G.U' - H.Omega' stresslets of i and j (spec §8). ui/uj are (U';Omega') of i and j.
+// use_YH selects Y^H for the Omega' term instead of the reference's Y^M.
+void gu_stresslets(const PairResistance& r, const Vec3& n, const Vec6& ui, const Vec6& uj,
+                   bool use_YH, Mat3& si, Mat3& sj);
+
+// M:E stresslet of the pair (i and j summed), trace terms omitted as in the reference.
+Mat3 me_stresslet(const PairResistance& r, const Vec3& n, const Mat3& E);
+
+// Contact normal spring on i: k_n abar^2 xi n (xi <= 0 pushes i away from j).
+inline Vec3 normal_spring_on_i(double kn, double abar, double xi, const Vec3& n) {
+  return kn * abar * abar * xi * n;
+}
+
+// Double-layer repulsion on i (spec §5): -F (a_i a_j/(a_i+a_j)) exp(-h/lambda) n for h > 0,
+// capped at the contact value for h <= 0. h is the dimensional gap r - a_i - a_j.
+inline Vec3 repulsion_on_i(double amplitude, double debye, double ai, double aj, double h,
+                           const Vec3& n) {
+  const double f = amplitude * (ai * aj / (ai + aj)) * (h > 0 ? std::exp(-h / debye) : 1.0);
+  return -f * n;
+}
+
+}  // namespace lfdem::detail

@@ -1,0 +1,70 @@
+#include "sym_matrix.hpp"
+
+#include <algorithm>
+
+namespace lfdem::detail {
+
+void SymBlockMatrix::set_pattern(int particles, const std::vector<std::pair<int, int>>& pairs) {
+  particles_ = particles;
+  std::vector<int> count(particles, 0);
+  for (const auto& p : pairs) ++count[p.first];
+  slot_col_.resize(pairs.size());
+  slot_rank_.resize(pairs.size());
+  std::vector<int> seen(particles, 0);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    slot_col_[k] = pairs[k].first;
+    slot_rank_[k] = seen[pairs[k].first]++;
+  }
+  const int n = 6 * particles;
+  col_ptr_.assign(n + 1, 0);
+  for (int i = 0; i < particles; ++i)
+    for (int c = 0; c < 6; ++c) col_ptr_[6 * i + c + 1] = (6 - c) + 6 * count[i];
+  for (int k = 0; k < n; ++k) col_ptr_[k + 1] += col_ptr_[k];
+  row_idx_.assign(col_ptr_[n], 0);
+  std::vector<int> first(particles + 1, 0);  // first pair slot of each column particle
+  for (size_t k = pairs.size(); k-- > 0;) first[pairs[k].first] = static_cast<int>(k);
+  for (int i = 0; i < particles; ++i) {
+    for (int c = 0; c < 6; ++c) {
+      int pos = col_ptr_[6 * i + c];
+      for (int r = c; r < 6; ++r) row_idx_[pos++] = 6 * i + r;
+      for (int q = 0; q < count[i]; ++q) {
+        const int j = pairs[first[i] + q].second;
+        for (int r = 0; r < 6; ++r) row_idx_[pos++] = 6 * j + r;
+      }
+    }
+  }
+  values_.assign(row_idx_.size(), 0.0);
+}
+
+void SymBlockMatrix::set_zero() { std::fill(values_.begin(), values_.end(), 0.0); }
+
+void SymBlockMatrix::add_diagonal(int i, const Mat6& b) {
+  for (int c = 0; c < 6; ++c) {
+    double* v = &values_[col_ptr_[6 * i + c]];
+    for (int r = c; r < 6; ++r) v[r - c] += b(r, c);
+  }
+}
+
+void SymBlockMatrix::add_diagonal_entry(int k, double v) { values_[col_ptr_[k]] += v; }
+
+void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
+  const int i = slot_col_[slot];
+  for (int c = 0; c < 6; ++c) {
+    // Stored entry (row 6j + r, column 6i + c) is M(j,i)(r,c) = b_ij(c, r).
+    double* v = &values_[col_ptr_[6 * i + c] + (6 - c) + 6 * slot_rank_[slot]];
+    for (int r = 0; r < 6; ++r) v[r] += b_ij(c, r);
+  }
+}
+
+Eigen::MatrixXd SymBlockMatrix::to_dense() const {
+  const int n = dimension();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+  for (int c = 0; c < n; ++c)
+    for (int p = col_ptr_[c]; p < col_ptr_[c + 1]; ++p) {
+      m(row_idx_[p], c) = values_[p];
+      m(c, row_idx_[p]) = values_[p];
+    }
+  return m;
+}
+
+}  // namespace lfdem::detail

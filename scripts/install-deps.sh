@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages lfdem needs to build, run and test. Debian packages only.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  g++ make cmake pkg-config ca-certificates curl \
+  libeigen3-dev libsuitesparse-dev \
+  libhdf5-dev hdf5-tools libsqlite3-dev sqlite3 \
+  libcpp-httplib-dev nlohmann-json3-dev \
+  libgtest-dev libgmock-dev
