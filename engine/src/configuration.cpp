@@ -57,7 +57,7 @@ Configuration generate_bidisperse(const GenerateParams& p) {
   const detail::RelaxResult res = detail::relax_overlaps(conf.positions, inflated, conf.box, rp);
   if (!res.converged) {
     std::ostringstream msg;
-    msg << "configuration.generate: overlap relaxation did not converge after " << res.chunks
+    msg << "overlap relaxation did not converge after " << res.chunks
         << " chunks (min reduced gap " << res.min_xi << "); phi = " << p.phi
         << " is probably too dense for size_ratio " << p.size_ratio;
     throw std::runtime_error(msg.str());
@@ -65,7 +65,7 @@ Configuration generate_bidisperse(const GenerateParams& p) {
   // The relaxation leaves positions in [0, L); the stop rule guarantees no overlap, and this
   // re-check keeps that promise even if the rule is ever changed.
   if (const std::string e = check_configuration(conf); !e.empty())
-    throw std::runtime_error("configuration.generate: generated configuration unusable: " + e);
+    throw std::runtime_error("generated configuration unusable: " + e);
   return conf;
 }
 

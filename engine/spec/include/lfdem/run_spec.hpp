@@ -1,0 +1,86 @@
+// The run spec: the JSON document of issue 2 that both `lfdem run` and the HTTP service accept,
+// parsed into the engine's typed RunConfig in this one place.
+//
+//   {"configuration": {"generate": {...}} | {"file": "conf.dat"},
+//    "control": {"stress": S} | {"rate": R},
+//    "strain": 30, "seed": 1,
+//    "model": {...}, "integrator": {...}, "output": {...}, "analysis": {...}}
+//
+// Errors are values: parsing never throws (a malformed document, an unknown key, a wrong type, an
+// out-of-range value, an unreadable or unusable configuration file all come back as SpecError).
+// All functions are thread-safe (no shared state).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "lfdem/config.hpp"
+#include "lfdem/configuration.hpp"
+
+namespace lfdem {
+
+struct SpecError {
+  std::string field;    // dotted spec path, e.g. "model.kn"; "spec" for the document itself
+  std::string reason;   // e.g. "must be >= 0 (got -1)"
+  std::string message;  // field and reason together, e.g. "model.kn must be >= 0 (got -1)"
+};
+
+// A value or the error that prevented it.
+template <class T>
+struct SpecResult {
+  std::optional<T> value;
+  SpecError error;  // meaningful only when !ok()
+  bool ok() const { return value.has_value(); }
+};
+
+struct ConfigurationSource {
+  enum class Kind { Generate, File };
+  Kind kind = Kind::Generate;
+  GenerateParams generate;  // when kind == Generate
+  std::string file;         // when kind == File: absolute, lexically normalised path
+};
+
+struct RunSpec {
+  RunConfig run;
+  ConfigurationSource configuration;
+  double checkpoint_every_strain = 1.0;  // output.checkpoint_every_strain
+  double discard_strain = 5.0;           // analysis.discard_strain: transient left out of averages
+  // The document with every default filled in, kn/kt resolved, the file path made absolute,
+  // and the caller's extra top-level keys left out. Parsing it again gives the same RunSpec.
+  nlohmann::json canonical;
+};
+
+struct SpecParseOptions {
+  // Relative configuration.file paths are resolved against this directory (empty: the
+  // process's working directory).
+  std::string base_dir;
+  // Top-level keys that are accepted and ignored (the daemon's "name" and "priority").
+  std::set<std::string> extra_top_level_keys;
+};
+
+// Parses and validates a spec document. A configuration file is read and checked
+// (check_configuration) here, so a spec that parses can be run.
+SpecResult<RunSpec> parse_run_spec(const nlohmann::json& doc, const SpecParseOptions& opts = {});
+// The same from JSON text; a syntax error is reported with field "spec".
+SpecResult<RunSpec> parse_run_spec_text(const std::string& text,
+                                        const SpecParseOptions& opts = {});
+// Reads a spec file; base_dir is the file's own directory, so relative paths inside it resolve
+// relative to the spec file. opts.base_dir is ignored.
+SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts = {});
+
+// The initial configuration of a run: generated (deterministic in the generate seed; may take
+// seconds for large N) or read from the file. Errors name "configuration.generate" or
+// "configuration.file".
+SpecResult<Configuration> build_configuration(const RunSpec& spec);
+
+// A stable identifier of the physics asked for: FNV-1a 64 of canonical.dump(), as 16 lowercase
+// hex digits. Equal specs (after defaults) give equal hashes, whatever their key order or the
+// extra keys they carried.
+std::string spec_hash(const RunSpec& spec);
+std::uint64_t fnv1a64(const std::string& bytes);
+
+}  // namespace lfdem

@@ -1,0 +1,6 @@
+add_executable(lfdem_spec_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_run_spec.cpp)
+target_link_libraries(lfdem_spec_tests PRIVATE lfdem_spec GTest::gtest_main)
+target_compile_definitions(lfdem_spec_tests PRIVATE
+  LFDEM_SHARED_DIR="${LFDEM_SHARED_DIR}"
+  LFDEM_SOURCE_DIR="${LFDEM_SOURCE_DIR}")
+gtest_discover_tests(lfdem_spec_tests DISCOVERY_TIMEOUT 60)
