@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "lfdem/state.hpp"
+#include "lfdem/store/checksum.hpp"
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
 #include "lfdem/store/status.hpp"
@@ -79,8 +80,5 @@ struct CheckpointSearch {
 CheckpointSearch load_latest_good_checkpoint(Env& env,
                                              const std::vector<CheckpointRecord>& records,
                                              const std::string& job_dir);
-
-// FNV-1a 64 of `bytes` as "fnv1a64:<16 lowercase hex>".
-std::string fnv1a64_hex(std::string_view bytes);
 
 }  // namespace lfdem::store

@@ -19,7 +19,7 @@ class FaultInjectionEnv final : public Env {
   explicit FaultInjectionEnv(std::shared_ptr<Env> base);
 
   // The next `count` renames whose destination contains `path_substring` fail with kIoError
-  // and leave the destination untouched (the temp file stays behind, as after a crash).
+  // and leave the destination untouched.
   void fail_renames(std::string path_substring, int count = 1);
   // The next write_file to a matching path writes only the first `keep_bytes` bytes, then
   // reports success: a torn write that was acknowledged (what a lying disk does).

@@ -164,6 +164,11 @@ class JobStore {
  private:
   class Pool;
   JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool);
+  // set_state, optionally restricted to one source state.
+  Result<Job> change_state(const std::string& id, JobState to,
+                           const std::optional<std::string>& worker,
+                           const std::optional<std::string>& error,
+                           std::optional<JobState> only_from);
 
   std::shared_ptr<Env> env_;
   std::unique_ptr<Pool> pool_;

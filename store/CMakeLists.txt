@@ -1,0 +1,18 @@
+# store/: the SQLite job table and the HDF5 checkpoint and results files.
+# Links the engine for its plain structs only; knows nothing of HTTP.
+find_package(SQLite3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+file(GLOB LFDEM_STORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(lfdem_store STATIC ${LFDEM_STORE_SOURCES})
+target_include_directories(lfdem_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(lfdem_store SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(lfdem_store PRIVATE ${HDF5_DEFINITIONS})
+target_link_libraries(lfdem_store
+  PUBLIC lfdem_engine Threads::Threads
+  PRIVATE SQLite::SQLite3 ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+target_compile_options(lfdem_store PRIVATE -Wall -Wextra)
+set_target_properties(lfdem_store PROPERTIES POSITION_INDEPENDENT_CODE ON)

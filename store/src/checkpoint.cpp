@@ -1,0 +1,284 @@
+// Checkpoint files: EngineState <-> HDF5, built and read in memory (HDF5 core driver) so that
+// the bytes go through the Env and its atomic commit.
+#include "lfdem/store/checkpoint.hpp"
+
+#include <cstdio>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include "h5_util.hpp"
+
+namespace lfdem::store {
+namespace {
+
+using h5::Handle;
+
+// The content checksum: FNV-1a 64 over every field as (name, byte length, raw bytes), in a
+// fixed order. Host byte order (little-endian on every platform we build for).
+class ContentHash {
+ public:
+  void add(std::string_view name, const void* p, std::size_t n) {
+    h_ = fnv1a64(name, h_);
+    const std::uint64_t len = n;
+    h_ = fnv1a64(std::string_view(reinterpret_cast<const char*>(&len), sizeof len), h_);
+    h_ = fnv1a64(std::string_view(static_cast<const char*>(p), n), h_);
+  }
+  template <typename T>
+  void add(std::string_view name, const std::vector<T>& v) { add(name, v.data(), v.size() * sizeof(T)); }
+  void add(std::string_view name, const std::string& s) { add(name, s.data(), s.size()); }
+  template <typename T>
+  void add_scalar(std::string_view name, T v) { add(name, &v, sizeof v); }
+  std::uint64_t value() const { return h_; }
+
+ private:
+  std::uint64_t h_ = kFnvOffset;
+};
+
+std::string content_checksum(const CheckpointData& c) {
+  const EngineState& s = c.state;
+  ContentHash h;
+  h.add_scalar("format_version", static_cast<std::int64_t>(c.format_version));
+  h.add("code_version", c.code_version);
+  h.add("spec", c.spec);
+  h.add_scalar("strain", c.strain);
+  h.add_scalar("state_version", static_cast<std::int64_t>(s.version));
+  h.add("positions", s.positions);
+  h.add("radii", s.radii);
+  h.add("displacement", s.displacement);
+  h.add("box", s.box.data(), sizeof s.box);
+  for (auto [name, v] : {std::pair{"lees_edwards_shift", s.lees_edwards_shift},
+                         {"state_strain", s.strain}, {"time", s.time}, {"dt", s.dt},
+                         {"shear_rate", s.shear_rate},
+                         {"max_contact_velocity", s.max_contact_velocity}})
+    h.add_scalar(name, v);
+  h.add_scalar("steps", s.steps);
+  h.add_scalar("output_index", s.output_index);
+  h.add("pair_i", s.pair_i);
+  h.add("pair_j", s.pair_j);
+  h.add("pair_contact", s.pair_contact);
+  h.add("pair_stretch", s.pair_stretch);
+  h.add("rng_state", s.rng_state);
+  return format_fnv1a64(h.value());
+}
+
+// In-memory HDF5 files need names distinct among those open at once in this process.
+std::string memory_name(const std::string& path) {
+  std::ostringstream os;
+  os << path << "@thread-" << std::hash<std::thread::id>()(std::this_thread::get_id());
+  return os.str();
+}
+
+Handle core_fapl() {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0);
+  // v1.8 object headers carry metadata checksums, so HDF5 itself notices torn metadata.
+  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  return fapl;
+}
+
+Status check_len(const char* name, std::size_t got, std::size_t want, const char* what) {
+  if (got == want) return {};
+  return Status::corruption(std::string("dataset ") + name + " has " + std::to_string(got) +
+                            " values, expected " + std::to_string(want) + " (" + what + ")");
+}
+
+Result<std::string> build_image(const CheckpointData& c, const std::string& name) {
+  const EngineState& s = c.state;
+  const std::size_t n = s.radii.size(), p = s.pair_i.size();
+  if (s.positions.size() != 3 * n || s.displacement.size() != 3 * n || s.pair_j.size() != p ||
+      s.pair_contact.size() != p || s.pair_stretch.size() != 3 * p)
+    return Status::invalid("EngineState: array lengths disagree (N=" + std::to_string(n) +
+                           ", P=" + std::to_string(p) + ")");
+  Handle fapl = core_fapl();
+  Handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+  if (!file.valid()) return h5::error("create in-memory checkpoint");
+  const hid_t f = file.get();
+  const hsize_t hn = n, hp = p;
+  for (Status st : {
+           h5::write_attr(f, "format_version", static_cast<std::int64_t>(c.format_version)),
+           h5::write_attr(f, "code_version", c.code_version),
+           h5::write_attr(f, "spec", c.spec),
+           h5::write_attr(f, "strain", c.strain),
+           h5::write_attr(f, "content_checksum", content_checksum(c)),
+           h5::write_attr(f, "state_version", static_cast<std::int64_t>(s.version)),
+           h5::write_attr(f, "lees_edwards_shift", s.lees_edwards_shift),
+           h5::write_attr(f, "state_strain", s.strain),
+           h5::write_attr(f, "time", s.time),
+           h5::write_attr(f, "dt", s.dt),
+           h5::write_attr(f, "shear_rate", s.shear_rate),
+           h5::write_attr(f, "max_contact_velocity", s.max_contact_velocity),
+           h5::write_attr(f, "steps", s.steps),
+           h5::write_attr(f, "output_index", s.output_index),
+           h5::write_attr(f, "rng_state", s.rng_state),
+           h5::write_dataset(f, "positions", s.positions, {hn, 3}),
+           h5::write_dataset(f, "radii", s.radii, {hn}),
+           h5::write_dataset(f, "displacement", s.displacement, {hn, 3}),
+           h5::write_dataset(f, "box", std::vector<double>(s.box.begin(), s.box.end()), {3}),
+           h5::write_dataset(f, "pair_i", s.pair_i, {hp}),
+           h5::write_dataset(f, "pair_j", s.pair_j, {hp}),
+           h5::write_dataset(f, "pair_contact", s.pair_contact, {hp}),
+           h5::write_dataset(f, "pair_stretch", s.pair_stretch, {hp, 3}),
+       }) {
+    if (!st.ok()) return st;
+  }
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) return h5::error("flush in-memory checkpoint");
+  const ssize_t size = H5Fget_file_image(f, nullptr, 0);
+  if (size <= 0) return h5::error("size of checkpoint image");
+  std::string image(static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(f, image.data(), image.size()) != size)
+    return h5::error("copy checkpoint image");
+  return image;
+}
+
+Result<CheckpointData> parse_image(std::string& image, const std::string& name) {
+  Handle fapl = core_fapl();
+  if (H5Pset_file_image(fapl.get(), image.data(), image.size()) < 0)
+    return h5::error("load checkpoint image", ErrorCode::kInternal);
+  Handle file(H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl.get()));
+  if (!file.valid()) return h5::error("open (truncated or not HDF5)", ErrorCode::kCorruption);
+  const hid_t f = file.get();
+  CheckpointData c;
+  EngineState& s = c.state;
+  auto version = h5::read_attr_int64(f, "format_version");
+  if (!version.ok()) return version.status();
+  if (*version != kCheckpointFormatVersion)
+    return Status::corruption("format_version " + std::to_string(*version) + ", expected " +
+                              std::to_string(kCheckpointFormatVersion));
+  c.format_version = static_cast<int>(*version);
+
+  // Reads one item into `out` or returns its error from parse_image.
+#define LFDEM_READ(out, expr)            \
+  do {                                   \
+    auto r_ = (expr);                    \
+    if (!r_.ok()) return r_.status();    \
+    out = std::move(*r_);                \
+  } while (0)
+#define LFDEM_READ_ARRAY(out, expr)      \
+  do {                                   \
+    auto r_ = (expr);                    \
+    if (!r_.ok()) return r_.status();    \
+    out = std::move(r_->data);           \
+  } while (0)
+  std::string checksum;
+  std::int64_t state_version = 0;
+  LFDEM_READ(c.code_version, h5::read_attr_string(f, "code_version"));
+  LFDEM_READ(c.spec, h5::read_attr_string(f, "spec"));
+  LFDEM_READ(c.strain, h5::read_attr_double(f, "strain"));
+  LFDEM_READ(checksum, h5::read_attr_string(f, "content_checksum"));
+  LFDEM_READ(state_version, h5::read_attr_int64(f, "state_version"));
+  LFDEM_READ(s.lees_edwards_shift, h5::read_attr_double(f, "lees_edwards_shift"));
+  LFDEM_READ(s.strain, h5::read_attr_double(f, "state_strain"));
+  LFDEM_READ(s.time, h5::read_attr_double(f, "time"));
+  LFDEM_READ(s.dt, h5::read_attr_double(f, "dt"));
+  LFDEM_READ(s.shear_rate, h5::read_attr_double(f, "shear_rate"));
+  LFDEM_READ(s.max_contact_velocity, h5::read_attr_double(f, "max_contact_velocity"));
+  LFDEM_READ(s.steps, h5::read_attr_uint64(f, "steps"));
+  LFDEM_READ(s.output_index, h5::read_attr_uint64(f, "output_index"));
+  LFDEM_READ(s.rng_state, h5::read_attr_string(f, "rng_state"));
+  h5::Array<double> box;
+  LFDEM_READ_ARRAY(s.positions, h5::read_dataset_double(f, "positions"));
+  LFDEM_READ_ARRAY(s.radii, h5::read_dataset_double(f, "radii"));
+  LFDEM_READ_ARRAY(s.displacement, h5::read_dataset_double(f, "displacement"));
+  LFDEM_READ(box, h5::read_dataset_double(f, "box"));
+  LFDEM_READ_ARRAY(s.pair_i, h5::read_dataset_int32(f, "pair_i"));
+  LFDEM_READ_ARRAY(s.pair_j, h5::read_dataset_int32(f, "pair_j"));
+  LFDEM_READ_ARRAY(s.pair_contact, h5::read_dataset_int32(f, "pair_contact"));
+  LFDEM_READ_ARRAY(s.pair_stretch, h5::read_dataset_double(f, "pair_stretch"));
+#undef LFDEM_READ
+#undef LFDEM_READ_ARRAY
+  s.version = static_cast<int>(state_version);
+  if (s.version != EngineState::kVersion)
+    return Status::corruption("state_version " + std::to_string(s.version) +
+                              ", this engine reads " + std::to_string(EngineState::kVersion));
+  const std::size_t n = s.radii.size(), p = s.pair_i.size();
+  for (Status st : {check_len("positions", s.positions.size(), 3 * n, "3 per particle"),
+                    check_len("displacement", s.displacement.size(), 3 * n, "3 per particle"),
+                    check_len("box", box.data.size(), 3, "Lx Ly Lz"),
+                    check_len("pair_j", s.pair_j.size(), p, "one per pair"),
+                    check_len("pair_contact", s.pair_contact.size(), p, "one per pair"),
+                    check_len("pair_stretch", s.pair_stretch.size(), 3 * p, "3 per pair")}) {
+    if (!st.ok()) return st;
+  }
+  std::copy(box.data.begin(), box.data.end(), s.box.begin());
+  if (c.strain != s.strain) return Status::corruption("strain attribute differs from the state's");
+  const std::string actual = content_checksum(c);
+  if (actual != checksum)
+    return Status::corruption("content checksum mismatch: stored " + checksum + ", computed " +
+                              actual);
+  return c;
+}
+
+}  // namespace
+
+std::string checkpoint_file_name(double strain) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "ckpt-%010.4f.h5", strain);
+  return buf;
+}
+
+Result<CheckpointWritten> write_checkpoint(Env& env, const std::string& dir,
+                                           const EngineState& state, const std::string& spec,
+                                           const std::string& code_version) {
+  CheckpointData c{state, spec, code_version, state.strain, kCheckpointFormatVersion};
+  CheckpointWritten out;
+  out.file = checkpoint_file_name(state.strain);
+  out.path = join_path(dir, out.file);
+  out.strain = state.strain;
+  std::string image;
+  {
+    h5::QuietErrors quiet;
+    auto built = build_image(c, memory_name(out.path));
+    if (!built.ok()) return built.status();
+    image = std::move(*built);
+  }
+  if (Status s = env.create_dirs(dir); !s.ok()) return s;
+  if (Status s = env.write_file_atomic(out.path, image); !s.ok()) return s;
+  out.bytes = image.size();
+  out.checksum = fnv1a64_hex(image);
+  return out;
+}
+
+Result<CheckpointData> read_checkpoint(Env& env, const std::string& path,
+                                       const std::optional<std::string>& expected_checksum) {
+  auto bytes = env.read_file(path);
+  if (!bytes.ok()) return bytes.status();
+  if (expected_checksum) {
+    const std::string actual = fnv1a64_hex(*bytes);
+    if (actual != *expected_checksum)
+      return Status::corruption(path + ": file checksum " + actual + ", recorded " +
+                                *expected_checksum + " (" + std::to_string(bytes->size()) +
+                                " bytes)");
+  }
+  if (bytes->size() < 64) return Status::corruption(path + ": truncated (" +
+                                                    std::to_string(bytes->size()) + " bytes)");
+  h5::QuietErrors quiet;
+  auto data = parse_image(*bytes, memory_name(path));
+  if (!data.ok()) return Status(data.status().code(), path + ": " + data.status().message());
+  return data;
+}
+
+CheckpointSearch load_latest_good_checkpoint(Env& env, const std::vector<CheckpointRecord>& records,
+                                             const std::string& dir) {
+  std::vector<const CheckpointRecord*> order;
+  for (const auto& r : records) order.push_back(&r);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const CheckpointRecord* a, const CheckpointRecord* b) {
+                     return a->strain > b->strain;
+                   });
+  CheckpointSearch out;
+  for (const CheckpointRecord* r : order) {
+    auto data = read_checkpoint(env, join_path(dir, r->file),
+                                r->checksum.empty() ? std::nullopt
+                                                    : std::optional<std::string>(r->checksum));
+    if (data.ok()) {
+      out.record = *r;
+      out.data = std::move(*data);
+      return out;
+    }
+    out.skipped.push_back({*r, data.status()});
+  }
+  return out;
+}
+
+}  // namespace lfdem::store

@@ -1,0 +1,361 @@
+// JobStore: connections, schema, creation, queries, claims and progress.
+// State transitions and checkpoints are in job_transitions.cpp.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+
+#include "job_store_internal.hpp"
+#include "lfdem/store/checksum.hpp"
+
+namespace lfdem::store {
+namespace {
+
+const char* const kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS jobs (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  name TEXT NOT NULL DEFAULT '',
+  priority INTEGER NOT NULL DEFAULT 0,
+  state TEXT NOT NULL CHECK (state IN
+      ('queued','running','paused','completed','failed','cancelled')),
+  spec TEXT NOT NULL,
+  spec_hash TEXT NOT NULL,
+  idempotency_key TEXT UNIQUE,
+  strain REAL NOT NULL DEFAULT 0,
+  target_strain REAL NOT NULL DEFAULT 0,
+  eta_r REAL,
+  wall_seconds REAL NOT NULL DEFAULT 0,
+  steps_per_second REAL NOT NULL DEFAULT 0,
+  created_at TEXT NOT NULL,
+  started_at TEXT,
+  updated_at TEXT NOT NULL,
+  finished_at TEXT,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  error TEXT,
+  owner TEXT
+);
+CREATE INDEX IF NOT EXISTS jobs_by_queue ON jobs (state, priority DESC, seq);
+CREATE TABLE IF NOT EXISTS checkpoints (
+  job_id TEXT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+  strain REAL NOT NULL,
+  file TEXT NOT NULL,
+  committed_at TEXT NOT NULL,
+  bytes INTEGER NOT NULL,
+  checksum TEXT NOT NULL,
+  PRIMARY KEY (job_id, file)
+);
+CREATE INDEX IF NOT EXISTS checkpoints_by_strain ON checkpoints (job_id, strain);
+)sql";
+
+std::string cursor_for(std::int64_t seq) { return "c" + std::to_string(seq); }
+
+Result<std::int64_t> parse_cursor(const std::string& cursor) {
+  if (cursor.size() < 2 || cursor[0] != 'c' ||
+      !std::all_of(cursor.begin() + 1, cursor.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return Status::invalid("cursor: not a cursor this server issued");
+  return static_cast<std::int64_t>(std::stoll(cursor.substr(1)));
+}
+
+}  // namespace
+
+const char* const kJobColumns =
+    "seq, id, name, priority, state, spec, spec_hash, idempotency_key, strain, target_strain, "
+    "eta_r, wall_seconds, steps_per_second, created_at, started_at, updated_at, finished_at, "
+    "attempts, error, owner";
+
+Job row_to_job(const sql::Stmt& s) {
+  Job j;
+  j.id = s.text(1);
+  j.name = s.text(2);
+  j.priority = static_cast<int>(s.int64(3));
+  j.state = parse_job_state(s.text(4)).value_or(JobState::kFailed);
+  j.spec = s.text(5);
+  j.spec_hash = s.text(6);
+  j.idempotency_key = s.opt_text(7);
+  j.progress.strain = s.real(8);
+  j.progress.target_strain = s.real(9);
+  j.progress.eta_r = s.opt_real(10);
+  j.progress.wall_seconds = s.real(11);
+  j.progress.steps_per_second = s.real(12);
+  j.created_at = s.text(13);
+  j.started_at = s.opt_text(14);
+  j.updated_at = s.text(15);
+  j.finished_at = s.opt_text(16);
+  j.attempts = static_cast<int>(s.int64(17));
+  j.error = s.opt_text(18);
+  j.owner = s.opt_text(19);
+  return j;
+}
+
+Result<std::vector<CheckpointRecord>> load_checkpoints(sqlite3* db, const std::string& id) {
+  sql::Stmt s(db,
+              "SELECT job_id, strain, file, committed_at, bytes, checksum FROM checkpoints "
+              "WHERE job_id = ?1 ORDER BY strain, committed_at");
+  s.bind(1, id);
+  std::vector<CheckpointRecord> out;
+  for (;;) {
+    Result<bool> row = s.step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    out.push_back({s.text(0), s.real(1), s.text(2), s.text(3),
+                   static_cast<std::uint64_t>(s.int64(4)), s.text(5)});
+  }
+  return out;
+}
+
+Result<Job> load_job(sqlite3* db, const std::string& id) {
+  const std::string q = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1";
+  sql::Stmt s(db, q.c_str());
+  s.bind(1, id);
+  Result<bool> row = s.step();
+  if (!row.ok()) return row.status();
+  if (!*row) return Status::not_found("job " + id + " does not exist");
+  Job job = row_to_job(s);
+  auto cps = load_checkpoints(db, id);
+  if (!cps.ok()) return cps.status();
+  job.checkpoints = std::move(*cps);
+  return job;
+}
+
+Result<std::string> canonical_spec(const std::string& spec) {
+  nlohmann::json j = nlohmann::json::parse(spec, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return Status::invalid("spec: not a JSON object");
+  return j.dump();
+}
+
+// ---- Pool ----
+
+JobStore::Pool::~Pool() {
+  for (sqlite3* db : idle_) sqlite3_close_v2(db);
+}
+
+Result<sqlite3*> JobStore::Pool::open_connection() {
+  sqlite3* db = nullptr;
+  int rc = sqlite3_open_v2(path_.c_str(), &db,
+                           SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+                           nullptr);
+  if (rc != SQLITE_OK) {
+    Status s = sql::error(db, rc, "open " + path_);
+    sqlite3_close_v2(db);
+    return s;
+  }
+  // busy_timeout first: switching to WAL needs a lock another connection may hold.
+  sqlite3_busy_timeout(db, options_.busy_timeout_ms);
+  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
+                             "PRAGMA foreign_keys=ON"}) {
+    if (Status s = sql::exec(db, pragma); !s.ok()) {
+      sqlite3_close_v2(db);
+      return s;
+    }
+  }
+  return db;
+}
+
+Result<JobStore::Pool::Lease> JobStore::Pool::acquire() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!idle_.empty()) {
+      sqlite3* db = idle_.back();
+      idle_.pop_back();
+      return Lease(this, db);
+    }
+  }
+  auto db = open_connection();
+  if (!db.ok()) return db.status();
+  return Lease(this, *db);
+}
+
+void JobStore::Pool::release(sqlite3* db) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (idle_.size() < kMaxIdle) {
+      idle_.push_back(db);
+      return;
+    }
+  }
+  sqlite3_close_v2(db);
+}
+
+// ---- JobStore ----
+
+JobStore::JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool)
+    : env_(std::move(env)), pool_(std::move(pool)) {}
+JobStore::~JobStore() = default;
+
+Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::shared_ptr<Env> env,
+                                                 StoreOptions options) {
+  auto pool = std::make_unique<Pool>(path, options);
+  auto lease = pool->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  if (Status s = sql::exec(db, kSchema); !s.ok()) return s;
+  sql::Stmt q(db, "SELECT version FROM schema_version");
+  Result<bool> row = q.step();
+  if (!row.ok()) return row.status();
+  if (!*row) {
+    sql::Stmt ins(db, "INSERT INTO schema_version (version) VALUES (?1)");
+    if (Status s = ins.bind(1, kSchemaVersion).run(); !s.ok()) return s;
+  } else if (q.int64(0) != kSchemaVersion) {
+    return Status::conflict(path + ": schema_version " + std::to_string(q.int64(0)) +
+                            ", this build knows " + std::to_string(kSchemaVersion));
+  }
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return std::unique_ptr<JobStore>(new JobStore(std::move(env), std::move(pool)));
+}
+
+Result<CreateResult> JobStore::create(const NewJob& nj) {
+  auto canonical = canonical_spec(nj.spec);
+  if (!canonical.ok()) return canonical.status();
+  const std::string hash = fnv1a64_hex(*canonical);
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+
+  if (nj.idempotency_key) {
+    sql::Stmt q(db, "SELECT id, spec_hash FROM jobs WHERE idempotency_key = ?1");
+    q.bind(1, *nj.idempotency_key);
+    Result<bool> row = q.step();
+    if (!row.ok()) return row.status();
+    if (*row) {
+      if (q.text(1) != hash)
+        return Status::conflict("idempotency_key: already used for job " + q.text(0) +
+                                " with a different spec");
+      auto job = load_job(db, q.text(0));
+      if (!job.ok()) return job.status();
+      return CreateResult{std::move(*job), false};
+    }
+  }
+  const std::string now = format_utc(env_->now());
+  sql::Stmt ins(db,
+                "INSERT INTO jobs (id, name, priority, state, spec, spec_hash, idempotency_key, "
+                "target_strain, created_at, updated_at) "
+                "VALUES ('', ?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?7)");
+  ins.bind(1, nj.name).bind(2, nj.priority).bind(3, nj.spec).bind(4, hash);
+  ins.bind(5, nj.idempotency_key).bind(6, nj.target_strain).bind(7, now);
+  if (Status s = ins.run(); !s.ok()) return s;
+  const std::int64_t seq = sqlite3_last_insert_rowid(db);
+  sql::Stmt name(db, "UPDATE jobs SET id = printf('j-%06d', seq) WHERE seq = ?1");
+  if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
+  sql::Stmt idq(db, "SELECT id FROM jobs WHERE seq = ?1");
+  idq.bind(1, seq);
+  if (Result<bool> r = idq.step(); !r.ok() || !*r) return r.ok() ? Status::internal("lost row") : r.status();
+  auto job = load_job(db, idq.text(0));
+  if (!job.ok()) return job.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return CreateResult{std::move(*job), true};
+}
+
+Result<Job> JobStore::get(const std::string& id) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  return load_job(lease->get(), id);
+}
+
+Result<JobPage> JobStore::list(const ListOptions& o) {
+  const int limit = std::clamp(o.limit, 1, 1000);
+  std::int64_t after = 0;
+  if (!o.cursor.empty()) {
+    auto c = parse_cursor(o.cursor);
+    if (!c.ok()) return c.status();
+    after = *c;
+  }
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  const std::string q = std::string("SELECT ") + kJobColumns +
+                        " FROM jobs WHERE seq > ?1 AND (?2 IS NULL OR state = ?2) "
+                        "ORDER BY seq LIMIT ?3";
+  sql::Stmt s(db, q.c_str());
+  s.bind(1, after).bind(3, limit + 1);
+  if (o.state) s.bind(2, std::string(job_state_name(*o.state))); else s.bind_null(2);
+  JobPage page;
+  std::int64_t last_seq = 0;
+  for (;;) {
+    Result<bool> row = s.step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    if (static_cast<int>(page.jobs.size()) == limit) {
+      page.next_cursor = cursor_for(last_seq);
+      break;
+    }
+    page.jobs.push_back(row_to_job(s));
+    last_seq = s.int64(0);
+  }
+  for (Job& j : page.jobs) {
+    auto cps = load_checkpoints(db, j.id);
+    if (!cps.ok()) return cps.status();
+    j.checkpoints = std::move(*cps);
+  }
+  return page;
+}
+
+Result<std::optional<Job>> JobStore::claim_next(const std::string& worker) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  sql::Stmt pick(db,
+                 "SELECT id FROM jobs WHERE state = 'queued' ORDER BY priority DESC, seq LIMIT 1");
+  Result<bool> row = pick.step();
+  if (!row.ok()) return row.status();
+  if (!*row) return std::optional<Job>();
+  const std::string id = pick.text(0);
+  const std::string now = format_utc(env_->now());
+  sql::Stmt up(db,
+               "UPDATE jobs SET state = 'running', owner = ?1, attempts = attempts + 1, "
+               "started_at = COALESCE(started_at, ?2), updated_at = ?2, "
+               "strain = COALESCE((SELECT MAX(strain) FROM checkpoints WHERE job_id = ?3), 0) "
+               "WHERE id = ?3 AND state = 'queued'");
+  if (Status s = up.bind(1, worker).bind(2, now).bind(3, id).run(); !s.ok()) return s;
+  auto job = load_job(db, id);
+  if (!job.ok()) return job.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return std::optional<Job>(std::move(*job));
+}
+
+Status JobStore::update_progress(const std::string& id, const std::string& worker,
+                                 const Progress& p) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  sql::Stmt up(db,
+               "UPDATE jobs SET strain = ?1, eta_r = ?2, wall_seconds = ?3, "
+               "steps_per_second = ?4, updated_at = ?5 "
+               "WHERE id = ?6 AND state = 'running' AND owner = ?7");
+  up.bind(1, p.strain).bind(2, p.eta_r).bind(3, p.wall_seconds).bind(4, p.steps_per_second);
+  up.bind(5, format_utc(env_->now())).bind(6, id).bind(7, worker);
+  if (Status s = up.run(); !s.ok()) return s;
+  if (sqlite3_changes(db) == 0) {
+    auto job = load_job(db, id);
+    if (!job.ok()) return job.status();
+    return Status::conflict("job " + id + " is " + job_state_name(job->state) +
+                            (job->owner ? " under " + *job->owner : std::string()) +
+                            ", not running under " + worker);
+  }
+  return tx.commit();
+}
+
+Result<std::map<JobState, std::int64_t>> JobStore::count_by_state() {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sql::Stmt s(lease->get(), "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  std::map<JobState, std::int64_t> out;
+  for (JobState st : all_job_states()) out[st] = 0;
+  for (;;) {
+    Result<bool> row = s.step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    if (auto st = parse_job_state(s.text(0))) out[*st] = s.int64(1);
+  }
+  return out;
+}
+
+}  // namespace lfdem::store

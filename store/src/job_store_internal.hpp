@@ -1,0 +1,63 @@
+// Shared by the JobStore translation units: the connection pool and row mapping. Internal.
+#pragma once
+
+#include <sqlite3.h>
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "lfdem/store/job_store.hpp"
+#include "sqlite_util.hpp"
+
+namespace lfdem::store {
+
+// Hands out one connection per calling thread at a time; idle ones are kept for reuse.
+// Thread-safe (mu_ guards idle_).
+class JobStore::Pool {
+ public:
+  Pool(std::string path, StoreOptions options) : path_(std::move(path)), options_(options) {}
+  ~Pool();
+
+  // Returns the connection to the pool on destruction.
+  class Lease {
+   public:
+    Lease(Pool* pool, sqlite3* db) : pool_(pool), db_(db) {}
+    Lease(Lease&& o) noexcept : pool_(o.pool_), db_(o.db_) { o.db_ = nullptr; }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    ~Lease() {
+      if (db_) pool_->release(db_);
+    }
+    sqlite3* get() const { return db_; }
+
+   private:
+    Pool* pool_;
+    sqlite3* db_;
+  };
+
+  Result<Lease> acquire();
+
+ private:
+  void release(sqlite3* db);
+  Result<sqlite3*> open_connection();
+
+  static constexpr std::size_t kMaxIdle = 16;
+  std::string path_;
+  StoreOptions options_;
+  std::mutex mu_;
+  std::vector<sqlite3*> idle_;
+};
+
+// The column list every job SELECT uses, in the order row_to_job reads it.
+extern const char* const kJobColumns;
+Job row_to_job(const sql::Stmt& stmt);
+
+// The job with its checkpoints, read on `db` (inside or outside a transaction).
+Result<Job> load_job(sqlite3* db, const std::string& id);
+Result<std::vector<CheckpointRecord>> load_checkpoints(sqlite3* db, const std::string& id);
+
+// Canonical (key-sorted, compact) form of a JSON object text, or kInvalidArgument.
+Result<std::string> canonical_spec(const std::string& spec);
+
+}  // namespace lfdem::store

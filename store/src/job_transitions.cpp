@@ -1,0 +1,209 @@
+// JobStore: the state machine, checkpoints and orphan recovery.
+//
+//   queued    -> running (claim_next only), paused, cancelled
+//   running   -> paused, cancelled, completed, failed, queued (release / requeue_orphans)
+//   paused    -> queued (resume), cancelled
+//   completed -> queued (extend only, with a new target strain)
+//   failed, cancelled: final
+#include <nlohmann/json.hpp>
+
+#include "job_store_internal.hpp"
+#include "lfdem/store/checksum.hpp"
+
+namespace lfdem::store {
+namespace {
+
+bool allowed(JobState from, JobState to) {
+  using S = JobState;
+  switch (from) {
+    case S::kQueued: return to == S::kPaused || to == S::kCancelled;
+    case S::kRunning:
+      return to == S::kPaused || to == S::kCancelled || to == S::kCompleted ||
+             to == S::kFailed || to == S::kQueued;
+    case S::kPaused: return to == S::kQueued || to == S::kCancelled;
+    case S::kCompleted:
+    case S::kFailed:
+    case S::kCancelled: return false;
+  }
+  return false;
+}
+
+Status not_allowed(const Job& job, JobState to) {
+  return Status::conflict("job " + job.id + " is " + job_state_name(job.state) + ", cannot become " +
+                          job_state_name(to));
+}
+
+}  // namespace
+
+const char* job_state_name(JobState s) {
+  switch (s) {
+    case JobState::kQueued: return "queued";
+    case JobState::kRunning: return "running";
+    case JobState::kPaused: return "paused";
+    case JobState::kCompleted: return "completed";
+    case JobState::kFailed: return "failed";
+    case JobState::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+std::optional<JobState> parse_job_state(std::string_view name) {
+  for (JobState s : all_job_states())
+    if (name == job_state_name(s)) return s;
+  return std::nullopt;
+}
+
+const std::vector<JobState>& all_job_states() {
+  static const std::vector<JobState> kAll = {JobState::kQueued,    JobState::kRunning,
+                                             JobState::kPaused,    JobState::kCompleted,
+                                             JobState::kFailed,    JobState::kCancelled};
+  return kAll;
+}
+
+bool is_closed(JobState s) {
+  return s == JobState::kCompleted || s == JobState::kFailed || s == JobState::kCancelled;
+}
+
+Result<Job> JobStore::set_state(const std::string& id, JobState to,
+                                const std::optional<std::string>& worker,
+                                const std::optional<std::string>& error) {
+  return change_state(id, to, worker, error, std::nullopt);
+}
+
+Result<Job> JobStore::change_state(const std::string& id, JobState to,
+                                   const std::optional<std::string>& worker,
+                                   const std::optional<std::string>& error,
+                                   std::optional<JobState> only_from) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  auto job = load_job(db, id);
+  if (!job.ok()) return job.status();
+  if (!allowed(job->state, to) || (only_from && job->state != *only_from))
+    return not_allowed(*job, to);
+  if (worker && (job->state != JobState::kRunning || job->owner != worker))
+    return Status::conflict("job " + id + " is not running under " + *worker);
+
+  const std::string now = format_utc(env_->now());
+  // The WHERE repeats the state read above: the update applies to that state or not at all.
+  sql::Stmt up(db,
+               "UPDATE jobs SET state = ?1, updated_at = ?2, owner = NULL, "
+               "finished_at = CASE WHEN ?1 IN ('completed','failed','cancelled') THEN ?2 "
+               "ELSE finished_at END, error = COALESCE(?3, error) "
+               "WHERE id = ?4 AND state = ?5");
+  up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, error).bind(4, id);
+  up.bind(5, std::string(job_state_name(job->state)));
+  if (Status s = up.run(); !s.ok()) return s;
+  if (sqlite3_changes(db) != 1) return Status::internal("job " + id + " changed under a write lock");
+  auto after = load_job(db, id);
+  if (!after.ok()) return after.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return after;
+}
+
+Result<Job> JobStore::cancel(const std::string& id) { return set_state(id, JobState::kCancelled); }
+Result<Job> JobStore::pause(const std::string& id) { return set_state(id, JobState::kPaused); }
+// paused -> queued only: running -> queued is a worker's release, not a user's resume.
+Result<Job> JobStore::resume(const std::string& id) {
+  return change_state(id, JobState::kQueued, std::nullopt, std::nullopt, JobState::kPaused);
+}
+Result<Job> JobStore::complete(const std::string& id, const std::string& worker) {
+  return set_state(id, JobState::kCompleted, worker);
+}
+Result<Job> JobStore::fail(const std::string& id, const std::string& worker,
+                           const std::string& error) {
+  return set_state(id, JobState::kFailed, worker, error);
+}
+Result<Job> JobStore::release(const std::string& id, const std::string& worker) {
+  return set_state(id, JobState::kQueued, worker);
+}
+
+Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  auto job = load_job(db, id);
+  if (!job.ok()) return job.status();
+  if (job->state != JobState::kCompleted)
+    return Status::conflict("job " + id + " is " + job_state_name(job->state) +
+                            ", only a completed job can be extended");
+  if (!(new_target_strain > job->progress.strain))
+    return Status::invalid("strain: must exceed the strain reached, " +
+                           std::to_string(job->progress.strain));
+  nlohmann::json spec = nlohmann::json::parse(job->spec, nullptr, false);
+  if (spec.is_discarded() || !spec.is_object())
+    return Status::corruption("job " + id + ": stored spec is not a JSON object");
+  spec["strain"] = new_target_strain;
+  const std::string text = spec.dump();
+  sql::Stmt up(db,
+               "UPDATE jobs SET state = 'queued', spec = ?1, spec_hash = ?2, target_strain = ?3, "
+               "finished_at = NULL, updated_at = ?4 WHERE id = ?5 AND state = 'completed'");
+  up.bind(1, text).bind(2, fnv1a64_hex(text)).bind(3, new_target_strain);
+  up.bind(4, format_utc(env_->now())).bind(5, id);
+  if (Status s = up.run(); !s.ok()) return s;
+  auto after = load_job(db, id);
+  if (!after.ok()) return after.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return after;
+}
+
+Status JobStore::record_checkpoint(const CheckpointRecord& r) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  sql::Stmt q(db, "SELECT state FROM jobs WHERE id = ?1");
+  q.bind(1, r.job_id);
+  Result<bool> row = q.step();
+  if (!row.ok()) return row.status();
+  if (!*row) return Status::not_found("job " + r.job_id + " does not exist");
+  auto state = parse_job_state(q.text(0));
+  if (!state || is_closed(*state))
+    return Status::conflict("job " + r.job_id + " is " + q.text(0) +
+                            ", a checkpoint can no longer be recorded");
+  sql::Stmt ins(db,
+                "INSERT OR REPLACE INTO checkpoints (job_id, strain, file, committed_at, bytes, "
+                "checksum) VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+  ins.bind(1, r.job_id).bind(2, r.strain).bind(3, r.file);
+  ins.bind(4, r.committed_at.empty() ? format_utc(env_->now()) : r.committed_at);
+  ins.bind(5, static_cast<std::int64_t>(r.bytes)).bind(6, r.checksum);
+  if (Status s = ins.run(); !s.ok()) return s;
+  return tx.commit();
+}
+
+Result<std::vector<CheckpointRecord>> JobStore::list_checkpoints(const std::string& id) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  auto job = load_job(lease->get(), id);
+  if (!job.ok()) return job.status();
+  return std::move(job->checkpoints);
+}
+
+Result<std::vector<std::string>> JobStore::requeue_orphans() {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  std::vector<std::string> ids;
+  sql::Stmt q(db, "SELECT id FROM jobs WHERE state = 'running' ORDER BY seq");
+  for (;;) {
+    Result<bool> row = q.step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    ids.push_back(q.text(0));
+  }
+  sql::Stmt up(db,
+               "UPDATE jobs SET state = 'queued', owner = NULL, updated_at = ?1 "
+               "WHERE state = 'running'");
+  if (Status s = up.bind(1, format_utc(env_->now())).run(); !s.ok()) return s;
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return ids;
+}
+
+}  // namespace lfdem::store
