@@ -1,0 +1,73 @@
+// The job API's logic, free of HTTP: each method takes the request's already-extracted
+// inputs and returns a JSON document (or a table) or a Problem. Routes (routes.cpp) only map
+// HTTP onto these calls. Holds references to the store, the control board and the counters,
+// which are thread-safe, and no state of its own: THREAD-SAFE.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lfdem/server/control_board.hpp"
+#include "lfdem/server/metrics.hpp"
+#include "lfdem/server/problem.hpp"
+#include "lfdem/store/env.hpp"
+#include "lfdem/store/job_store.hpp"
+
+namespace lfdem::server {
+
+struct Submitted {
+  nlohmann::json job;
+  bool created = true;  // false: an Idempotency-Key replay returned the first job
+};
+
+struct Table {
+  std::vector<std::string> columns;  // "strain" first
+  std::vector<std::vector<double>> rows;
+  std::string to_csv() const;
+  nlohmann::json to_json() const;
+};
+
+// Maps a store error onto an HTTP problem (not found 404, conflict 409, invalid 400,
+// busy 503, anything else 500).
+Problem problem_from(const store::Status& s, const std::string& field = {});
+
+class JobService {
+ public:
+  JobService(store::JobStore& store, std::shared_ptr<store::Env> env, std::string data_dir,
+             ControlBoard& board, Counters& counters);
+
+  Outcome<Submitted> submit(const nlohmann::json& body,
+                            const std::optional<std::string>& idempotency_key);
+  Outcome<nlohmann::json> get(const std::string& id) const;
+  // state: "" or a state name; limit: "" or 1..1000; cursor: "" or a previous next_cursor.
+  Outcome<nlohmann::json> list(const std::string& state, const std::string& limit,
+                               const std::string& cursor) const;
+  Outcome<nlohmann::json> cancel(const std::string& id);
+  Outcome<nlohmann::json> pause(const std::string& id);
+  Outcome<nlohmann::json> resume(const std::string& id);
+  Outcome<nlohmann::json> extend(const std::string& id, const nlohmann::json& body);
+
+  // columns: "" (all) or "a,b,c"; from_strain: "" or a number.
+  Outcome<Table> timeseries(const std::string& id, const std::string& columns,
+                            const std::string& from_strain) const;
+  Outcome<nlohmann::json> result(const std::string& id) const;
+  // Full path of a servable file of the job (results.h5, ckpt-*.h5), never outside its dir.
+  Outcome<std::string> file_path(const std::string& id, const std::string& name) const;
+
+  // The job document as served by GET /v1/jobs/{id}.
+  nlohmann::json job_document(const store::Job& job) const;
+  std::string metrics_text(int workers) const;
+
+ private:
+  store::JobStore& store_;
+  std::shared_ptr<store::Env> env_;
+  std::string data_dir_;
+  ControlBoard& board_;
+  Counters& counters_;
+};
+
+}  // namespace lfdem::server

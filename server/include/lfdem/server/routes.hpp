@@ -1,0 +1,33 @@
+// HTTP routes of lfdemd: maps cpp-httplib requests onto JobService calls, renders problems as
+// application/problem+json, enforces the bearer token on mutating routes and bounds the
+// number of concurrent /events streams. install_routes is called once, before listening; the
+// handlers it installs run on httplib's request threads and share only thread-safe objects.
+#pragma once
+
+#include <string>
+
+namespace httplib {
+class Server;
+}
+
+namespace lfdem::server {
+
+class JobService;
+class ControlBoard;
+struct Counters;
+
+struct RouteConfig {
+  std::string token;          // empty: no authentication
+  int max_watchers = 8;       // concurrent /events streams
+  double event_interval_s = 0.5;
+  int workers = 1;            // reported by /healthz and /metrics
+  std::string version;        // code version for /healthz
+};
+
+void install_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+                    Counters& counters, const RouteConfig& config);
+
+// The OpenAPI 3 document of every route (openapi.cpp).
+std::string openapi_document(const std::string& version);
+
+}  // namespace lfdem::server

@@ -1,0 +1,239 @@
+// The job API's operations over the store.
+#include "lfdem/server/job_service.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "lfdem/sample.hpp"
+#include "lfdem/server/spec_bridge.hpp"
+#include "lfdem/server/steady_stats.hpp"
+#include "lfdem/store/layout.hpp"
+#include "lfdem/store/results_file.hpp"
+
+namespace lfdem::server {
+
+using nlohmann::json;
+
+namespace {
+
+bool parse_number(const std::string& s, double& out) {
+  try {
+    std::size_t used = 0;
+    out = std::stod(s, &used);
+    return used == s.size() && std::isfinite(out);
+  } catch (...) {
+    return false;
+  }
+}
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else if (c != ' ') {
+      cur.push_back(c);
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+const SampleColumn* find_column(const std::string& name) {
+  for (const auto& c : sample_columns())
+    if (name == c.name) return &c;
+  return nullptr;
+}
+
+}  // namespace
+
+JobService::JobService(store::JobStore& store, std::shared_ptr<store::Env> env,
+                       std::string data_dir, ControlBoard& board, Counters& counters)
+    : store_(store), env_(std::move(env)), data_dir_(std::move(data_dir)), board_(board),
+      counters_(counters) {}
+
+Outcome<Submitted> JobService::submit(const json& body,
+                                      const std::optional<std::string>& idempotency_key) {
+  auto sub = check_submission(body);
+  if (!sub.ok()) return sub.problem();
+  store::NewJob nj;
+  nj.name = sub->name;
+  nj.priority = sub->priority;
+  nj.spec = sub->spec_text;
+  nj.target_strain = sub->target_strain;
+  nj.idempotency_key = idempotency_key;
+  auto created = store_.create(nj);
+  if (!created.ok()) return problem_from(created.status(), "Idempotency-Key");
+  if (created->created) {
+    counters_.jobs_submitted++;
+    board_.notify_work();
+  }
+  return Submitted{job_document(created->job), created->created};
+}
+
+Outcome<json> JobService::get(const std::string& id) const {
+  auto job = store_.get(id);
+  if (!job.ok()) return problem_from(job.status());
+  return job_document(job.value());
+}
+
+Outcome<json> JobService::list(const std::string& state, const std::string& limit,
+                               const std::string& cursor) const {
+  store::ListOptions o;
+  if (!state.empty()) {
+    auto s = store::parse_job_state(state);
+    if (!s)
+      return Problem::bad_request(
+          "state must be one of queued, running, paused, completed, failed, cancelled", "state");
+    o.state = *s;
+  }
+  if (!limit.empty()) {
+    double l = 0;
+    if (!parse_number(limit, l) || l < 1 || l > 1000 || l != std::floor(l))
+      return Problem::bad_request("limit must be an integer in [1, 1000]", "limit");
+    o.limit = static_cast<int>(l);
+  }
+  o.cursor = cursor;
+  auto page = store_.list(o);
+  if (!page.ok()) return problem_from(page.status(), "cursor");
+  json jobs = json::array();
+  for (const auto& j : page->jobs) jobs.push_back(job_document(j));
+  json doc{{"jobs", std::move(jobs)}};
+  doc["next_cursor"] = page->next_cursor.empty() ? json() : json(page->next_cursor);
+  return doc;
+}
+
+Outcome<json> JobService::cancel(const std::string& id) {
+  auto job = store_.cancel(id);
+  if (!job.ok()) return problem_from(job.status());
+  board_.request(id, JobAction::kCancel);
+  return job_document(job.value());
+}
+
+Outcome<json> JobService::pause(const std::string& id) {
+  auto job = store_.pause(id);
+  if (!job.ok()) return problem_from(job.status());
+  board_.request(id, JobAction::kPause);
+  return job_document(job.value());
+}
+
+Outcome<json> JobService::resume(const std::string& id) {
+  auto job = store_.resume(id);
+  if (!job.ok()) return problem_from(job.status());
+  board_.notify_work();
+  return job_document(job.value());
+}
+
+Outcome<json> JobService::extend(const std::string& id, const json& body) {
+  if (!body.is_object() || !body.contains("strain"))
+    return Problem::bad_request("the body must be {\"strain\": S}", "strain");
+  const json& s = body["strain"];
+  if (!s.is_number() || !std::isfinite(s.get<double>()) || s.get<double>() <= 0)
+    return Problem::bad_request("strain must be a positive number", "strain");
+  for (auto it = body.begin(); it != body.end(); ++it)
+    if (it.key() != "strain") return Problem::bad_request("unknown key " + it.key(), it.key());
+  auto job = store_.extend(id, s.get<double>());
+  if (!job.ok()) return problem_from(job.status(), "strain");
+  board_.notify_work();
+  return job_document(job.value());
+}
+
+Outcome<Table> JobService::timeseries(const std::string& id, const std::string& columns,
+                                      const std::string& from_strain) const {
+  auto job = store_.get(id);
+  if (!job.ok()) return problem_from(job.status());
+  std::vector<const SampleColumn*> cols;
+  if (columns.empty()) {
+    for (const auto& c : sample_columns()) cols.push_back(&c);
+  } else {
+    cols.push_back(find_column("strain"));
+    for (const auto& name : split_commas(columns)) {
+      const SampleColumn* c = find_column(name);
+      if (!c) return Problem::bad_request("unknown column " + name, "columns");
+      if (name != "strain") cols.push_back(c);
+    }
+  }
+  double from = -std::numeric_limits<double>::infinity();
+  if (!from_strain.empty() && !parse_number(from_strain, from))
+    return Problem::bad_request("from_strain must be a number", "from_strain");
+  auto rows = store::read_timeseries(*env_, store::job_dir(data_dir_, id), from);
+  if (!rows.ok()) return problem_from(rows.status());
+  Table t;
+  for (const auto* c : cols) t.columns.push_back(c->name);
+  t.rows.reserve(rows->size());
+  for (const Sample& s : rows.value()) {
+    std::vector<double> r;
+    r.reserve(cols.size());
+    for (const auto* c : cols) r.push_back(s.*(c->member));
+    t.rows.push_back(std::move(r));
+  }
+  return t;
+}
+
+Outcome<json> JobService::result(const std::string& id) const {
+  auto job = store_.get(id);
+  if (!job.ok()) return problem_from(job.status());
+  auto plan = plan_run(job->spec);
+  const double discard = plan.ok() ? plan->discard_strain : 5.0;
+  auto rows = store::read_timeseries(*env_, store::job_dir(data_dir_, id));
+  if (!rows.ok()) return problem_from(rows.status());
+  std::vector<double> strain;
+  for (const Sample& s : rows.value()) strain.push_back(s.strain);
+
+  static const char* kQuantities[] = {"eta_r",    "N1", "N2", "pressure", "contacts_per_particle",
+                                      "frictional_contacts_per_particle", "shear_rate",
+                                      "shear_stress"};
+  json quantities = json::object();
+  std::size_t samples = 0;
+  for (const char* q : kQuantities) {
+    const SampleColumn* c = find_column(q);
+    if (!c) continue;
+    std::vector<double> v;
+    for (const Sample& s : rows.value()) v.push_back(s.*(c->member));
+    SteadyEstimate e = steady_estimate(strain, v, discard);
+    samples = e.samples;
+    quantities[q] = json{{"mean", e.valid() ? json(e.mean) : json()},
+                         {"std_error", e.batches >= 2 ? json(e.std_error) : json()},
+                         {"samples", e.samples},
+                         {"batches", e.batches}};
+  }
+  json window{{"from_strain", discard}, {"samples", samples}};
+  window["to_strain"] = strain.empty() ? json() : json(strain.back());
+
+  json files = json::array();
+  auto names = env_->list_dir(store::job_dir(data_dir_, id));
+  if (names.ok())
+    for (const auto& n : names.value())
+      if (store::is_servable_file_name(n))
+        files.push_back(json{{"name", n}, {"href", "/v1/jobs/" + id + "/files/" + n}});
+
+  json doc;
+  doc["id"] = id;
+  doc["state"] = store::job_state_name(job->state);
+  doc["final"] = job->state == store::JobState::kCompleted;
+  doc["discard_strain"] = discard;
+  doc["method"] = steady_method_name();
+  doc["method_detail"] =
+      "mean over rows with strain >= discard_strain; standard error = sd of up to 10 "
+      "non-overlapping batch means / sqrt(batches)";
+  doc["window"] = std::move(window);
+  doc["quantities"] = std::move(quantities);
+  doc["links"] = json{{"timeseries", "/v1/jobs/" + id + "/timeseries"}, {"files", files}};
+  if (samples == 0)
+    doc["warning"] = "no rows at strain >= discard_strain yet: no steady-state estimate";
+  return doc;
+}
+
+Outcome<std::string> JobService::file_path(const std::string& id, const std::string& name) const {
+  auto job = store_.get(id);
+  if (!job.ok()) return problem_from(job.status());
+  if (!store::is_servable_file_name(name))
+    return Problem::not_found("no file " + name + " for job " + id);
+  const std::string path = store::join_path(store::job_dir(data_dir_, id), name);
+  if (!env_->file_exists(path)) return Problem::not_found("no file " + name + " for job " + id);
+  return path;
+}
+
+}  // namespace lfdem::server

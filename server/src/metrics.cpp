@@ -1,0 +1,59 @@
+// Prometheus text format for /metrics.
+#include "lfdem/server/metrics.hpp"
+
+#include <sstream>
+
+namespace lfdem::server {
+namespace {
+
+void family(std::ostringstream& o, const char* name, const char* type, const char* help) {
+  o << "# HELP " << name << " " << help << "\n# TYPE " << name << " " << type << "\n";
+}
+
+}  // namespace
+
+std::string render_metrics(const Counters& c, const std::map<std::string, std::int64_t>& by_state,
+                           double steps_per_second, int running_here, int workers) {
+  std::ostringstream o;
+  family(o, "lfdem_jobs", "gauge", "Jobs in the store by state.");
+  for (const auto& kv : by_state) o << "lfdem_jobs{state=\"" << kv.first << "\"} " << kv.second << "\n";
+  auto queued = by_state.find("queued");
+  family(o, "lfdem_queue_length", "gauge", "Jobs waiting for a worker.");
+  o << "lfdem_queue_length " << (queued == by_state.end() ? 0 : queued->second) << "\n";
+  family(o, "lfdem_steps_per_second", "gauge",
+         "Integration steps per second summed over the jobs running in this process.");
+  o << "lfdem_steps_per_second " << steps_per_second << "\n";
+  family(o, "lfdem_workers", "gauge", "Simulation worker threads.");
+  o << "lfdem_workers " << workers << "\n";
+  family(o, "lfdem_workers_busy", "gauge", "Worker threads running a job.");
+  o << "lfdem_workers_busy " << running_here << "\n";
+  family(o, "lfdem_sse_watchers", "gauge", "Open /events streams.");
+  o << "lfdem_sse_watchers " << c.watchers.load() << "\n";
+
+  struct Counter {
+    const char* name;
+    const char* help;
+    std::uint64_t value;
+  };
+  const Counter counters[] = {
+      {"lfdem_http_requests_total", "HTTP requests served.", c.http_requests.load()},
+      {"lfdem_http_server_errors_total", "HTTP responses with status >= 500.",
+       c.http_errors.load()},
+      {"lfdem_jobs_submitted_total", "Jobs created by POST /v1/jobs.", c.jobs_submitted.load()},
+      {"lfdem_rows_written_total", "Time-series rows appended.", c.rows_written.load()},
+      {"lfdem_checkpoints_written_total", "Checkpoints committed.",
+       c.checkpoints_written.load()},
+      {"lfdem_checkpoints_skipped_total", "Checkpoints that failed validation on resume.",
+       c.checkpoints_skipped.load()},
+      {"lfdem_resumes_total", "Runs continued from a checkpoint.", c.resumes.load()},
+      {"lfdem_sse_refused_total", "/events requests refused for lack of a watcher slot.",
+       c.watchers_refused.load()},
+  };
+  for (const auto& k : counters) {
+    family(o, k.name, "counter", k.help);
+    o << k.name << " " << k.value << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace lfdem::server

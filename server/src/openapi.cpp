@@ -1,0 +1,183 @@
+// The OpenAPI 3.0 description of lfdemd's HTTP API, served at /v1/openapi.json.
+#include <nlohmann/json.hpp>
+
+#include "lfdem/server/routes.hpp"
+
+namespace lfdem::server {
+
+using nlohmann::json;
+
+namespace {
+
+json ref(const std::string& name) { return json{{"$ref", "#/components/schemas/" + name}}; }
+
+json content(const std::string& type, const json& schema) {
+  return json{{type, json{{"schema", schema}}}};
+}
+
+json problem_response(const std::string& why) {
+  return json{{"description", why}, {"content", content("application/problem+json", ref("Problem"))}};
+}
+
+json json_response(const std::string& why, const std::string& schema) {
+  return json{{"description", why}, {"content", content("application/json", ref(schema))}};
+}
+
+json param(const std::string& name, const std::string& in, const json& schema,
+           const std::string& description, bool required = false) {
+  return json{{"name", name}, {"in", in}, {"schema", schema},
+              {"description", description}, {"required", required || in == "path"}};
+}
+
+json id_param() { return param("id", "path", json{{"type", "string"}}, "Job id, e.g. j-000001"); }
+
+json errors(json responses, bool mutating) {
+  responses["400"] = problem_response("Invalid input; `field` names the offending field");
+  responses["404"] = problem_response("No such job");
+  if (mutating) {
+    responses["401"] = problem_response("Missing or invalid bearer token");
+    responses["409"] = problem_response("The job's state does not allow this");
+  }
+  return responses;
+}
+
+json action(const std::string& summary, bool with_body) {
+  json op{{"summary", summary},
+          {"parameters", json::array({id_param()})},
+          {"security", json::array({json{{"bearer", json::array()}}})},
+          {"responses", errors(json{{"200", json_response("The job after the change", "Job")}},
+                               true)}};
+  if (with_body)
+    op["requestBody"] = json{{"required", true},
+                             {"content", content("application/json", ref("Extend"))}};
+  return op;
+}
+
+json schemas() {
+  json num{{"type", "number"}};
+  json nnum{{"type", "number"}, {"nullable", true}};
+  json str{{"type", "string"}};
+  json nstr{{"type", "string"}, {"nullable", true}};
+  json s;
+  s["Problem"] = {{"type", "object"},
+                  {"description", "RFC 9457 problem details"},
+                  {"properties", {{"type", str}, {"title", str}, {"status", {{"type", "integer"}}},
+                                  {"detail", str}, {"field", str}}}};
+  s["Progress"] = {{"type", "object"},
+                   {"properties", {{"strain", num}, {"target_strain", num}, {"fraction", num},
+                                   {"eta_r", nnum}, {"wall_seconds", num},
+                                   {"seconds_left", nnum}, {"steps_per_second", num}}}};
+  s["Checkpoint"] = {{"type", "object"},
+                     {"properties", {{"strain", num}, {"file", str}, {"committed_at", str}}}};
+  s["Job"] = {
+      {"type", "object"},
+      {"properties",
+       {{"id", str}, {"name", str}, {"priority", {{"type", "integer"}}},
+        {"state", {{"type", "string"},
+                   {"enum", {"queued", "running", "paused", "completed", "failed", "cancelled"}}}},
+        {"spec", ref("RunSpec")}, {"spec_hash", str}, {"progress", ref("Progress")},
+        {"created_at", str}, {"started_at", nstr}, {"updated_at", str}, {"finished_at", nstr},
+        {"attempts", {{"type", "integer"}}},
+        {"checkpoints", {{"type", "array"}, {"items", ref("Checkpoint")}}}, {"error", nstr},
+        {"links", {{"type", "object"}, {"additionalProperties", str}}}}}};
+  s["JobPage"] = {{"type", "object"},
+                  {"properties", {{"jobs", {{"type", "array"}, {"items", ref("Job")}}},
+                                  {"next_cursor", nstr}}}};
+  s["RunSpec"] = {
+      {"type", "object"},
+      {"description",
+       "The run spec of `lfdem run` (configuration, control, strain, seed, model, integrator, "
+       "output incl. checkpoint_every_strain, analysis.discard_strain) plus optional name and "
+       "priority. configuration.file must be absolute."},
+      {"required", {"configuration", "control"}},
+      {"properties", {{"name", str}, {"priority", {{"type", "integer"}}},
+                      {"configuration", {{"type", "object"}}}, {"control", {{"type", "object"}}},
+                      {"strain", num}}},
+      {"additionalProperties", true}};
+  s["Timeseries"] = {{"type", "object"},
+                     {"properties", {{"columns", {{"type", "array"}, {"items", str}}},
+                                     {"rows", {{"type", "array"},
+                                               {"items", {{"type", "array"}, {"items", nnum}}}}}}}};
+  s["Estimate"] = {{"type", "object"},
+                   {"properties", {{"mean", nnum}, {"std_error", nnum},
+                                   {"samples", {{"type", "integer"}}},
+                                   {"batches", {{"type", "integer"}}}}}};
+  s["Result"] = {{"type", "object"},
+                 {"properties", {{"id", str}, {"state", str}, {"final", {{"type", "boolean"}}},
+                                 {"discard_strain", num}, {"method", str},
+                                 {"window", {{"type", "object"}}},
+                                 {"quantities", {{"type", "object"},
+                                                 {"additionalProperties", ref("Estimate")}}},
+                                 {"links", {{"type", "object"}}}}}};
+  s["Extend"] = {{"type", "object"}, {"required", {"strain"}}, {"properties", {{"strain", num}}}};
+  return s;
+}
+
+}  // namespace
+
+std::string openapi_document(const std::string& version) {
+  json paths;
+  json submit{{"summary", "Submit a run"},
+              {"parameters", json::array({param("Idempotency-Key", "header", json{{"type", "string"}},
+                                                "A retried submit with the same key returns the first job")})},
+              {"security", json::array({json{{"bearer", json::array()}}})},
+              {"requestBody", {{"required", true}, {"content", content("application/json", ref("RunSpec"))}}},
+              {"responses", errors(json{{"202", json_response("Queued; Location names the job", "Job")},
+                                        {"200", json_response("Idempotent replay: the first job", "Job")},
+                                        {"413", problem_response("Body too large")}},
+                                   true)}};
+  json list{{"summary", "List jobs"},
+            {"parameters", json::array({param("state", "query", json{{"type", "string"}}, "Filter by state"),
+                                        param("limit", "query", json{{"type", "integer"}, {"minimum", 1}, {"maximum", 1000}}, "Page size"),
+                                        param("cursor", "query", json{{"type", "string"}}, "next_cursor of the previous page")})},
+            {"responses", errors(json{{"200", json_response("A page of jobs", "JobPage")}}, false)}};
+  paths["/v1/jobs"] = {{"post", submit}, {"get", list}};
+  paths["/v1/jobs/{id}"] = {{"get", {{"summary", "One job"}, {"parameters", json::array({id_param()})},
+                                     {"responses", errors(json{{"200", json_response("The job", "Job")}}, false)}}}};
+  json ts_ok{{"description", "Rows with strain first"},
+             {"content", {{"application/json", {{"schema", ref("Timeseries")}}},
+                          {"text/csv", {{"schema", {{"type", "string"}}}}}}}};
+  paths["/v1/jobs/{id}/timeseries"] = {{"get", {
+      {"summary", "The time series, while running and after"},
+      {"parameters", json::array({id_param(),
+                                  param("columns", "query", json{{"type", "string"}}, "Comma-separated column names"),
+                                  param("from_strain", "query", json{{"type", "number"}}, "Rows with strain >= this"),
+                                  param("format", "query", json{{"type", "string"}, {"enum", {"json", "csv"}}}, "json (default) or csv")})},
+      {"responses", errors(json{{"200", ts_ok}}, false)}}}};
+  paths["/v1/jobs/{id}/result"] = {{"get", {
+      {"summary", "Steady-state means and batch-means standard errors over strain >= analysis.discard_strain"},
+      {"parameters", json::array({id_param()})},
+      {"responses", errors(json{{"200", json_response("Estimates and file links", "Result")}}, false)}}}};
+  paths["/v1/jobs/{id}/files/{name}"] = {{"get", {
+      {"summary", "Download results.h5 or a checkpoint file of the job"},
+      {"parameters", json::array({id_param(), param("name", "path", json{{"type", "string"}}, "results.h5 or ckpt-*.h5")})},
+      {"responses", errors(json{{"200", {{"description", "The HDF5 file"},
+                                         {"content", {{"application/x-hdf5", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}}}}, false)}}}};
+  paths["/v1/jobs/{id}/cancel"] = {{"post", action("Cancel a queued, running or paused job", false)}};
+  paths["/v1/jobs/{id}/pause"] = {{"post", action("Checkpoint and stop a job; it keeps its place", false)}};
+  paths["/v1/jobs/{id}/resume"] = {{"post", action("Queue a paused job again", false)}};
+  paths["/v1/jobs/{id}/extend"] = {{"post", action("Continue a completed job to a larger total strain", true)}};
+  paths["/v1/jobs/{id}/events"] = {{"get", {
+      {"summary", "Server-sent events: `progress` with the job document, then `end`"},
+      {"parameters", json::array({id_param()})},
+      {"responses", errors(json{{"200", {{"description", "text/event-stream"},
+                                         {"content", {{"text/event-stream", {{"schema", {{"type", "string"}}}}}}}}},
+                                {"503", problem_response("Too many open event streams")}}, false)}}}};
+  paths["/healthz"] = {{"get", {{"summary", "Liveness"},
+                                {"responses", {{"200", {{"description", "ok"}}}, {"503", {{"description", "stopping"}}}}}}}};
+  paths["/metrics"] = {{"get", {{"summary", "Prometheus metrics: jobs by state, steps/s, queue length"},
+                                {"responses", {{"200", {{"description", "text/plain; version=0.0.4"},
+                                                        {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}}}}}}};
+  paths["/v1/openapi.json"] = {{"get", {{"summary", "This document"},
+                                        {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}}}};
+  json doc{{"openapi", "3.0.3"},
+           {"info", {{"title", "lfdemd job service"}, {"version", version},
+                     {"description", "Submit LF-DEM runs, follow them, fetch their results."}}},
+           {"servers", json::array({json{{"url", "http://127.0.0.1:8080"}}})},
+           {"paths", paths},
+           {"components", {{"schemas", schemas()},
+                           {"securitySchemes", {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}}}}}}};
+  return doc.dump(2);
+}
+
+}  // namespace lfdem::server

@@ -1,0 +1,26 @@
+// Shared by the route files (private to server/src): response helpers and the installers of
+// the route groups. Same thread-safety as routes.hpp.
+#pragma once
+
+#include <httplib.h>
+
+#include <nlohmann/json.hpp>
+
+#include "lfdem/server/problem.hpp"
+#include "lfdem/server/routes.hpp"
+
+namespace lfdem::server {
+
+void send_problem(httplib::Response& res, const Problem& p);
+void send_json(httplib::Response& res, int status, const nlohmann::json& doc);
+// Checks the bearer token; on failure sends 401 and returns false.
+bool authorized(const httplib::Request& req, httplib::Response& res, const RouteConfig& cfg);
+
+// /healthz, /metrics, /v1/openapi.json, and the error, exception and logging hooks.
+void install_service_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+                            Counters& counters, const RouteConfig& cfg);
+// GET /v1/jobs/{id}/events (server-sent events).
+void install_event_route(httplib::Server& http, JobService& service, ControlBoard& board,
+                         Counters& counters, const RouteConfig& cfg);
+
+}  // namespace lfdem::server

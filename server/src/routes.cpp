@@ -1,0 +1,169 @@
+// The job routes of lfdemd and the plumbing every route shares.
+#include "lfdem/server/routes.hpp"
+
+#include <httplib.h>
+
+#include <fstream>
+#include <memory>
+
+#include "lfdem/server/control_board.hpp"
+#include "lfdem/server/job_service.hpp"
+#include "lfdem/server/metrics.hpp"
+#include "route_helpers.hpp"
+
+namespace lfdem::server {
+
+using nlohmann::json;
+
+void send_problem(httplib::Response& res, const Problem& p) {
+  res.status = p.status;
+  if (p.status == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"lfdemd\"");
+  if (p.status == 503 || p.status == 429) res.set_header("Retry-After", "2");
+  res.set_content(p.to_json().dump(), "application/problem+json");
+}
+
+void send_json(httplib::Response& res, int status, const json& doc) {
+  res.status = status;
+  res.set_content(doc.dump(), "application/json");
+}
+
+bool authorized(const httplib::Request& req, httplib::Response& res, const RouteConfig& cfg) {
+  if (cfg.token.empty()) return true;
+  const std::string expected = "Bearer " + cfg.token;
+  const std::string got = req.get_header_value("Authorization");
+  // Compare in constant time: the length is not secret, the content is.
+  bool same = got.size() == expected.size();
+  unsigned char diff = 0;
+  for (std::size_t i = 0; same && i < got.size(); ++i)
+    diff |= static_cast<unsigned char>(got[i] ^ expected[i]);
+  if (same && diff == 0) return true;
+  send_problem(res, Problem::unauthorized(got.empty() ? "this route needs a bearer token"
+                                                      : "the bearer token is not valid"));
+  return false;
+}
+
+namespace {
+
+template <class T, class F>
+void reply(httplib::Response& res, const Outcome<T>& out, int status, F&& render) {
+  if (!out.ok())
+    send_problem(res, out.problem());
+  else
+    render(res, status, out.value());
+}
+
+void reply_json(httplib::Response& res, const Outcome<json>& out, int status = 200) {
+  reply(res, out, status, [](httplib::Response& r, int s, const json& j) { send_json(r, s, j); });
+}
+
+// The JSON body of a request, or a 400 naming `field`.
+Outcome<json> body_json(const httplib::Request& req, const std::string& field, bool allow_empty) {
+  if (req.body.empty() && allow_empty) return json::object();
+  json j = json::parse(req.body, nullptr, false);
+  if (j.is_discarded()) return Problem::bad_request("the request body is not valid JSON", field);
+  return j;
+}
+
+void serve_file(httplib::Response& res, const std::string& path, const std::string& name) {
+  auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
+  in->seekg(0, std::ios::end);
+  const std::streamoff size = in->tellg();
+  in->seekg(0);
+  if (!*in || size < 0) return send_problem(res, Problem::internal("cannot read " + name));
+  res.status = 200;
+  res.set_header("Content-Disposition", "attachment; filename=\"" + name + "\"");
+  res.set_content_provider(
+      static_cast<size_t>(size), "application/x-hdf5",
+      [in](size_t offset, size_t length, httplib::DataSink& sink) {
+        char buf[64 * 1024];
+        in->seekg(static_cast<std::streamoff>(offset));
+        const size_t n = std::min(length, sizeof buf);
+        in->read(buf, static_cast<std::streamsize>(n));
+        const auto got = in->gcount();
+        if (got <= 0) return false;
+        return sink.write(buf, static_cast<size_t>(got));
+      });
+}
+
+}  // namespace
+
+void install_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+                    Counters& counters, const RouteConfig& cfg) {
+  const std::string id_re = "([A-Za-z0-9_.-]+)";
+  install_service_routes(http, service, board, counters, cfg);
+  install_event_route(http, service, board, counters, cfg);
+
+  http.Post("/v1/jobs", [&service, cfg](const httplib::Request& req, httplib::Response& res) {
+    if (!authorized(req, res, cfg)) return;
+    auto body = body_json(req, "spec", false);
+    if (!body.ok()) return send_problem(res, body.problem());
+    std::optional<std::string> key;
+    if (req.has_header("Idempotency-Key")) {
+      key = req.get_header_value("Idempotency-Key");
+      if (key->empty() || key->size() > 200)
+        return send_problem(
+            res, Problem::bad_request("Idempotency-Key must be 1 to 200 characters",
+                                      "Idempotency-Key"));
+    }
+    auto out = service.submit(body.value(), key);
+    if (!out.ok()) return send_problem(res, out.problem());
+    const json& job = out->job;
+    res.set_header("Location", "/v1/jobs/" + job["id"].get<std::string>());
+    if (!out->created) res.set_header("Idempotent-Replayed", "true");
+    send_json(res, out->created ? 202 : 200, job);
+  });
+
+  http.Get("/v1/jobs", [&service](const httplib::Request& req, httplib::Response& res) {
+    reply_json(res, service.list(req.get_param_value("state"), req.get_param_value("limit"),
+                                 req.get_param_value("cursor")));
+  });
+
+  http.Get("/v1/jobs/" + id_re, [&service](const httplib::Request& req, httplib::Response& res) {
+    reply_json(res, service.get(req.matches[1]));
+  });
+
+  http.Get("/v1/jobs/" + id_re + "/timeseries",
+           [&service](const httplib::Request& req, httplib::Response& res) {
+             const std::string format =
+                 req.has_param("format") ? req.get_param_value("format") : "json";
+             if (format != "json" && format != "csv")
+               return send_problem(res, Problem::bad_request("format must be json or csv",
+                                                             "format"));
+             auto t = service.timeseries(req.matches[1], req.get_param_value("columns"),
+                                         req.get_param_value("from_strain"));
+             if (!t.ok()) return send_problem(res, t.problem());
+             res.status = 200;
+             if (format == "csv")
+               res.set_content(t->to_csv(), "text/csv");
+             else
+               res.set_content(t->to_json().dump(), "application/json");
+           });
+
+  http.Get("/v1/jobs/" + id_re + "/result",
+           [&service](const httplib::Request& req, httplib::Response& res) {
+             reply_json(res, service.result(req.matches[1]));
+           });
+
+  http.Get("/v1/jobs/" + id_re + "/files/([^/]+)",
+           [&service](const httplib::Request& req, httplib::Response& res) {
+             const std::string name = req.matches[2];
+             auto path = service.file_path(req.matches[1], name);
+             if (!path.ok()) return send_problem(res, path.problem());
+             serve_file(res, path.value(), name);
+           });
+
+  http.Post("/v1/jobs/" + id_re + "/(cancel|pause|resume|extend)",
+            [&service, cfg](const httplib::Request& req, httplib::Response& res) {
+              if (!authorized(req, res, cfg)) return;
+              const std::string id = req.matches[1];
+              const std::string action = req.matches[2];
+              if (action == "cancel") return reply_json(res, service.cancel(id));
+              if (action == "pause") return reply_json(res, service.pause(id));
+              if (action == "resume") return reply_json(res, service.resume(id));
+              auto body = body_json(req, "strain", false);
+              if (!body.ok()) return send_problem(res, body.problem());
+              reply_json(res, service.extend(id, body.value()));
+            });
+}
+
+}  // namespace lfdem::server

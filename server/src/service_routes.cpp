@@ -1,0 +1,91 @@
+// /healthz, /metrics, /v1/openapi.json and the hooks every request passes through.
+#include <exception>
+
+#include "lfdem/server/control_board.hpp"
+#include "lfdem/server/job_service.hpp"
+#include "lfdem/server/metrics.hpp"
+#include "route_helpers.hpp"
+
+namespace lfdem::server {
+
+using nlohmann::json;
+
+namespace {
+
+Problem problem_for_status(int status, const httplib::Request& req) {
+  Problem p;
+  p.status = status;
+  switch (status) {
+    case 404:
+      p.title = "Not found";
+      p.detail = "no route " + req.method + " " + req.path;
+      break;
+    case 405:
+      p.title = "Method not allowed";
+      p.detail = req.method + " is not allowed on " + req.path;
+      break;
+    case 413:
+      p.title = "Payload too large";
+      p.detail = "the request body exceeds the server's limit";
+      p.field = "body";
+      break;
+    case 414:
+      p.title = "URI too long";
+      p.detail = "the request target is too long";
+      break;
+    default:
+      p.title = status >= 500 ? "Internal error" : "Bad request";
+      p.detail = "the request could not be served";
+  }
+  return p;
+}
+
+}  // namespace
+
+void install_service_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+                            Counters& counters, const RouteConfig& cfg) {
+  httplib::Server::HandlerWithResponse on_error = [](const httplib::Request& req,
+                                                      httplib::Response& res) {
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    send_problem(res, problem_for_status(res.status, req));
+    return httplib::Server::HandlerResponse::Handled;
+  };
+  http.set_error_handler(on_error);
+  http.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+        std::string what = "unexpected error";
+        try {
+          if (ep) std::rethrow_exception(ep);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        send_problem(res, Problem::internal(what));
+      });
+  http.set_logger([&counters](const httplib::Request&, const httplib::Response& res) {
+    counters.http_requests++;
+    if (res.status >= 500) counters.http_errors++;
+  });
+
+  http.Get("/healthz", [&board, cfg](const httplib::Request&, httplib::Response& res) {
+    const bool stopping = board.stopping();
+    send_json(res, stopping ? 503 : 200,
+              json{{"status", stopping ? "stopping" : "ok"},
+                   {"version", cfg.version},
+                   {"workers", cfg.workers},
+                   {"running", board.running_count()}});
+  });
+
+  http.Get("/metrics", [&service, cfg](const httplib::Request&, httplib::Response& res) {
+    res.status = 200;
+    res.set_content(service.metrics_text(cfg.workers), "text/plain; version=0.0.4");
+  });
+
+  const std::string openapi = openapi_document(cfg.version);
+  http.Get("/v1/openapi.json", [openapi](const httplib::Request&, httplib::Response& res) {
+    res.status = 200;
+    res.set_content(openapi, "application/json");
+  });
+}
+
+}  // namespace lfdem::server

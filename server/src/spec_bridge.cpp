@@ -1,0 +1,79 @@
+// Submitted bodies and stored specs through lfdem_spec.
+#include "lfdem/server/spec_bridge.hpp"
+
+#include <filesystem>
+#include <limits>
+
+#include "lfdem/run_spec.hpp"
+
+namespace lfdem::server {
+namespace {
+
+using nlohmann::json;
+
+SpecParseOptions daemon_options() {
+  SpecParseOptions o;
+  o.extra_top_level_keys = {"name", "priority"};
+  return o;
+}
+
+Problem spec_problem(const SpecError& e) {
+  return Problem::bad_request(e.message, e.field.empty() ? "spec" : e.field);
+}
+
+}  // namespace
+
+Outcome<Submission> check_submission(const json& body) {
+  if (!body.is_object()) return Problem::bad_request("the body must be a JSON object", "spec");
+  Submission sub;
+  if (body.contains("name")) {
+    if (!body["name"].is_string()) return Problem::bad_request("name must be a string", "name");
+    sub.name = body["name"].get<std::string>();
+    if (sub.name.size() > 200)
+      return Problem::bad_request("name must be at most 200 characters", "name");
+  }
+  if (body.contains("priority")) {
+    const json& p = body["priority"];
+    if (!p.is_number_integer() || p.get<long long>() < -1000000 || p.get<long long>() > 1000000)
+      return Problem::bad_request("priority must be an integer in [-1000000, 1000000]",
+                                  "priority");
+    sub.priority = static_cast<int>(p.get<long long>());
+  }
+  auto conf = body.find("configuration");
+  if (conf != body.end() && conf->is_object()) {
+    auto file = conf->find("file");
+    if (file != conf->end() && file->is_string() &&
+        std::filesystem::path(file->get<std::string>()).is_relative())
+      return Problem::bad_request(
+          "configuration.file must be an absolute path when submitted to the daemon "
+          "(lfdemctl resolves it against the spec file's directory)",
+          "configuration.file");
+  }
+  auto parsed = parse_run_spec(body, daemon_options());
+  if (!parsed.ok()) return spec_problem(parsed.error);
+  sub.spec_text = parsed.value->canonical.dump();
+  sub.target_strain = parsed.value->run.target_strain;
+  return sub;
+}
+
+Outcome<RunPlan> plan_run(const std::string& spec_text) {
+  auto parsed = parse_run_spec_text(spec_text, daemon_options());
+  if (!parsed.ok()) return spec_problem(parsed.error);
+  RunPlan plan;
+  plan.config = parsed.value->run;
+  plan.checkpoint_every_strain = parsed.value->checkpoint_every_strain;
+  plan.discard_strain = parsed.value->discard_strain;
+  if (!(plan.checkpoint_every_strain > 0))
+    plan.checkpoint_every_strain = std::numeric_limits<double>::infinity();
+  return plan;
+}
+
+Outcome<Configuration> initial_configuration(const std::string& spec_text) {
+  auto parsed = parse_run_spec_text(spec_text, daemon_options());
+  if (!parsed.ok()) return spec_problem(parsed.error);
+  auto conf = build_configuration(*parsed.value);
+  if (!conf.ok()) return spec_problem(conf.error);
+  return *conf.value;
+}
+
+}  // namespace lfdem::server
