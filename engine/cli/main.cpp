@@ -1,0 +1,46 @@
+// lfdem: run one LF-DEM simulation in the foreground, or generate a configuration.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace {
+
+const char* kUsage =
+    "usage:\n"
+    "  lfdem run SPEC.json --out DIR\n"
+    "      Run the simulation described by the JSON run spec. Writes DIR/spec.json (the spec\n"
+    "      with every default filled in) and DIR/timeseries.csv (one row per output point,\n"
+    "      the first at strain 0, flushed as it goes). Progress goes to stderr.\n"
+    "  lfdem generate --particles N --phi PHI [--size-ratio D] [--large-fraction Z]\n"
+    "                 [--seed S] -o CONF.dat\n"
+    "      Write a random bidisperse configuration without overlaps, in the reference code's\n"
+    "      text format (defaults: size ratio 3, large fraction 0.5, seed 1).\n"
+    "  lfdem --help | --version\n"
+    "\n"
+    "Exit status: 0 success, 1 the run failed, 2 bad usage or a rejected spec.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::fputs(kUsage, stderr);
+    return lfdem::cli::kExitUsage;
+  }
+  const std::string cmd = args.front();
+  args.erase(args.begin());
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    std::fputs(kUsage, stdout);
+    return lfdem::cli::kExitOk;
+  }
+  if (cmd == "--version") {
+    std::printf("lfdem %s\n", LFDEM_VERSION);
+    return lfdem::cli::kExitOk;
+  }
+  if (cmd == "run") return lfdem::cli::run_command(args);
+  if (cmd == "generate") return lfdem::cli::generate_command(args);
+  std::fprintf(stderr, "error: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+  return lfdem::cli::kExitUsage;
+}

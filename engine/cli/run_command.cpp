@@ -1,0 +1,174 @@
+// lfdem run SPEC.json --out DIR: one simulation in the foreground.
+//
+// Everything that can reject the spec (parsing, the configuration file, the Simulation's own
+// checks) happens before DIR is touched, so a rejected spec leaves no output behind.
+// One output point can take longer than the progress interval for large N, so progress is
+// reported by a second thread on a timer; it only reads the latest row under a mutex.
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "lfdem/run_spec.hpp"
+#include "lfdem/simulation.hpp"
+#include "lfdem/timeseries_csv.hpp"
+
+namespace lfdem::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The latest row and the wall time it arrived, shared with the reporter thread.
+class ProgressBoard {
+ public:
+  explicit ProgressBoard(double target) : target_(target), start_(Clock::now()) {}
+
+  void post(const Sample& s) {
+    std::lock_guard<std::mutex> lock(m_);
+    last_ = s;
+    last_at_ = Clock::now();
+  }
+
+  void finish() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      done_ = true;
+    }
+    cv_.notify_all();
+  }
+
+  // Prints one line every `period` until finish().
+  void report_until_done(std::chrono::milliseconds period) {
+    std::unique_lock<std::mutex> lock(m_);
+    while (!cv_.wait_for(lock, period, [this] { return done_; })) print_locked();
+  }
+
+  void print_final() {
+    std::lock_guard<std::mutex> lock(m_);
+    print_locked();
+  }
+
+ private:
+  void print_locked() const {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double at = std::chrono::duration<double>(last_at_ - start_).count();
+    // The engine reports only at output points, so the rate is measured up to the latest row;
+    // a long gap since that row is said so rather than hidden.
+    char rate[32] = "-";
+    if (last_.steps > 0 && at > 0) std::snprintf(rate, sizeof rate, "%.1f", last_.steps / at);
+    char age[48] = "";
+    if (elapsed - at > 2.5) std::snprintf(age, sizeof age, "  (last output %.0f s ago)", elapsed - at);
+    std::fprintf(stderr, "strain %.6g / %.6g  eta_r %.6g  steps/s %s  elapsed %.1f s%s\n",
+                 last_.strain, target_, last_.eta_r, rate, elapsed, age);
+    std::fflush(stderr);
+  }
+
+  const double target_;
+  const Clock::time_point start_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  Sample last_;
+  Clock::time_point last_at_ = start_;
+  bool done_ = false;
+};
+
+int spec_error(const SpecError& e) {
+  std::fprintf(stderr, "error: %s: %s\n", e.field.c_str(), e.reason.c_str());
+  return kExitUsage;
+}
+
+int failed(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  return kExitFailed;
+}
+
+// Runs the simulation to its target strain, writing rows to `csv` and posting them to `board`.
+int run_loop(Simulation& sim, TimeseriesCsvWriter& csv, ProgressBoard& board,
+             const std::string& csv_path) {
+  Sample row;
+  Status st = sim.sample_now(row);
+  if (!st.ok) return failed("at strain 0: " + st.message);
+  if (!csv.write(row)) return failed("cannot write " + csv_path);
+  board.post(row);
+  while (!sim.finished()) {
+    st = sim.advance(row);
+    if (!st.ok) return failed("at strain " + std::to_string(sim.strain()) + ": " + st.message);
+    if (!csv.write(row)) return failed("cannot write " + csv_path);
+    board.post(row);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_command(const std::vector<std::string>& args) {
+  const ParsedArgs a = parse_args(args, {"--out", "-o"});
+  if (!a.error.empty() || a.positional.size() != 1 || a.flags.size() != 1) {
+    std::fprintf(stderr, "error: %s\nusage: lfdem run SPEC.json --out DIR\n",
+                 !a.error.empty() ? a.error.c_str() : "expected one SPEC.json and --out DIR");
+    return kExitUsage;
+  }
+  const std::string out_dir = a.flags.begin()->second;
+  const SpecResult<RunSpec> parsed = load_run_spec_file(a.positional[0]);
+  if (!parsed.ok()) return spec_error(parsed.error);
+  const RunSpec& spec = *parsed.value;
+
+  if (spec.configuration.kind == ConfigurationSource::Kind::Generate)
+    std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n",
+                 spec.configuration.generate.particles, spec.configuration.generate.phi,
+                 spec.configuration.generate.size_ratio,
+                 static_cast<unsigned long long>(spec.configuration.generate.seed));
+  const SpecResult<Configuration> conf = build_configuration(spec);
+  if (!conf.ok()) return spec_error(conf.error);
+
+  std::unique_ptr<Simulation> sim;
+  try {
+    sim = std::make_unique<Simulation>(spec.run, *conf.value);
+  } catch (const std::invalid_argument& e) {
+    // The engine's messages start with the field path, like the spec's.
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    return failed(e.what());
+  }
+
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) return failed("cannot create " + out_dir + ": " + ec.message());
+  const std::string spec_path = (fs::path(out_dir) / "spec.json").string();
+  {
+    std::ofstream f(spec_path);
+    f << spec.canonical.dump(2) << '\n';
+    if (!f) return failed("cannot write " + spec_path);
+  }
+  const std::string csv_path = (fs::path(out_dir) / "timeseries.csv").string();
+  std::ofstream csv_file(csv_path);
+  if (!csv_file) return failed("cannot write " + csv_path);
+  TimeseriesCsvWriter csv(csv_file);
+
+  std::fprintf(stderr, "running to strain %.6g (spec %s), writing %s\n", spec.run.target_strain,
+               spec_hash(spec).c_str(), csv_path.c_str());
+  ProgressBoard board(spec.run.target_strain);
+  std::thread reporter([&board] { board.report_until_done(std::chrono::seconds(2)); });
+  int rc = kExitFailed;
+  try {
+    rc = run_loop(*sim, csv, board, csv_path);
+  } catch (const std::exception& e) {
+    rc = failed(e.what());
+  }
+  board.finish();
+  reporter.join();
+  board.print_final();
+  return rc;
+}
+
+}  // namespace lfdem::cli
