@@ -46,6 +46,27 @@ inline Vec3 normal_spring_on_i(double kn, double abar, double xi, const Vec3& n)
   return kn * abar * abar * xi * n;
 }
 
+// Coulomb friction on the tangential stretch (spec §4.3-4.4): projects the stretch onto the
+// tangent plane of n, then caps |F_t| = k_t abar |stretch| at mu f_n, f_n = -k_n abar^2 xi (the
+// spring load only). Returns true when the contact slides. With mu = 0 the stretch is zeroed.
+inline bool coulomb_limit(Vec3& stretch, const Vec3& n, double xi, double kn, double kt, double mu,
+                          double ai, double aj) {
+  stretch -= stretch.dot(n) * n;
+  if (mu <= 0) {
+    stretch.setZero();
+    return true;
+  }
+  const double abar = 0.5 * (ai + aj);
+  const double fn = -kn * abar * abar * xi;
+  const double ft = kt * abar * stretch.norm();
+  const double limit = mu * fn;
+  if (ft > limit) {
+    stretch *= ft > 0 ? limit / ft : 0.0;
+    return true;
+  }
+  return false;
+}
+
 // Double-layer repulsion on i (spec §5): -F (a_i a_j/(a_i+a_j)) exp(-h/lambda) n for h > 0,
 // capped at the contact value for h <= 0. h is the dimensional gap r - a_i - a_j.
 inline Vec3 repulsion_on_i(double amplitude, double debye, double ai, double aj, double h,

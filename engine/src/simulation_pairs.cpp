@@ -19,25 +19,9 @@ void SimulationImpl::update_pair_geometry(Pair& p) const {
 
 namespace {
 
-// Coulomb friction on the tangential stretch (spec §4.3-4.4), after projecting it onto the
-// tangent plane of the new normal.
 void apply_coulomb(Pair& p, const ModelParams& m, double ai, double aj) {
-  p.stretch -= p.stretch.dot(p.n) * p.n;
-  if (m.friction <= 0) {
-    p.stretch.setZero();
-    p.contact = detail::kSliding;
-    return;
-  }
-  const double abar = 0.5 * (ai + aj);
-  const double fn = -m.kn * abar * abar * p.xi;  // spring load only
-  const double ft = m.kt * abar * p.stretch.norm();
-  const double limit = m.friction * fn;
-  if (ft > limit) {
-    p.stretch *= (ft > 0 ? limit / ft : 0.0);
-    p.contact = detail::kSliding;
-  } else {
-    p.contact = detail::kStatic;
-  }
+  const bool sliding = detail::coulomb_limit(p.stretch, p.n, p.xi, m.kn, m.kt, m.friction, ai, aj);
+  p.contact = sliding ? detail::kSliding : detail::kStatic;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include <cholmod.h>
 
+#include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "solver.hpp"
 
@@ -9,7 +11,12 @@ namespace {
 
 class CholmodSolver final : public SymmetricSolver {
  public:
-  CholmodSolver() { cholmod_start(&common_); }
+  CholmodSolver() {
+    cholmod_start(&common_);
+    if (const char* m = std::getenv("LFDEM_CHOLMOD")) {
+      if (std::string(m) == "simplicial") common_.supernodal = CHOLMOD_SIMPLICIAL;
+    }
+  }
   ~CholmodSolver() override {
     release();
     if (Y_) cholmod_free_dense(&Y_, &common_);

@@ -1,0 +1,72 @@
+// Engine benchmark: wall seconds and steps per strain unit for paper-like systems
+// (phi = 0.57, delta = 3, zeta = 0.5, sigma/sigma0 = 10) at N = 200, 500, 1000.
+// Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lfdem/configuration.hpp"
+#include "lfdem/simulation.hpp"
+
+namespace {
+
+std::vector<int> parse_list(const char* s) {
+  std::vector<int> v;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) v.push_back(std::atoi(item.c_str()));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double strain = 0.2, stress = 10;
+  std::vector<int> sizes = {200, 500, 1000};
+  for (int k = 1; k < argc; ++k) {
+    if (!std::strcmp(argv[k], "--strain") && k + 1 < argc) strain = std::atof(argv[++k]);
+    else if (!std::strcmp(argv[k], "--stress") && k + 1 < argc) stress = std::atof(argv[++k]);
+    else if (!std::strcmp(argv[k], "--particles") && k + 1 < argc) sizes = parse_list(argv[++k]);
+    else {
+      std::fprintf(stderr, "usage: lfdem_bench [--strain S] [--particles N,...] [--stress X]\n");
+      return 2;
+    }
+  }
+  std::printf("%8s %10s %14s %14s %10s %10s\n", "N", "strain", "wall_s/strain", "steps/strain",
+              "eta_r", "min_gap");
+  for (int n : sizes) {
+    lfdem::GenerateParams g;
+    g.particles = n;
+    g.phi = 0.57;
+    g.size_ratio = 3;
+    g.large_fraction = 0.5;
+    g.seed = 1;
+    const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
+    lfdem::RunConfig cfg;
+    cfg.control = {lfdem::ControlMode::Stress, stress};
+    cfg.model.kn = lfdem::default_kn(cfg.control);
+    cfg.model.kt = cfg.model.kn / 2;
+    cfg.target_strain = strain;
+    cfg.output.every_strain = 0.01;
+    lfdem::Simulation sim(cfg, conf);
+    lfdem::Sample s;
+    sim.sample_now(s);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!sim.finished()) {
+      const lfdem::Status st = sim.advance(s);
+      if (!st.ok) {
+        std::fprintf(stderr, "N=%d: %s\n", n, st.message.c_str());
+        return 1;
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%8d %10.3g %14.4g %14.4g %10.4g %10.4g\n", n, strain, wall / strain,
+                s.steps / strain, s.eta_r, s.min_gap);
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,133 @@
+// Identities of the assembled system (spec §13) and the solver against a dense reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lfdem/configuration.hpp"
+#include "simulation_impl.hpp"
+
+namespace {
+
+lfdem::Configuration dense_configuration(int n, double phi, double delta, std::uint64_t seed) {
+  lfdem::GenerateParams g;
+  g.particles = n;
+  g.phi = phi;
+  g.size_ratio = delta;
+  g.large_fraction = 0.5;
+  g.seed = seed;
+  return lfdem::generate_bidisperse(g);
+}
+
+lfdem::RunConfig stress_run(double stress) {
+  lfdem::RunConfig cfg;
+  cfg.control = {lfdem::ControlMode::Stress, stress};
+  cfg.model.kn = 2000;
+  cfg.model.kt = 1000;
+  cfg.target_strain = 0.05;
+  cfg.output.every_strain = 0.01;
+  return cfg;
+}
+
+TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
+  lfdem::SimulationImpl sim(stress_run(1), dense_configuration(60, 0.55, 1.4, 7));
+  ASSERT_GT(sim.pairs().size(), 40u);
+  const Eigen::MatrixXd R = sim.assemble_for_test().to_dense();
+  EXPECT_LT((R - R.transpose()).norm(), 1e-12 * R.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(R);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0);
+}
+
+TEST(System, CholmodSolveMatchesDenseSolve) {
+  lfdem::SimulationImpl sim(stress_run(1), dense_configuration(60, 0.55, 1.4, 3));
+  const lfdem::detail::SymBlockMatrix& R = sim.assemble_for_test();
+  auto chol = lfdem::detail::make_cholmod_solver();
+  auto dense = lfdem::detail::make_dense_solver();
+  std::string err;
+  ASSERT_TRUE(chol->factor(R, true, &err)) << err;
+  ASSERT_TRUE(dense->factor(R, true, &err)) << err;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(R.dimension(), 3);
+  Eigen::MatrixXd xc, xd;
+  chol->solve(B, xc);
+  dense->solve(B, xd);
+  EXPECT_LT((xc - xd).norm(), 1e-9 * xd.norm());
+  // Refactorising the same pattern reuses the symbolic analysis.
+  ASSERT_TRUE(chol->factor(R, false, &err));
+  EXPECT_EQ(chol->analyses(), 1);
+}
+
+TEST(System, CholmodAndDenseRunsGiveTheSameTimeSeries) {
+  const lfdem::Configuration conf = dense_configuration(30, 0.5, 1.4, 11);
+  lfdem::RunConfig cfg = stress_run(2);
+  cfg.target_strain = 0.02;
+  lfdem::SimulationImpl a(cfg, conf), b(cfg, conf);
+  b.use_dense_solver();
+  lfdem::Sample sa, sb;
+  while (!a.finished()) {
+    ASSERT_TRUE(a.advance(sa).ok);
+    ASSERT_TRUE(b.advance(sb).ok);
+    EXPECT_NEAR(sa.eta_r, sb.eta_r, 1e-8 * std::abs(sb.eta_r));
+    EXPECT_NEAR(sa.N2, sb.N2, 1e-7 * std::abs(sb.eta_r));
+  }
+}
+
+TEST(System, SymbolicAnalysisIsReusedWhileThePatternHolds) {
+  lfdem::RunConfig cfg = stress_run(1);
+  cfg.target_strain = 0.01;
+  cfg.output.every_strain = 0.01;
+  lfdem::SimulationImpl sim(cfg, dense_configuration(60, 0.5, 1.4, 5));
+  lfdem::Sample s;
+  ASSERT_TRUE(sim.advance(s).ok);
+  ASSERT_GT(s.steps, 5);
+  // Two solves per step plus the sample; far fewer analyses than factorisations.
+  EXPECT_LT(sim.solver_analyses(), s.steps);
+}
+
+TEST(System, EmptyBoxHasSolventViscosity) {
+  lfdem::Configuration c;
+  c.box = {40, 40, 40};
+  c.positions = {{5, 5, 5}, {25, 25, 25}};
+  c.radii = {1, 1};
+  for (auto mode : {lfdem::ControlMode::Stress, lfdem::ControlMode::Rate}) {
+    lfdem::RunConfig cfg = stress_run(3);
+    cfg.control.mode = mode;
+    lfdem::SimulationImpl sim(cfg, c);
+    lfdem::Sample s;
+    ASSERT_TRUE(sim.sample_now(s).ok);
+    EXPECT_NEAR(s.eta_r, 1.0, 1e-12);
+    EXPECT_NEAR(s.N1, 0.0, 1e-12);
+    EXPECT_NEAR(s.pressure, 0.0, 1e-12);
+    EXPECT_NEAR(s.eta_hydro, 1.0, 1e-12);
+  }
+}
+
+TEST(System, StressControlImposesTheStress) {
+  lfdem::SimulationImpl sim(stress_run(4), dense_configuration(60, 0.55, 1.4, 2));
+  lfdem::Sample s;
+  ASSERT_TRUE(sim.sample_now(s).ok);
+  EXPECT_NEAR(s.shear_stress, 4.0, 1e-9);
+  EXPECT_NEAR(s.eta_r * s.shear_rate, 4.0, 1e-9);  // eta_r = (sigma/sigma0)/(rate/rate0)
+  EXPECT_NEAR(s.eta_hydro + s.eta_contact + s.eta_repulsion + s.eta_dashpot, s.eta_r, 1e-9 * s.eta_r);
+  EXPECT_GT(s.eta_r, 1.0);
+}
+
+TEST(System, RateControlIsLinearInTheRateWithoutStaticForces) {
+  // With repulsion off and no contacts, the stress is purely hydrodynamic: eta_r does not depend
+  // on the imposed rate.
+  const lfdem::Configuration conf = dense_configuration(40, 0.45, 1.4, 9);
+  double eta[2];
+  int k = 0;
+  for (double rate : {0.5, 5.0}) {
+    lfdem::RunConfig cfg = stress_run(1);
+    cfg.control = {lfdem::ControlMode::Rate, rate};
+    cfg.model.debye_length = 0;
+    lfdem::SimulationImpl sim(cfg, conf);
+    lfdem::Sample s;
+    ASSERT_TRUE(sim.sample_now(s).ok);
+    EXPECT_NEAR(s.shear_rate, rate, 1e-15);
+    EXPECT_NEAR(s.eta_repulsion, 0, 1e-12);
+    eta[k++] = s.eta_r;
+  }
+  EXPECT_NEAR(eta[0], eta[1], 1e-9 * eta[1]);
+}
+
+}  // namespace

@@ -1,0 +1,87 @@
+// Export, restore into a fresh engine and continue: the same numbers as an uninterrupted run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "lfdem/configuration.hpp"
+#include "lfdem/simulation.hpp"
+
+namespace {
+
+lfdem::Configuration frictional_configuration() {
+  lfdem::GenerateParams g;
+  g.particles = 80;
+  g.phi = 0.56;
+  g.size_ratio = 1.4;
+  g.large_fraction = 0.5;
+  g.seed = 4;
+  return lfdem::generate_bidisperse(g);
+}
+
+lfdem::RunConfig run(double strain) {
+  lfdem::RunConfig cfg;
+  cfg.control = {lfdem::ControlMode::Stress, 20.0};  // enough for frictional contacts
+  cfg.model.kn = 4000;
+  cfg.model.kt = 2000;
+  cfg.target_strain = strain;
+  cfg.output.every_strain = 0.01;
+  return cfg;
+}
+
+void expect_same(const lfdem::Sample& a, const lfdem::Sample& b) {
+  for (const auto& col : lfdem::sample_columns()) {
+    const double x = a.*col.member, y = b.*col.member;
+    EXPECT_LE(std::abs(x - y), 1e-10 * std::max(1.0, std::abs(y))) << col.name << " at strain " << b.strain;
+  }
+}
+
+TEST(Continuation, RestoredRunMatchesUninterruptedRun) {
+  const lfdem::Configuration conf = frictional_configuration();
+  std::vector<lfdem::Sample> straight;
+  {
+    lfdem::Simulation sim(run(0.2), conf);
+    lfdem::Sample s;
+    while (!sim.finished()) {
+      ASSERT_TRUE(sim.advance(s).ok);
+      straight.push_back(s);
+    }
+  }
+  ASSERT_EQ(straight.size(), 20u);
+  double contacts = 0;
+  for (const auto& s : straight) contacts = std::max(contacts, s.frictional_contacts_per_particle);
+  EXPECT_GT(contacts, 0) << "the case must exercise contact state across the restore";
+
+  std::vector<lfdem::Sample> split;
+  lfdem::EngineState state;
+  {
+    lfdem::Simulation first(run(0.1), conf);
+    lfdem::Sample s;
+    while (!first.finished()) {
+      ASSERT_TRUE(first.advance(s).ok);
+      split.push_back(s);
+    }
+    state = first.export_state();
+  }
+  lfdem::Simulation second(run(0.2), state);
+  EXPECT_NEAR(second.strain(), 0.1, 1e-12);
+  lfdem::Sample s;
+  while (!second.finished()) {
+    ASSERT_TRUE(second.advance(s).ok);
+    split.push_back(s);
+  }
+  ASSERT_EQ(split.size(), straight.size());
+  for (size_t k = 0; k < split.size(); ++k) expect_same(split[k], straight[k]);
+}
+
+TEST(Continuation, RejectsInconsistentState) {
+  lfdem::Simulation sim(run(0.01), frictional_configuration());
+  lfdem::EngineState st = sim.export_state();
+  st.positions.pop_back();
+  EXPECT_THROW(lfdem::Simulation(run(0.02), st), std::invalid_argument);
+  st = sim.export_state();
+  st.version = 99;
+  EXPECT_THROW(lfdem::Simulation(run(0.02), st), std::invalid_argument);
+}
+
+}  // namespace
