@@ -38,7 +38,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
   add_subdirectory(client)
 endif()
-add_subdirectory(bench)
+
 
 if(LFDEM_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds lfdem, starts the daemon on 127.0.0.1:8080 with a local
+# SQLite job store and data directory (./lfdem-data), submits the demo run and follows it.
+# The daemon keeps running afterwards; Ctrl-C stops it cleanly (it checkpoints running jobs).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+deploy/install-deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+
+PORT="${LFDEM_PORT:-8080}"
+SERVER="http://127.0.0.1:${PORT}"
+./build/lfdemd --data-dir ./lfdem-data --listen "127.0.0.1:${PORT}" &
+DAEMON=$!
+trap 'kill -TERM "$DAEMON" 2>/dev/null; wait "$DAEMON" 2>/dev/null' INT TERM
+for _ in $(seq 1 100); do
+  curl -fsS "${SERVER}/healthz" >/dev/null 2>&1 && break
+  sleep 0.1
+done
+JOB=$(./build/lfdemctl --server "$SERVER" --json submit deploy/demo-spec.json | \
+      sed -n 's/.*"id"[[:space:]]*:[[:space:]]*"\([^"]*\)".*/\1/p' | head -n 1)
+echo "submitted demo job ${JOB}"
+./build/lfdemctl --server "$SERVER" watch "$JOB"
+./build/lfdemctl --server "$SERVER" result "$JOB"
+echo "lfdemd is still serving ${SERVER} (data in ./lfdem-data); press Ctrl-C to stop it."
+wait "$DAEMON"

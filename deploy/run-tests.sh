@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds lfdem and runs the whole test suite.
+#   deploy/run-tests.sh            default suite (unit, physics, end-to-end)
+#   LFDEM_BUILD_DIR=dir ...        build somewhere other than ./build
+set -euo pipefail
+cd "$(dirname "$0")/.."
+deploy/install-deps.sh
+BUILD="${LFDEM_BUILD_DIR:-build}"
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$BUILD" -j"$(nproc)"
+# One OpenMP thread per simulation (see engine/include/lfdem/threads.hpp).
+export OMP_THREAD_LIMIT=1
+cd "$BUILD"
+ctest --output-on-failure --timeout 900 "$@"

@@ -1,0 +1,16 @@
+#include "lfdem/threads.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+
+namespace lfdem {
+
+void limit_openmp_threads(char** argv) {
+  if (std::getenv("OMP_THREAD_LIMIT") != nullptr) return;
+  if (setenv("OMP_THREAD_LIMIT", "1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // execv returned: carry on with the runtime's default limit.
+}
+
+}  // namespace lfdem
