@@ -72,8 +72,8 @@ std::string memory_name(const std::string& path) {
 Handle core_fapl() {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0);
-  // v1.8 object headers carry metadata checksums, so HDF5 itself notices torn metadata.
-  H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  // Default (earliest) format: an image taken from an open file with v2 superblocks fails
+  // its superblock checksum on reopen. Integrity comes from our own two checksums instead.
   return fapl;
 }
 
@@ -98,7 +98,7 @@ Result<std::string> build_image(const CheckpointData& c, const std::string& name
   for (Status st : {
            h5::write_attr(f, "format_version", static_cast<std::int64_t>(c.format_version)),
            h5::write_attr(f, "code_version", c.code_version),
-           h5::write_attr(f, "spec", c.spec),
+           h5::write_text(f, "spec", c.spec),
            h5::write_attr(f, "strain", c.strain),
            h5::write_attr(f, "content_checksum", content_checksum(c)),
            h5::write_attr(f, "state_version", static_cast<std::int64_t>(s.version)),
@@ -110,7 +110,7 @@ Result<std::string> build_image(const CheckpointData& c, const std::string& name
            h5::write_attr(f, "max_contact_velocity", s.max_contact_velocity),
            h5::write_attr(f, "steps", s.steps),
            h5::write_attr(f, "output_index", s.output_index),
-           h5::write_attr(f, "rng_state", s.rng_state),
+           h5::write_text(f, "rng_state", s.rng_state),
            h5::write_dataset(f, "positions", s.positions, {hn, 3}),
            h5::write_dataset(f, "radii", s.radii, {hn}),
            h5::write_dataset(f, "displacement", s.displacement, {hn, 3}),
@@ -163,7 +163,7 @@ Result<CheckpointData> parse_image(std::string& image, const std::string& name) 
   std::string checksum;
   std::int64_t state_version = 0;
   LFDEM_READ(c.code_version, h5::read_attr_string(f, "code_version"));
-  LFDEM_READ(c.spec, h5::read_attr_string(f, "spec"));
+  LFDEM_READ(c.spec, h5::read_text(f, "spec"));
   LFDEM_READ(c.strain, h5::read_attr_double(f, "strain"));
   LFDEM_READ(checksum, h5::read_attr_string(f, "content_checksum"));
   LFDEM_READ(state_version, h5::read_attr_int64(f, "state_version"));
@@ -175,7 +175,7 @@ Result<CheckpointData> parse_image(std::string& image, const std::string& name) 
   LFDEM_READ(s.max_contact_velocity, h5::read_attr_double(f, "max_contact_velocity"));
   LFDEM_READ(s.steps, h5::read_attr_uint64(f, "steps"));
   LFDEM_READ(s.output_index, h5::read_attr_uint64(f, "output_index"));
-  LFDEM_READ(s.rng_state, h5::read_attr_string(f, "rng_state"));
+  LFDEM_READ(s.rng_state, h5::read_text(f, "rng_state"));
   h5::Array<double> box;
   LFDEM_READ_ARRAY(s.positions, h5::read_dataset_double(f, "positions"));
   LFDEM_READ_ARRAY(s.radii, h5::read_dataset_double(f, "radii"));

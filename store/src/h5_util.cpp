@@ -146,6 +146,32 @@ Result<std::uint64_t> read_attr_uint64(hid_t loc, const char* name) {
   return read_attr_number<std::uint64_t>(loc, name, H5T_NATIVE_UINT64, H5T_INTEGER);
 }
 
+Status write_text(hid_t loc, const char* name, const std::string& value) {
+  constexpr std::size_t kAttributeLimit = 60000;
+  if (value.size() < kAttributeLimit) return write_attr(loc, name, value);
+  Handle type(string_type(value.size()));
+  Handle space(H5Screate(H5S_SCALAR));
+  Handle ds(H5Dcreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  if (!ds.valid() || H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, value.c_str()) < 0)
+    return error(std::string("write text dataset ") + name);
+  return {};
+}
+
+Result<std::string> read_text(hid_t loc, const char* name) {
+  if (H5Aexists(loc, name) > 0) return read_attr_string(loc, name);
+  if (H5Lexists(loc, name, H5P_DEFAULT) <= 0)
+    return Status::corruption(std::string("attribute ") + name + " missing");
+  Handle ds(H5Dopen2(loc, name, H5P_DEFAULT));
+  Handle type(H5Dget_type(ds.get()));
+  if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+    return Status::corruption(std::string("dataset ") + name + " is not a fixed-length string");
+  std::string buf(H5Tget_size(type.get()), '\0');
+  if (H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+    return error(std::string("read text ") + name, ErrorCode::kCorruption);
+  buf.resize(buf.find('\0') == std::string::npos ? buf.size() : buf.find('\0'));
+  return buf;
+}
+
 Status write_dataset(hid_t loc, const char* name, const std::vector<double>& data,
                      const std::vector<hsize_t>& dims) {
   return write_dataset_raw(loc, name, data, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);

@@ -66,6 +66,11 @@ Result<double> read_attr_double(hid_t loc, const char* name);
 Result<std::int64_t> read_attr_int64(hid_t loc, const char* name);
 Result<std::uint64_t> read_attr_uint64(hid_t loc, const char* name);
 
+// Text that may exceed the 64 KiB attribute limit of the default file format: an attribute
+// when short, else a scalar string dataset of the same name. read_text accepts either.
+Status write_text(hid_t loc, const char* name, const std::string& value);
+Result<std::string> read_text(hid_t loc, const char* name);
+
 // Contiguous datasets of fixed shape (`dims`, product = data.size()).
 Status write_dataset(hid_t loc, const char* name, const std::vector<double>& data,
                      const std::vector<hsize_t>& dims);
