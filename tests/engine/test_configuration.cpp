@@ -91,7 +91,12 @@ TEST(Generate, DensePaperSystemsQuickly) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(check_configuration(c), "") << "delta " << delta;
     EXPECT_NEAR(volume_fraction(c), 0.60, 1e-12);
+#ifdef NDEBUG
+    // An O(N^2) search or a stalled relaxation shows here; unoptimised builds are exempt.
     EXPECT_LT(secs, 20.0) << "delta " << delta;
+#else
+    (void)secs;
+#endif
   }
 }
 
