@@ -185,6 +185,7 @@ JobStore::~JobStore() = default;
 
 Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::shared_ptr<Env> env,
                                                  StoreOptions options) {
+  if (Status s = env->create_dirs(parent_dir(path)); !s.ok()) return s;
   auto pool = std::make_unique<Pool>(path, options);
   auto lease = pool->acquire();
   if (!lease.ok()) return lease.status();

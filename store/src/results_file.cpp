@@ -266,12 +266,20 @@ Status ResultsFile::append(const std::vector<Sample>& rows) {
 }
 
 Status ResultsFile::truncate_after(double strain) {
+  std::size_t keep = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto& st = impl_->strains;
+    keep = static_cast<std::size_t>(std::upper_bound(st.begin(), st.end(), strain) - st.begin());
+  }
+  return truncate_rows(keep);
+}
+
+Status ResultsFile::truncate_rows(std::uint64_t keep) {
   std::lock_guard<std::mutex> lock(mu_);
   Impl& m = *impl_;
   if (m.closed) return Status::conflict("results file is closed");
-  const std::size_t keep = static_cast<std::size_t>(
-      std::upper_bound(m.strains.begin(), m.strains.end(), strain) - m.strains.begin());
-  if (keep == m.strains.size()) return {};
+  if (keep >= m.strains.size()) return {};
   const std::uint64_t record = (m.columns.size() + 1) * 8;
   const std::uint64_t size = m.log_bytes - (m.strains.size() - keep) * record;
   // Log first: if we die before results.h5 follows, the open-marker makes open() rebuild it.

@@ -82,6 +82,9 @@ TEST_F(ResultsFileTest, AppendReadTruncate) {
   LFDEM_ASSERT_OK(from_log);
   expect_rows(*from_log, rows(0, 12));
   expect_rows(*read_timeseries(*env_, jdir(), 0.1), rows(10, 12));
+  LFDEM_ASSERT_OK(f->truncate_rows(11));  // as a resume at output_index 11 would
+  EXPECT_EQ(f->last_strain(), 0.10);
+  LFDEM_ASSERT_OK(f->append(rows(11, 12)));
   LFDEM_ASSERT_OK(f->truncate_after(100));  // nothing after it: no-op
   EXPECT_EQ(f->rows(), 12u);
   LFDEM_ASSERT_OK(f->close());

@@ -101,7 +101,7 @@ struct StoreOptions {
 
 class JobStore {
  public:
-  // Opens or creates the database at `path` (its directory must exist), applies the schema
+  // Opens or creates the database at `path` (creating its directory), applies the schema
   // and checks schema_version. `env` supplies the clock.
   static Result<std::unique_ptr<JobStore>> open(const std::string& path,
                                                 std::shared_ptr<Env> env,

@@ -14,7 +14,8 @@
 // exceed the last one, so a resumed run cannot duplicate a point.
 //
 // A ResultsFile is the single writer of its job's files (the job store's claim guarantees one
-// worker per job). It is THREAD-SAFE: one mutex serialises append/truncate/read, so request
+// worker per job); do not open a second one on the same directory while one is open, since
+// open() may rebuild results.h5 under it. Other readers use read_timeseries(). It is THREAD-SAFE: one mutex serialises append/truncate/read, so request
 // threads may read through the writer's object. read_timeseries() reads the log without a
 // ResultsFile and is safe while a writer appends (a torn tail record is ignored).
 #pragma once
@@ -59,6 +60,9 @@ class ResultsFile {
   // Drops every row with strain > `strain` from both files (used on resume from a checkpoint
   // at `strain`, so the rows the lost run wrote after it are written again, not duplicated).
   Status truncate_after(double strain);
+  // Keeps the first `keep` rows (no-op if there are fewer). On resume, passing the restored
+  // EngineState::output_index avoids comparing strains as floating-point numbers.
+  Status truncate_rows(std::uint64_t keep);
   // Rows with strain >= from_strain, read from results.h5.
   Result<std::vector<Sample>> read(
       double from_strain = -std::numeric_limits<double>::infinity()) const;
