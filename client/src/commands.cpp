@@ -58,8 +58,10 @@ int wait_for_end(Ctx& c, const std::string& id, json& job) {
   }
 }
 
+// 0 for a run that completed (or was paused by someone and can be resumed), 1 otherwise.
 int exit_for_state(const json& job) {
-  return job.value("state", std::string()) == "completed" ? kExitOk : kExitServer;
+  const std::string s = job.value("state", std::string());
+  return s == "completed" || s == "paused" ? kExitOk : kExitServer;
 }
 
 int cmd_submit(Ctx& c) {
@@ -140,7 +142,7 @@ int cmd_watch(Ctx& c) {
     ApiResponse r = c.api.events(job_path(id) + "/events", [&](const std::string& ev,
                                                               const std::string& data) {
       json job = json::parse(data, nullptr, false);
-      if (job.is_object()) show(job);
+      if (ev == "progress" && job.is_object()) show(job);
       return ev != "end";
     });
     // A server that has no watcher slot left answers 429/503: fall back to polling.
@@ -157,7 +159,7 @@ int cmd_watch(Ctx& c) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   if (tty) c.out << "\n";
-  if (!last.is_object()) {
+  if (!last.is_object() || !is_terminal_state(last.value("state", std::string()))) {
     ApiResponse r = c.api.get(job_path(id));
     if (!r.ok()) return fail(c, r);
     last = json::parse(r.body, nullptr, false);

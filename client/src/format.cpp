@@ -102,12 +102,14 @@ std::string format_result(const json& r) {
   o << "steady window: strain >= " << fmt(num(r, "discard_strain")) << ", "
     << str(w, "samples") << " rows; standard errors by " << str(r, "method") << "\n";
   o << pad("quantity", 36) << pad("mean", 16) << pad("std_error", 14) << "batches\n";
-  for (const auto& [name, q] : r.value("quantities", json::object()).items()) {
+  const json quantities = r.value("quantities", json::object());
+  for (const auto& [name, q] : quantities.items()) {
     o << pad(name, 36) << pad(fmt(num(q, "mean"), "%.8g"), 16)
       << pad(fmt(num(q, "std_error"), "%.3g"), 14) << str(q, "batches") << "\n";
   }
-  const json& links = r.value("links", json::object());
-  for (const auto& f : links.value("files", json::array()))
+  const json links = r.value("links", json::object());
+  const json files = links.value("files", json::array());
+  for (const auto& f : files)
     o << "file: " << str(f, "name") << "  " << str(f, "href") << "\n";
   return o.str();
 }

@@ -77,7 +77,8 @@ std::string JobDriver::prepare() {
   auto results = store::ResultsFile::open(ctx_.env, dir_, job_.spec);
   if (!results.ok()) return "cannot open the results file: " + results.status().to_string();
   results_ = std::move(results).value();
-  if (!results_->recovery().note.empty()) log("results repaired: " + results_->recovery().note);
+  const store::ResultsRecovery& rec = results_->recovery();
+  if (rec.rows_replayed > 0 || rec.log_bytes_dropped > 0) log("results repaired: " + rec.note);
 
   store::CheckpointSearch found =
       store::load_latest_good_checkpoint(*ctx_.env, job_.checkpoints, dir_);

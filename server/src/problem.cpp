@@ -40,8 +40,8 @@ nlohmann::json Problem::to_json() const {
 }
 
 Problem Problem::bad_request(std::string detail, std::string field) {
-  return make(400, field.empty() ? "Bad request" : "Invalid field", std::move(detail),
-              std::move(field));
+  const char* title = field.empty() ? "Bad request" : "Invalid field";
+  return make(400, title, std::move(detail), std::move(field));
 }
 Problem Problem::not_found(std::string detail) {
   return make(404, "Not found", std::move(detail));

@@ -23,12 +23,15 @@ SteadyEstimate batch_means(const std::vector<double>& values) {
     for (std::size_t k = 0; k < m; ++k) s += values[skip + b * m + k];
     means[b] = s / static_cast<double>(m);
   }
-  double total = 0;
-  for (double v : means) total += v;
-  e.mean = total / static_cast<double>(batches);
+  double all = 0;
+  for (double v : values) all += v;
+  e.mean = all / static_cast<double>(n);
   if (batches >= 2) {
+    double total = 0;
+    for (double v : means) total += v;
+    const double grand = total / static_cast<double>(batches);
     double ss = 0;
-    for (double v : means) ss += (v - e.mean) * (v - e.mean);
+    for (double v : means) ss += (v - grand) * (v - grand);
     const double var = ss / static_cast<double>(batches - 1);
     e.std_error = std::sqrt(var / static_cast<double>(batches));
   }

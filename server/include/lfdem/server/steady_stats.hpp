@@ -12,14 +12,15 @@ namespace lfdem::server {
 struct SteadyEstimate {
   std::size_t samples = 0;  // rows in the window
   std::size_t batches = 0;  // batches the standard error was computed from
-  double mean = 0;
+  double mean = 0;          // plain mean of every row in the window
   double std_error = 0;     // batch-means standard error of the mean; 0 when batches < 2
   bool valid() const { return samples > 0; }
 };
 
 // The rows are used in order. With n rows and B = min(kMaxBatches, n / kMinBatchSize) batches
-// (at least 1) of m = n / B rows each, the first n - B*m rows (the ones nearest the transient)
-// are dropped, the batch means b_k are formed and SE = sd(b_k) / sqrt(B). When there are too
+// (at least 1) of m = n / B rows each, the mean is that of all n rows; for the error the
+// first n - B*m rows (the ones nearest the transient) are left out, the batch means b_k are
+// formed and SE = sd(b_k) / sqrt(B). When there are too
 // few rows for kMinBatchSize-row batches, each row is its own batch (B = n): a naive error that
 // underestimates correlated noise, which the batches field makes visible.
 constexpr std::size_t kMaxBatches = 10;

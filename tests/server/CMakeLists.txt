@@ -1,0 +1,28 @@
+# Tests of lfdemd: unit tests of its pieces, and end-to-end tests that run the real binary as a
+# child process on a loopback port (label "e2e").
+if(NOT TARGET lfdemd)
+  return()
+endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LFDEM_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(lfdem_e2e_harness STATIC harness.cpp)
+target_include_directories(lfdem_e2e_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lfdem_e2e_harness PUBLIC lfdem_spec lfdem_engine PkgConfig::LFDEM_TEST_HTTPLIB
+                                               nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(lfdem_e2e_harness PUBLIC LFDEMD_PATH="$<TARGET_FILE:lfdemd>")
+if(TARGET lfdemctl)
+  target_compile_definitions(lfdem_e2e_harness PUBLIC LFDEMCTL_PATH="$<TARGET_FILE:lfdemctl>")
+endif()
+
+add_executable(server_unit_tests server_unit_test.cpp)
+target_link_libraries(server_unit_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
+gtest_discover_tests(server_unit_tests DISCOVERY_TIMEOUT 30)
+
+foreach(suite e2e_jobs e2e_crash e2e_control)
+  add_executable(server_${suite}_tests ${suite}_test.cpp)
+  target_link_libraries(server_${suite}_tests PRIVATE lfdem_e2e_harness GTest::gtest_main)
+  add_dependencies(server_${suite}_tests lfdemd)
+  gtest_discover_tests(server_${suite}_tests DISCOVERY_TIMEOUT 30
+                       PROPERTIES LABELS e2e TIMEOUT 180)
+endforeach()

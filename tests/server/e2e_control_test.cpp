@@ -1,0 +1,171 @@
+// End-to-end job control and concurrency: pause/resume/extend/cancel on a running daemon,
+// server-sent events and their bound, and two workers with a client polling status and
+// time series in a loop without a single error (no "database is locked" anywhere).
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <atomic>
+#include <thread>
+
+#include "harness.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+
+void expect_regular(const json& ts, double target) {
+  const auto rows = rows_of(ts);
+  ASSERT_FALSE(rows.empty());
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    ASSERT_NEAR(rows[i][0] - rows[i - 1][0], 0.01, 1e-9) << "row " << i;
+  EXPECT_NEAR(rows.back()[0], target, 1e-9);
+}
+
+TEST(ControlE2E, PauseResumeExtendCancel) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const json spec = small_spec(0.25, 1.0, 60, 11);
+  const std::string id = submit(http, spec);
+  ASSERT_FALSE(id.empty());
+  wait_for_job(http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
+               std::chrono::seconds(30), std::chrono::milliseconds(10));
+
+  HttpReply p = http.post("/v1/jobs/" + id + "/pause", "");
+  ASSERT_EQ(p.status, 200) << p.body;
+  EXPECT_EQ(p.json()["state"], "paused");
+  json paused = wait_for_job(http, id, [](const json& j) { return !j["checkpoints"].empty(); },
+                             std::chrono::seconds(20));
+  ASSERT_FALSE(paused["checkpoints"].empty()) << "a pause checkpoints";
+  const double at = paused["checkpoints"].back()["strain"].get<double>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  json still = http.get("/v1/jobs/" + id).json();
+  EXPECT_EQ(still["state"], "paused");
+  EXPECT_EQ(rows_of(http.get("/v1/jobs/" + id + "/timeseries").json()).back()[0], at);
+  EXPECT_EQ(http.post("/v1/jobs/" + id + "/pause", "").status, 409);
+  EXPECT_EQ(http.post("/v1/jobs/" + id + "/extend", "{\"strain\":1}").status, 409);
+
+  HttpReply r = http.post("/v1/jobs/" + id + "/resume", "");
+  ASSERT_EQ(r.status, 200) << r.body;
+  json done = wait_for_job(http, id, is_terminal, std::chrono::seconds(60));
+  ASSERT_EQ(done["state"], "completed") << d.log();
+  EXPECT_EQ(done["attempts"], 2);
+  json ts = http.get("/v1/jobs/" + id + "/timeseries").json();
+  expect_regular(ts, 0.25);
+  EXPECT_LE(max_relative_difference(rows_of(ts), run_engine_directly(spec)), 1e-10);
+
+  // Extend a completed run from its final checkpoint.
+  EXPECT_EQ(http.post("/v1/jobs/" + id + "/extend", "{\"strain\":0.1}").status, 400);
+  EXPECT_EQ(http.post("/v1/jobs/" + id + "/extend", "{\"strain\":\"x\"}").json()["field"],
+            "strain");
+  HttpReply e = http.post("/v1/jobs/" + id + "/extend", "{\"strain\":0.3}");
+  ASSERT_EQ(e.status, 200) << e.body;
+  EXPECT_EQ(e.json()["state"], "queued");
+  json extended = wait_for_job(http, id, is_terminal, std::chrono::seconds(60));
+  ASSERT_EQ(extended["state"], "completed") << d.log();
+  EXPECT_DOUBLE_EQ(extended["progress"]["target_strain"].get<double>(), 0.3);
+  expect_regular(http.get("/v1/jobs/" + id + "/timeseries").json(), 0.3);
+
+  // Cancel: a running job stops, a second cancel conflicts, unknown ids are 404.
+  const std::string c = submit(http, small_spec(2.0, 1.0, 60, 12));
+  wait_for_job(http, c, [](const json& j) { return j["state"] == "running"; },
+               std::chrono::seconds(30), std::chrono::milliseconds(10));
+  HttpReply cancel = http.post("/v1/jobs/" + c + "/cancel", "");
+  ASSERT_EQ(cancel.status, 200);
+  EXPECT_EQ(cancel.json()["state"], "cancelled");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  json cj = http.get("/v1/jobs/" + c).json();
+  EXPECT_EQ(cj["state"], "cancelled");
+  EXPECT_TRUE(cj["finished_at"].is_string());
+  EXPECT_EQ(http.post("/v1/jobs/" + c + "/cancel", "").status, 409);
+  EXPECT_EQ(http.post("/v1/jobs/j-777777/cancel", "").status, 404);
+  EXPECT_EQ(http.get("/healthz").json()["running"], 0);
+}
+
+TEST(ControlE2E, ServerSentEventsAndTheirBound) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--max-watchers", "1"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, small_spec(0.15, 1.0, 60, 21));
+
+  std::vector<std::pair<std::string, std::string>> events;
+  std::atomic<bool> streaming{false};
+  std::thread watcher([&] {
+    httplib::Client cli("127.0.0.1", d.port());
+    cli.set_read_timeout(30, 0);
+    std::string buf;
+    cli.Get("/v1/jobs/" + id + "/events", [&](const char* data, size_t n) {
+      streaming = true;
+      buf.append(data, n);
+      std::size_t end;
+      while ((end = buf.find("\n\n")) != std::string::npos) {
+        std::string frame = buf.substr(0, end);
+        buf.erase(0, end + 2);
+        const auto nl = frame.find('\n');
+        events.emplace_back(frame.substr(7, nl - 7), frame.substr(nl + 7));
+      }
+      return true;
+    });
+  });
+  while (!streaming) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  HttpReply refused = http.get("/v1/jobs/" + id + "/events");
+  EXPECT_EQ(refused.status, 503);
+  EXPECT_EQ(refused.content_type, "application/problem+json");
+  EXPECT_EQ(http.get("/v1/jobs/" + id).status, 200);  // ordinary requests still served
+  watcher.join();
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events.front().first, "progress");
+  EXPECT_EQ(events.back().first, "end");
+  json last = json::parse(events.back().second);
+  EXPECT_EQ(last["state"], "completed");
+  EXPECT_EQ(http.get("/v1/jobs/j-999999/events").status, 404);
+  // The slot is free again.
+  httplib::Client again("127.0.0.1", d.port());
+  auto res = again.Get("/v1/jobs/" + id + "/events");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_NE(res->body.find("event: end"), std::string::npos);
+}
+
+TEST(ControlE2E, TwoWorkersWithAPollingClientNeverSeeAnError) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--workers", "2", "--progress-interval", "0.05"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  std::vector<std::string> ids;
+  for (int i = 0; i < 4; ++i) ids.push_back(submit(http, small_spec(0.12, 0.03, 60, 30 + i)));
+  std::atomic<bool> stop{false};
+  std::atomic<int> requests{0};
+  std::vector<std::string> failures;
+  std::thread poller([&] {
+    Http mine(d.port());
+    while (!stop) {
+      for (const auto& id : ids) {
+        const std::vector<std::string> paths = {
+            "/v1/jobs/" + id, "/v1/jobs/" + id + "/timeseries?columns=eta_r", "/v1/jobs"};
+        for (const std::string& path : paths) {
+          HttpReply r = mine.get(path);
+          ++requests;
+          if (r.status != 200) failures.push_back(path + " -> " + std::to_string(r.status) + " " + r.body);
+        }
+      }
+    }
+  });
+  for (const auto& id : ids) {
+    json j = wait_for_job(http, id, is_terminal, std::chrono::seconds(120));
+    EXPECT_EQ(j["state"], "completed") << j.dump();
+  }
+  stop = true;
+  poller.join();
+  EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures.front();
+  EXPECT_GT(requests.load(), 50);
+  const std::string log = d.log();
+  EXPECT_EQ(log.find("database is locked"), std::string::npos) << log;
+  EXPECT_EQ(log.find("failed"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace lfdem::testing
