@@ -65,7 +65,10 @@ TEST(JobStoreConcurrency, ClaimIsExclusiveAcrossFourThreads) {
   EXPECT_EQ(counts->at(JobState::kRunning), kJobs);
   ListOptions all;
   all.limit = 1000;
-  for (const Job& j : store->list(all)->jobs) EXPECT_EQ(j.attempts, 1) << j.id;
+  auto page = store->list(all);
+  LFDEM_ASSERT_OK(page);
+  ASSERT_EQ(page->jobs.size(), static_cast<std::size_t>(kJobs));
+  for (const Job& j : page->jobs) EXPECT_EQ(j.attempts, 1) << j.id;
 }
 
 TEST(JobStoreConcurrency, ReadersAndWritersNeverSeeLockErrors) {
