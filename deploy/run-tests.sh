@@ -9,6 +9,6 @@ BUILD="${LFDEM_BUILD_DIR:-build}"
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$BUILD" -j"$(nproc)"
 # One OpenMP thread per simulation (see engine/include/lfdem/threads.hpp).
-export OMP_THREAD_LIMIT=1
+export OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1
 cd "$BUILD"
 ctest --output-on-failure --timeout 900 "$@"

@@ -2,6 +2,7 @@
 // (phi = 0.57, delta = 3, zeta = 0.5, sigma/sigma0 = 10) at N = 200, 500, 1000.
 // Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X]
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -11,6 +12,7 @@
 
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
+#include "lfdem/threads.hpp"
 
 namespace {
 
@@ -25,6 +27,7 @@ std::vector<int> parse_list(const char* s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lfdem::limit_openmp_threads(argv);
   double strain = 0.2, stress = 10;
   std::vector<int> sizes = {200, 500, 1000};
   for (int k = 1; k < argc; ++k) {
@@ -36,8 +39,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("%8s %10s %14s %14s %10s %10s\n", "N", "strain", "wall_s/strain", "steps/strain",
-              "eta_r", "min_gap");
+  // cpu_s/strain is the process CPU time: on a shared machine it is the steadier figure.
+  std::printf("%8s %10s %14s %14s %14s %10s %10s\n", "N", "strain", "wall_s/strain", "cpu_s/strain",
+              "steps/strain", "eta_r", "min_gap");
   for (int n : sizes) {
     lfdem::GenerateParams g;
     g.particles = n;
@@ -56,6 +60,7 @@ int main(int argc, char** argv) {
     lfdem::Sample s;
     sim.sample_now(s);
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     while (!sim.finished()) {
       const lfdem::Status st = sim.advance(s);
       if (!st.ok) {
@@ -64,8 +69,9 @@ int main(int argc, char** argv) {
       }
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%8d %10.3g %14.4g %14.4g %10.4g %10.4g\n", n, strain, wall / strain,
-                s.steps / strain, s.eta_r, s.min_gap);
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    std::printf("%8d %10.3g %14.4g %14.4g %14.4g %10.4g %10.4g\n", n, strain, wall / strain,
+                cpu / strain, s.steps / strain, s.eta_r, s.min_gap);
     std::fflush(stdout);
   }
   return 0;

@@ -16,9 +16,13 @@ std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<
   const int N = static_cast<int>(x.size());
   std::vector<FoundPair> out;
   if (N < 2) return out;
+  const double amin = *std::min_element(a.begin(), a.end());
   const double amax = *std::max_element(a.begin(), a.end());
-  const double rc = pair_cutoff(amax, amax, lub_max_gap);
-  const int nx = cell_count(box.Lx, rc), ny = cell_count(box.Ly, rc), nz = cell_count(box.Lz, rc);
+  // Cells sized on the small-small range; each particle scans as many cells as its own largest
+  // range needs. With a large size ratio this keeps the scan local instead of degenerating to
+  // all pairs when the large-large range approaches a third of the box.
+  const double edge = pair_cutoff(amin, amin, lub_max_gap);
+  const int nx = cell_count(box.Lx, edge), ny = cell_count(box.Ly, edge), nz = cell_count(box.Lz, edge);
   const double wx = box.Lx / nx, wy = box.Ly / ny, wz = box.Lz / nz;
   const int ncell = nx * ny * nz;
   auto cell_of = [&](int cx, int cy, int cz) { return (cz * ny + cy) * nx + cx; };
@@ -38,37 +42,46 @@ std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<
     for (int p = 0; p < N; ++p) members[fill[cell[p]]++] = p;
   }
 
-  std::vector<int> cells;
-  std::vector<int> candidates;
+  // A run of at most n consecutive cell indices visits distinct cells, so no duplicates arise.
+  auto span = [](double lo, double hi, double w, int n, int* k0, int* k1) {
+    *k0 = static_cast<int>(std::floor(lo / w));
+    *k1 = std::min(static_cast<int>(std::floor(hi / w)), *k0 + n - 1);
+  };
+  std::vector<int> found;
   for (int i = 0; i < N; ++i) {
-    cells.clear();
-    const int cz = std::min(nz - 1, static_cast<int>(x[i].z() / wz));
-    const int cy = std::min(ny - 1, static_cast<int>(x[i].y() / wy));
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int kz = cz + dz;
+    const double reach = pair_cutoff(a[i], amax, lub_max_gap);
+    found.clear();
+    int z0, z1, y0, y1;
+    span(x[i].z() - reach, x[i].z() + reach, wz, nz, &z0, &z1);
+    // When the reach exceeds half the box in z, a layer may hold both images of a particle:
+    // then scan the whole x row instead of the shifted window.
+    const bool z_capped = static_cast<int>(std::floor((x[i].z() + reach) / wz)) > z1;
+    span(x[i].y() - reach, x[i].y() + reach, wy, ny, &y0, &y1);
+    for (int kz = z0; kz <= z1; ++kz) {
       // Across the z boundary the image layer is displaced by the Lees-Edwards shift.
       double xs = x[i].x();
       if (kz >= nz) xs -= box.shift;
       if (kz < 0) xs += box.shift;
-      const int x_lo = static_cast<int>(std::floor((xs - rc) / wx));
-      const int x_hi = static_cast<int>(std::floor((xs + rc) / wx));
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int kx = x_lo; kx <= std::min(x_hi, x_lo + nx - 1); ++kx)
-          cells.push_back(cell_of(wrap_index(kx, nx), wrap_index(cy + dy, ny), wrap_index(kz, nz)));
+      int x0 = 0, x1 = nx - 1;
+      if (!z_capped) span(xs - reach, xs + reach, wx, nx, &x0, &x1);
+      const int cz = wrap_index(kz, nz);
+      for (int ky = y0; ky <= y1; ++ky) {
+        const int cy = wrap_index(ky, ny);
+        for (int kx = x0; kx <= x1; ++kx) {
+          const int c = cell_of(wrap_index(kx, nx), cy, cz);
+          for (int q = start[c]; q < start[c + 1]; ++q) {
+            const int j = members[q];
+            if (j <= i) continue;
+            Vec3 r = x[j] - x[i];
+            box.minimum_image(r);
+            const double cut = pair_cutoff(a[i], a[j], lub_max_gap);
+            if (r.squaredNorm() < cut * cut) found.push_back(j);
+          }
+        }
+      }
     }
-    std::sort(cells.begin(), cells.end());
-    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-    candidates.clear();
-    for (int c : cells)
-      for (int q = start[c]; q < start[c + 1]; ++q)
-        if (members[q] > i) candidates.push_back(members[q]);
-    std::sort(candidates.begin(), candidates.end());
-    for (int j : candidates) {
-      Vec3 r = x[j] - x[i];
-      box.minimum_image(r);
-      const double cut = pair_cutoff(a[i], a[j], lub_max_gap);
-      if (r.squaredNorm() < cut * cut) out.push_back({i, j});
-    }
+    std::sort(found.begin(), found.end());
+    for (int j : found) out.push_back({i, j});
   }
   return out;
 }

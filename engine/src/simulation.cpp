@@ -29,6 +29,7 @@ SimulationImpl::SimulationImpl(const RunConfig& cfg, const Configuration& conf) 
   rng_.seed(cfg.seed);
   init_common();
   dt_ = cfg_.integrator.fixed_dt > 0 ? cfg_.integrator.fixed_dt : cfg_.integrator.initial_dt;
+  output_index_ = 1;  // the strain-0 row (sample_now) is row 0 of every run
   search_pairs();
 }
 

@@ -13,6 +13,7 @@ class CholmodSolver final : public SymmetricSolver {
  public:
   CholmodSolver() {
     cholmod_start(&common_);
+    common_.print = 0;  // the engine never prints; failures come back as errors
     if (const char* m = std::getenv("LFDEM_CHOLMOD")) {
       if (std::string(m) == "simplicial") common_.supernodal = CHOLMOD_SIMPLICIAL;
     }

@@ -63,6 +63,8 @@ TEST(Continuation, RestoredRunMatchesUninterruptedRun) {
     }
     state = first.export_state();
   }
+  // The strain-0 row plus ten output rows lie at or before the exported strain.
+  EXPECT_EQ(state.output_index, 11u);
   lfdem::Simulation second(run(0.2), state);
   EXPECT_NEAR(second.strain(), 0.1, 1e-12);
   lfdem::Sample s;

@@ -24,7 +24,9 @@ struct EngineState {
   double shear_rate = 0;             // last shear rate, gamma0_dot
   double max_contact_velocity = 0;   // max |v_s| of the latest pair update (enters the next dt)
   std::uint64_t steps = 0;           // integration steps since strain 0
-  std::uint64_t output_index = 0;    // number of output rows emitted so far (strain-0 row included)
+  // Rows of the time series up to and including the current strain: 1 (the strain-0 row of
+  // sample_now) + one per advance(). A resumed run keeps exactly this many rows.
+  std::uint64_t output_index = 0;
 
   // Interacting pairs (i < j), sorted by (i, j).
   std::vector<std::int32_t> pair_i;

@@ -9,6 +9,9 @@
 
 namespace lfdem {
 
+// The BLAS must be a thread-safe build (Debian's libopenblas0-pthread, not -serial, whose
+// shared buffers corrupt concurrent factorisations); OPENBLAS_NUM_THREADS is set to 1 too.
+//
 // Call first thing in main(). If OMP_THREAD_LIMIT is unset, sets it to 1 and re-executes the
 // program with the same arguments; returns normally when the limit is already set (by the
 // user, or by the re-execution) or when re-execution is impossible.

@@ -1,0 +1,167 @@
+// Validation command: a flow curve eta_r(sigma/sigma0) with N1, N2 and the particle pressure
+// for one bidisperse system, with the default model (spec §11, README stiffness rule).
+// Usage: lfdem_flow_curve [--particles N] [--phi PHI] [--size-ratio D] [--large-fraction Z]
+//                         [--strain S] [--discard S] [--stresses a,b,c] [--threads T] [--seed K]
+// Prints one table row per stress: means and standard errors (batch means, 10 batches) over
+// strain > discard, the smallest gap seen, and wall/CPU seconds per strain unit.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lfdem/configuration.hpp"
+#include "lfdem/simulation.hpp"
+#include "lfdem/threads.hpp"
+
+namespace {
+
+struct Point {
+  double stress = 0;
+  std::vector<lfdem::Sample> rows;
+  double wall = 0, cpu = 0, min_gap = 1e9;
+  std::string error;
+};
+
+// Mean and batch-means standard error of one column.
+void mean_se(const std::vector<double>& v, double* mean, double* se) {
+  const int n = static_cast<int>(v.size()), nb = 10;
+  double m = 0;
+  for (double x : v) m += x;
+  m /= std::max(1, n);
+  *mean = m;
+  if (n < 2 * nb) {
+    *se = NAN;
+    return;
+  }
+  const int len = n / nb;
+  double s2 = 0;
+  for (int b = 0; b < nb; ++b) {
+    double bm = 0;
+    for (int k = b * len; k < (b + 1) * len; ++k) bm += v[k];
+    bm /= len;
+    s2 += (bm - m) * (bm - m);
+  }
+  *se = std::sqrt(s2 / (nb - 1) / nb);
+}
+
+std::vector<double> parse_list(const char* s) {
+  std::vector<double> v;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) v.push_back(std::atof(item.c_str()));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  lfdem::limit_openmp_threads(argv);
+  lfdem::GenerateParams g;
+  g.particles = 200;
+  g.phi = 0.57;
+  g.size_ratio = 3;
+  g.large_fraction = 0.5;
+  double strain = 5, discard = 1;
+  int threads = 2;
+  std::vector<double> stresses = {0.1, 1, 10, 100};
+  for (int k = 1; k + 1 < argc; k += 2) {
+    const std::string a = argv[k];
+    const char* v = argv[k + 1];
+    if (a == "--particles") g.particles = std::atoi(v);
+    else if (a == "--phi") g.phi = std::atof(v);
+    else if (a == "--size-ratio") g.size_ratio = std::atof(v);
+    else if (a == "--large-fraction") g.large_fraction = std::atof(v);
+    else if (a == "--strain") strain = std::atof(v);
+    else if (a == "--discard") discard = std::atof(v);
+    else if (a == "--stresses") stresses = parse_list(v);
+    else if (a == "--threads") threads = std::atoi(v);
+    else if (a == "--seed") g.seed = std::strtoull(v, nullptr, 10);
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
+  std::vector<Point> points(stresses.size());
+  std::atomic<size_t> next{0};
+  std::mutex log_mutex;
+  auto work = [&]() {
+    for (size_t k; (k = next++) < points.size();) {
+      Point& p = points[k];
+      p.stress = stresses[k];
+      lfdem::RunConfig cfg;
+      cfg.control = {lfdem::ControlMode::Stress, p.stress};
+      cfg.model.kn = lfdem::default_kn(cfg.control);
+      cfg.model.kt = cfg.model.kn / 2;
+      cfg.target_strain = strain;
+      lfdem::Simulation sim(cfg, conf);
+      lfdem::Sample s;
+      const auto t0 = std::chrono::steady_clock::now();
+      timespec c0;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+      while (!sim.finished()) {
+        const lfdem::Status st = sim.advance(s);
+        if (!st.ok) {
+          p.error = st.message;
+          break;
+        }
+        p.rows.push_back(s);
+        p.min_gap = std::min(p.min_gap, s.min_gap);
+        if (p.rows.size() % 100 == 0) {
+          std::lock_guard<std::mutex> lock(log_mutex);
+          std::fprintf(stderr, "sigma %g: strain %.2f eta_r %.4g\n", p.stress, s.strain, s.eta_r);
+        }
+      }
+      timespec c1;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+      p.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      p.cpu = (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+
+  std::printf("# flow curve: N=%d phi=%g delta=%g zeta=%g seed=%llu, strain %g, averages over strain > %g\n",
+              g.particles, g.phi, g.size_ratio, g.large_fraction,
+              static_cast<unsigned long long>(g.seed), strain, discard);
+  std::printf("# kn = 2000*max(1, sigma/10), kt = kn/2; other model parameters at their defaults\n");
+  std::printf("%10s %10s %9s %10s %9s %10s %9s %10s %9s %10s %9s %10s %12s %12s\n", "sigma/s0", "eta_r",
+              "se", "N1", "se", "N2", "se", "pressure", "se", "contacts", "rate", "min_gap", "wall_s/strain",
+              "cpu_s/strain");
+  for (const Point& p : points) {
+    if (!p.error.empty()) {
+      std::printf("%10g  failed: %s\n", p.stress, p.error.c_str());
+      continue;
+    }
+    std::vector<double> eta, n1, n2, pr, zc, rate;
+    for (const auto& s : p.rows)
+      if (s.strain > discard) {
+        eta.push_back(s.eta_r);
+        n1.push_back(s.N1);
+        n2.push_back(s.N2);
+        pr.push_back(s.pressure);
+        zc.push_back(s.contacts_per_particle);
+        rate.push_back(s.shear_rate);
+      }
+    double m[6], e[6];
+    mean_se(eta, &m[0], &e[0]);
+    mean_se(n1, &m[1], &e[1]);
+    mean_se(n2, &m[2], &e[2]);
+    mean_se(pr, &m[3], &e[3]);
+    mean_se(zc, &m[4], &e[4]);
+    mean_se(rate, &m[5], &e[5]);
+    std::printf("%10g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.4g %10.4g %12.4g %12.4g\n",
+                p.stress, m[0], e[0], m[1], e[1], m[2], e[2], m[3], e[3], m[4], m[5], p.min_gap,
+                p.wall / strain, p.cpu / strain);
+  }
+  return 0;
+}
