@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
     }
   }
   // cpu_s/strain is the process CPU time: on a shared machine it is the steadier figure.
-  std::printf("%8s %10s %14s %14s %14s %10s %10s\n", "N", "strain", "wall_s/strain", "cpu_s/strain",
-              "steps/strain", "eta_r", "min_gap");
+  std::printf("%8s %10s %14s %14s %14s %10s %10s %11s\n", "N", "strain", "wall_s/strain", "cpu_s/strain",
+              "steps/strain", "eta_r", "min_gap", "generate_s");
   for (int n : sizes) {
     lfdem::GenerateParams g;
     g.particles = n;
@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
     g.size_ratio = 3;
     g.large_fraction = 0.5;
     g.seed = 1;
+    const auto g0 = std::chrono::steady_clock::now();
     const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
+    const double gen = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
     lfdem::RunConfig cfg;
     cfg.control = {lfdem::ControlMode::Stress, stress};
     cfg.model.kn = lfdem::default_kn(cfg.control);
@@ -70,8 +72,8 @@ int main(int argc, char** argv) {
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-    std::printf("%8d %10.3g %14.4g %14.4g %14.4g %10.4g %10.4g\n", n, strain, wall / strain,
-                cpu / strain, s.steps / strain, s.eta_r, s.min_gap);
+    std::printf("%8d %10.3g %14.4g %14.4g %14.4g %10.4g %10.4g %11.3g\n", n, strain, wall / strain,
+                cpu / strain, s.steps / strain, s.eta_r, s.min_gap, gen);
     std::fflush(stdout);
   }
   return 0;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "lfdem/threads.hpp"
 
 namespace {
 
@@ -24,6 +25,7 @@ const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
+  lfdem::limit_openmp_threads(argv);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::fputs(kUsage, stderr);

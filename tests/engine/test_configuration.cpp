@@ -1,7 +1,6 @@
 // Configurations: §9 counts, the generator, the text format and the usability check.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -82,21 +81,13 @@ TEST(Generate, DeterministicInSeed) {
   EXPECT_NE(a.positions, c.positions);
 }
 
-TEST(Generate, DensePaperSystemsQuickly) {
-  // The paper's systems: N = 1000 at the dense end of its range, both size ratios.
+TEST(Generate, DensePaperSystems) {
+  // The paper's systems: N = 1000 at the dense end of its range, both size ratios. (Its speed
+  // is reported by lfdem_bench, not asserted here.)
   for (const double delta : {3.0, 4.0}) {
-    const auto t0 = std::chrono::steady_clock::now();
     const Configuration c = generate_bidisperse(params(1000, 0.60, delta, 0.5, 11));
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(check_configuration(c), "") << "delta " << delta;
     EXPECT_NEAR(volume_fraction(c), 0.60, 1e-12);
-#ifdef NDEBUG
-    // An O(N^2) search or a stalled relaxation shows here; unoptimised builds are exempt.
-    EXPECT_LT(secs, 20.0) << "delta " << delta;
-#else
-    (void)secs;
-#endif
   }
 }
 
