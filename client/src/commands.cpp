@@ -37,7 +37,7 @@ std::string job_path(const std::string& id) { return "/v1/jobs/" + url_encode(id
 int print_doc(Ctx& c, const ApiResponse& r, const std::function<std::string(const json&)>& human) {
   if (!r.ok()) return fail(c, r);
   json j = json::parse(r.body, nullptr, false);
-  if (j.is_discarded()) {
+  if (!j.is_object()) {
     c.err << "error: the server sent invalid JSON\n";
     return kExitServer;
   }
@@ -53,14 +53,14 @@ int wait_for_end(Ctx& c, const std::string& id, json& job) {
     ApiResponse r = c.api.get(job_path(id));
     if (!r.ok()) return fail(c, r);
     job = json::parse(r.body, nullptr, false);
-    if (is_terminal_state(job.value("state", std::string()))) return kExitOk;
+    if (is_terminal_state(state_of(job))) return kExitOk;
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
 }
 
 // 0 for a run that completed (or was paused by someone and can be resumed), 1 otherwise.
 int exit_for_state(const json& job) {
-  const std::string s = job.value("state", std::string());
+  const std::string s = state_of(job);
   return s == "completed" || s == "paused" ? kExitOk : kExitServer;
 }
 
@@ -86,12 +86,16 @@ int cmd_submit(Ctx& c) {
   ApiResponse r = c.api.post("/v1/jobs", spec.dump(), headers);
   if (!r.ok()) return fail(c, r);
   json job = json::parse(r.body, nullptr, false);
+  if (!job.is_object()) {
+    c.err << "error: the server sent no job document\n";
+    return kExitServer;
+  }
   const std::string id = id_string(job.value("id", json()));
   if (!c.inv.flags.count("--wait")) {
     if (c.inv.json)
       c.out << job.dump(2) << "\n";
     else
-      c.out << "submitted job " << id << " (" << job.value("state", std::string()) << ")\n";
+      c.out << "submitted job " << id << " (" << state_of(job) << ")\n";
     return kExitOk;
   }
   if (!c.inv.json) c.out << "submitted job " << id << ", waiting...\n" << std::flush;
@@ -111,6 +115,10 @@ int cmd_list(Ctx& c) {
     ApiResponse r = c.api.get(q);
     if (!r.ok()) return fail(c, r);
     json page = json::parse(r.body, nullptr, false);
+    if (!page.is_object()) {
+      c.err << "error: the server sent no job list\n";
+      return kExitServer;
+    }
     for (const auto& j : page.value("jobs", json::array())) all.push_back(j);
     const json next = page.value("next_cursor", json());
     // With an explicit --limit the user asked for one page.
@@ -129,6 +137,7 @@ int cmd_watch(Ctx& c) {
   const bool tty = !c.inv.json && isatty(STDOUT_FILENO);
   json last;
   auto show = [&](const json& job) {
+    if (!job.is_object()) return;
     last = job;
     if (c.inv.json)
       c.out << job.dump() << "\n" << std::flush;
@@ -151,15 +160,15 @@ int cmd_watch(Ctx& c) {
     else if (!r.ok())
       return fail(c, r);
   }
-  while (!use_sse && !is_terminal_state(last.value("state", std::string()))) {
+  while (!use_sse && !is_terminal_state(state_of(last))) {
     ApiResponse r = c.api.get(job_path(id));
     if (!r.ok()) return fail(c, r);
     show(json::parse(r.body, nullptr, false));
-    if (!is_terminal_state(last.value("state", std::string())))
+    if (!is_terminal_state(state_of(last)))
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   if (tty) c.out << "\n";
-  if (!last.is_object() || !is_terminal_state(last.value("state", std::string()))) {
+  if (!last.is_object() || !is_terminal_state(state_of(last))) {
     ApiResponse r = c.api.get(job_path(id));
     if (!r.ok()) return fail(c, r);
     last = json::parse(r.body, nullptr, false);
@@ -194,7 +203,7 @@ int cmd_action(Ctx& c, const std::string& action, const json& body) {
   ApiResponse r = c.api.post(job_path(c.inv.positional[0]) + "/" + action, body.dump());
   return print_doc(c, r, [&](const json& job) {
     return action + ": job " + id_string(job.value("id", json())) + " is now " +
-           job.value("state", std::string()) + "\n";
+           state_of(job) + "\n";
   });
 }
 

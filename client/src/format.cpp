@@ -42,6 +42,8 @@ std::string id_string(const json& id) {
   return id.dump();
 }
 
+std::string state_of(const json& job) { return str(job, "state"); }
+
 bool is_terminal_state(const std::string& s) {
   return s == "completed" || s == "failed" || s == "cancelled";
 }

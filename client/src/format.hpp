@@ -12,6 +12,8 @@ namespace lfdemctl {
 std::string id_string(const nlohmann::json& id);
 
 bool is_terminal_state(const std::string& state);
+// The "state" member of a job document; empty for anything else (null, not an object).
+std::string state_of(const nlohmann::json& job);
 
 std::string format_job(const nlohmann::json& job);
 std::string format_job_table(const nlohmann::json& jobs);  // array of job documents

@@ -1,0 +1,16 @@
+# Tests of lfdemctl: units of its argument parsing and formatting, and the real binary against
+# the real daemon (label "e2e"). The harness comes from tests/server.
+if(NOT TARGET lfdemctl OR NOT TARGET lfdem_e2e_harness)
+  return()
+endif()
+
+add_executable(client_unit_tests lfdemctl_unit_test.cpp)
+target_link_libraries(client_unit_tests PRIVATE lfdemctl_lib lfdem_e2e_harness GTest::gtest_main)
+add_dependencies(client_unit_tests lfdemd lfdemctl)
+gtest_discover_tests(client_unit_tests DISCOVERY_TIMEOUT 30)
+
+add_executable(client_e2e_tests lfdemctl_e2e_test.cpp)
+target_link_libraries(client_e2e_tests PRIVATE lfdemctl_lib lfdem_e2e_harness GTest::gtest_main)
+add_dependencies(client_e2e_tests lfdemd lfdemctl)
+gtest_discover_tests(client_e2e_tests DISCOVERY_TIMEOUT 30
+                     PROPERTIES LABELS e2e TIMEOUT 180)

@@ -1,0 +1,148 @@
+// lfdemctl, the real binary against the real daemon (submit --wait, status, list, watch, timeseries --csv, result, pause/resume, extend,
+// cancel, download, --json output, exit codes and the server's problem detail on errors).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "format.hpp"
+#include "harness.hpp"
+#include "lfdem/configuration.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+class LfdemctlE2E : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    daemon_ = std::make_unique<DaemonProcess>(dir_.file("data"));
+    ASSERT_TRUE(daemon_->start()) << daemon_->log();
+  }
+  int ctl(std::vector<std::string> args, std::string& out, std::string& err) {
+    args.insert(args.begin(), {lfdemctl_path(), "--server", daemon_->url()});
+    return run_capture(args, out, err);
+  }
+  std::string write_spec(const std::string& name, const json& spec) {
+    std::ofstream(dir_.file(name)) << spec.dump(2);
+    return dir_.file(name);
+  }
+  TempDir dir_;
+  std::unique_ptr<DaemonProcess> daemon_;
+};
+
+TEST_F(LfdemctlE2E, SubmitWaitStatusTimeseriesResult) {
+  std::string out, err;
+  const json spec = small_spec(0.1, 1.0, 60, 41);
+  ASSERT_EQ(ctl({"--json", "submit", write_spec("s.json", spec), "--wait", "--name", "ctl"}, out,
+                err),
+            0)
+      << out << err;
+  json job = json::parse(out);
+  EXPECT_EQ(job["state"], "completed");
+  EXPECT_EQ(job["name"], "ctl");
+  const std::string id = job["id"];
+
+  ASSERT_EQ(ctl({"status", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("completed"), std::string::npos);
+  EXPECT_NE(out.find("checkpoints"), std::string::npos);
+
+  ASSERT_EQ(ctl({"list", "--state", "completed"}, out, err), 0) << err;
+  EXPECT_NE(out.find(id), std::string::npos);
+  ASSERT_EQ(ctl({"--json", "list"}, out, err), 0);
+  EXPECT_EQ(json::parse(out)["jobs"].size(), 1u);
+
+  const std::string csv = dir_.file("ts.csv");
+  ASSERT_EQ(ctl({"timeseries", id, "--csv", csv, "--columns", "eta_r,N1"}, out, err), 0) << err;
+  std::ifstream in(csv);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Http http(daemon_->port());
+  EXPECT_EQ(ss.str(), http.get("/v1/jobs/" + id + "/timeseries?format=csv&columns=eta_r,N1").body);
+  EXPECT_EQ(ss.str().substr(0, 15), "strain,eta_r,N1");
+
+  ASSERT_EQ(ctl({"--json", "timeseries", id, "--columns", "eta_r"}, out, err), 0);
+  const auto rows = rows_of(json::parse(out));
+  const auto direct = run_engine_directly(spec);
+  ASSERT_EQ(rows.size(), direct.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i][1], direct[i][4]);
+
+  ASSERT_EQ(ctl({"result", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("eta_r"), std::string::npos);
+  EXPECT_NE(out.find("batch_means"), std::string::npos);
+  ASSERT_EQ(ctl({"--json", "result", id}, out, err), 0);
+  EXPECT_TRUE(json::parse(out)["quantities"]["eta_r"]["mean"].is_number());
+
+  ASSERT_EQ(ctl({"download", id, "results.h5", "-o", dir_.file("r.h5")}, out, err), 0) << err;
+  EXPECT_GT(fs::file_size(dir_.file("r.h5")), 1000u);
+  EXPECT_EQ(ctl({"download", id, "jobs.db", "-o", dir_.file("x")}, out, err), 1);
+  EXPECT_FALSE(fs::exists(dir_.file("x")));
+}
+
+TEST_F(LfdemctlE2E, ErrorsExitNonZeroWithTheProblemDetail) {
+  std::string out, err;
+  json bad = small_spec(0.1);
+  bad["model"] = json{{"kn", -5}};
+  EXPECT_EQ(ctl({"submit", write_spec("bad.json", bad)}, out, err), 1);
+  EXPECT_NE(err.find("model.kn"), std::string::npos) << err;
+  EXPECT_NE(err.find("400"), std::string::npos) << err;
+  EXPECT_EQ(ctl({"status", "j-404404"}, out, err), 1);
+  EXPECT_NE(err.find("does not exist"), std::string::npos) << err;
+  EXPECT_EQ(ctl({"submit", dir_.file("missing.json")}, out, err), 2);
+  EXPECT_EQ(ctl({"bogus"}, out, err), 2);
+  EXPECT_EQ(run_capture({lfdemctl_path(), "--server", "http://127.0.0.1:1", "list"}, out, err), 3);
+}
+
+TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
+  std::string out, err;
+  // A configuration file next to the spec, referred to by a relative path.
+  GenerateParams g;
+  g.particles = 60;
+  g.phi = 0.5;
+  g.size_ratio = 1.4;
+  g.large_fraction = 0.5;
+  g.seed = 9;
+  fs::create_directories(dir_.file("case"));
+  {
+    std::ofstream conf(dir_.file("case/conf.dat"));
+    write_text_configuration(conf, generate_bidisperse(g));
+  }
+  json spec{{"configuration", {{"file", "conf.dat"}}},
+            {"control", {{"stress", 1.0}}},
+            {"strain", 0.3},
+            {"output", {{"every_strain", 0.01}}}};
+  std::ofstream(dir_.file("case/spec.json")) << spec.dump();
+  ASSERT_EQ(ctl({"--json", "submit", dir_.file("case/spec.json")}, out, err), 0) << err;
+  json job = json::parse(out);
+  const std::string id = job["id"];
+  EXPECT_EQ(job["spec"]["configuration"]["file"], dir_.file("case/conf.dat"));
+
+  Http http(daemon_->port());
+  wait_for_job(http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
+               std::chrono::seconds(30), std::chrono::milliseconds(10));
+  ASSERT_EQ(ctl({"pause", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("paused"), std::string::npos);
+  EXPECT_EQ(ctl({"pause", id}, out, err), 1);  // 409
+  EXPECT_NE(err.find("409"), std::string::npos);
+  ASSERT_EQ(ctl({"resume", id}, out, err), 0) << err;
+  // watch follows the job to its end; not a TTY, so plain progress lines.
+  ASSERT_EQ(ctl({"watch", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("completed"), std::string::npos) << out;
+  EXPECT_NE(out.find("strain"), std::string::npos);
+  ASSERT_EQ(ctl({"extend", id, "--strain", "0.35"}, out, err), 0) << err;
+  ASSERT_EQ(ctl({"--json", "watch", id, "--poll"}, out, err), 0) << err;
+  EXPECT_EQ(http.get("/v1/jobs/" + id).json()["progress"]["strain"].get<double>(), 0.35);
+
+  const std::string other = submit(http, small_spec(3.0, 1.0, 60, 50));
+  ASSERT_EQ(ctl({"cancel", other}, out, err), 0) << err;
+  EXPECT_NE(out.find("cancelled"), std::string::npos);
+  EXPECT_EQ(ctl({"watch", other}, out, err), 1);  // ended, but not completed
+}
+
+}  // namespace
+}  // namespace lfdem::testing

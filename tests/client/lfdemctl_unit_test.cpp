@@ -1,0 +1,71 @@
+// lfdemctl units: argument parsing, spec loading (relative configuration files) and formatting.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "format.hpp"
+#include "harness.hpp"
+#include "lfdem/configuration.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+TEST(LfdemctlArgs, ParsesGlobalOptionsCommandsAndErrors) {
+  auto a = lfdemctl::parse_args({"--server", "http://127.0.0.1:9", "--json", "submit", "s.json",
+                                 "--wait", "--name", "n", "--priority", "3"},
+                                "", "");
+  ASSERT_TRUE(a.error.empty()) << a.error;
+  EXPECT_EQ(a.inv.server, "http://127.0.0.1:9");
+  EXPECT_TRUE(a.inv.json);
+  EXPECT_EQ(a.inv.command, "submit");
+  EXPECT_EQ(a.inv.positional, std::vector<std::string>{"s.json"});
+  EXPECT_TRUE(a.inv.flags.count("--wait"));
+  EXPECT_EQ(a.inv.get("--priority"), "3");
+  EXPECT_EQ(lfdemctl::parse_args({"list"}, "http://h:1", "").inv.server, "http://h:1");
+  EXPECT_FALSE(lfdemctl::parse_args({"status"}, "", "").error.empty());
+  EXPECT_FALSE(lfdemctl::parse_args({"extend", "j-1"}, "", "").error.empty());
+  EXPECT_FALSE(lfdemctl::parse_args({"frobnicate"}, "", "").error.empty());
+  EXPECT_FALSE(lfdemctl::parse_args({"list", "--wait"}, "", "").error.empty());
+  EXPECT_FALSE(lfdemctl::parse_args({"--server", "127.0.0.1:1", "list"}, "", "").error.empty());
+  EXPECT_TRUE(lfdemctl::parse_args({"download", "j-1", "results.h5", "-o", "x"}, "", "")
+                  .error.empty());
+}
+
+TEST(LfdemctlSpec, RelativeConfigurationFileBecomesAbsolute) {
+  TempDir dir;
+  fs::create_directories(dir.file("specs"));
+  std::ofstream(dir.file("specs/s.json"))
+      << R"({"configuration":{"file":"../confs/c.dat"},"control":{"stress":1},"strain":0.1})";
+  json spec;
+  std::string error;
+  ASSERT_TRUE(lfdemctl::load_spec_for_submit(dir.file("specs/s.json"), spec, error)) << error;
+  EXPECT_EQ(spec["configuration"]["file"], dir.file("confs/c.dat"));
+  std::ofstream(dir.file("abs.json"))
+      << R"({"configuration":{"file":"/x/c.dat"},"control":{"stress":1}})";
+  ASSERT_TRUE(lfdemctl::load_spec_for_submit(dir.file("abs.json"), spec, error));
+  EXPECT_EQ(spec["configuration"]["file"], "/x/c.dat");
+  EXPECT_FALSE(lfdemctl::load_spec_for_submit(dir.file("missing.json"), spec, error));
+}
+
+TEST(LfdemctlFormat, ProgressLineAndDurations) {
+  json job{{"state", "running"},
+           {"progress", {{"strain", 0.5}, {"target_strain", 2.0}, {"fraction", 0.25},
+                         {"eta_r", 12.5}, {"seconds_left", 75.0}}}};
+  const std::string line = lfdemctl::progress_line(job, 20);
+  EXPECT_EQ(line.substr(0, 22), "[#####...............]");
+  EXPECT_NE(line.find("25.0%"), std::string::npos);
+  EXPECT_NE(line.find("eta_r 12.5"), std::string::npos);
+  EXPECT_NE(line.find("left 1m15s"), std::string::npos);
+  EXPECT_EQ(lfdemctl::format_duration(3725), "1h02m");
+  EXPECT_EQ(lfdemctl::format_duration(-1), "-");
+}
+
+}  // namespace
+}  // namespace lfdem::testing
