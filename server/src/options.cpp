@@ -113,8 +113,8 @@ ParseOutcome parse_flags(const std::vector<std::string>& args) {
       if (!value(v) || !split_host_port(v, o.host, o.port))
         return fail("--listen needs HOST:PORT, e.g. 127.0.0.1:8080");
     } else if (a == "--workers") {
-      if (!value(v) || !parse_int(v, o.workers) || o.workers < 1)
-        return fail("--workers needs an integer >= 1");
+      if (!value(v) || !parse_int(v, o.workers) || o.workers < 0 || o.workers > 1024)
+        return fail("--workers needs an integer in [0, 1024] (0: one per core)");
     } else if (a == "--token-file") {
       if (!value(o.token_file) || o.token_file.empty()) return fail("--token-file needs a path");
     } else if (a == "--http-threads") {

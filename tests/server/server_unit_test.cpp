@@ -38,7 +38,8 @@ TEST(Flags, DefaultsAndOverrides) {
 }
 
 TEST(Flags, RefusesBadValuesAndRemoteBinding) {
-  EXPECT_FALSE(parse_flags({"--workers", "0"}).error.empty());
+  EXPECT_FALSE(parse_flags({"--workers", "-1"}).error.empty());
+  EXPECT_GE(parse_flags({"--workers", "0"}).options.workers, 1);  // 0 = one per core
   EXPECT_FALSE(parse_flags({"--listen", "nonsense"}).error.empty());
   EXPECT_FALSE(parse_flags({"--bogus"}).error.empty());
   EXPECT_FALSE(parse_flags({"--listen", "0.0.0.0:8080"}).error.empty());
