@@ -193,8 +193,9 @@ void JobDriver::loop() {
       return;
     }
     if (ctx_.board->stopping()) {
-      ended_ = true;
       checkpoint();
+      publish(true);  // the queued job then shows the strain it will resume from
+      ended_ = true;
       auto r = ctx_.store->release(job_.id, worker_);
       if (!r.ok()) log("release on shutdown: " + r.status().to_string());
       return;

@@ -64,9 +64,11 @@ TEST(CrashE2E, KillNineAfterFirstCheckpointResumesFromIt) {
   }
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
-  json after = http.get("/v1/jobs/" + id).json();
-  EXPECT_GE(after["progress"]["strain"].get<double>(), ckpt_strain - 1e-12) << after.dump();
+  // Soon after the restart the job is claimed again, at the checkpoint's strain, not at 0.
+  json after = wait_for_job(http, id, [](const json& j) { return j["attempts"] == 2; },
+                            std::chrono::seconds(10), std::chrono::milliseconds(5));
   EXPECT_EQ(after["attempts"], 2) << after.dump();
+  EXPECT_GE(after["progress"]["strain"].get<double>(), ckpt_strain - 1e-12) << after.dump();
   json job = wait_for_job(http, id, is_terminal, std::chrono::seconds(90));
   ASSERT_EQ(job["state"], "completed") << job.dump() << d.log();
   EXPECT_EQ(job["attempts"], 2);
@@ -134,7 +136,8 @@ TEST(CrashE2E, SigtermCheckpointsAndTheNextStartResumes) {
   }
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
-  json first = http.get("/v1/jobs/" + id).json();
+  json first = wait_for_job(http, id, [](const json& j) { return j["attempts"] == 2; },
+                            std::chrono::seconds(10), std::chrono::milliseconds(5));
   ASSERT_FALSE(first["checkpoints"].empty()) << first.dump();  // written at shutdown
   stopped_at = first["checkpoints"].back()["strain"].get<double>();
   EXPECT_GT(stopped_at, 0.0);
