@@ -203,6 +203,20 @@ TEST_F(JobsE2E, IdempotencyKeyAndPagination) {
   EXPECT_TRUE(http_->get("/v1/jobs?state=running").json()["jobs"].empty());
 }
 
+TEST_F(JobsE2E, AnEngineErrorMarksTheJobFailedWithItsMessage) {
+  json spec = small_spec(0.1);
+  spec["integrator"] = json{{"fixed_dt", 1e-15}};  // valid, but below the engine's dt floor
+  const std::string id = submit(*http_, spec);
+  ASSERT_FALSE(id.empty());
+  json job = wait_for_job(*http_, id, is_terminal, std::chrono::seconds(30));
+  EXPECT_EQ(job["state"], "failed");
+  ASSERT_TRUE(job["error"].is_string());
+  EXPECT_NE(job["error"].get<std::string>().find("time step"), std::string::npos) << job.dump();
+  EXPECT_TRUE(job["finished_at"].is_string());
+  EXPECT_EQ(http_->post("/v1/jobs/" + id + "/resume", "").status, 409);
+  EXPECT_EQ(http_->get("/healthz").json()["running"], 0);
+}
+
 TEST_F(JobsE2E, HealthMetricsAndOpenApi) {
   HttpReply h = http_->get("/healthz");
   EXPECT_EQ(h.status, 200);
