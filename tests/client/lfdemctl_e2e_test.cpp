@@ -144,5 +144,29 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   EXPECT_EQ(ctl({"watch", other}, out, err), 1);  // ended, but not completed
 }
 
+TEST(LfdemctlTokenE2E, SendsTheBearerTokenFromItsFile) {
+  TempDir dir;
+  std::ofstream(dir.file("token")) << "tok-123\n";
+  std::ofstream(dir.file("wrong")) << "nope\n";
+  DaemonProcess d(dir.file("data"), {"--token-file", dir.file("token")});
+  ASSERT_TRUE(d.start()) << d.log();
+  std::ofstream(dir.file("s.json")) << small_spec(0.02).dump();
+  std::string out, err;
+  EXPECT_EQ(run_capture({lfdemctl_path(), "--server", d.url(), "submit", dir.file("s.json")}, out,
+                        err),
+            1);
+  EXPECT_NE(err.find("401"), std::string::npos) << err;
+  EXPECT_EQ(run_capture({lfdemctl_path(), "--server", d.url(), "--token-file", dir.file("wrong"),
+                         "submit", dir.file("s.json")},
+                        out, err),
+            1);
+  EXPECT_EQ(run_capture({lfdemctl_path(), "--server", d.url(), "--token-file", dir.file("token"),
+                         "submit", dir.file("s.json"), "--wait"},
+                        out, err),
+            0)
+      << err;
+  EXPECT_NE(out.find("completed"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace lfdem::testing
