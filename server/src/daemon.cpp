@@ -1,7 +1,10 @@
 // Wiring of lfdemd: store, workers, HTTP.
 #include "lfdem/server/daemon.hpp"
 
+#include <fcntl.h>
 #include <httplib.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -26,7 +29,10 @@ std::string code_version() { return LFDEM_VERSION; }
 Daemon::Daemon(ServerOptions options, LogFn log)
     : options_(std::move(options)), log_(std::move(log)) {}
 
-Daemon::~Daemon() { stop(); }
+Daemon::~Daemon() {
+  stop();
+  if (lock_fd_ >= 0) close(lock_fd_);
+}
 
 Outcome<std::unique_ptr<Daemon>> Daemon::create(const ServerOptions& options, LogFn log) {
   std::unique_ptr<Daemon> d(new Daemon(options, std::move(log)));
@@ -38,6 +44,12 @@ Outcome<std::unique_ptr<Daemon>> Daemon::create(const ServerOptions& options, Lo
   d->env_ = store::make_posix_env();
   store::Status made = d->env_->create_dirs(options.data_dir);
   if (!made.ok()) return Problem::internal("cannot create data dir: " + made.to_string());
+  const std::string lock_path = store::join_path(options.data_dir, "lfdemd.lock");
+  d->lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0640);
+  if (d->lock_fd_ < 0) return Problem::internal("cannot open " + lock_path);
+  if (flock(d->lock_fd_, LOCK_EX | LOCK_NB) != 0)
+    return Problem::conflict("another lfdemd is already using the data directory " +
+                             options.data_dir);
   auto st = store::JobStore::open(store::database_path(options.data_dir), d->env_);
   if (!st.ok()) return Problem::internal("cannot open job store: " + st.status().to_string());
   d->store_ = std::move(st).value();

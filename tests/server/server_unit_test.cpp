@@ -143,6 +143,10 @@ TEST(InProcessDaemon, ServesHealthAndStopsCleanly) {
   auto d = Daemon::create(o, [&](const std::string& l) { lines.push_back(l); });
   ASSERT_TRUE(d.ok()) << d.problem().detail;
   ASSERT_TRUE(d.value()->start().ok());
+  // A second daemon on the same data directory is refused.
+  auto second = Daemon::create(o, [](const std::string&) {});
+  ASSERT_FALSE(second.ok());
+  EXPECT_NE(second.problem().detail.find("already using"), std::string::npos);
   lfdem::testing::Http http(d.value()->port());
   auto r = http.get("/healthz");
   EXPECT_EQ(r.status, 200);

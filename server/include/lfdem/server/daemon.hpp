@@ -1,7 +1,9 @@
 // lfdemd as an object: owns the job store, the control board, the counters, the worker pool
 // and the HTTP server with its thread. main() builds one; tests may build one in-process.
 //
-// Lifecycle (one thread drives it): create() -> start() -> ... -> stop(). start() requeues
+// Lifecycle (one thread drives it): create() -> start() -> ... -> stop(). create() takes an
+// exclusive lock on the data directory, so a second daemon on the same directory is refused
+// (the kernel drops the lock when the process dies, even by kill -9). start() requeues
 // the jobs a previous process left running, then starts the workers (which resume them from
 // their newest valid checkpoint) and the HTTP listener. stop() makes the workers checkpoint
 // their jobs and hand them back to the queue, then stops HTTP. Request handlers and workers
@@ -62,6 +64,7 @@ class Daemon {
   std::unique_ptr<httplib::Server> http_;
   std::thread http_thread_;
   int port_ = 0;
+  int lock_fd_ = -1;  // flock on <data-dir>/lfdemd.lock: one daemon per data directory
   bool stopped_ = false;
 };
 
