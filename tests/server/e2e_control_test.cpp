@@ -110,7 +110,13 @@ TEST(ControlE2E, ServerSentEventsAndTheirBound) {
       return true;
     });
   });
-  while (!streaming) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!streaming && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  if (!streaming) {
+    watcher.join();
+    FAIL() << "no event stream opened";
+  }
   HttpReply refused = http.get("/v1/jobs/" + id + "/events");
   EXPECT_EQ(refused.status, 503);
   EXPECT_EQ(refused.content_type, "application/problem+json");
