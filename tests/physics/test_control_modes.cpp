@@ -1,0 +1,75 @@
+// Stress and rate control describe the same physics: imposing the rate that stress control
+// found gives back the imposed stress. Euler and predictor-corrector agree on a short run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lfdem/configuration.hpp"
+#include "lfdem/simulation.hpp"
+
+namespace {
+
+lfdem::Configuration configuration() {
+  lfdem::GenerateParams g;
+  g.particles = 120;
+  g.phi = 0.52;
+  g.size_ratio = 1.4;
+  g.large_fraction = 0.5;
+  g.seed = 8;
+  return lfdem::generate_bidisperse(g);
+}
+
+TEST(ControlModes, RateControlAtTheFoundRateGivesTheImposedStress) {
+  const lfdem::Configuration conf = configuration();
+  lfdem::RunConfig stress;
+  stress.control = {lfdem::ControlMode::Stress, 3.0};
+  lfdem::Simulation a(stress, conf);
+  lfdem::Sample sa;
+  ASSERT_TRUE(a.sample_now(sa).ok);
+
+  lfdem::RunConfig rate = stress;
+  rate.control = {lfdem::ControlMode::Rate, sa.shear_rate};
+  lfdem::Simulation b(rate, conf);
+  lfdem::Sample sb;
+  ASSERT_TRUE(b.sample_now(sb).ok);
+  EXPECT_NEAR(sb.shear_stress, 3.0, 1e-9);
+  EXPECT_NEAR(sb.eta_r, sa.eta_r, 1e-9 * sa.eta_r);
+  EXPECT_NEAR(sb.N2, sa.N2, 1e-9 * sa.eta_r);
+  EXPECT_NEAR(sb.pressure, sa.pressure, 1e-9 * std::abs(sa.pressure) + 1e-12);
+}
+
+TEST(ControlModes, EulerAndPredictorCorrectorAgreeOnAShortRun) {
+  const lfdem::Configuration conf = configuration();
+  double eta[2];
+  int k = 0;
+  for (auto scheme : {lfdem::IntegrationScheme::PredictorCorrector, lfdem::IntegrationScheme::Euler}) {
+    lfdem::RunConfig cfg;
+    cfg.control = {lfdem::ControlMode::Stress, 3.0};
+    cfg.integrator.scheme = scheme;
+    cfg.target_strain = 0.02;
+    lfdem::Simulation sim(cfg, conf);
+    lfdem::Sample s;
+    while (!sim.finished()) ASSERT_TRUE(sim.advance(s).ok);
+    EXPECT_NEAR(s.strain, 0.02, 1e-12);
+    eta[k++] = s.eta_r;
+  }
+  EXPECT_NEAR(eta[0], eta[1], 0.01 * eta[0]);
+}
+
+TEST(ControlModes, FixedTimeStepLandsOnTheOutputStrains) {
+  lfdem::RunConfig cfg;
+  cfg.control = {lfdem::ControlMode::Rate, 1.0};
+  cfg.integrator.fixed_dt = 3e-4;
+  cfg.target_strain = 0.005;
+  cfg.output.every_strain = 0.001;
+  lfdem::Simulation sim(cfg, configuration());
+  lfdem::Sample s;
+  for (int k = 1; k <= 5; ++k) {
+    ASSERT_TRUE(sim.advance(s).ok);
+    EXPECT_NEAR(s.strain, 0.001 * k, 1e-12);
+    EXPECT_NEAR(s.time, 0.001 * k, 1e-12);  // rate 1: time equals strain
+  }
+  EXPECT_TRUE(sim.finished());
+}
+
+}  // namespace
