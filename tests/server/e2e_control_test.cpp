@@ -84,56 +84,78 @@ TEST(ControlE2E, PauseResumeExtendCancel) {
   EXPECT_EQ(http.get("/healthz").json()["running"], 0);
 }
 
+// Reads an event stream to its end; returns (event, data) pairs. Sets `opened` on the first
+// bytes.
+std::vector<std::pair<std::string, std::string>> read_events(int port, const std::string& path,
+                                                             std::atomic<bool>* opened,
+                                                             int* status) {
+  std::vector<std::pair<std::string, std::string>> events;
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_read_timeout(30, 0);
+  std::string buf;
+  auto res = cli.Get(path, [&](const char* data, size_t n) {
+    if (opened) *opened = true;
+    buf.append(data, n);
+    std::size_t end;
+    while ((end = buf.find("\n\n")) != std::string::npos) {
+      std::string frame = buf.substr(0, end);
+      buf.erase(0, end + 2);
+      const auto nl = frame.find('\n');
+      if (frame.rfind("event: ", 0) == 0 && nl != std::string::npos)
+        events.emplace_back(frame.substr(7, nl - 7), frame.substr(nl + 7));
+    }
+    return true;
+  });
+  if (status) *status = res ? res->status : 0;
+  return events;
+}
+
 TEST(ControlE2E, ServerSentEventsAndTheirBound) {
   TempDir dir;
-  DaemonProcess d(dir.file("data"), {"--max-watchers", "1"});
+  DaemonProcess d(dir.file("data"), {"--max-watchers", "1", "--workers", "2"});
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
-  const std::string id = submit(http, small_spec(0.15, 1.0, 60, 21));
-
+  // A long run holds the only watcher slot until it is cancelled.
+  const std::string slow = submit(http, small_spec(5.0, 10.0, 60, 21));
+  std::atomic<bool> opened{false};
   std::vector<std::pair<std::string, std::string>> events;
-  std::atomic<bool> streaming{false};
-  std::thread watcher([&] {
-    httplib::Client cli("127.0.0.1", d.port());
-    cli.set_read_timeout(30, 0);
-    std::string buf;
-    cli.Get("/v1/jobs/" + id + "/events", [&](const char* data, size_t n) {
-      streaming = true;
-      buf.append(data, n);
-      std::size_t end;
-      while ((end = buf.find("\n\n")) != std::string::npos) {
-        std::string frame = buf.substr(0, end);
-        buf.erase(0, end + 2);
-        const auto nl = frame.find('\n');
-        events.emplace_back(frame.substr(7, nl - 7), frame.substr(nl + 7));
-      }
-      return true;
-    });
-  });
+  std::thread watcher([&] { events = read_events(d.port(), "/v1/jobs/" + slow + "/events", &opened, nullptr); });
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!streaming && std::chrono::steady_clock::now() < deadline)
+  while (!opened && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  if (!streaming) {
+  if (!opened) {
+    http.post("/v1/jobs/" + slow + "/cancel", "");
     watcher.join();
     FAIL() << "no event stream opened";
   }
-  HttpReply refused = http.get("/v1/jobs/" + id + "/events");
+  HttpReply refused = http.get("/v1/jobs/" + slow + "/events");
   EXPECT_EQ(refused.status, 503);
   EXPECT_EQ(refused.content_type, "application/problem+json");
-  EXPECT_EQ(http.get("/v1/jobs/" + id).status, 200);  // ordinary requests still served
+  EXPECT_EQ(http.get("/v1/jobs/" + slow).status, 200);  // ordinary requests still served
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // a few progress events
+  EXPECT_EQ(http.post("/v1/jobs/" + slow + "/cancel", "").status, 200);
   watcher.join();
   ASSERT_GE(events.size(), 2u);
   EXPECT_EQ(events.front().first, "progress");
+  EXPECT_EQ(json::parse(events.front().second)["id"], slow);
   EXPECT_EQ(events.back().first, "end");
-  json last = json::parse(events.back().second);
-  EXPECT_EQ(last["state"], "completed");
+  EXPECT_EQ(json::parse(events.back().second)["state"], "cancelled");
   EXPECT_EQ(http.get("/v1/jobs/j-999999/events").status, 404);
-  // The slot is free again.
-  httplib::Client again("127.0.0.1", d.port());
-  auto res = again.Get("/v1/jobs/" + id + "/events");
-  ASSERT_TRUE(res);
-  EXPECT_EQ(res->status, 200);
-  EXPECT_NE(res->body.find("event: end"), std::string::npos);
+
+  // The slot is free again (released once the first stream has been torn down), and a run
+  // followed from its submission ends with a "completed" end event.
+  const std::string quick = submit(http, small_spec(0.05, 1.0, 60, 22));
+  int status = 503;
+  std::vector<std::pair<std::string, std::string>> followed;
+  for (int i = 0; i < 40 && status == 503; ++i) {
+    followed = read_events(d.port(), "/v1/jobs/" + quick + "/events", nullptr, &status);
+    if (status == 503) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(status, 200);
+  ASSERT_GE(followed.size(), 2u);
+  EXPECT_EQ(followed.front().first, "progress");
+  EXPECT_EQ(followed.back().first, "end");
+  EXPECT_EQ(json::parse(followed.back().second)["state"], "completed");
 }
 
 TEST(ControlE2E, TwoWorkersWithAPollingClientNeverSeeAnError) {

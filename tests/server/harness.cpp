@@ -94,12 +94,15 @@ bool DaemonProcess::start() {
   fs::remove(port_file, ec);
   std::vector<std::string> args = {lfdemd_path(), "--data-dir", data_dir_,
                                    "--listen",    "127.0.0.1:0", "--port-file", port_file};
-  bool has_workers = false;
-  for (const auto& a : extra_) has_workers = has_workers || a == "--workers";
-  if (!has_workers) {
-    args.push_back("--workers");
-    args.push_back("1");
-  }
+  // Defaults of the tests: one worker, and progress written often enough that a test can
+  // act on a run at a given strain before it ends.
+  auto given = [&](const char* flag) {
+    for (const auto& a : extra_)
+      if (a == flag) return true;
+    return false;
+  };
+  if (!given("--workers")) args.insert(args.end(), {"--workers", "1"});
+  if (!given("--progress-interval")) args.insert(args.end(), {"--progress-interval", "0.05"});
   args.insert(args.end(), extra_.begin(), extra_.end());
   const std::string log_path = data_dir_ + ".log";
   pid_t pid = fork();

@@ -58,7 +58,8 @@ class Http {
 
 class DaemonProcess {
  public:
-  // Does not start anything yet.
+  // Does not start anything yet. Unless extra_args say otherwise, the daemon runs with
+  // --workers 1 --progress-interval 0.05.
   DaemonProcess(std::string data_dir, std::vector<std::string> extra_args = {});
   ~DaemonProcess();  // SIGKILLs a daemon still running
   // Starts lfdemd and waits until /healthz answers; false on failure (see log()).
