@@ -1,4 +1,5 @@
 // JSON shapes of the job API: the job document, time-series tables, store errors as problems.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -53,7 +54,11 @@ json optional_string(const std::optional<std::string>& s) { return s ? json(*s) 
 }  // namespace
 
 json JobService::job_document(const store::Job& job) const {
-  const store::Progress& p = job.progress;
+  store::Progress p = job.progress;
+  // A paused job stopped at its newest checkpoint, which the worker wrote after the state had
+  // changed (progress is only written while running): report the strain it will resume from.
+  if (job.state == store::JobState::kPaused && !job.checkpoints.empty())
+    p.strain = std::max(p.strain, job.checkpoints.back().strain);
   json progress;
   progress["strain"] = p.strain;
   progress["target_strain"] = p.target_strain;

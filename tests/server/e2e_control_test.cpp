@@ -43,6 +43,7 @@ TEST(ControlE2E, PauseResumeExtendCancel) {
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   json still = http.get("/v1/jobs/" + id).json();
   EXPECT_EQ(still["state"], "paused");
+  EXPECT_EQ(still["progress"]["strain"].get<double>(), at);  // where it will resume
   EXPECT_EQ(rows_of(http.get("/v1/jobs/" + id + "/timeseries").json()).back()[0], at);
   EXPECT_EQ(http.post("/v1/jobs/" + id + "/pause", "").status, 409);
   EXPECT_EQ(http.post("/v1/jobs/" + id + "/extend", "{\"strain\":1}").status, 409);
