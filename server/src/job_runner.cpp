@@ -3,8 +3,9 @@
 //
 // Ordering that makes a resume exact: a row is appended (and fsynced by the results log)
 // before the checkpoint at its strain is written, and a checkpoint is recorded in the store
-// only after its file is committed. On resume every row after the checkpoint's strain is cut
-// and produced again by the (deterministic) engine, so there is no duplicate and no gap.
+// only after its file is committed. On resume the rows are cut back to the checkpoint's
+// output_index, so every row after its strain is produced again by the (deterministic)
+// engine: no duplicate and no gap.
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -90,8 +91,15 @@ std::string JobDriver::prepare() {
     if (found.record) {
       sim_ = std::make_unique<Simulation>(plan_.config, found.data->state);
       sim_->set_target_strain(target_);
-      store::Status t = results_->truncate_after(found.record->strain);
+      // Keep exactly the rows the checkpointed engine had emitted (strain-0 row included);
+      // counting rows avoids comparing strains as floating-point numbers.
+      const std::uint64_t keep = found.data->state.output_index;
+      store::Status t = results_->truncate_rows(keep);
       if (!t.ok()) return "cannot truncate the results after the checkpoint: " + t.to_string();
+      if (results_->rows() != keep)
+        return "the results hold " + std::to_string(results_->rows()) + " rows but checkpoint " +
+               found.record->file + " follows " + std::to_string(keep) +
+               ": refusing to resume with a gap";
       last_checkpoint_strain_ = found.record->strain;
       ctx_.counters->resumes++;
       log("resumed from " + found.record->file);
