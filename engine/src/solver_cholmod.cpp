@@ -1,8 +1,6 @@
 #include <cholmod.h>
 
-#include <cstdlib>
 #include <cstring>
-#include <string>
 
 #include "solver.hpp"
 
@@ -14,9 +12,6 @@ class CholmodSolver final : public SymmetricSolver {
   CholmodSolver() {
     cholmod_start(&common_);
     common_.print = 0;  // the engine never prints; failures come back as errors
-    if (const char* m = std::getenv("LFDEM_CHOLMOD")) {
-      if (std::string(m) == "simplicial") common_.supernodal = CHOLMOD_SIMPLICIAL;
-    }
   }
   ~CholmodSolver() override {
     release();

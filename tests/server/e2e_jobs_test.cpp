@@ -3,6 +3,7 @@
 // with the field named and nothing stored; idempotency, pagination, token, limits, files.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -56,6 +57,29 @@ TEST_F(JobsE2E, SmallJobCompletesWithTheEngineNumbers) {
   json ts = http_->get("/v1/jobs/" + id + "/timeseries?format=json").json();
   EXPECT_EQ(ts["columns"].get<std::vector<std::string>>(), engine_columns());
   EXPECT_EQ(max_relative_difference(rows_of(ts), expected), 0.0) << "not identical";
+
+  // And against the real `lfdem run` of the same spec: its CSV (17 digits) is identical.
+  {
+    json plain = spec;
+    plain.erase("name");
+    plain.erase("priority");
+    const std::string spec_path = dir_.path() + "/cli-spec.json";
+    std::ofstream(spec_path) << plain.dump();
+    const std::string out = dir_.path() + "/cli-out";
+    const std::string cmd = std::string(LFDEM_PATH) + " run " + spec_path + " --out " + out + " 2>/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream in(out + "/timeseries.csv");
+    std::string header, row;
+    std::getline(in, header);
+    std::vector<std::vector<double>> cli;
+    while (std::getline(in, row)) {
+      std::vector<double> v;
+      std::stringstream cells(row);
+      for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+      cli.push_back(v);
+    }
+    EXPECT_EQ(max_relative_difference(rows_of(ts), cli), 0.0) << "daemon differs from lfdem run";
+  }
 
   // Column selection, strain first, and from_strain.
   json sel = http_->get("/v1/jobs/" + id + "/timeseries?columns=eta_r,N1,N2&from_strain=0.1").json();
