@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc)"
+cmake --build build -j"$(nproc)" --target lfdem lfdemd lfdemctl
 
 PORT="${LFDEM_PORT:-8080}"
 SERVER="http://127.0.0.1:${PORT}"
