@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   std::printf("# flow curve: N=%d phi=%g delta=%g zeta=%g seed=%llu, strain %g, averages over strain > %g\n",
               g.particles, g.phi, g.size_ratio, g.large_fraction,
               static_cast<unsigned long long>(g.seed), strain, discard);
-  std::printf("# kn = 2000*max(1, sigma/10), kt = kn/2; other model parameters at their defaults\n");
+  std::printf("# kn = default_kn (max(2000, 500 sigma/sigma0)), kt = kn/2; other model parameters at their defaults\n");
   std::printf("%10s %10s %9s %10s %9s %10s %9s %10s %9s %10s %9s %10s %12s %12s\n", "sigma/s0", "eta_r",
               "se", "N1", "se", "N2", "se", "pressure", "se", "contacts", "rate", "min_gap", "wall_s/strain",
               "cpu_s/strain");

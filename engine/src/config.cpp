@@ -115,7 +115,9 @@ std::string validate(const GenerateParams& p) {
 double default_kn(const ControlParams& control) {
   // Stress scale of the run; under rate control eta_r ~ 100 turns the rate into a stress.
   const double s = control.mode == ControlMode::Stress ? control.value : 100 * control.value;
-  return 2000 * std::max(1.0, s / 10);
+  // Overlaps grow as sigma/kn: the validation runs (validation/) measured a largest overlap of
+  // about 9 sigma/kn of the pair's mean radius, so 500 sigma keeps it near 2 %.
+  return std::max(2000.0, 500 * s);
 }
 
 }  // namespace lfdem

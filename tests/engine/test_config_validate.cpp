@@ -98,12 +98,13 @@ TEST(ValidateGenerate, EachRuleNamesItsField) {
   EXPECT_NE(validate(p).find("box side"), std::string::npos);
 }
 
-TEST(DefaultKn, ScalesWithStressAboveTen) {
+TEST(DefaultKn, ScalesWithStressAboveFour) {
   EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 0.01}), 2000);
-  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 10}), 2000);
-  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 100}), 20000);
-  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Rate, 0.1}), 2000);
-  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Rate, 1}), 20000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 4}), 2000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 10}), 5000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Stress, 562}), 281000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Rate, 0.01}), 2000);
+  EXPECT_DOUBLE_EQ(default_kn({ControlMode::Rate, 1}), 50000);
 }
 
 }  // namespace

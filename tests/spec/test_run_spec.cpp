@@ -54,7 +54,7 @@ TEST(RunSpec, DefaultsFilledIn) {
 TEST(RunSpec, StiffnessRules) {
   json d = minimal();
   d["control"] = {{"stress", 100.0}};
-  EXPECT_DOUBLE_EQ(parse_ok(d).run.model.kn, 20000);
+  EXPECT_DOUBLE_EQ(parse_ok(d).run.model.kn, 50000);
   d["model"] = {{"kn", 3000}};
   const RunSpec s = parse_ok(d);
   EXPECT_DOUBLE_EQ(s.run.model.kn, 3000);

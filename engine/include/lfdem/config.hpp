@@ -71,7 +71,7 @@ struct GenerateParams {
 std::string validate(const RunConfig& cfg);
 std::string validate(const GenerateParams& p);
 
-// Default stiffness rule (README): kn = 2000 * max(1, S/10) where S is the imposed
+// Default stiffness rule (README): kn = max(2000, 500 S) where S is the imposed
 // sigma/sigma0, or 100*gamma_dot/gamma0_dot under rate control; kt = kn/2.
 double default_kn(const ControlParams& control);
 
