@@ -173,11 +173,11 @@ Status SimulationImpl::step() {
 
   if (cfg_.integrator.scheme == IntegrationScheme::Euler) {
     move(v0, dt, nullptr, g);
-    update_pairs(v0, w0, g, dt, true);
+    update_pairs(v0, w0, g, dt);
   } else {
     std::vector<Vec3> v0c = v0;
     move(v0, dt, &v0c, g);
-    update_pairs(v0, w0, g, dt, true);
+    update_pairs(v0, w0, g, dt);
     detail::Solution corr;
     if (Status s = solve(false, corr); !s.ok) return s;
     std::vector<Vec3> v1, w1;
@@ -189,7 +189,7 @@ Status SimulationImpl::step() {
       wbar[i] = 0.5 * (w1[i] + w0[i]);
     }
     move(dv, dt, nullptr, g);
-    update_pairs(vbar, wbar, 0.5 * (g + corr.rate), dt, false);
+    update_pairs(vbar, wbar, 0.5 * (g + corr.rate), dt);
   }
   search_pairs();
   rate_ = g;

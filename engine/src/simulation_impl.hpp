@@ -37,7 +37,6 @@ struct Pair {
   Vec3 stretch = Vec3::Zero();        // tangential spring stretch xi_t (dimensional)
   Vec3 stretch_start = Vec3::Zero();  // its value at the start of the step (PC corrector)
   double slip_speed = 0;              // |v_s| of the latest update
-  bool lubricated() const { return xi > 0; }
   bool resisting(bool lub_on) const { return contact != kNoContact || (lub_on && xi > 0); }
 };
 
@@ -80,7 +79,7 @@ class SimulationImpl {
   void update_pair_geometry(detail::Pair& p) const;
   // Pair update after a move (spec §7.2); vel/omega are the total velocities of the move.
   void update_pairs(const std::vector<Vec3>& vel, const std::vector<Vec3>& omega, double rate,
-                    double dt, bool from_step_start);
+                    double dt);
   void assemble(bool* pattern_changed);
   // Right-hand sides: columns spring, repulsion, E-flow (unit rate), dashpot U-inf (unit rate).
   Eigen::MatrixXd build_rhs() const;

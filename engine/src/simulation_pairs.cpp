@@ -52,7 +52,7 @@ void SimulationImpl::search_pairs() {
 }
 
 void SimulationImpl::update_pairs(const std::vector<Vec3>& vel, const std::vector<Vec3>& omega,
-                                  double rate, double dt, bool /*from_step_start*/) {
+                                  double rate, double dt) {
   max_slip_ = 0;
   size_t kept = 0;
   for (size_t k = 0; k < pairs_.size(); ++k) {
