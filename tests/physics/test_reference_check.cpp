@@ -75,11 +75,15 @@ TEST(ReferenceCheck, Stress5MatchesTheReferenceCode) {
     EXPECT_LT(rel(rows[k].shear_rate, ref[k][2]), 1e-2) << "row " << k;
     if (k > 0) EXPECT_LT(rel(rows[k].time, ref[k][0]), 1e-2) << "row " << k;
   }
-  // The agreement is in fact much tighter than the contract; keep a tight guard on it.
+  // The agreement is in fact at the reference file's print precision (6 digits, measured
+  // <= 4.5e-6 relative); guard it at 2e-5 so that any drift in the physics shows.
   for (size_t k = 0; k < ref.size(); ++k) {
-    EXPECT_LT(rel(rows[k].eta_r, ref[k][3]), 1e-4) << "row " << k;
-    EXPECT_LT(rel(rows[k].N2, ref[k][11]), 1e-3) << "row " << k;
-    EXPECT_LT(rel(rows[k].pressure, ref[k][12]), 1e-3) << "row " << k;
+    EXPECT_LT(rel(rows[k].shear_rate, ref[k][2]), 2e-5) << "row " << k;
+    EXPECT_LT(rel(rows[k].eta_r, ref[k][3]), 2e-5) << "row " << k;
+    EXPECT_LT(rel(rows[k].N1, ref[k][10]), 2e-5) << "row " << k;
+    EXPECT_LT(rel(rows[k].N2, ref[k][11]), 2e-5) << "row " << k;
+    EXPECT_LT(rel(rows[k].pressure, ref[k][12]), 2e-5) << "row " << k;
+    EXPECT_LT(rel(rows[k].min_gap, ref[k][15]), 2e-5) << "row " << k;
   }
 }
 
