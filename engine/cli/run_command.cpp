@@ -29,7 +29,8 @@ using Clock = std::chrono::steady_clock;
 // The latest row and the wall time it arrived, shared with the reporter thread.
 class ProgressBoard {
  public:
-  explicit ProgressBoard(double target) : target_(target), start_(Clock::now()) {}
+  ProgressBoard(const Simulation& sim, double target)
+      : sim_(sim), target_(target), start_(Clock::now()), start_steps_(sim.live_progress().steps) {}
 
   void post(const Sample& s) {
     std::lock_guard<std::mutex> lock(m_);
@@ -60,19 +61,22 @@ class ProgressBoard {
   void print_locked() const {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     const double at = std::chrono::duration<double>(last_at_ - start_).count();
-    // The engine reports only at output points, so the rate is measured up to the latest row;
-    // a long gap since that row is said so rather than hidden.
+    // Strain and steps are live (the engine publishes them every step); eta_r is the latest
+    // row's, and its age is said when rows are far apart.
+    const Simulation::LiveProgress live = sim_.live_progress();
     char rate[32] = "-";
-    if (last_.steps > 0 && at > 0) std::snprintf(rate, sizeof rate, "%.1f", last_.steps / at);
+    if (elapsed > 0) std::snprintf(rate, sizeof rate, "%.1f", (live.steps - start_steps_) / elapsed);
     char age[48] = "";
-    if (elapsed - at > 2.5) std::snprintf(age, sizeof age, "  (last output %.0f s ago)", elapsed - at);
+    if (elapsed - at > 2.5) std::snprintf(age, sizeof age, "  (eta_r of strain %.6g)", last_.strain);
     std::fprintf(stderr, "strain %.6g / %.6g  eta_r %.6g  steps/s %s  elapsed %.1f s%s\n",
-                 last_.strain, target_, last_.eta_r, rate, elapsed, age);
+                 live.strain, target_, last_.eta_r, rate, elapsed, age);
     std::fflush(stderr);
   }
 
+  const Simulation& sim_;
   const double target_;
   const Clock::time_point start_;
+  const std::uint64_t start_steps_;
   std::mutex m_;
   std::condition_variable cv_;
   Sample last_;
@@ -157,7 +161,7 @@ int run_command(const std::vector<std::string>& args) {
 
   std::fprintf(stderr, "running to strain %.6g (spec %s), writing %s\n", spec.run.target_strain,
                spec_hash(spec).c_str(), csv_path.c_str());
-  ProgressBoard board(spec.run.target_strain);
+  ProgressBoard board(*sim, spec.run.target_strain);
   std::thread reporter([&board] { board.report_until_done(std::chrono::seconds(2)); });
   int rc = kExitFailed;
   try {

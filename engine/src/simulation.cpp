@@ -60,6 +60,8 @@ SimulationImpl::SimulationImpl(const RunConfig& cfg, const EngineState& st) : cf
   max_slip_ = st.max_contact_velocity;
   steps_ = st.steps;
   output_index_ = st.output_index;
+  live_strain_.store(strain_);
+  live_steps_.store(steps_);
   init_common();
   pairs_.resize(P);
   for (size_t k = 0; k < P; ++k) {
@@ -197,6 +199,8 @@ Status SimulationImpl::step() {
   dt_sum_ += dt;
   ++dt_count_;
   ++steps_;
+  live_strain_.store(strain_);
+  live_steps_.store(steps_);
   return Status::Ok();
 }
 
@@ -269,5 +273,6 @@ double Simulation::strain() const { return impl_->strain(); }
 const RunConfig& Simulation::config() const { return impl_->config(); }
 void Simulation::set_target_strain(double s) { impl_->set_target_strain(s); }
 EngineState Simulation::export_state() const { return impl_->export_state(); }
+Simulation::LiveProgress Simulation::live_progress() const { return impl_->live_progress(); }
 
 }  // namespace lfdem

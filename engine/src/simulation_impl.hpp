@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <memory>
 #include <random>
 #include <vector>
@@ -63,6 +64,7 @@ class SimulationImpl {
   const RunConfig& config() const { return cfg_; }
   void set_target_strain(double s) { cfg_.target_strain = s; }
   EngineState export_state() const;
+  Simulation::LiveProgress live_progress() const { return {live_strain_.load(), live_steps_.load()}; }
 
   // Exposed for tests: assemble at the current state and return the matrix.
   const detail::SymBlockMatrix& assemble_for_test();
@@ -109,6 +111,9 @@ class SimulationImpl {
   std::vector<detail::Pair> pairs_;
   std::mt19937_64 rng_;
   double sigma_ = 0;  // imposed shear stress, internal units
+  // Published at the end of each step for readers on other threads.
+  std::atomic<double> live_strain_{0};
+  std::atomic<std::uint64_t> live_steps_{0};
   double dt_sum_ = 0;
   int dt_count_ = 0;
 

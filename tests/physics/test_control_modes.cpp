@@ -70,6 +70,9 @@ TEST(ControlModes, FixedTimeStepLandsOnTheOutputStrains) {
     EXPECT_NEAR(s.time, 0.001 * k, 1e-12);  // rate 1: time equals strain
   }
   EXPECT_TRUE(sim.finished());
+  // The live progress agrees with the last row.
+  EXPECT_EQ(sim.live_progress().strain, s.strain);
+  EXPECT_EQ(static_cast<double>(sim.live_progress().steps), s.steps);
 }
 
 }  // namespace

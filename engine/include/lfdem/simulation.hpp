@@ -4,6 +4,7 @@
 // thread-safe. The engine never prints.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -46,6 +47,14 @@ class Simulation {
   void set_target_strain(double strain);
 
   EngineState export_state() const;
+
+  // Strain and step count as of the last completed step. Unlike everything else here, this may
+  // be read from another thread while advance() runs (for progress reports between rows).
+  struct LiveProgress {
+    double strain = 0;
+    std::uint64_t steps = 0;
+  };
+  LiveProgress live_progress() const;
 
  private:
   std::unique_ptr<SimulationImpl> impl_;
