@@ -7,6 +7,9 @@ target_link_libraries(lfdem_engine PUBLIC Eigen3::Eigen PRIVATE lfdem_cholmod)
 target_compile_options(lfdem_engine PRIVATE -Wall -Wextra)
 set_target_properties(lfdem_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# Statistics and fits over series, shared by the commands and the daemon.
+add_subdirectory(analysis)
+
 # Run-spec parsing (JSON -> typed config), shared by the lfdem command and the daemon.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/spec/CMakeLists.txt)
   add_subdirectory(spec)
