@@ -6,47 +6,10 @@
 
 #include "job_store_internal.hpp"
 #include "lfdem/store/checksum.hpp"
+#include "schema.hpp"
 
 namespace lfdem::store {
 namespace {
-
-const char* const kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
-CREATE TABLE IF NOT EXISTS jobs (
-  seq INTEGER PRIMARY KEY AUTOINCREMENT,
-  id TEXT NOT NULL UNIQUE,
-  name TEXT NOT NULL DEFAULT '',
-  priority INTEGER NOT NULL DEFAULT 0,
-  state TEXT NOT NULL CHECK (state IN
-      ('queued','running','paused','completed','failed','cancelled')),
-  spec TEXT NOT NULL,
-  spec_hash TEXT NOT NULL,
-  idempotency_key TEXT UNIQUE,
-  strain REAL NOT NULL DEFAULT 0,
-  target_strain REAL NOT NULL DEFAULT 0,
-  eta_r REAL,
-  wall_seconds REAL NOT NULL DEFAULT 0,
-  steps_per_second REAL NOT NULL DEFAULT 0,
-  created_at TEXT NOT NULL,
-  started_at TEXT,
-  updated_at TEXT NOT NULL,
-  finished_at TEXT,
-  attempts INTEGER NOT NULL DEFAULT 0,
-  error TEXT,
-  owner TEXT
-);
-CREATE INDEX IF NOT EXISTS jobs_by_queue ON jobs (state, priority DESC, seq);
-CREATE TABLE IF NOT EXISTS checkpoints (
-  job_id TEXT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
-  strain REAL NOT NULL,
-  file TEXT NOT NULL,
-  committed_at TEXT NOT NULL,
-  bytes INTEGER NOT NULL,
-  checksum TEXT NOT NULL,
-  PRIMARY KEY (job_id, file)
-);
-CREATE INDEX IF NOT EXISTS checkpoints_by_strain ON checkpoints (job_id, strain);
-)sql";
 
 std::string cursor_for(std::int64_t seq) { return "c" + std::to_string(seq); }
 
@@ -124,6 +87,26 @@ Result<std::string> canonical_spec(const std::string& spec) {
   return j.dump();
 }
 
+Result<std::string> insert_job(sqlite3* db, const NewJob& nj, const std::string& canonical,
+                               const std::string& now) {
+  sql::Stmt ins(db,
+                "INSERT INTO jobs (id, name, priority, state, spec, spec_hash, idempotency_key, "
+                "target_strain, created_at, updated_at) "
+                "VALUES ('', ?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?7)");
+  ins.bind(1, nj.name).bind(2, nj.priority).bind(3, nj.spec).bind(4, fnv1a64_hex(canonical));
+  ins.bind(5, nj.idempotency_key).bind(6, nj.target_strain).bind(7, now);
+  if (Status s = ins.run(); !s.ok()) return s;
+  const std::int64_t seq = sqlite3_last_insert_rowid(db);
+  sql::Stmt name(db, "UPDATE jobs SET id = printf('j-%06d', seq) WHERE seq = ?1");
+  if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
+  sql::Stmt idq(db, "SELECT id FROM jobs WHERE seq = ?1");
+  idq.bind(1, seq);
+  Result<bool> r = idq.step();
+  if (!r.ok()) return r.status();
+  if (!*r) return Status::internal("lost the row just inserted");
+  return idq.text(0);
+}
+
 // ---- Pool ----
 
 JobStore::Pool::~Pool() {
@@ -192,17 +175,12 @@ Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::s
   sqlite3* db = lease->get();
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
-  if (Status s = sql::exec(db, kSchema); !s.ok()) return s;
-  sql::Stmt q(db, "SELECT version FROM schema_version");
-  Result<bool> row = q.step();
-  if (!row.ok()) return row.status();
-  if (!*row) {
-    sql::Stmt ins(db, "INSERT INTO schema_version (version) VALUES (?1)");
-    if (Status s = ins.bind(1, kSchemaVersion).run(); !s.ok()) return s;
-  } else if (q.int64(0) != kSchemaVersion) {
-    return Status::conflict(path + ": schema_version " + std::to_string(q.int64(0)) +
-                            ", this build knows " + std::to_string(kSchemaVersion));
-  }
+  static_assert(kSchemaVersion > 0);
+  if (latest_schema_version() != kSchemaVersion)
+    return Status::internal("schema migrations reach version " +
+                            std::to_string(latest_schema_version()) + ", JobStore expects " +
+                            std::to_string(kSchemaVersion));
+  if (Status s = apply_schema(db, path); !s.ok()) return s;
   if (Status s = tx.commit(); !s.ok()) return s;
   return std::unique_ptr<JobStore>(new JobStore(std::move(env), std::move(pool)));
 }
@@ -231,21 +209,9 @@ Result<CreateResult> JobStore::create(const NewJob& nj) {
       return CreateResult{std::move(*job), false};
     }
   }
-  const std::string now = format_utc(env_->now());
-  sql::Stmt ins(db,
-                "INSERT INTO jobs (id, name, priority, state, spec, spec_hash, idempotency_key, "
-                "target_strain, created_at, updated_at) "
-                "VALUES ('', ?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?7)");
-  ins.bind(1, nj.name).bind(2, nj.priority).bind(3, nj.spec).bind(4, hash);
-  ins.bind(5, nj.idempotency_key).bind(6, nj.target_strain).bind(7, now);
-  if (Status s = ins.run(); !s.ok()) return s;
-  const std::int64_t seq = sqlite3_last_insert_rowid(db);
-  sql::Stmt name(db, "UPDATE jobs SET id = printf('j-%06d', seq) WHERE seq = ?1");
-  if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
-  sql::Stmt idq(db, "SELECT id FROM jobs WHERE seq = ?1");
-  idq.bind(1, seq);
-  if (Result<bool> r = idq.step(); !r.ok() || !*r) return r.ok() ? Status::internal("lost row") : r.status();
-  auto job = load_job(db, idq.text(0));
+  auto id = insert_job(db, nj, *canonical, format_utc(env_->now()));
+  if (!id.ok()) return id.status();
+  auto job = load_job(db, *id);
   if (!job.ok()) return job.status();
   if (Status s = tx.commit(); !s.ok()) return s;
   return CreateResult{std::move(*job), true};

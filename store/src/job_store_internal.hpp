@@ -57,6 +57,11 @@ Job row_to_job(const sql::Stmt& stmt);
 Result<Job> load_job(sqlite3* db, const std::string& id);
 Result<std::vector<CheckpointRecord>> load_checkpoints(sqlite3* db, const std::string& id);
 
+// Inserts a queued job inside the caller's transaction; returns its id. `canonical` is the
+// canonical form of nj.spec (its hash is stored).
+Result<std::string> insert_job(sqlite3* db, const NewJob& nj, const std::string& canonical,
+                               const std::string& now);
+
 // Canonical (key-sorted, compact) form of a JSON object text, or kInvalidArgument.
 Result<std::string> canonical_spec(const std::string& spec);
 

@@ -22,6 +22,7 @@
 
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/status.hpp"
+#include "lfdem/store/sweep_records.hpp"
 
 struct sqlite3;
 
@@ -110,7 +111,7 @@ class JobStore {
   JobStore(const JobStore&) = delete;
   JobStore& operator=(const JobStore&) = delete;
 
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;  // 2: sweeps and sweep_points
 
   // Inserts a queued job. With an idempotency key already in use, returns the existing job
   // (created = false) when its spec_hash equals this spec's, kConflict otherwise.
@@ -157,6 +158,33 @@ class JobStore {
   // resumes them from their last checkpoint. Call once at daemon start, before any worker
   // claims. Returns the ids requeued.
   Result<std::vector<std::string>> requeue_orphans();
+
+  // failed -> queued, a user's retry of a failed job: clears error,
+  // owner and finished_at; a worker resumes it from its newest good checkpoint, if any.
+  // kConflict for any other state.
+  Result<Job> retry(const std::string& id);
+
+  // The job to reuse for a spec of this hash ("fnv1a64:<hex>", as Job::spec_hash): the newest
+  // completed one, else the newest queued, running or paused one; none when no such job.
+  // Failed and cancelled jobs are never reused.
+  Result<std::optional<Job>> find_job_by_spec_hash(const std::string& spec_hash);
+
+  // ---- Sweeps (sweep_store.cpp) ----
+  // Inserts the sweep, every new job and every point in ONE transaction: on any error nothing
+  // is stored. A point whose spec hash matches a reusable job (find_job_by_spec_hash, jobs made
+  // earlier in the same call included) gets that job with reused = true. An idempotency key in
+  // use returns the first sweep (created = false) when body_hash is equal, kConflict otherwise.
+  Result<SweepCreateResult> create_sweep(const NewSweep& sweep);
+  Result<Sweep> get_sweep(const std::string& id);
+  Result<std::vector<Sweep>> list_sweeps();  // creation order, points included
+  // Replaces the sweep's axes text and adds the points whose (values, replica) the sweep does
+  // not hold yet, with the next indices, in one transaction. Returns the sweep and, in
+  // `added`, the indices of the points created.
+  Result<Sweep> add_sweep_points(const std::string& id, const std::string& axes,
+                                 const std::vector<NewSweepPoint>& points,
+                                 std::vector<int>* added = nullptr);
+  Status set_point_error(const std::string& sweep_id, int index,
+                         const std::optional<std::string>& error);
 
   // Number of jobs in every state (all states present, zeros included), for /metrics.
   Result<std::map<JobState, std::int64_t>> count_by_state();

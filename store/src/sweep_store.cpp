@@ -1,0 +1,260 @@
+// JobStore: sweeps, their points, reuse of jobs by spec hash, and the retry of failed jobs.
+// Every write is one BEGIN IMMEDIATE transaction, so a sweep and all its jobs and points are
+// stored together or not at all.
+#include <nlohmann/json.hpp>
+
+#include "job_store_internal.hpp"
+#include "lfdem/store/checksum.hpp"
+
+namespace lfdem::store {
+namespace {
+
+const char* const kSweepColumns =
+    "id, name, mode, replicas, base, axes, body_hash, idempotency_key, created_at, updated_at";
+
+Sweep row_to_sweep(const sql::Stmt& s) {
+  Sweep w;
+  w.id = s.text(0);
+  w.name = s.text(1);
+  w.mode = s.text(2);
+  w.replicas = static_cast<int>(s.int64(3));
+  w.base = s.text(4);
+  w.axes = s.text(5);
+  w.body_hash = s.text(6);
+  w.idempotency_key = s.opt_text(7);
+  w.created_at = s.text(8);
+  w.updated_at = s.text(9);
+  return w;
+}
+
+Status load_points(sqlite3* db, Sweep& w) {
+  sql::Stmt s(db,
+              "SELECT idx, axis_values, replica, job_id, reused, error FROM sweep_points "
+              "WHERE sweep_id = ?1 ORDER BY idx");
+  s.bind(1, w.id);
+  w.points.clear();
+  for (;;) {
+    Result<bool> row = s.step();
+    if (!row.ok()) return row.status();
+    if (!*row) return {};
+    SweepPoint p;
+    p.index = static_cast<int>(s.int64(0));
+    p.values = s.text(1);
+    p.replica = static_cast<int>(s.int64(2));
+    p.job_id = s.text(3);
+    p.reused = s.int64(4) != 0;
+    p.error = s.opt_text(5);
+    w.points.push_back(std::move(p));
+  }
+}
+
+Result<Sweep> load_sweep(sqlite3* db, const std::string& id) {
+  const std::string q = std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE id = ?1";
+  sql::Stmt s(db, q.c_str());
+  s.bind(1, id);
+  Result<bool> row = s.step();
+  if (!row.ok()) return row.status();
+  if (!*row) return Status::not_found("sweep " + id + " does not exist");
+  Sweep w = row_to_sweep(s);
+  if (Status st = load_points(db, w); !st.ok()) return st;
+  return w;
+}
+
+// The reusable job of that hash on `db`: newest completed, else newest queued/running/paused.
+Result<std::optional<std::string>> reusable_job(sqlite3* db, const std::string& hash) {
+  sql::Stmt s(db,
+              "SELECT id FROM jobs WHERE spec_hash = ?1 AND state IN "
+              "('completed','queued','running','paused') "
+              "ORDER BY (state = 'completed') DESC, seq DESC LIMIT 1");
+  s.bind(1, hash);
+  Result<bool> row = s.step();
+  if (!row.ok()) return row.status();
+  if (!*row) return std::optional<std::string>();
+  return std::optional<std::string>(s.text(0));
+}
+
+// Inserts the points (and the jobs they need) of sweep `id` from index `next` on, skipping
+// those whose (values, replica) the sweep already holds. Inside the caller's transaction.
+Status insert_points(sqlite3* db, const std::string& id, int next,
+                     const std::vector<NewSweepPoint>& points, const std::string& now,
+                     std::vector<int>* added, int* jobs_created) {
+  for (const NewSweepPoint& p : points) {
+    sql::Stmt have(db,
+                   "SELECT 1 FROM sweep_points WHERE sweep_id = ?1 AND axis_values = ?2 "
+                   "AND replica = ?3");
+    have.bind(1, id).bind(2, p.values).bind(3, p.replica);
+    Result<bool> dup = have.step();
+    if (!dup.ok()) return dup.status();
+    if (*dup) continue;
+    auto canonical = canonical_spec(p.job_spec);
+    if (!canonical.ok()) return canonical.status();
+    auto reuse = reusable_job(db, fnv1a64_hex(*canonical));
+    if (!reuse.ok()) return reuse.status();
+    std::string job_id;
+    if (*reuse) {
+      job_id = **reuse;
+    } else {
+      NewJob nj;
+      nj.name = p.job_name;
+      nj.priority = p.priority;
+      nj.spec = p.job_spec;
+      nj.target_strain = p.target_strain;
+      auto made = insert_job(db, nj, *canonical, now);
+      if (!made.ok()) return made.status();
+      job_id = *made;
+      if (jobs_created) ++*jobs_created;
+    }
+    sql::Stmt ins(db,
+                  "INSERT INTO sweep_points (sweep_id, idx, axis_values, replica, job_id, reused) "
+                  "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+    ins.bind(1, id).bind(2, next).bind(3, p.values).bind(4, p.replica).bind(5, job_id);
+    ins.bind(6, reuse->has_value() ? 1 : 0);
+    if (Status s = ins.run(); !s.ok()) return s;
+    if (added) added->push_back(next);
+    ++next;
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<std::optional<Job>> JobStore::find_job_by_spec_hash(const std::string& spec_hash) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  auto id = reusable_job(lease->get(), spec_hash);
+  if (!id.ok()) return id.status();
+  if (!*id) return std::optional<Job>();
+  auto job = load_job(lease->get(), **id);
+  if (!job.ok()) return job.status();
+  return std::optional<Job>(std::move(*job));
+}
+
+Result<Job> JobStore::retry(const std::string& id) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  auto job = load_job(db, id);
+  if (!job.ok()) return job.status();
+  if (job->state != JobState::kFailed)
+    return Status::conflict("job " + id + " is " + job_state_name(job->state) +
+                            ", only a failed job can be retried");
+  sql::Stmt up(db,
+               "UPDATE jobs SET state = 'queued', error = NULL, owner = NULL, "
+               "finished_at = NULL, updated_at = ?1 WHERE id = ?2 AND state = 'failed'");
+  if (Status s = up.bind(1, format_utc(env_->now())).bind(2, id).run(); !s.ok()) return s;
+  auto after = load_job(db, id);
+  if (!after.ok()) return after.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return after;
+}
+
+Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
+  if (ns.mode != "product" && ns.mode != "zip")
+    return Status::invalid("mode: must be product or zip");
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  if (ns.idempotency_key) {
+    sql::Stmt q(db, "SELECT id, body_hash FROM sweeps WHERE idempotency_key = ?1");
+    q.bind(1, *ns.idempotency_key);
+    Result<bool> row = q.step();
+    if (!row.ok()) return row.status();
+    if (*row) {
+      if (q.text(1) != ns.body_hash)
+        return Status::conflict("idempotency_key: already used for sweep " + q.text(0) +
+                                " with a different body");
+      auto first = load_sweep(db, q.text(0));
+      if (!first.ok()) return first.status();
+      return SweepCreateResult{std::move(*first), false, 0};
+    }
+  }
+  const std::string now = format_utc(env_->now());
+  sql::Stmt ins(db,
+                "INSERT INTO sweeps (id, name, mode, replicas, base, axes, body_hash, "
+                "idempotency_key, created_at, updated_at) "
+                "VALUES ('', ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?8)");
+  ins.bind(1, ns.name).bind(2, ns.mode).bind(3, ns.replicas).bind(4, ns.base).bind(5, ns.axes);
+  ins.bind(6, ns.body_hash).bind(7, ns.idempotency_key).bind(8, now);
+  if (Status s = ins.run(); !s.ok()) return s;
+  const std::int64_t seq = sqlite3_last_insert_rowid(db);
+  sql::Stmt name(db, "UPDATE sweeps SET id = printf('s-%06d', seq) WHERE seq = ?1");
+  if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
+  sql::Stmt idq(db, "SELECT id FROM sweeps WHERE seq = ?1");
+  idq.bind(1, seq);
+  Result<bool> r = idq.step();
+  if (!r.ok()) return r.status();
+  if (!*r) return Status::internal("lost the sweep just inserted");
+  const std::string id = idq.text(0);
+  int jobs_created = 0;
+  if (Status s = insert_points(db, id, 0, ns.points, now, nullptr, &jobs_created); !s.ok())
+    return s;
+  auto sweep = load_sweep(db, id);
+  if (!sweep.ok()) return sweep.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return SweepCreateResult{std::move(*sweep), true, jobs_created};
+}
+
+Result<Sweep> JobStore::get_sweep(const std::string& id) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  return load_sweep(lease->get(), id);
+}
+
+Result<std::vector<Sweep>> JobStore::list_sweeps() {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  const std::string q = std::string("SELECT ") + kSweepColumns + " FROM sweeps ORDER BY seq";
+  sql::Stmt s(db, q.c_str());
+  std::vector<Sweep> out;
+  for (;;) {
+    Result<bool> row = s.step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    out.push_back(row_to_sweep(s));
+  }
+  for (Sweep& w : out)
+    if (Status st = load_points(db, w); !st.ok()) return st;
+  return out;
+}
+
+Result<Sweep> JobStore::add_sweep_points(const std::string& id, const std::string& axes,
+                                         const std::vector<NewSweepPoint>& points,
+                                         std::vector<int>* added) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  auto before = load_sweep(db, id);
+  if (!before.ok()) return before.status();
+  const int next = before->points.empty() ? 0 : before->points.back().index + 1;
+  const std::string now = format_utc(env_->now());
+  if (Status s = insert_points(db, id, next, points, now, added, nullptr); !s.ok()) return s;
+  sql::Stmt up(db, "UPDATE sweeps SET axes = ?1, updated_at = ?2 WHERE id = ?3");
+  if (Status s = up.bind(1, axes).bind(2, now).bind(3, id).run(); !s.ok()) return s;
+  auto after = load_sweep(db, id);
+  if (!after.ok()) return after.status();
+  if (Status s = tx.commit(); !s.ok()) return s;
+  return after;
+}
+
+Status JobStore::set_point_error(const std::string& sweep_id, int index,
+                                 const std::optional<std::string>& error) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  sql::Stmt up(db, "UPDATE sweep_points SET error = ?1 WHERE sweep_id = ?2 AND idx = ?3");
+  if (Status s = up.bind(1, error).bind(2, sweep_id).bind(3, index).run(); !s.ok()) return s;
+  if (sqlite3_changes(db) != 1)
+    return Status::not_found("sweep " + sweep_id + " has no point " + std::to_string(index));
+  return tx.commit();
+}
+
+}  // namespace lfdem::store
