@@ -23,6 +23,11 @@ add_library(lfdem_server_lib STATIC
   src/service_routes.cpp
   src/spec_bridge.cpp
   src/steady_stats.cpp
+  src/sweep_grid.cpp
+  src/sweep_openapi.cpp
+  src/sweep_routes.cpp
+  src/sweep_service.cpp
+  src/sweep_table.cpp
   src/worker_pool.cpp)
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -49,6 +49,13 @@ const SampleColumn* find_column(const std::string& name) {
 
 }  // namespace
 
+const std::vector<std::string>& result_quantities() {
+  static const std::vector<std::string> kQuantities = {
+      "eta_r", "N1", "N2", "pressure", "contacts_per_particle",
+      "frictional_contacts_per_particle", "shear_rate", "shear_stress"};
+  return kQuantities;
+}
+
 JobService::JobService(store::JobStore& store, std::shared_ptr<store::Env> env,
                        std::string data_dir, ControlBoard& board, Counters& counters)
     : store_(store), env_(std::move(env)), data_dir_(std::move(data_dir)), board_(board),
@@ -182,12 +189,9 @@ Outcome<json> JobService::result(const std::string& id) const {
   std::vector<double> strain;
   for (const Sample& s : rows.value()) strain.push_back(s.strain);
 
-  static const char* kQuantities[] = {"eta_r",    "N1", "N2", "pressure", "contacts_per_particle",
-                                      "frictional_contacts_per_particle", "shear_rate",
-                                      "shear_stress"};
   json quantities = json::object();
   std::size_t samples = 0;
-  for (const char* q : kQuantities) {
+  for (const std::string& q : result_quantities()) {
     const SampleColumn* c = find_column(q);
     if (!c) continue;
     std::vector<double> v;

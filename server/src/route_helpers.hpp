@@ -23,4 +23,8 @@ void install_service_routes(httplib::Server& http, JobService& service, ControlB
 void install_event_route(httplib::Server& http, JobService& service, ControlBoard& board,
                          Counters& counters, const RouteConfig& cfg);
 
+// /v1/sweeps and everything under it (sweep_routes.cpp).
+void install_sweep_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+                          Counters& counters, const RouteConfig& cfg);
+
 }  // namespace lfdem::server

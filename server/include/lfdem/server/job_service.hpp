@@ -31,6 +31,9 @@ struct Table {
   nlohmann::json to_json() const;
 };
 
+// The quantities /v1/jobs/{id}/result reports, in order (the sweep table's columns follow it).
+const std::vector<std::string>& result_quantities();
+
 // Maps a store error onto an HTTP problem (not found 404, conflict 409, invalid 400,
 // busy 503, anything else 500).
 Problem problem_from(const store::Status& s, const std::string& field = {});
@@ -61,6 +64,8 @@ class JobService {
   // The job document as served by GET /v1/jobs/{id}.
   nlohmann::json job_document(const store::Job& job) const;
   std::string metrics_text(int workers) const;
+  // The store this service works on (the sweep service shares it).
+  store::JobStore& store() const { return store_; }
 
  private:
   store::JobStore& store_;

@@ -1,0 +1,74 @@
+// The sweep API's logic, free of HTTP: a sweep is a grid of run specs (axes over a base spec,
+// product or zip, k replicas) served by jobs of the job store. Each method takes a request's
+// extracted inputs and returns a document or a Problem; sweep_routes.cpp maps HTTP onto them.
+// Documents are ordered_json so that the axes keep the user's order.
+//
+// Holds references to the job service, the store and the control board (all thread-safe) and
+// no state of its own: THREAD-SAFE. Strains are dimensionless (cumulated shear strain).
+//
+// Rules (server/README.md has the user's version):
+// - every point's spec is the base with each axis value set at its dotted path, validated by
+//   check_submission (the one truth of which paths and values exist); a refusal is a 400 whose
+//   field is the axis and whose detail names the grid point; nothing is stored;
+// - a point whose canonical spec hash equals a completed job's, or a queued/running/paused
+//   one's, reuses that job (reused: true) instead of running it again;
+// - state and progress derive from the points' jobs; the table is built from each job's
+//   /result (JobService::result), so the two always agree.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "lfdem/server/control_board.hpp"
+#include "lfdem/server/job_service.hpp"
+#include "lfdem/server/problem.hpp"
+#include "lfdem/store/job_store.hpp"
+
+namespace lfdem::server {
+
+struct SweepSubmitted {
+  nlohmann::ordered_json sweep;
+  bool created = true;  // false: an Idempotency-Key replay returned the first sweep
+};
+
+// A sweep table: one row per point; cells are numbers, strings, booleans or null.
+struct SweepTable {
+  std::vector<std::string> columns;
+  std::vector<std::vector<nlohmann::json>> rows;
+  nlohmann::ordered_json to_json() const;
+  std::string to_csv() const;  // header line; null -> empty; bool -> 0/1; numbers %.17g
+};
+
+// The table's columns for these axis paths, in order: point, the axes, replica, job_id, state,
+// strain, stopped, error, then q_mean, q_std_error, q_drift for each q of result_quantities().
+std::vector<std::string> sweep_table_columns(const std::vector<std::string>& axis_paths);
+
+class SweepService {
+ public:
+  SweepService(JobService& jobs, store::JobStore& store, ControlBoard& board);
+
+  // body: {"name", "base", "axes", "replicas", "mode"} (see server/README.md).
+  Outcome<SweepSubmitted> submit(const nlohmann::ordered_json& body,
+                                 const std::optional<std::string>& idempotency_key);
+  Outcome<nlohmann::ordered_json> get(const std::string& id) const;
+  Outcome<nlohmann::ordered_json> list() const;
+  // {"axes": {"path": [new values]}} merged into the axes (only new grid points are made), or
+  // {"points": [{"path": v, ...}, ...]} giving every axis of the sweep.
+  Outcome<nlohmann::ordered_json> add_points(const std::string& id,
+                                             const nlohmann::ordered_json& body);
+  // action: "cancel", "pause", "resume" or "retry"; applied to every job of the sweep whose
+  // state allows it, the others left alone. The reply lists both.
+  Outcome<nlohmann::ordered_json> act(const std::string& id, const std::string& action);
+  Outcome<SweepTable> table(const std::string& id) const;
+
+ private:
+  nlohmann::ordered_json document(const store::Sweep& sweep, bool with_points) const;
+
+  JobService& jobs_;
+  store::JobStore& store_;
+  ControlBoard& board_;
+};
+
+}  // namespace lfdem::server
