@@ -55,6 +55,7 @@ HttpReply convert(const httplib::Result& r) {
   out.body = r->body;
   out.content_type = r->get_header_value("Content-Type");
   out.location = r->get_header_value("Location");
+  out.replayed = r->get_header_value("Idempotent-Replayed") == "true";
   return out;
 }
 

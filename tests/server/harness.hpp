@@ -37,6 +37,7 @@ struct HttpReply {
   std::string body;
   std::string content_type;
   std::string location;
+  bool replayed = false;  // Idempotent-Replayed: true
   nlohmann::json json() const { return nlohmann::json::parse(body, nullptr, false); }
 };
 

@@ -1,0 +1,406 @@
+// End-to-end: sweeps through the real lfdemd on a loopback port. A 4-point sweep completes and
+// its table carries exactly each job's /result numbers; cancel leaves no job running; added
+// points run alone and a point equal to a completed job reuses it; bad sweeps are 400s naming
+// the axis with nothing stored; an unreadable job directory marks its point only; a failed
+// point is retried; Idempotency-Key replays.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "harness.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+using std::chrono::seconds;
+
+class SweepsE2E : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    daemon_ = std::make_unique<DaemonProcess>(dir_.file("data"));
+    ASSERT_TRUE(daemon_->start()) << daemon_->log();
+    http_ = std::make_unique<Http>(daemon_->port());
+  }
+
+  // POSTs a sweep; returns its document (status checked by the caller through `status`).
+  json submit_sweep(const json& body, int* status = nullptr) {
+    HttpReply r = http_->post_json("/v1/sweeps", body);
+    if (status) *status = r.status;
+    return r.json();
+  }
+
+  json wait_for_sweep(const std::string& id, const std::function<bool(const json&)>& pred,
+                      seconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    json doc;
+    while (std::chrono::steady_clock::now() < until) {
+      doc = http_->get("/v1/sweeps/" + id).json();
+      if (pred(doc)) return doc;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return doc;
+  }
+
+  static bool all_closed(const json& sweep) {
+    if (!sweep.contains("points")) return false;
+    for (const auto& p : sweep["points"])
+      if (p["state"] != "completed" && p["state"] != "failed" && p["state"] != "cancelled")
+        return false;
+    return true;
+  }
+
+  std::size_t job_count() { return http_->get("/v1/jobs?limit=1000").json()["jobs"].size(); }
+  std::size_t sweep_count() { return http_->get("/v1/sweeps").json()["sweeps"].size(); }
+
+  TempDir dir_;
+  std::unique_ptr<DaemonProcess> daemon_;
+  std::unique_ptr<Http> http_;
+};
+
+// The column index of `name` in a table document.
+std::size_t col(const json& table, const std::string& name) {
+  const auto& c = table["columns"];
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c[i] == name) return i;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cur;
+    for (char ch : line) {
+      if (ch == ',') {
+        cells.push_back(cur);
+        cur.clear();
+      } else {
+        cur.push_back(ch);
+      }
+    }
+    cells.push_back(cur);
+    rows.push_back(std::move(cells));
+  }
+  return rows;
+}
+
+TEST_F(SweepsE2E, FourPointSweepCompletesAndItsTableAgreesWithEveryResult) {
+  // Axes given out of alphabetical order: the sweep keeps the user's order.
+  json body{{"name", "small flow curve"},
+            {"base", small_spec(0.12, 1.0, 40)},
+            {"axes", json::object()}};
+  body["axes"]["control.stress"] = json::array({0.5, 3});
+  body["axes"]["configuration.generate.phi"] = json::array({0.45, 0.5});
+  const std::string text = R"({"name":"small flow curve","base":)" + body["base"].dump() +
+                           R"(,"axes":{"control.stress":[0.5,3],"configuration.generate.phi":[0.45,0.5]}})";
+  HttpReply r = http_->post("/v1/sweeps", text);
+  ASSERT_EQ(r.status, 202) << r.body;
+  json sweep = r.json();
+  const std::string id = sweep["id"];
+  EXPECT_EQ(r.location, "/v1/sweeps/" + id);
+  EXPECT_LT(r.body.find("\"control.stress\""), r.body.find("\"configuration.generate.phi\""));
+  ASSERT_EQ(sweep["points"].size(), 4u);
+  EXPECT_EQ(sweep["mode"], "product");
+  EXPECT_EQ(sweep["points"][1]["values"]["control.stress"], 0.5);
+  EXPECT_EQ(sweep["points"][1]["values"]["configuration.generate.phi"], 0.5);
+  std::set<std::string> ids;
+  for (const auto& p : sweep["points"]) ids.insert(p["job_id"].get<std::string>());
+  EXPECT_EQ(ids.size(), 4u);
+  // Each job's spec is the base with the point's values set.
+  json job2 = http_->get("/v1/jobs/" + sweep["points"][2]["job_id"].get<std::string>()).json();
+  EXPECT_EQ(job2["spec"]["control"]["stress"], 3);
+  EXPECT_EQ(job2["spec"]["configuration"]["generate"]["phi"], 0.45);
+
+  sweep = wait_for_sweep(id, all_closed, seconds(150));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+  EXPECT_EQ(sweep["counts"]["completed"], 4);
+  EXPECT_DOUBLE_EQ(sweep["progress"]["fraction"].get<double>(), 1.0);
+  EXPECT_NEAR(sweep["progress"]["strain_planned"].get<double>(), 4 * 0.12, 1e-12);
+
+  json table = http_->get("/v1/sweeps/" + id + "/table?format=json").json();
+  ASSERT_EQ(table["rows"].size(), 4u) << table.dump();
+  EXPECT_EQ(table["columns"][1], "control.stress");
+  EXPECT_EQ(table["columns"][2], "configuration.generate.phi");
+  const std::string csv_text = http_->get("/v1/sweeps/" + id + "/table?format=csv").body;
+  const auto csv = parse_csv(csv_text);
+  ASSERT_EQ(csv.size(), 5u) << csv_text;
+  ASSERT_EQ(csv[0].size(), table["columns"].size());
+  int compared = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const json& row = table["rows"][i];
+    ASSERT_EQ(row.size(), table["columns"].size());
+    const std::string job_id = row[col(table, "job_id")];
+    EXPECT_EQ(job_id, sweep["points"][i]["job_id"]);
+    EXPECT_EQ(row[col(table, "state")], "completed");
+    EXPECT_TRUE(row[col(table, "error")].is_null());
+    json result = http_->get("/v1/jobs/" + job_id + "/result").json();
+    json job = http_->get("/v1/jobs/" + job_id).json();
+    EXPECT_EQ(row[col(table, "strain")], job["progress"]["strain"]);
+    for (auto it = result["quantities"].begin(); it != result["quantities"].end(); ++it) {
+      for (const char* cell : {"mean", "std_error", "drift"}) {
+        const std::string name = it.key() + "_" + cell;
+        const json expected = it.value().value(cell, json());
+        const json& got = row[col(table, name)];
+        EXPECT_EQ(got, expected) << name << " of " << job_id;
+        const std::string& c = csv[i + 1][col(table, name)];
+        if (expected.is_number()) {
+          EXPECT_EQ(std::strtod(c.c_str(), nullptr), expected.get<double>()) << name;
+          ++compared;
+        } else if (expected.is_boolean()) {
+          EXPECT_EQ(c, expected.get<bool>() ? "1" : "0");
+        } else {
+          EXPECT_EQ(c, "") << name;
+        }
+      }
+    }
+  }
+  EXPECT_GE(compared, 4 * 8);  // at least a mean for every quantity of every row
+}
+
+TEST_F(SweepsE2E, CancelLeavesNoJobRunning) {
+  json body{{"base", small_spec(50, 1.0, 40)},
+            {"axes", {{"control.stress", json::array({1, 2, 4})}}}};
+  int status = 0;
+  json sweep = submit_sweep(body, &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["running"] == 1; }, seconds(30));
+  ASSERT_EQ(sweep["state"], "running") << sweep.dump();
+
+  HttpReply r = http_->post("/v1/sweeps/" + id + "/cancel", "");
+  ASSERT_EQ(r.status, 200) << r.body;
+  json reply = r.json();
+  EXPECT_EQ(reply["action"], "cancel");
+  EXPECT_EQ(reply["changed"].size(), 3u) << reply.dump();
+  EXPECT_EQ(reply["sweep"]["state"], "cancelled");
+  // The worker honours the cancel: nothing runs a moment later, and nothing starts.
+  const auto until = std::chrono::steady_clock::now() + seconds(20);
+  while (http_->get("/healthz").json()["running"] != 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(http_->get("/healthz").json()["running"], 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(http_->get("/v1/jobs?state=running").json()["jobs"].empty());
+  EXPECT_TRUE(http_->get("/v1/jobs?state=queued").json()["jobs"].empty());
+  EXPECT_EQ(http_->get("/v1/sweeps/" + id).json()["counts"]["cancelled"], 3);
+  // A second cancel changes nothing and says so.
+  json again = http_->post("/v1/sweeps/" + id + "/cancel", "").json();
+  EXPECT_TRUE(again["changed"].empty());
+  EXPECT_EQ(again["unchanged"].size(), 3u);
+}
+
+TEST_F(SweepsE2E, AddedPointsRunAloneAndAPointEqualToACompletedJobReusesIt) {
+  const json base = small_spec(0.06, 1.0, 40);
+  json single = base;
+  single["control"]["stress"] = 2;
+  const std::string lone = submit(*http_, single);
+  ASSERT_FALSE(lone.empty());
+  ASSERT_EQ(wait_for_job(*http_, lone, is_terminal, seconds(60))["state"], "completed");
+
+  int status = 0;
+  json sweep = submit_sweep({{"base", base}, {"axes", {{"control.stress", json::array({1})}}}},
+                            &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(60));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+  const json first = http_->get("/v1/jobs/" + sweep["points"][0]["job_id"].get<std::string>()).json();
+  ASSERT_EQ(job_count(), 2u);
+
+  // stress 1 is there already; stress 2 equals the lone completed job: no new job at all.
+  HttpReply r = http_->post_json("/v1/sweeps/" + id + "/points",
+                                 {{"axes", {{"control.stress", json::array({2, 1})}}}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  json doc = r.json();
+  EXPECT_EQ(doc["added"], json::array({1}));
+  ASSERT_EQ(doc["points"].size(), 2u);
+  EXPECT_EQ(doc["points"][1]["job_id"], lone);
+  EXPECT_EQ(doc["points"][1]["reused"], true);
+  EXPECT_EQ(doc["points"][1]["state"], "completed");
+  EXPECT_EQ(doc["points"][0]["reused"], false);
+  EXPECT_EQ(doc["axes"]["control.stress"], json::array({1, 2}));
+  EXPECT_EQ(job_count(), 2u);
+
+  // An explicit new point runs, alone.
+  r = http_->post_json("/v1/sweeps/" + id + "/points",
+                       {{"points", json::array({{{"control.stress", 4}}})}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  doc = r.json();
+  EXPECT_EQ(doc["added"], json::array({2}));
+  EXPECT_EQ(job_count(), 3u);
+  sweep = wait_for_sweep(id, all_closed, seconds(60));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+  // The old points' jobs were not run again.
+  const json first_after = http_->get("/v1/jobs/" + first["id"].get<std::string>()).json();
+  EXPECT_EQ(first_after["attempts"], first["attempts"]);
+  EXPECT_EQ(first_after["finished_at"], first["finished_at"]);
+  EXPECT_EQ(http_->get("/v1/jobs/" + lone).json()["attempts"], 1);
+  EXPECT_EQ(http_->get("/v1/sweeps/" + id + "/table").json()["rows"].size(), 3u);
+
+  // A second sweep over the same points makes no job and reuses all three.
+  sweep = submit_sweep({{"base", base}, {"axes", {{"control.stress", json::array({1, 2, 4})}}}},
+                       &status);
+  ASSERT_EQ(status, 202);
+  for (const auto& p : sweep["points"]) EXPECT_EQ(p["reused"], true) << p.dump();
+  EXPECT_EQ(job_count(), 3u);
+}
+
+TEST_F(SweepsE2E, BadSweepsAre400sNamingTheAxisWithNothingStored) {
+  const json base = small_spec(0.1);
+  struct Case {
+    json axes;
+    std::string mode;
+    std::string field;
+    std::string in_detail;
+  };
+  const std::vector<Case> cases = {
+      {{{"control.stres", json::array({1})}}, "product", "control.stres", "grid point 0"},
+      {{{"control.stress", json::array({1, -2})}}, "product", "control.stress", "grid point 1"},
+      {{{"model.no_such_key", json::array({1})}}, "product", "model.no_such_key", "grid point 0"},
+      {{{"strain.deeper", json::array({1})}}, "product", "strain.deeper", "not an object"},
+      {{{"control.stress", json::array({1, 2})}, {"configuration.generate.phi", json::array({0.5})}},
+       "zip", "axes", "equal length"},
+      {{{"control.stress", json::array()}}, "product", "control.stress", "non-empty"},
+  };
+  for (const Case& c : cases) {
+    HttpReply r = http_->post_json("/v1/sweeps",
+                                   {{"base", base}, {"axes", c.axes}, {"mode", c.mode}});
+    EXPECT_EQ(r.status, 400) << c.axes.dump() << " " << r.body;
+    json p = r.json();
+    EXPECT_EQ(p["field"], c.field) << r.body;
+    EXPECT_NE(p["detail"].get<std::string>().find(c.in_detail), std::string::npos) << r.body;
+  }
+  // The parser's reason reaches the user.
+  json neg = http_->post_json("/v1/sweeps", {{"base", base},
+                                             {"axes", {{"control.stress", json::array({1, -2})}}}})
+                 .json();
+  EXPECT_NE(neg["detail"].get<std::string>().find("control.stress=-2"), std::string::npos)
+      << neg.dump();
+  EXPECT_EQ(http_->post_json("/v1/sweeps", {{"base", base}, {"axes", {{"control.stress", {1}}}},
+                                            {"replicas", 0}})
+                .json()["field"],
+            "replicas");
+  EXPECT_EQ(http_->post_json("/v1/sweeps", {{"base", base}, {"axes", {{"control.stress", {1}}}},
+                                            {"shape", "x"}})
+                .json()["field"],
+            "shape");
+  EXPECT_EQ(job_count(), 0u);
+  EXPECT_EQ(sweep_count(), 0u);
+}
+
+TEST_F(SweepsE2E, AnUnreadableJobDirectoryMarksItsPointAndTheTableStillAnswers) {
+  int status = 0;
+  json sweep = submit_sweep({{"base", small_spec(0.06, 1.0, 40)},
+                             {"axes", {{"control.stress", json::array({1, 2})}}}},
+                            &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(60));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+  const std::string broken = sweep["points"][1]["job_id"];
+  const std::string dir = daemon_->data_dir() + "/jobs/" + broken;
+  ASSERT_TRUE(std::filesystem::is_directory(dir));
+  std::filesystem::remove_all(dir);
+  { std::ofstream(dir) << "not a directory\n"; }
+
+  HttpReply r = http_->get("/v1/sweeps/" + id + "/table");
+  ASSERT_EQ(r.status, 200) << r.body;
+  json table = r.json();
+  ASSERT_EQ(table["rows"].size(), 2u);
+  const json& good = table["rows"][0];
+  const json& bad = table["rows"][1];
+  EXPECT_TRUE(good[col(table, "error")].is_null());
+  EXPECT_TRUE(good[col(table, "eta_r_mean")].is_number());
+  ASSERT_TRUE(bad[col(table, "error")].is_string()) << bad.dump();
+  EXPECT_NE(bad[col(table, "error")].get<std::string>().find(broken), std::string::npos);
+  EXPECT_TRUE(bad[col(table, "eta_r_mean")].is_null());
+  EXPECT_TRUE(bad[col(table, "eta_r_std_error")].is_null());
+  EXPECT_EQ(bad[col(table, "job_id")], broken);
+  HttpReply csv = http_->get("/v1/sweeps/" + id + "/table?format=csv");
+  EXPECT_EQ(csv.status, 200);
+  EXPECT_EQ(parse_csv(csv.body).size(), 3u);
+  HttpReply status_doc = http_->get("/v1/sweeps/" + id);
+  EXPECT_EQ(status_doc.status, 200);
+  EXPECT_EQ(status_doc.json()["state"], "completed");
+  EXPECT_EQ(http_->get("/v1/sweeps").status, 200);
+}
+
+TEST_F(SweepsE2E, AFailedPointShowsItsReasonTheRestCarryOnAndRetryRequeuesIt) {
+  // The integrator axis takes whole objects: {} is the default, a 1e-15 fixed step is valid
+  // but below the engine's dt floor, so that point fails at run time.
+  int status = 0;
+  json sweep = submit_sweep(
+      {{"base", small_spec(0.06, 1.0, 40)},
+       {"axes", {{"integrator", json::array({json{{"fixed_dt", 1e-15}}, json::object()})}}}},
+      &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(60));
+  ASSERT_EQ(sweep["points"][0]["state"], "failed") << sweep.dump();
+  ASSERT_EQ(sweep["points"][1]["state"], "completed") << sweep.dump();
+  EXPECT_EQ(sweep["state"], "failed");
+  ASSERT_TRUE(sweep["points"][0]["error"].is_string());
+  EXPECT_NE(sweep["points"][0]["error"].get<std::string>().find("time step"), std::string::npos);
+  EXPECT_TRUE(sweep["points"][1]["error"].is_null());
+  json table = http_->get("/v1/sweeps/" + id + "/table").json();
+  EXPECT_NE(table["rows"][0][col(table, "error")].get<std::string>().find("time step"),
+            std::string::npos);
+  EXPECT_TRUE(table["rows"][1][col(table, "eta_r_mean")].is_number());
+
+  const std::string failed = sweep["points"][0]["job_id"];
+  HttpReply r = http_->post("/v1/sweeps/" + id + "/retry", "");
+  ASSERT_EQ(r.status, 200) << r.body;
+  json reply = r.json();
+  ASSERT_EQ(reply["changed"].size(), 1u) << reply.dump();
+  EXPECT_EQ(reply["changed"][0]["job_id"], failed);
+  EXPECT_EQ(reply["changed"][0]["from"], "failed");
+  EXPECT_EQ(reply["changed"][0]["to"], "queued");
+  EXPECT_EQ(reply["unchanged"].size(), 1u);
+  // The same job runs again (a second attempt) and, the spec being what it is, fails again.
+  json job = wait_for_job(*http_, failed,
+                          [](const json& j) { return j["attempts"] == 2 && is_terminal(j); },
+                          seconds(60));
+  EXPECT_EQ(job["attempts"], 2) << job.dump();
+  EXPECT_EQ(job["state"], "failed");
+  EXPECT_EQ(http_->get("/v1/jobs/" + sweep["points"][1]["job_id"].get<std::string>())
+                .json()["attempts"],
+            1);
+}
+
+TEST_F(SweepsE2E, IdempotencyKeyReplaysTheFirstSweepAndRefusesAnotherBody) {
+  json body{{"base", small_spec(50, 1.0, 40)},
+            {"axes", {{"control.stress", json::array({1, 2})}}},
+            {"replicas", 2}};
+  const std::vector<std::pair<std::string, std::string>> key = {{"Idempotency-Key", "study-7"}};
+  HttpReply a = http_->post("/v1/sweeps", body.dump(), key);
+  ASSERT_EQ(a.status, 202) << a.body;
+  EXPECT_FALSE(a.replayed);
+  json first = a.json();
+  ASSERT_EQ(first["points"].size(), 4u);
+  // Replicas: generator seeds base + r, replica numbers on the points.
+  json r1 = http_->get("/v1/jobs/" + first["points"][1]["job_id"].get<std::string>()).json();
+  EXPECT_EQ(first["points"][1]["replica"], 1);
+  EXPECT_EQ(r1["spec"]["configuration"]["generate"]["seed"], 4);
+  HttpReply b = http_->post("/v1/sweeps", body.dump(), key);
+  ASSERT_EQ(b.status, 200) << b.body;
+  EXPECT_TRUE(b.replayed);
+  EXPECT_EQ(b.json()["id"], first["id"]);
+  EXPECT_EQ(job_count(), 4u);
+  body["replicas"] = 1;
+  HttpReply c = http_->post("/v1/sweeps", body.dump(), key);
+  EXPECT_EQ(c.status, 409) << c.body;
+  EXPECT_EQ(sweep_count(), 1u);
+  EXPECT_EQ(job_count(), 4u);
+  http_->post("/v1/sweeps/" + first["id"].get<std::string>() + "/cancel", "");
+}
+
+}  // namespace
+}  // namespace lfdem::testing
