@@ -6,7 +6,8 @@ add_library(lfdemctl_lib STATIC
   src/api.cpp
   src/args.cpp
   src/commands.cpp
-  src/format.cpp)
+  src/format.cpp
+  src/sweep_commands.cpp)
 target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                           Threads::Threads)

@@ -23,6 +23,17 @@ const std::map<std::string, CommandShape>& shapes() {
       {"resume", {1, {}, {}}},
       {"extend", {1, {"--strain"}, {}}},
       {"download", {2, {"-o"}, {}}},
+      // "sweep SUB": the sub-command is part of the command name.
+      {"sweep submit", {1, {"--name", "--idempotency-key"}, {}}},
+      {"sweep list", {0, {}, {}}},
+      {"sweep status", {1, {}, {}}},
+      {"sweep table", {1, {"--csv"}, {}}},
+      {"sweep watch", {1, {}, {}}},
+      {"sweep add", {2, {}, {}}},
+      {"sweep cancel", {1, {}, {}}},
+      {"sweep pause", {1, {}, {}}},
+      {"sweep resume", {1, {}, {}}},
+      {"sweep retry", {1, {}, {}}},
   };
   return s;
 }
@@ -40,8 +51,14 @@ std::string usage_text() {
          "  cancel ID | pause ID | resume ID\n"
          "  extend ID --strain S\n"
          "  download ID NAME [-o FILE]\n"
+         "  sweep submit FILE [--name N] [--idempotency-key K]   (FILE: {name, base, axes, ...})\n"
+         "  sweep list | sweep status ID | sweep watch ID (one line per point change)\n"
+         "  sweep table ID [--csv FILE|-]\n"
+         "  sweep cancel ID | sweep pause ID | sweep resume ID | sweep retry ID\n"
+         "  sweep add ID FILE   (FILE: {\"axes\": {...}} or {\"points\": [...]})\n"
          "The server defaults to $LFDEM_SERVER or http://127.0.0.1:8080; the token file to\n"
-         "$LFDEM_TOKEN_FILE. Exit status: 0 ok, 1 server error or failed job, 2 usage, 3 no server.\n";
+         "$LFDEM_TOKEN_FILE. Exit status: 0 ok, 1 server error or failed job (sweep watch: a point\n"
+         "failed or was cancelled), 2 usage, 3 no server.\n";
 }
 
 ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& env_server,
@@ -74,6 +91,12 @@ ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& 
   }
   if (i >= args.size()) return fail("no command given");
   inv.command = args[i++];
+  if (inv.command == "sweep") {
+    if (i >= args.size() || args[i].empty() || args[i][0] == '-')
+      return fail("sweep needs a sub-command (submit, list, status, table, watch, add, cancel, "
+                  "pause, resume, retry)");
+    inv.command += " " + args[i++];
+  }
   auto shape_it = shapes().find(inv.command);
   if (shape_it == shapes().end()) return fail("unknown command " + inv.command);
   const CommandShape& shape = shape_it->second;

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "format.hpp"
+#include "sweep_commands.hpp"
 
 namespace lfdemctl {
 namespace {
@@ -286,6 +287,7 @@ int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::o
     return cmd_action(c, "extend", json{{"strain", s}});
   }
   if (cmd == "download") return cmd_download(c);
+  if (cmd.rfind("sweep ", 0) == 0) return run_sweep_command(inv, api, out, err);
   err << "error: unknown command " << cmd << "\n";
   return kExitUsage;
 }

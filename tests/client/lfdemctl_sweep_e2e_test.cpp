@@ -1,0 +1,121 @@
+// lfdemctl sweep commands, the real binary against the real daemon: submit, watch (one line per
+// point until all are closed, exit status from the points), status, table (human, --csv FILE
+// equal to the server's CSV), cancel, add, and the argument errors.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "args.hpp"
+#include "harness.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+
+class LfdemctlSweepE2E : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    daemon_ = std::make_unique<DaemonProcess>(dir_.file("data"));
+    ASSERT_TRUE(daemon_->start()) << daemon_->log();
+  }
+  int ctl(std::vector<std::string> args, std::string& out, std::string& err) {
+    args.insert(args.begin(), {lfdemctl_path(), "--server", daemon_->url()});
+    return run_capture(args, out, err);
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_.file(name)) << text;
+    return dir_.file(name);
+  }
+  TempDir dir_;
+  std::unique_ptr<DaemonProcess> daemon_;
+};
+
+std::size_t count(const std::string& hay, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t at = hay.find(needle); at != std::string::npos; at = hay.find(needle, at + 1))
+    ++n;
+  return n;
+}
+
+TEST(LfdemctlSweepArgs, SubCommandsAreParsedWithTheirOwnShapes) {
+  auto a = lfdemctl::parse_args({"sweep", "table", "s-000001", "--csv", "t.csv"}, "", "");
+  ASSERT_TRUE(a.error.empty()) << a.error;
+  EXPECT_EQ(a.inv.command, "sweep table");
+  EXPECT_EQ(a.inv.positional, std::vector<std::string>{"s-000001"});
+  EXPECT_EQ(a.inv.get("--csv"), "t.csv");
+  EXPECT_NE(lfdemctl::parse_args({"sweep"}, "", "").error.find("sub-command"), std::string::npos);
+  EXPECT_NE(lfdemctl::parse_args({"sweep", "frobnicate", "x"}, "", "").error.find("unknown"),
+            std::string::npos);
+  EXPECT_FALSE(lfdemctl::parse_args({"sweep", "watch"}, "", "").error.empty());
+  EXPECT_FALSE(lfdemctl::parse_args({"sweep", "status", "s", "--csv", "x"}, "", "").error.empty());
+  EXPECT_NE(lfdemctl::usage_text().find("sweep submit FILE"), std::string::npos);
+}
+
+TEST_F(LfdemctlSweepE2E, SubmitWatchStatusTableAdd) {
+  // Axes out of alphabetical order, as a user writes them: the file's order is kept.
+  const std::string file = write(
+      "sweep.json", R"({"name": "ctl sweep", "base": )" + small_spec(0.06, 1.0, 40).dump() +
+                        R"(, "axes": {"control.stress": [1, 2], "configuration.generate.seed": [5]}})");
+  std::string out, err;
+  ASSERT_EQ(ctl({"--json", "sweep", "submit", file}, out, err), 0) << out << err;
+  json sweep = json::parse(out);
+  const std::string id = sweep["id"];
+  EXPECT_LT(out.find("control.stress"), out.find("configuration.generate.seed"));
+  ASSERT_EQ(sweep["points"].size(), 2u);
+
+  ASSERT_EQ(ctl({"sweep", "watch", id}, out, err), 0) << out << err;
+  // Each point ends on one "completed" line; the last line names the sweep's state.
+  EXPECT_EQ(count(out, "completed strain"), 2u) << out;
+  EXPECT_NE(out.find("point 1  control.stress=2 configuration.generate.seed=5"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("sweep " + id + " completed"), std::string::npos) << out;
+
+  ASSERT_EQ(ctl({"sweep", "status", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("100.0%"), std::string::npos) << out;
+  EXPECT_NE(out.find("completed 2"), std::string::npos) << out;
+
+  const std::string csv = dir_.file("table.csv");
+  ASSERT_EQ(ctl({"sweep", "table", id, "--csv", csv}, out, err), 0) << err;
+  std::stringstream got;
+  got << std::ifstream(csv).rdbuf();
+  Http http(daemon_->port());
+  EXPECT_EQ(got.str(), http.get("/v1/sweeps/" + id + "/table?format=csv").body);
+  EXPECT_EQ(count(got.str(), "\n"), 3u);
+  ASSERT_EQ(ctl({"sweep", "table", id}, out, err), 0) << err;
+  EXPECT_EQ(out.rfind("point\tcontrol.stress\tconfiguration.generate.seed\treplica", 0), 0u) << out;
+
+  const std::string more = write("more.json", R"({"axes": {"control.stress": [4]}})");
+  ASSERT_EQ(ctl({"sweep", "add", id, more}, out, err), 0) << err;
+  EXPECT_NE(out.find("added 1 point(s)"), std::string::npos) << out;
+  ASSERT_EQ(ctl({"sweep", "list"}, out, err), 0) << err;
+  EXPECT_NE(out.find(id), std::string::npos);
+  EXPECT_NE(out.find("ctl sweep"), std::string::npos);
+}
+
+TEST_F(LfdemctlSweepE2E, CancelAndErrors) {
+  const std::string file = write(
+      "long.json", R"({"base": )" + small_spec(50, 1.0, 40).dump() +
+                       R"(, "axes": {"control.stress": [1, 2, 3]}})");
+  std::string out, err;
+  ASSERT_EQ(ctl({"--json", "sweep", "submit", file}, out, err), 0) << err;
+  const std::string id = json::parse(out)["id"];
+  ASSERT_EQ(ctl({"sweep", "cancel", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("cancel: 3 job(s) changed"), std::string::npos) << out;
+  // watch on a sweep whose points were cancelled ends at once with status 1.
+  EXPECT_EQ(ctl({"sweep", "watch", id}, out, err), 1) << out << err;
+  EXPECT_EQ(count(out, "cancelled"), 4u) << out;  // three points and the sweep line
+
+  const std::string bad = write(
+      "bad.json", R"({"base": )" + small_spec(0.1).dump() + R"(, "axes": {"control.stress": [-1]}})");
+  EXPECT_EQ(ctl({"sweep", "submit", bad}, out, err), 1);
+  EXPECT_NE(err.find("control.stress"), std::string::npos) << err;
+  EXPECT_NE(err.find("grid point 0"), std::string::npos) << err;
+  EXPECT_EQ(ctl({"sweep", "status", "s-999999"}, out, err), 1);
+  EXPECT_EQ(ctl({"sweep", "submit", dir_.file("missing.json")}, out, err), 2);
+  EXPECT_EQ(ctl({"sweep"}, out, err), 2);
+}
+
+}  // namespace
+}  // namespace lfdem::testing
