@@ -19,15 +19,15 @@ add_library(lfdem_server_lib STATIC
   src/openapi.cpp
   src/options.cpp
   src/problem.cpp
+  src/result_quantities.cpp
   src/routes.cpp
   src/service_routes.cpp
   src/spec_bridge.cpp
-  src/steady_stats.cpp
   src/worker_pool.cpp)
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
-  PUBLIC lfdem_store lfdem_spec lfdem_engine nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::LFDEM_HTTPLIB)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)

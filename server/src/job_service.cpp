@@ -6,7 +6,7 @@
 
 #include "lfdem/sample.hpp"
 #include "lfdem/server/spec_bridge.hpp"
-#include "lfdem/server/steady_stats.hpp"
+#include "lfdem/server/result_quantities.hpp"
 #include "lfdem/store/layout.hpp"
 #include "lfdem/store/results_file.hpp"
 
@@ -179,28 +179,10 @@ Outcome<json> JobService::result(const std::string& id) const {
   const double discard = plan.ok() ? plan->discard_strain : 5.0;
   auto rows = store::read_timeseries(*env_, store::job_dir(data_dir_, id));
   if (!rows.ok()) return problem_from(rows.status());
-  std::vector<double> strain;
-  for (const Sample& s : rows.value()) strain.push_back(s.strain);
-
-  static const char* kQuantities[] = {"eta_r",    "N1", "N2", "pressure", "contacts_per_particle",
-                                      "frictional_contacts_per_particle", "shear_rate",
-                                      "shear_stress"};
-  json quantities = json::object();
   std::size_t samples = 0;
-  for (const char* q : kQuantities) {
-    const SampleColumn* c = find_column(q);
-    if (!c) continue;
-    std::vector<double> v;
-    for (const Sample& s : rows.value()) v.push_back(s.*(c->member));
-    SteadyEstimate e = steady_estimate(strain, v, discard);
-    samples = e.samples;
-    quantities[q] = json{{"mean", e.valid() ? json(e.mean) : json()},
-                         {"std_error", e.batches >= 2 ? json(e.std_error) : json()},
-                         {"samples", e.samples},
-                         {"batches", e.batches}};
-  }
+  json quantities = quantity_estimates(rows.value(), discard, &samples);
   json window{{"from_strain", discard}, {"samples", samples}};
-  window["to_strain"] = strain.empty() ? json() : json(strain.back());
+  window["to_strain"] = rows->empty() ? json() : json(rows->back().strain);
 
   json files = json::array();
   auto names = env_->list_dir(store::job_dir(data_dir_, id));
@@ -215,9 +197,7 @@ Outcome<json> JobService::result(const std::string& id) const {
   doc["final"] = job->state == store::JobState::kCompleted;
   doc["discard_strain"] = discard;
   doc["method"] = steady_method_name();
-  doc["method_detail"] =
-      "mean over rows with strain >= discard_strain; standard error = sd of up to 10 "
-      "non-overlapping batch means / sqrt(batches)";
+  doc["method_detail"] = steady_method_detail();
   doc["window"] = std::move(window);
   doc["quantities"] = std::move(quantities);
   doc["links"] = json{{"timeseries", "/v1/jobs/" + id + "/timeseries"}, {"files", files}};

@@ -98,13 +98,18 @@ json schemas() {
                      {"properties", {{"columns", {{"type", "array"}, {"items", str}}},
                                      {"rows", {{"type", "array"},
                                                {"items", {{"type", "array"}, {"items", nnum}}}}}}}};
+  json nint{{"type", "integer"}, {"nullable", true}};
+  json nbool{{"type", "boolean"}, {"nullable", true}};
   s["Estimate"] = {{"type", "object"},
+                   {"description", "Steady-state mean, blocking standard error and drift flag; "
+                                   "null where the window is too short to define them"},
                    {"properties", {{"mean", nnum}, {"std_error", nnum},
-                                   {"samples", {{"type", "integer"}}},
-                                   {"batches", {{"type", "integer"}}}}}};
+                                   {"samples", {{"type", "integer"}}}, {"block_size", nint},
+                                   {"blocks", nint}, {"plateau", {{"type", "boolean"}}},
+                                   {"drift", nbool}}}};
   s["Result"] = {{"type", "object"},
                  {"properties", {{"id", str}, {"state", str}, {"final", {{"type", "boolean"}}},
-                                 {"discard_strain", num}, {"method", str},
+                                 {"discard_strain", num}, {"method", str}, {"method_detail", str},
                                  {"window", {{"type", "object"}}},
                                  {"quantities", {{"type", "object"},
                                                  {"additionalProperties", ref("Estimate")}}},
@@ -145,7 +150,7 @@ std::string openapi_document(const std::string& version) {
                                   param("format", "query", json{{"type", "string"}, {"enum", {"json", "csv"}}}, "json (default) or csv")})},
       {"responses", errors(json{{"200", ts_ok}}, false)}}}};
   paths["/v1/jobs/{id}/result"] = {{"get", {
-      {"summary", "Steady-state means and batch-means standard errors over strain >= analysis.discard_strain"},
+      {"summary", "Steady-state means, blocking standard errors and drift flags over strain >= analysis.discard_strain"},
       {"parameters", json::array({id_param()})},
       {"responses", errors(json{{"200", json_response("Estimates and file links", "Result")}}, false)}}}};
   paths["/v1/jobs/{id}/files/{name}"] = {{"get", {

@@ -74,7 +74,7 @@ TEST_F(LfdemctlE2E, SubmitWaitStatusTimeseriesResult) {
 
   ASSERT_EQ(ctl({"result", id}, out, err), 0) << err;
   EXPECT_NE(out.find("eta_r"), std::string::npos);
-  EXPECT_NE(out.find("batch_means"), std::string::npos);
+  EXPECT_NE(out.find("blocking"), std::string::npos);
   ASSERT_EQ(ctl({"--json", "result", id}, out, err), 0);
   EXPECT_TRUE(json::parse(out)["quantities"]["eta_r"]["mean"].is_number());
 

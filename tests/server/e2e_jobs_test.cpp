@@ -106,9 +106,9 @@ TEST_F(JobsE2E, SmallJobCompletesWithTheEngineNumbers) {
   }
   EXPECT_EQ(n, expected.size());
 
-  // Result: the batch-means estimate over strain >= discard_strain (0.05).
+  // Result: the blocking estimate over strain >= discard_strain (0.05).
   json res = http_->get("/v1/jobs/" + id + "/result").json();
-  EXPECT_EQ(res["method"], "batch_means");
+  EXPECT_EQ(res["method"], "blocking");
   EXPECT_EQ(res["final"], true);
   double sum = 0;
   int count = 0;
@@ -123,6 +123,10 @@ TEST_F(JobsE2E, SmallJobCompletesWithTheEngineNumbers) {
                         "frictional_contacts_per_particle"}) {
     ASSERT_TRUE(res["quantities"].contains(q)) << q;
     EXPECT_TRUE(res["quantities"][q]["std_error"].is_number()) << q;
+    EXPECT_GE(res["quantities"][q]["blocks"].get<int>(), 8) << q;
+    EXPECT_GE(res["quantities"][q]["block_size"].get<int>(), 1) << q;
+    EXPECT_TRUE(res["quantities"][q]["plateau"].is_boolean()) << q;
+    EXPECT_TRUE(res["quantities"][q]["drift"].is_boolean()) << q;
   }
 
   // Files: the results file is served, nothing outside the job directory is.

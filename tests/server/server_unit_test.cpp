@@ -2,6 +2,7 @@
 // batch-means statistics, metrics text, the OpenAPI document, the in-process Daemon.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -13,7 +14,8 @@
 #include "lfdem/server/options.hpp"
 #include "lfdem/server/problem.hpp"
 #include "lfdem/server/routes.hpp"
-#include "lfdem/server/steady_stats.hpp"
+#include "lfdem/server/result_quantities.hpp"
+#include "lfdem/sample.hpp"
 
 namespace lfdem::server {
 namespace {
@@ -57,40 +59,57 @@ TEST(ProblemJson, NamesTheField) {
   EXPECT_FALSE(Problem::not_found("x").to_json().contains("field"));
 }
 
-TEST(SteadyStats, BatchMeansOfARamp) {
-  std::vector<double> v;
-  for (int i = 1; i <= 20; ++i) v.push_back(i);
-  SteadyEstimate e = batch_means(v);
-  EXPECT_EQ(e.samples, 20u);
-  EXPECT_EQ(e.batches, 4u);  // 20 / kMinBatchSize
-  EXPECT_DOUBLE_EQ(e.mean, 10.5);
-  EXPECT_NEAR(e.std_error, std::sqrt((2 * 7.5 * 7.5 + 2 * 2.5 * 2.5) / 3.0 / 4.0), 1e-12);
-}
-
-TEST(SteadyStats, DiscardWindowAndCorrelatedNoise) {
-  std::vector<double> strain, v;
-  for (int i = 0; i < 10; ++i) {
-    strain.push_back(0.01 * i);
-    v.push_back(i < 5 ? 100.0 : 1.0);
+// The /result list names real time-series columns, reads the right member, and is the one the
+// estimates are keyed by; estimate_json has exactly the contract's keys and nulls what a short
+// window cannot define.
+TEST(ResultQuantities, EveryQuantityIsAColumnAndItsEstimateHasTheContractKeys) {
+  ASSERT_EQ(result_quantities().size(), 8u);
+  EXPECT_STREQ(result_quantities().front().name, "eta_r");
+  std::vector<Sample> rows(400);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0, 1);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].strain = 0.05 * static_cast<double>(i);
+    rows[i].eta_r = 30 + noise(rng);
+    rows[i].N2 = -5 + noise(rng);
   }
-  SteadyEstimate e = steady_estimate(strain, v, 0.05);
-  EXPECT_EQ(e.samples, 5u);
-  EXPECT_DOUBLE_EQ(e.mean, 1.0);
+  std::size_t samples = 0;
+  const json q = quantity_estimates(rows, 5.0, &samples);
+  EXPECT_EQ(samples, 300u);  // strain 5.00 .. 19.95
+  ASSERT_EQ(q.size(), result_quantities().size());
+  for (const ResultQuantity& rq : result_quantities()) {
+    bool is_column = false;
+    for (const auto& c : sample_columns())
+      if (std::string(c.name) == rq.name) is_column = c.member == rq.member;
+    EXPECT_TRUE(is_column) << rq.name;
+    ASSERT_TRUE(q.contains(rq.name)) << rq.name;
+    std::vector<std::string> keys;
+    for (auto it = q[rq.name].begin(); it != q[rq.name].end(); ++it) keys.push_back(it.key());
+    std::vector<std::string> want = estimate_fields();
+    std::sort(keys.begin(), keys.end());
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(keys, want) << rq.name;
+  }
+  EXPECT_NEAR(q["eta_r"]["mean"].get<double>(), 30, 0.3);
+  EXPECT_NEAR(q["N2"]["mean"].get<double>(), -5, 0.3);
+  EXPECT_EQ(q["eta_r"]["samples"], 300);
+  EXPECT_TRUE(q["eta_r"]["std_error"].is_number());
+  EXPECT_EQ(q["eta_r"]["drift"], false);
+  EXPECT_LE(q["eta_r"]["block_size"].get<std::size_t>() * q["eta_r"]["blocks"].get<std::size_t>(),
+            300u);
+  EXPECT_GE(q["eta_r"]["blocks"].get<std::size_t>(), 8u);
 
-  // AR(1) with strong correlation: the batch-means error must exceed the naive one.
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> n(0, 1);
-  std::vector<double> x(2000);
-  double prev = 0;
-  for (auto& xi : x) xi = prev = 0.95 * prev + n(rng);
-  double mean = 0, ss = 0;
-  for (double xi : x) mean += xi / x.size();
-  for (double xi : x) ss += (xi - mean) * (xi - mean);
-  const double naive = std::sqrt(ss / (x.size() - 1) / x.size());
-  SteadyEstimate c = batch_means(x);
-  EXPECT_EQ(c.batches, kMaxBatches);
-  EXPECT_GT(c.std_error, 2 * naive);
-  EXPECT_TRUE(batch_means({}).samples == 0 && !batch_means({}).valid());
+  // Three rows in the window: a mean, but no error, block size, blocks or drift.
+  rows.resize(103);
+  const json s = quantity_estimates(rows, 5.0);
+  EXPECT_EQ(s["eta_r"]["samples"], 3);
+  EXPECT_TRUE(s["eta_r"]["mean"].is_number());
+  for (const char* k : {"std_error", "block_size", "blocks", "drift"})
+    EXPECT_TRUE(s["eta_r"][k].is_null()) << k;
+  EXPECT_EQ(s["eta_r"]["plateau"], false);
+  // No rows in the window: no mean either.
+  rows.resize(50);
+  EXPECT_TRUE(quantity_estimates(rows, 5.0)["eta_r"]["mean"].is_null());
 }
 
 TEST(Metrics, PrometheusText) {
