@@ -4,3 +4,5 @@ foreach(src ${LFDEM_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE lfdem_engine)
 endforeach()
+# The flow curve's means and errors come from the project's one steady-state estimator.
+target_link_libraries(lfdem_flow_curve PRIVATE lfdem_analysis)

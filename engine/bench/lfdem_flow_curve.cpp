@@ -2,8 +2,10 @@
 // for one bidisperse system, with the default model (spec §11, README stiffness rule).
 // Usage: lfdem_flow_curve [--particles N] [--phi PHI] [--size-ratio D] [--large-fraction Z]
 //                         [--strain S] [--discard S] [--stresses a,b,c] [--threads T] [--seed K]
-// Prints one table row per stress: means and standard errors (batch means, 10 batches) over
-// strain > discard, the smallest gap seen, and wall/CPU seconds per strain unit.
+// Prints one table row per stress: means and standard errors over strain >= discard by the
+// project's steady-state estimator (lfdem_analysis: automatic blocking), a drift column (the
+// quantities whose window drifts, "-" for none, "?" when too short to tell), the smallest gap
+// seen, and wall/CPU seconds per strain unit.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -17,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "lfdem/analysis/steady_state.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/threads.hpp"
@@ -30,27 +33,18 @@ struct Point {
   std::string error;
 };
 
-// Mean and batch-means standard error of one column.
-void mean_se(const std::vector<double>& v, double* mean, double* se) {
-  const int n = static_cast<int>(v.size()), nb = 10;
-  double m = 0;
-  for (double x : v) m += x;
-  m /= std::max(1, n);
-  *mean = m;
-  if (n < 2 * nb) {
-    *se = NAN;
-    return;
-  }
-  const int len = n / nb;
-  double s2 = 0;
-  for (int b = 0; b < nb; ++b) {
-    double bm = 0;
-    for (int k = b * len; k < (b + 1) * len; ++k) bm += v[k];
-    bm /= len;
-    s2 += (bm - m) * (bm - m);
-  }
-  *se = std::sqrt(s2 / (nb - 1) / nb);
-}
+// The flow curve's columns, in printed order: the name in the drift column, the member.
+struct Quantity {
+  const char* name;
+  double lfdem::Sample::*member;
+};
+const Quantity kQuantities[] = {{"eta_r", &lfdem::Sample::eta_r},
+                                {"N1", &lfdem::Sample::N1},
+                                {"N2", &lfdem::Sample::N2},
+                                {"pressure", &lfdem::Sample::pressure},
+                                {"contacts", &lfdem::Sample::contacts_per_particle},
+                                {"rate", &lfdem::Sample::shear_rate}};
+constexpr int kNumQuantities = sizeof kQuantities / sizeof kQuantities[0];
 
 std::vector<double> parse_list(const char* s) {
   std::vector<double> v;
@@ -130,38 +124,36 @@ int main(int argc, char** argv) {
   for (int t = 0; t < threads; ++t) pool.emplace_back(work);
   for (auto& t : pool) t.join();
 
-  std::printf("# flow curve: N=%d phi=%g delta=%g zeta=%g seed=%llu, strain %g, averages over strain > %g\n",
+  std::printf("# flow curve: N=%d phi=%g delta=%g zeta=%g seed=%llu, strain %g, averages over strain >= %g\n",
               g.particles, g.phi, g.size_ratio, g.large_fraction,
               static_cast<unsigned long long>(g.seed), strain, discard);
   std::printf("# kn = default_kn (max(2000, 500 sigma/sigma0)), kt = kn/2; other model parameters at their defaults\n");
-  std::printf("%10s %10s %9s %10s %9s %10s %9s %10s %9s %10s %9s %10s %12s %12s\n", "sigma/s0", "eta_r",
+  std::printf("# se: blocking standard error (lfdem_analysis); drift: quantities whose window drifts, '-' none, '?' too short\n");
+  std::printf("%10s %10s %9s %10s %9s %10s %9s %10s %9s %10s %9s %10s %12s %12s  %s\n", "sigma/s0", "eta_r",
               "se", "N1", "se", "N2", "se", "pressure", "se", "contacts", "rate", "min_gap", "wall_s/strain",
-              "cpu_s/strain");
+              "cpu_s/strain", "drift");
   for (const Point& p : points) {
     if (!p.error.empty()) {
       std::printf("%10g  failed: %s\n", p.stress, p.error.c_str());
       continue;
     }
-    std::vector<double> eta, n1, n2, pr, zc, rate;
-    for (const auto& s : p.rows)
-      if (s.strain > discard) {
-        eta.push_back(s.eta_r);
-        n1.push_back(s.N1);
-        n2.push_back(s.N2);
-        pr.push_back(s.pressure);
-        zc.push_back(s.contacts_per_particle);
-        rate.push_back(s.shear_rate);
-      }
-    double m[6], e[6];
-    mean_se(eta, &m[0], &e[0]);
-    mean_se(n1, &m[1], &e[1]);
-    mean_se(n2, &m[2], &e[2]);
-    mean_se(pr, &m[3], &e[3]);
-    mean_se(zc, &m[4], &e[4]);
-    mean_se(rate, &m[5], &e[5]);
-    std::printf("%10g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.4g %10.4g %12.4g %12.4g\n",
+    std::vector<double> strains;
+    for (const auto& r : p.rows) strains.push_back(r.strain);
+    double m[kNumQuantities], e[kNumQuantities];
+    std::string drift;
+    for (int q = 0; q < kNumQuantities; ++q) {
+      std::vector<double> v;
+      for (const auto& r : p.rows) v.push_back(r.*(kQuantities[q].member));
+      const lfdem::analysis::SteadyEstimate est = lfdem::analysis::steady_estimate(strains, v, discard);
+      m[q] = est.mean;
+      e[q] = est.std_error;
+      if (!est.has_error()) drift = "?";
+      else if (est.drift && drift != "?") drift += (drift.empty() ? "" : ",") + std::string(kQuantities[q].name);
+    }
+    if (drift.empty()) drift = "-";
+    std::printf("%10g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.4g %10.4g %12.4g %12.4g  %s\n",
                 p.stress, m[0], e[0], m[1], e[1], m[2], e[2], m[3], e[3], m[4], m[5], p.min_gap,
-                p.wall / strain, p.cpu / strain);
+                p.wall / strain, p.cpu / strain, drift.c_str());
   }
   return 0;
 }
