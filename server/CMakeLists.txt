@@ -9,6 +9,8 @@ if(NOT TARGET lfdem_store OR NOT TARGET lfdem_spec)
 endif()
 
 add_library(lfdem_server_lib STATIC
+  src/analysis_routes.cpp
+  src/analysis_service.cpp
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp

@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lfdem/server/routes.hpp"
+#include "openapi_paths.hpp"
 
 namespace lfdem::server {
 
@@ -175,6 +176,7 @@ std::string openapi_document(const std::string& version) {
                                                         {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}}}}}}};
   paths["/v1/openapi.json"] = {{"get", {{"summary", "This document"},
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}}}};
+  analysis_openapi_paths(paths);
   json doc{{"openapi", "3.0.3"},
            {"info", {{"title", "lfdemd job service"}, {"version", version},
                      {"description", "Submit LF-DEM runs, follow them, fetch their results."}}},

@@ -22,5 +22,7 @@ void install_service_routes(httplib::Server& http, JobService& service, ControlB
 // GET /v1/jobs/{id}/events (server-sent events).
 void install_event_route(httplib::Server& http, JobService& service, ControlBoard& board,
                          Counters& counters, const RouteConfig& cfg);
+// GET /v1/jobs/{id}/msd, POST /v1/analysis/jamming-fit (analysis_routes.cpp).
+void install_analysis_routes(httplib::Server& http, JobService& service, const RouteConfig& cfg);
 
 }  // namespace lfdem::server

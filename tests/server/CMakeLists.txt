@@ -22,7 +22,7 @@ add_executable(server_unit_tests server_unit_test.cpp)
 target_link_libraries(server_unit_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_unit_tests DISCOVERY_TIMEOUT 30)
 
-foreach(suite e2e_jobs e2e_crash e2e_control)
+foreach(suite e2e_jobs e2e_crash e2e_control e2e_analysis)
   add_executable(server_${suite}_tests ${suite}_test.cpp)
   target_link_libraries(server_${suite}_tests PRIVATE lfdem_e2e_harness GTest::gtest_main)
   add_dependencies(server_${suite}_tests lfdemd lfdem)
