@@ -13,5 +13,7 @@ constexpr int kExitUsage = 2;
 
 int run_command(const std::vector<std::string>& args);
 int generate_command(const std::vector<std::string>& args);
+// Exit 2 on unreadable or malformed input (the error names the line and column).
+int fit_jamming_command(const std::vector<std::string>& args);
 
 }  // namespace lfdem::cli

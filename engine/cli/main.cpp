@@ -18,9 +18,13 @@ const char* kUsage =
     "                 [--seed S] -o CONF.dat\n"
     "      Write a random bidisperse configuration without overlaps, in the reference code's\n"
     "      text format (defaults: size ratio 3, large fraction 0.5, seed 1).\n"
+    "  lfdem fit-jamming FILE.csv\n"
+    "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
+    "      eta_r columns of a CSV file with a header line (other columns are ignored).\n"
+    "      Prints phi_J +- its standard error and each point's residual.\n"
     "  lfdem --help | --version\n"
     "\n"
-    "Exit status: 0 success, 1 the run failed, 2 bad usage or a rejected spec.\n";
+    "Exit status: 0 success, 1 the run failed, 2 bad usage, a rejected spec or bad input.\n";
 
 }  // namespace
 
@@ -43,6 +47,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "run") return lfdem::cli::run_command(args);
   if (cmd == "generate") return lfdem::cli::generate_command(args);
+  if (cmd == "fit-jamming") return lfdem::cli::fit_jamming_command(args);
   std::fprintf(stderr, "error: unknown command '%s'\n%s", cmd.c_str(), kUsage);
   return lfdem::cli::kExitUsage;
 }

@@ -156,4 +156,52 @@ TEST_F(Cli, BadSpecsExitBeforeRunningAndNameTheField) {
   EXPECT_EQ(lfdem("run bad.json").status, 2);  // --out missing
 }
 
+// lfdem fit-jamming on the paper's Table II (Chong et al., phi_J = 0.68 by the paper's method),
+// from a CSV with extra columns and a comment; then malformed files, each named by line and
+// column, with exit status 2.
+TEST_F(Cli, FitJammingOfTableIIAndItsInputErrors) {
+  write("chong.csv",
+        "# Chong et al. in Table II of the seed paper\n"
+        "delta,phi,zeta,eta_r\n"
+        "3.2,0.550,0.75,13\n3.2,0.575,0.75,19\n3.2,0.585,0.75,20\n3.2,0.605,0.75,60\n"
+        "3.2,0.615,0.75,70\n3.2,0.630,0.75,170\n3.2,0.650,0.75,700\n\n");
+  const Outcome ok = lfdem("fit-jamming chong.csv");
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  ASSERT_EQ(ok.out.rfind("phi_J = ", 0), 0u) << ok.out;
+  const double phi_j = std::stod(ok.out.substr(8));
+  EXPECT_NEAR(phi_j, 0.68, 0.01);
+  EXPECT_NE(ok.out.find("+-"), std::string::npos);
+  EXPECT_NE(ok.out.find("residual"), std::string::npos);
+  std::istringstream lines(ok.out);
+  int n = 0;
+  for (std::string l; std::getline(lines, l);) ++n;
+  EXPECT_EQ(n, 2 + 7);  // the fit, the table header, one line per point
+  EXPECT_NE(ok.out.find("0.65"), std::string::npos);
+
+  struct Bad {
+    std::string text, says;
+  };
+  const Bad bad[] = {
+      {"phi,eta\n0.5,20\n0.6,80\n", "bad.csv:1: the header has no column eta_r"},
+      {"eta_r\n20\n80\n", "bad.csv:1: the header has no column phi"},
+      {"phi,eta_r\n0.5,20\n0.55,x\n", "bad.csv:3: column eta_r: 'x' is not a number"},
+      {"phi,eta_r\n0.5,20\n,40\n", "bad.csv:3: column phi: '' is not a number"},
+      {"phi,eta_r\n0.5,20\n0.55,0.5\n", "bad.csv:3: column eta_r: eta_r must be"},
+      {"phi,eta_r\n#\n1.5,20\n0.55,30\n", "bad.csv:3: column phi: phi must be"},
+      {"phi,eta_r\n0.5,20\n0.55\n", "bad.csv:3: 1 cells, the header has 2"},
+      {"phi,eta_r\n0.5,20\n", "bad.csv: at least 2 points"},
+      {"", "bad.csv: no header line"},
+  };
+  for (const Bad& b : bad) {
+    write("bad.csv", b.text);
+    const Outcome r = lfdem("fit-jamming bad.csv");
+    EXPECT_EQ(r.status, 2) << b.text;
+    EXPECT_NE(r.err.find(b.says), std::string::npos) << b.text << " -> " << r.err;
+    EXPECT_TRUE(r.out.empty()) << b.text;
+  }
+  EXPECT_EQ(lfdem("fit-jamming missing.csv").status, 2);
+  EXPECT_EQ(lfdem("fit-jamming").status, 2);
+  EXPECT_EQ(lfdem("fit-jamming chong.csv extra.csv").status, 2);
+}
+
 }  // namespace
