@@ -26,6 +26,7 @@ add_library(lfdem_server_lib STATIC
   src/service_routes.cpp
   src/spec_bridge.cpp
   src/sweep_grid.cpp
+  src/sweep_jamming.cpp
   src/sweep_openapi.cpp
   src/sweep_routes.cpp
   src/sweep_service.cpp

@@ -1,6 +1,7 @@
 // The analysis routes and their OpenAPI entries: GET /v1/jobs/{id}/msd and
 // POST /v1/analysis/jamming-fit. The logic is in analysis_service.cpp; this file only maps HTTP.
 #include "lfdem/server/analysis_service.hpp"
+#include "lfdem/server/sweep_service.hpp"
 #include "openapi_paths.hpp"
 #include "route_helpers.hpp"
 
@@ -17,13 +18,16 @@ void install_analysis_routes(httplib::Server& http, JobService& service, const R
            });
 
   http.Post("/v1/analysis/jamming-fit",
-            [cfg](const httplib::Request& req, httplib::Response& res) {
+            [&service, cfg](const httplib::Request& req, httplib::Response& res) {
               if (!authorized(req, res, cfg)) return;
               json body = json::parse(req.body, nullptr, false);
               if (body.is_discarded())
                 return send_problem(
                     res, Problem::bad_request("the request body is not valid JSON", "points"));
-              auto doc = jamming_fit_request(body);
+              // {"sweep": ID, ...} is the sweep form (sweep_jamming.cpp), else {"points"}.
+              auto doc = body.is_object() && body.contains("sweep")
+                             ? sweep_jamming_fit(service, body)
+                             : jamming_fit_request(body);
               if (!doc.ok()) return send_problem(res, doc.problem());
               send_json(res, 200, doc.value());
             });
@@ -72,10 +76,15 @@ void analysis_openapi_paths(json& paths) {
                      {"404", problem_ref("No such job")}}}}}};
 
   const json fit_body{{"type", "object"},
-                      {"required", {"points"}},
+                      {"description", "either {points} or {sweep, stress_min, stress_max}"},
                       {"properties", {{"points", {{"type", "array"}, {"items", pair},
                                                   {"minItems", 2},
-                                                  {"description", "[phi, eta_r] pairs"}}}}}};
+                                                  {"description", "[phi, eta_r] pairs"}}},
+                                      {"sweep", {{"type", "string"},
+                                                 {"description", "a sweep id: per phi, the mean "
+                                                  "eta_r of its completed points with stress in "
+                                                  "[stress_min, stress_max]"}}},
+                                      {"stress_min", num}, {"stress_max", num}}}};
   const json fit{{"type", "object"},
                  {"properties", {{"phi_j", num}, {"std_error", nnum}, {"rss", nnum},
                                  {"residuals", nums}, {"points", {{"type", "array"}, {"items", pair}}},

@@ -122,7 +122,7 @@ TEST_F(AnalysisE2E, JammingFitRefusalsNameTheField) {
       {R"({"points": {"phi": 0.3}})", "points", "array"},
       {R"({})", "points", "required"},
       {R"({"points": [[0.3, 2.8], [0.35, 4.0]], "weights": [1, 1]})", "weights", "unknown"},
-      {R"({"sweep": "s-000001", "stress_min": 0.1, "stress_max": 0.3})", "sweep", "sweep"},
+      {R"({"sweep": 7, "stress_min": 0.1, "stress_max": 0.3})", "sweep", "sweep"},
       {R"([1, 2])", "points", "points"},
       {R"({"points": )", "points", "JSON"},
   };

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -400,6 +401,69 @@ TEST_F(SweepsE2E, IdempotencyKeyReplaysTheFirstSweepAndRefusesAnotherBody) {
   EXPECT_EQ(sweep_count(), 1u);
   EXPECT_EQ(job_count(), 4u);
   http_->post("/v1/sweeps/" + first["id"].get<std::string>() + "/cancel", "");
+}
+
+TEST_F(SweepsE2E, JammingFitOfASweepAveragesEtaPerPhiOverTheStressWindow) {
+  json base = small_spec(0.3, 1.0, 40);
+  int status = 0;
+  json sweep = submit_sweep(
+      {{"base", base},
+       {"axes", {{"configuration.generate.phi", json::array({0.42, 0.47, 0.52})},
+                 {"control.stress", json::array({0.5, 2, 8})}}}},
+      &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(170));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+
+  // The expected points, from each job's /result: per phi, the mean eta_r over the points
+  // with stress in [lo, hi].
+  auto expected_points = [&](double lo, double hi) {
+    std::map<double, std::pair<double, int>> acc;
+    for (const auto& p : sweep["points"]) {
+      const double stress = p["values"]["control.stress"];
+      if (stress < lo || stress > hi) continue;
+      json result = http_->get("/v1/jobs/" + p["job_id"].get<std::string>() + "/result").json();
+      auto& a = acc[p["values"]["configuration.generate.phi"].get<double>()];
+      a.first += result["quantities"]["eta_r"]["mean"].get<double>();
+      a.second += 1;
+    }
+    json pts = json::array();
+    for (const auto& [phi, a] : acc) pts.push_back(json::array({phi, a.first / a.second}));
+    return pts;
+  };
+  for (const auto& window : {std::pair<double, double>{1, 10}, {0.1, 100}}) {
+    HttpReply r = http_->post_json("/v1/analysis/jamming-fit",
+                                   {{"sweep", id}, {"stress_min", window.first},
+                                    {"stress_max", window.second}});
+    ASSERT_EQ(r.status, 200) << r.body;
+    const json fit = r.json();
+    const json pts = expected_points(window.first, window.second);
+    ASSERT_EQ(fit["points"].size(), 3u) << fit.dump();
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_EQ(fit["points"][i][0], pts[i][0]);
+      EXPECT_NEAR(fit["points"][i][1].get<double>(), pts[i][1].get<double>(),
+                  1e-12 * pts[i][1].get<double>());
+    }
+    EXPECT_EQ(fit["sweep"]["groups"][0]["points"], window.first == 1 ? 2 : 3);
+    // The same fit as the points form on those numbers.
+    const json direct =
+        http_->post_json("/v1/analysis/jamming-fit", {{"points", fit["points"]}}).json();
+    ASSERT_TRUE(direct.contains("phi_j")) << direct.dump();
+    EXPECT_EQ(fit["phi_j"], direct["phi_j"]);
+    EXPECT_GT(fit["phi_j"].get<double>(), 0.52);
+  }
+  HttpReply none = http_->post_json("/v1/analysis/jamming-fit",
+                                    {{"sweep", id}, {"stress_min", 20}, {"stress_max", 30}});
+  EXPECT_EQ(none.status, 400);
+  EXPECT_EQ(none.json()["field"], "sweep");
+  HttpReply upside = http_->post_json("/v1/analysis/jamming-fit",
+                                      {{"sweep", id}, {"stress_min", 3}, {"stress_max", 1}});
+  EXPECT_EQ(upside.json()["field"], "stress_min");
+  EXPECT_EQ(http_->post_json("/v1/analysis/jamming-fit",
+                             {{"sweep", "s-000099"}, {"stress_min", 1}, {"stress_max", 2}})
+                .status,
+            404);
 }
 
 }  // namespace

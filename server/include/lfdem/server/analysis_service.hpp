@@ -17,10 +17,10 @@
 
 namespace lfdem::server {
 
-// The body of POST /v1/analysis/jamming-fit. Today: {"points": [[phi, eta_r], ...]}. The
-// {"sweep": ID, "stress_min": s1, "stress_max": s2} form is refused with a 400 naming
-// `sweep` until the sweep service provides its points (it then builds the points and calls
-// jamming_fit_reply).
+// The {"points": [[phi, eta_r], ...]} body of POST /v1/analysis/jamming-fit. The route sends
+// the {"sweep": ID, "stress_min": s1, "stress_max": s2} form to sweep_jamming_fit
+// (sweep_service.hpp) instead, which builds the points and calls jamming_fit_reply; here it
+// is refused with a 400 naming `sweep`.
 Outcome<nlohmann::json> jamming_fit_request(const nlohmann::json& body);
 
 // [[phi, eta_r], ...] as points; a malformed entry is a 400 naming `points[i]` or

@@ -45,6 +45,14 @@ struct SweepTable {
 // strain, stopped, error, then q_mean, q_std_error, q_drift for each q of result_quantities().
 std::vector<std::string> sweep_table_columns(const std::vector<std::string>& axis_paths);
 
+// The {"sweep": ID, "stress_min": s1, "stress_max": s2} form of POST /v1/analysis/jamming-fit
+// (sweep_jamming.cpp): per phi (configuration.generate.phi of the points' jobs) the mean of the
+// /result eta_r means of the completed points with s1 <= control.stress <= s2, fitted by
+// jamming_fit_reply. The reply adds "sweep": {"id", "stress_min", "stress_max", "groups":
+// [{"phi", "eta_r", "points", "job_ids"}]}. 400 naming sweep/stress_min/stress_max, 404 for an
+// unknown sweep.
+Outcome<nlohmann::json> sweep_jamming_fit(const JobService& jobs, const nlohmann::json& body);
+
 class SweepService {
  public:
   SweepService(JobService& jobs, store::JobStore& store, ControlBoard& board);
