@@ -177,6 +177,17 @@ TEST_F(SweepsE2E, CancelLeavesNoJobRunning) {
   sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["running"] == 1; }, seconds(30));
   ASSERT_EQ(sweep["state"], "running") << sweep.dump();
 
+  // Pause takes the running and the queued jobs; resume queues them all again.
+  json paused = http_->post("/v1/sweeps/" + id + "/pause", "").json();
+  EXPECT_EQ(paused["changed"].size(), 3u) << paused.dump();
+  EXPECT_EQ(paused["sweep"]["state"], "paused");
+  sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["paused"] == 3; }, seconds(20));
+  EXPECT_EQ(sweep["counts"]["paused"], 3) << sweep.dump();
+  json resumed = http_->post("/v1/sweeps/" + id + "/resume", "").json();
+  EXPECT_EQ(resumed["changed"].size(), 3u) << resumed.dump();
+  for (const auto& c : resumed["changed"]) EXPECT_EQ(c["to"], "queued");
+  sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["running"] == 1; }, seconds(30));
+
   HttpReply r = http_->post("/v1/sweeps/" + id + "/cancel", "");
   ASSERT_EQ(r.status, 200) << r.body;
   json reply = r.json();
@@ -401,6 +412,20 @@ TEST_F(SweepsE2E, IdempotencyKeyReplaysTheFirstSweepAndRefusesAnotherBody) {
   EXPECT_EQ(sweep_count(), 1u);
   EXPECT_EQ(job_count(), 4u);
   http_->post("/v1/sweeps/" + first["id"].get<std::string>() + "/cancel", "");
+
+  // zip pairs the axes element-wise.
+  json zip = submit_sweep({{"base", small_spec(50, 1.0, 40)},
+                           {"mode", "zip"},
+                           {"axes", {{"control.stress", json::array({1, 3})},
+                                     {"configuration.generate.phi", json::array({0.45, 0.5})}}}});
+  ASSERT_EQ(zip["points"].size(), 2u) << zip.dump();
+  EXPECT_EQ(zip["points"][1]["values"]["control.stress"], 3);
+  EXPECT_EQ(zip["points"][1]["values"]["configuration.generate.phi"], 0.5);
+  http_->post("/v1/sweeps/" + zip["id"].get<std::string>() + "/cancel", "");
+  const json api = http_->get("/v1/openapi.json").json();
+  for (const char* path : {"/v1/sweeps", "/v1/sweeps/{id}", "/v1/sweeps/{id}/table",
+                           "/v1/sweeps/{id}/points", "/v1/sweeps/{id}/retry"})
+    EXPECT_TRUE(api["paths"].contains(path)) << path;
 }
 
 TEST_F(SweepsE2E, JammingFitOfASweepAveragesEtaPerPhiOverTheStressWindow) {
