@@ -15,8 +15,9 @@ namespace lfdem::store {
 // The version the newest migration reaches (JobStore::kSchemaVersion must equal it).
 int latest_schema_version();
 
-// The version-1 tables and schema_version row (if the database is empty). Exposed so tests
-// can build a real version-1 database the way the code before sweeps did.
+// The version-1 tables and the schema_version row (when the database is empty); the first
+// step of apply_schema. (tests/store keeps a frozen copy of the v1 SQL of its own, so a
+// change here cannot hide a broken migration.)
 Status create_schema_v1(sqlite3* db);
 
 // Creates a fresh database at the latest version, or migrates an older one in place; refuses

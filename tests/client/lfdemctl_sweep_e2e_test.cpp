@@ -3,11 +3,13 @@
 // equal to the server's CSV), cancel, add, and the argument errors.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "args.hpp"
 #include "harness.hpp"
+#include "lfdem/configuration.hpp"
 
 namespace lfdem::testing {
 namespace {
@@ -115,6 +117,41 @@ TEST_F(LfdemctlSweepE2E, CancelAndErrors) {
   EXPECT_EQ(ctl({"sweep", "status", "s-999999"}, out, err), 1);
   EXPECT_EQ(ctl({"sweep", "submit", dir_.file("missing.json")}, out, err), 2);
   EXPECT_EQ(ctl({"sweep"}, out, err), 2);
+}
+
+TEST_F(LfdemctlSweepE2E, AFileConfigurationIsResolvedAndRefusesReplicas) {
+  GenerateParams g;
+  g.particles = 40;
+  g.phi = 0.5;
+  g.size_ratio = 1.4;
+  g.large_fraction = 0.5;
+  g.seed = 9;
+  std::filesystem::create_directories(dir_.file("case"));
+  {
+    std::ofstream conf(dir_.file("case/conf.dat"));
+    write_text_configuration(conf, generate_bidisperse(g));
+  }
+  const json base{{"configuration", {{"file", "conf.dat"}}},
+                  {"control", {{"stress", 1.0}}},
+                  {"strain", 50},
+                  {"output", {{"every_strain", 0.01}}}};
+  json body{{"base", base}, {"axes", {{"control.stress", json::array({1, 2})}}}, {"replicas", 2}};
+  std::string out, err;
+  // Seeds cannot vary on a configuration read from a file.
+  write("case/replicas.json", body.dump());
+  EXPECT_EQ(ctl({"sweep", "submit", dir_.file("case/replicas.json")}, out, err), 1);
+  EXPECT_NE(err.find("[field replicas]"), std::string::npos) << err;
+  EXPECT_NE(err.find("configuration.generate"), std::string::npos) << err;
+  Http http(daemon_->port());
+  EXPECT_TRUE(http.get("/v1/jobs").json()["jobs"].empty());
+
+  body["replicas"] = 1;
+  write("case/one.json", body.dump());
+  ASSERT_EQ(ctl({"--json", "sweep", "submit", dir_.file("case/one.json")}, out, err), 0) << err;
+  const json sweep = json::parse(out);
+  const json job = http.get("/v1/jobs/" + sweep["points"][0]["job_id"].get<std::string>()).json();
+  EXPECT_EQ(job["spec"]["configuration"]["file"], dir_.file("case/conf.dat"));
+  EXPECT_EQ(ctl({"sweep", "cancel", sweep["id"]}, out, err), 0) << err;
 }
 
 }  // namespace
