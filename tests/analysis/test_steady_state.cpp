@@ -56,6 +56,27 @@ TEST(SteadyState, Ar1StandardErrorWithin20PercentOfTheExactOne) {
   }
 }
 
+// Windows only 13-25 correlation times long (tau = (1 + rho) / (1 - rho) rows): the plain
+// blocking error would be 20-30 % low here (the chosen blocks are still correlated); widened by
+// their lag-1 correlation it stays within 20 % of the exact one.
+TEST(SteadyState, Ar1ShortWindowsErrorWithin20Percent) {
+  const Case cases[] = {{0.9, 300}, {0.95, 500}, {0.98, 2000}};
+  for (const Case& c : cases) {
+    const int seeds = 40;
+    double sum = 0;
+    for (int s = 0; s < seeds; ++s) {
+      const SteadyEstimate e = estimate(ar1(c.rho, c.n, 3000 + s));
+      ASSERT_TRUE(e.has_error());
+      EXPECT_GE(e.block_correlation, 0);
+      EXPECT_LE(e.block_correlation, kMaxBlockLag1);
+      sum += e.std_error;
+    }
+    const double ratio = sum / seeds / exact_se(c.rho, c.n);
+    EXPECT_GT(ratio, 0.8) << "rho " << c.rho << " n " << c.n;
+    EXPECT_LT(ratio, 1.2) << "rho " << c.rho << " n " << c.n;
+  }
+}
+
 // The error is calibrated, not just right on average: |mean - 0| < 2 SE in about 95 % of
 // realisations (a too-small error would show as a low coverage).
 TEST(SteadyState, Ar1CoverageOfTwoStandardErrors) {

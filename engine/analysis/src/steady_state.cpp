@@ -1,6 +1,7 @@
 // The blocking estimator and the drift flag of steady_state.hpp.
 #include "lfdem/analysis/steady_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lfdem::analysis {
@@ -59,6 +60,10 @@ void mean_and_error(const double* b, std::size_t n, double& mean, double& se) {
   se = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n))
              : SteadyEstimate::kNaN;
 }
+
+// The variance of a mean of n values whose lag-1 correlation is r is, for AR(1)-like values,
+// (1 + r) / (1 - r) times the uncorrelated s^2 / n.
+double correlation_factor(double r) { return std::sqrt((1 + r) / (1 - r)); }
 
 // |slope| / SE(slope) of an ordinary least-squares line through the block means.
 double trend_sigmas(const std::vector<double>& b) {
@@ -146,9 +151,15 @@ SteadyEstimate estimate(const std::vector<double>& values) {
   const std::size_t nb = l.blocks.size();
   e.block_size = values.size() / nb;
   e.blocks = nb;
-  e.std_error = std::sqrt(mean_variance(l));
+  // What correlation is left between the chosen blocks (much of it when the window is only a
+  // few correlation times long) widens the error instead of being ignored.
+  e.block_correlation = l.variance > 0 ? std::min(std::max(l.lag1 / l.variance, 0.0), kMaxBlockLag1) : 0;
+  e.std_error = std::sqrt(mean_variance(l)) * correlation_factor(e.block_correlation);
 
-  // Drift: the two halves of the chosen level's blocks, and a trend through all of them.
+  // Drift: the two halves of the chosen level's blocks, and a trend through all of them. Their
+  // errors are NOT widened by the blocks' correlation: a relaxation (a step, a trend, a decay)
+  // is itself a correlation of the blocks, and widening by it hides the drift; a few false
+  // alarms in windows shorter than about 50 correlation times are the price (tests/analysis).
   const std::size_t half = nb / 2;
   double m1, s1, m2, s2;
   mean_and_error(l.blocks.data(), half, m1, s1);

@@ -15,11 +15,18 @@
 // that level is used instead, which removes most of the low bias left at the first passing
 // level. Levels with fewer than kMinBlocks blocks are not used; when no usable level
 // passes, the coarsest usable one is taken and `plateau` is false (the error is then a lower
-// bound, and `until` does not trust it).
+// bound, and `until` does not trust it). Whatever lag-1 correlation r the chosen blocks still
+// have (clamped to [0, kMaxBlockLag1]) widens the error by sqrt((1 + r) / (1 - r)), the
+// variance factor of a mean of AR(1) values. In windows 10-50 correlation times long the plain
+// blocking error is 20-50 % low and 2 SE cover 77-88 % instead of 95 %; widened, the error is
+// within about 15 % on average and covers 87-94 %; in long windows it is unbiased (+1-3 %)
+// instead of up to 8 % low. The price is a noisier error: from one realisation to the next it
+// scatters by 15-25 % of the exact value rather than 10-20 % (measured on AR(1), rho <= 0.95).
 //
 // Drift. The window's two halves (the blocks of the chosen level, split in time) differ by more
 // than kDriftSigmas combined standard errors, or the block means have a linear trend in time
-// whose slope exceeds kDriftSigmas of its own standard error.
+// whose slope exceeds kDriftSigmas of its own standard error. These two errors are not widened
+// by the blocks' correlation (a relaxation would widen them and hide itself).
 #pragma once
 
 #include <cstddef>
@@ -30,6 +37,7 @@ namespace lfdem::analysis {
 
 constexpr std::size_t kMinBlocks = 8;   // fewest blocks a blocking level may have
 constexpr double kDriftSigmas = 3.0;    // drift threshold, in standard errors
+constexpr double kMaxBlockLag1 = 0.9;   // cap of the blocks' lag-1 correlation in the widening
 
 struct SteadyEstimate {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -42,6 +50,7 @@ struct SteadyEstimate {
   bool drift = false;          // halves differ or a significant trend (see above)
   double halves_sigmas = kNaN; // |mean(second half) - mean(first half)| / combined error
   double trend_sigmas = kNaN;  // |slope| / its standard error, on the block means
+  double block_correlation = 0;  // lag-1 correlation of the chosen blocks used to widen the error
 
   bool valid() const { return samples > 0; }
   bool has_error() const { return std_error == std_error; }  // not NaN
