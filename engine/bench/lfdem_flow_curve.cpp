@@ -144,11 +144,13 @@ int main(int argc, char** argv) {
     for (int q = 0; q < kNumQuantities; ++q) {
       std::vector<double> v;
       for (const auto& r : p.rows) v.push_back(r.*(kQuantities[q].member));
-      const lfdem::analysis::SteadyEstimate est = lfdem::analysis::steady_estimate(strains, v, discard);
+      const lfdem::analysis::SteadyEstimate est =
+          lfdem::analysis::steady_estimate(strains, v, discard);
       m[q] = est.mean;
       e[q] = est.std_error;
       if (!est.has_error()) drift = "?";
-      else if (est.drift && drift != "?") drift += (drift.empty() ? "" : ",") + std::string(kQuantities[q].name);
+      else if (est.drift && drift != "?")
+        drift += (drift.empty() ? "" : ",") + std::string(kQuantities[q].name);
     }
     if (drift.empty()) drift = "-";
     std::printf("%10g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.2g %10.4g %9.4g %10.4g %12.4g %12.4g  %s\n",

@@ -64,7 +64,8 @@ JammingFitOutcome fit_jamming(const std::vector<JammingPoint>& points) {
       return out;
     }
     if (!std::isfinite(p.eta_r) || p.eta_r <= 1) {
-      out.problem = problem(i, 1, "eta_r must be a finite number > 1 (the law gives eta_r > 1 for any phi > 0)");
+      out.problem = problem(
+          i, 1, "eta_r must be a finite number > 1 (the law gives eta_r > 1 for any phi > 0)");
       return out;
     }
     const double root = p.phi / (1 - 1 / std::sqrt(p.eta_r));

@@ -153,7 +153,8 @@ SteadyEstimate estimate(const std::vector<double>& values) {
   e.blocks = nb;
   // What correlation is left between the chosen blocks (much of it when the window is only a
   // few correlation times long) widens the error instead of being ignored.
-  e.block_correlation = l.variance > 0 ? std::min(std::max(l.lag1 / l.variance, 0.0), kMaxBlockLag1) : 0;
+  const double r = l.variance > 0 ? l.lag1 / l.variance : 0;
+  e.block_correlation = std::min(std::max(r, 0.0), kMaxBlockLag1);
   e.std_error = std::sqrt(mean_variance(l)) * correlation_factor(e.block_correlation);
 
   // Drift: the two halves of the chosen level's blocks, and a trend through all of them. Their
