@@ -421,7 +421,35 @@ TEST_F(SweepsE2E, IdempotencyKeyReplaysTheFirstSweepAndRefusesAnotherBody) {
   ASSERT_EQ(zip["points"].size(), 2u) << zip.dump();
   EXPECT_EQ(zip["points"][1]["values"]["control.stress"], 3);
   EXPECT_EQ(zip["points"][1]["values"]["configuration.generate.phi"], 0.5);
-  http_->post("/v1/sweeps/" + zip["id"].get<std::string>() + "/cancel", "");
+  const std::string zid = zip["id"];
+  // Adding to a zip sweep takes one new value per axis, element-wise.
+  HttpReply more = http_->post_json(
+      "/v1/sweeps/" + zid + "/points",
+      {{"axes", {{"control.stress", json::array({5})},
+                 {"configuration.generate.phi", json::array({0.47})}}}});
+  ASSERT_EQ(more.status, 200) << more.body;
+  EXPECT_EQ(more.json()["added"], json::array({2}));
+  EXPECT_EQ(more.json()["points"][2]["values"]["configuration.generate.phi"], 0.47);
+  const std::size_t jobs_before = job_count();
+  HttpReply half = http_->post_json("/v1/sweeps/" + zid + "/points",
+                                    {{"axes", {{"control.stress", json::array({6})}}}});
+  EXPECT_EQ(half.status, 400);
+  EXPECT_EQ(half.json()["field"], "axes") << half.body;
+  HttpReply new_axis = http_->post_json("/v1/sweeps/" + zid + "/points",
+                                        {{"axes", {{"model.friction", json::array({0.5})}}}});
+  EXPECT_EQ(new_axis.json()["field"], "model.friction") << new_axis.body;
+  HttpReply partial = http_->post_json("/v1/sweeps/" + zid + "/points",
+                                       {{"points", json::array({{{"control.stress", 7}}})}});
+  EXPECT_EQ(partial.json()["field"], "points") << partial.body;
+  HttpReply refused = http_->post_json(
+      "/v1/sweeps/" + zid + "/points",
+      {{"points", json::array({{{"control.stress", -7}, {"configuration.generate.phi", 0.5}}})}});
+  EXPECT_EQ(refused.status, 400);
+  EXPECT_EQ(refused.json()["field"], "control.stress") << refused.body;
+  EXPECT_NE(refused.json()["detail"].get<std::string>().find("grid point 3"), std::string::npos);
+  EXPECT_EQ(job_count(), jobs_before);
+  EXPECT_EQ(http_->get("/v1/sweeps/" + zid).json()["points"].size(), 3u);
+  http_->post("/v1/sweeps/" + zid + "/cancel", "");
   const json api = http_->get("/v1/openapi.json").json();
   for (const char* path : {"/v1/sweeps", "/v1/sweeps/{id}", "/v1/sweeps/{id}/table",
                            "/v1/sweeps/{id}/points", "/v1/sweeps/{id}/retry"})
