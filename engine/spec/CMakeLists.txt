@@ -3,6 +3,6 @@
 add_library(lfdem_spec STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/run_spec.cpp)
 target_include_directories(lfdem_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(lfdem_spec PUBLIC lfdem_engine nlohmann_json::nlohmann_json)
+target_link_libraries(lfdem_spec PUBLIC lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json)
 target_compile_options(lfdem_spec PRIVATE -Wall -Wextra)
 set_target_properties(lfdem_spec PROPERTIES POSITION_INDEPENDENT_CODE ON)

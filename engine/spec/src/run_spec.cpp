@@ -4,6 +4,7 @@
 #include "lfdem/run_spec.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -55,12 +56,39 @@ const json& member_or_empty(const Fields& f, const std::string& key) {
   return f.has(key) ? f.at(key) : empty_object();
 }
 
+// configuration.from_job: the id as the daemon spells its job ids (the routes' pattern).
+void parse_from_job(const Fields& conf, ConfigurationSource& src) {
+  src.kind = ConfigurationSource::Kind::FromJob;
+  const json& id = conf.at("from_job");
+  if (!id.is_string() || id.get<std::string>().empty())
+    fail(conf.field("from_job"), "must be a non-empty job id string (got " +
+                                     (id.is_string() ? std::string("\"\"") : spec_detail::type_name(id)) + ")");
+  const std::string text = id.get<std::string>();
+  const bool charset_ok = std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  });
+  if (!charset_ok || text.size() > 100)
+    fail(conf.field("from_job"), "must be a job id of at most 100 letters, digits, '_', '.' or "
+                                 "'-' (got " + id.dump() + ")");
+  src.from_job = text;
+  if (conf.has("from_strain")) {
+    const double s = *conf.number("from_strain");
+    if (!(s >= 0) || !std::isfinite(s))
+      fail(conf.field("from_strain"), "must be a finite strain >= 0 (got " + json(s).dump() + ")");
+    src.from_strain = s;
+  }
+}
+
 void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec) {
   if (!top.has("configuration")) fail("configuration", "is required");
-  const Fields conf(top.at("configuration"), "configuration", {"generate", "file"});
-  if (conf.has("generate") == conf.has("file"))
-    fail("configuration", "must give exactly one of generate or file");
+  const Fields conf(top.at("configuration"), "configuration",
+                    {"generate", "file", "from_job", "from_strain"});
+  const int sources = conf.has("generate") + conf.has("file") + conf.has("from_job");
+  if (sources != 1) fail("configuration", "must give exactly one of generate, file or from_job");
+  if (conf.has("from_strain") && !conf.has("from_job"))
+    fail(conf.field("from_strain"), "is only allowed with configuration.from_job");
   ConfigurationSource& src = spec.configuration;
+  if (conf.has("from_job")) return parse_from_job(conf, src);
   if (conf.has("generate")) {
     src.kind = ConfigurationSource::Kind::Generate;
     const Fields g(conf.at("generate"), "configuration.generate",
@@ -149,6 +177,24 @@ void parse_output_and_analysis(const Fields& top, RunSpec& spec) {
     fail(an.field("discard_strain"), "must be >= 0");
 }
 
+// "until": both keys required; the engine then runs to max_strain at most.
+void parse_until(const Fields& top, RunSpec& spec) {
+  if (!top.has("until")) return;
+  const Fields u(top.at("until"), "until", {"rel_error", "max_strain"});
+  analysis::Until until;
+  until.rel_error = u.required_number("rel_error");
+  if (!(until.rel_error > 0 && until.rel_error < 1))
+    fail(u.field("rel_error"), "must be in (0, 1) (got " + json(until.rel_error).dump() + ")");
+  until.max_strain = u.required_number("max_strain");
+  if (!std::isfinite(until.max_strain))
+    fail(u.field("max_strain"), "must be finite");
+  if (!(until.max_strain >= spec.strain))
+    fail(u.field("max_strain"), "must be >= strain (" + json(spec.strain).dump() + "; got " +
+                                    json(until.max_strain).dump() + ")");
+  spec.until = until;
+  spec.run.target_strain = until.max_strain;
+}
+
 json canonical_of(const RunSpec& spec) {
   const RunConfig& r = spec.run;
   json doc;
@@ -159,11 +205,18 @@ json canonical_of(const RunSpec& spec) {
                                         {"size_ratio", g.size_ratio},
                                         {"large_fraction", g.large_fraction},
                                         {"seed", g.seed}};
-  } else {
+  } else if (spec.configuration.kind == ConfigurationSource::Kind::File) {
     doc["configuration"]["file"] = spec.configuration.file;
+  } else {
+    doc["configuration"]["from_job"] = spec.configuration.from_job;
+    if (spec.configuration.from_strain)
+      doc["configuration"]["from_strain"] = *spec.configuration.from_strain;
   }
   doc["control"][r.control.mode == ControlMode::Stress ? "stress" : "rate"] = r.control.value;
-  doc["strain"] = r.target_strain;
+  doc["strain"] = spec.strain;
+  // Absent rather than null without until, so that fixed-strain specs keep their hashes.
+  if (spec.until)
+    doc["until"] = {{"rel_error", spec.until->rel_error}, {"max_strain", spec.until->max_strain}};
   doc["seed"] = r.seed;
   const ModelParams& m = r.model;
   doc["model"] = {{"friction", m.friction},
@@ -194,8 +247,8 @@ json canonical_of(const RunSpec& spec) {
 SpecResult<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts) {
   SpecResult<RunSpec> result;
   try {
-    std::vector<std::string> known = {"configuration", "control", "strain",   "model",
-                                      "integrator",    "output",  "analysis", "seed"};
+    std::vector<std::string> known = {"configuration", "control",  "strain", "until", "model",
+                                      "integrator",    "output",   "analysis", "seed"};
     known.insert(known.end(), opts.extra_top_level_keys.begin(), opts.extra_top_level_keys.end());
     if (!doc.is_object()) fail("spec", "must be a JSON object (got " + spec_detail::type_name(doc) + ")");
     const Fields top(doc, "", known);
@@ -203,11 +256,13 @@ SpecResult<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts
     // Control first: the default stiffness depends on it.
     parse_control(top, spec);
     if (!top.has("strain")) fail("strain", "is required");
-    spec.run.target_strain = *top.number("strain");
+    spec.strain = *top.number("strain");
+    spec.run.target_strain = spec.strain;
     parse_model(top, spec);
     parse_integrator(top, spec);
     parse_output_and_analysis(top, spec);
     if (const std::string e = validate(spec.run); !e.empty()) fail_validation(e);
+    parse_until(top, spec);
     parse_configuration(top, opts, spec);
     const bool generated = spec.configuration.kind == ConfigurationSource::Kind::Generate;
     spec.run.seed = top.unsigned_integer("seed").value_or(generated ? spec.configuration.generate.seed : 1);
@@ -249,11 +304,17 @@ SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseO
 SpecResult<Configuration> build_configuration(const RunSpec& spec) {
   SpecResult<Configuration> r;
   const ConfigurationSource& src = spec.configuration;
-  const std::string field =
-      src.kind == ConfigurationSource::Kind::Generate ? "configuration.generate" : "configuration.file";
+  const std::string field = src.kind == ConfigurationSource::Kind::Generate ? "configuration.generate"
+                            : src.kind == ConfigurationSource::Kind::File   ? "configuration.file"
+                                                                             : "configuration.from_job";
   auto set_error = [&](const std::string& reason) {
     r.error = {field, reason, field + " " + reason};
   };
+  if (src.kind == ConfigurationSource::Kind::FromJob) {
+    set_error("names a job of the daemon (" + src.from_job +
+              "); only lfdemd, which holds the job store, can start from its final state");
+    return r;
+  }
   try {
     if (src.kind == ConfigurationSource::Kind::Generate) {
       r.value = generate_bidisperse(src.generate);

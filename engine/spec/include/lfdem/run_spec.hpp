@@ -1,10 +1,16 @@
 // The run spec: the JSON document of issue 2 that both `lfdem run` and the HTTP service accept,
 // parsed into the engine's typed RunConfig in this one place.
 //
-//   {"configuration": {"generate": {...}} | {"file": "conf.dat"},
+//   {"configuration": {"generate": {...}} | {"file": "conf.dat"} | {"from_job": "j-000004"},
 //    "control": {"stress": S} | {"rate": R},
 //    "strain": 30, "seed": 1,
+//    "until": {"rel_error": 0.02, "max_strain": 60},            (optional)
 //    "model": {...}, "integrator": {...}, "output": {...}, "analysis": {...}}
+//
+// "until" makes the run go past "strain" and stop at the first output point where the
+// steady-state eta_r is known to rel_error, or at max_strain (lfdem/analysis/stop_rule.hpp).
+// "from_job" starts from the final state of a completed daemon job; only lfdemd can resolve it
+// (it needs the job store), so build_configuration refuses it.
 //
 // Errors are values: parsing never throws (a malformed document, an unknown key, a wrong type, an
 // out-of-range value, an unreadable or unusable configuration file all come back as SpecError).
@@ -18,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lfdem/analysis/stop_rule.hpp"
 #include "lfdem/config.hpp"
 #include "lfdem/configuration.hpp"
 
@@ -38,20 +45,33 @@ struct SpecResult {
 };
 
 struct ConfigurationSource {
-  enum class Kind { Generate, File };
+  enum class Kind { Generate, File, FromJob };
   Kind kind = Kind::Generate;
   GenerateParams generate;  // when kind == Generate
   std::string file;         // when kind == File: absolute, lexically normalised path
+  // When kind == FromJob: the parent job's id, and the strain of the parent's checkpoint to
+  // start from (configuration.from_strain; lfdemd fills in the parent's final strain at
+  // submission, so the stored spec names one immutable state).
+  std::string from_job;
+  std::optional<double> from_strain;
 };
 
 struct RunSpec {
+  // run.target_strain is the strain the engine runs to: until->max_strain with "until",
+  // "strain" without.
   RunConfig run;
+  double strain = 0;                    // the spec's "strain": a fixed-strain run's length, the
+                                        // least an "until" run goes
+  std::optional<analysis::Until> until;  // "until", when given
   ConfigurationSource configuration;
   double checkpoint_every_strain = 1.0;  // output.checkpoint_every_strain
   double discard_strain = 5.0;           // analysis.discard_strain: transient left out of averages
   // The document with every default filled in, kn/kt resolved, the file path made absolute,
   // and the caller's extra top-level keys left out. Parsing it again gives the same RunSpec.
   nlohmann::json canonical;
+
+  // The stopping rule of this run (strain, discard_strain, until).
+  analysis::StopRule stop_rule() const { return {strain, discard_strain, until}; }
 };
 
 struct SpecParseOptions {
@@ -74,7 +94,8 @@ SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseO
 
 // The initial configuration of a run: generated (deterministic in the generate seed; may take
 // seconds for large N) or read from the file. Errors name "configuration.generate" or
-// "configuration.file".
+// "configuration.file"; a from_job source is an error naming "configuration.from_job" (only
+// the daemon can read another job's state).
 SpecResult<Configuration> build_configuration(const RunSpec& spec);
 
 // A stable identifier of the physics asked for: FNV-1a 64 of canonical.dump(), as 16 lowercase
