@@ -2,8 +2,11 @@
 // flat arrays so that store/ can write it to HDF5 without knowing the engine's internals.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -36,5 +39,23 @@ struct EngineState {
 
   std::string rng_state;  // textual std::mt19937_64 state
 };
+
+// The state a new run starts from when it begins where another run ended (the daemon's
+// configuration.from_job): the same particles, radii, box, Lees-Edwards shift, pairs with their
+// contact states and tangential stretch, shear rate, time step and latest slip speed; strain,
+// time, step count and MSD displacements back to 0, the row count to 1 (as a run built from a
+// Configuration, whose strain-0 row is row 0), the random generator seeded with the new run's
+// seed as a fresh run seeds it.
+inline EngineState restart_from(EngineState s, std::uint64_t seed) {
+  s.strain = 0;
+  s.time = 0;
+  s.steps = 0;
+  s.output_index = 1;
+  std::fill(s.displacement.begin(), s.displacement.end(), 0.0);
+  std::ostringstream rng;
+  rng << std::mt19937_64(seed);
+  s.rng_state = rng.str();
+  return s;
+}
 
 }  // namespace lfdem
