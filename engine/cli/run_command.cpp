@@ -1,7 +1,10 @@
 // lfdem run SPEC.json --out DIR: one simulation in the foreground.
 //
 // Everything that can reject the spec (parsing, the configuration file, the Simulation's own
-// checks) happens before DIR is touched, so a rejected spec leaves no output behind.
+// checks) happens before DIR is touched, so a rejected spec leaves no output behind. A spec
+// starting from a daemon job (configuration.from_job) is one of those: only lfdemd can read it.
+// With "until" the engine runs to until.max_strain and the loop stops where the one stopping
+// rule (lfdem/analysis/stop_rule.hpp) says; the reason is printed on the last line.
 // One output point can take longer than the progress interval for large N, so progress is
 // reported by a second thread on a timer; it only reads the latest row under a mutex.
 #include <chrono>
@@ -17,6 +20,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "lfdem/analysis/stop_rule.hpp"
 #include "lfdem/run_spec.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/timeseries_csv.hpp"
@@ -94,21 +98,35 @@ int failed(const std::string& message) {
   return kExitFailed;
 }
 
-// Runs the simulation to its target strain, writing rows to `csv` and posting them to `board`.
-int run_loop(Simulation& sim, TimeseriesCsvWriter& csv, ProgressBoard& board,
-             const std::string& csv_path) {
+// Runs the simulation until `stop` says so (at the latest at the engine's target strain),
+// writing rows to `csv` and posting them to `board`.
+int run_loop(Simulation& sim, analysis::StopTracker& stop, TimeseriesCsvWriter& csv,
+             ProgressBoard& board, const std::string& csv_path) {
   Sample row;
   Status st = sim.sample_now(row);
   if (!st.ok) return failed("at strain 0: " + st.message);
   if (!csv.write(row)) return failed("cannot write " + csv_path);
   board.post(row);
-  while (!sim.finished()) {
+  stop.add(row.strain, row.eta_r);
+  while (stop.decision() == analysis::StopDecision::kContinue && !sim.finished()) {
     st = sim.advance(row);
     if (!st.ok) return failed("at strain " + std::to_string(sim.strain()) + ": " + st.message);
     if (!csv.write(row)) return failed("cannot write " + csv_path);
     board.post(row);
+    stop.add(row.strain, row.eta_r);
   }
   return kExitOk;
+}
+
+// "stopped: converged at strain 3.41 (eta_r 12.3 +- 0.2, relative error 0.016 ...)".
+void print_stop(const Simulation& sim, const RunSpec& spec, const analysis::StopTracker& stop) {
+  if (!spec.until) return;
+  const analysis::SteadyEstimate e = stop.estimate();
+  std::fprintf(stderr,
+               "stopped: %s at strain %.6g (eta_r %.6g +- %.3g, relative error %.3g, plateau %s; "
+               "until.rel_error %.3g)\n",
+               analysis::stop_decision_name(stop.decision()), sim.strain(), e.mean, e.std_error,
+               e.relative_error(), e.plateau ? "yes" : "no", spec.until->rel_error);
 }
 
 }  // namespace
@@ -159,19 +177,28 @@ int run_command(const std::vector<std::string>& args) {
   if (!csv_file) return failed("cannot write " + csv_path);
   TimeseriesCsvWriter csv(csv_file);
 
-  std::fprintf(stderr, "running to strain %.6g (spec %s), writing %s\n", spec.run.target_strain,
-               spec_hash(spec).c_str(), csv_path.c_str());
+  if (spec.until)
+    std::fprintf(stderr,
+                 "running to strain %.6g, then until the relative error of eta_r is <= %.3g "
+                 "(at most strain %.6g) (spec %s), writing %s\n",
+                 spec.strain, spec.until->rel_error, spec.until->max_strain,
+                 spec_hash(spec).c_str(), csv_path.c_str());
+  else
+    std::fprintf(stderr, "running to strain %.6g (spec %s), writing %s\n", spec.strain,
+                 spec_hash(spec).c_str(), csv_path.c_str());
   ProgressBoard board(*sim, spec.run.target_strain);
+  analysis::StopTracker stop(spec.stop_rule());
   std::thread reporter([&board] { board.report_until_done(std::chrono::seconds(2)); });
   int rc = kExitFailed;
   try {
-    rc = run_loop(*sim, csv, board, csv_path);
+    rc = run_loop(*sim, stop, csv, board, csv_path);
   } catch (const std::exception& e) {
     rc = failed(e.what());
   }
   board.finish();
   reporter.join();
   board.print_final();
+  if (rc == kExitOk) print_stop(*sim, spec, stop);
   return rc;
 }
 

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lfdem/analysis/stop_rule.hpp"
 #include "lfdem/configuration.hpp"
 
 namespace {
@@ -154,6 +155,111 @@ TEST_F(Cli, BadSpecsExitBeforeRunningAndNameTheField) {
   EXPECT_EQ(lfdem("run broken.json --out badout").status, 2);
   EXPECT_EQ(lfdem("run nonexistent.json --out badout").status, 2);
   EXPECT_EQ(lfdem("run bad.json").status, 2);  // --out missing
+}
+
+// A cheap system whose eta_r converges to a few per cent within a few strain units.
+json until_spec(double rel_error, double max_strain) {
+  return json{{"configuration",
+               {{"generate",
+                 {{"particles", 30}, {"phi", 0.3}, {"size_ratio", 1.4}, {"large_fraction", 0.5},
+                  {"seed", 3}}}}},
+              {"control", {{"stress", 1.0}}},
+              {"strain", 1.0},
+              {"until", {{"rel_error", rel_error}, {"max_strain", max_strain}}},
+              {"output", {{"every_strain", 0.1}}},
+              {"analysis", {{"discard_strain", 0.2}}}};
+}
+
+// strain and eta_r columns of a timeseries.csv (columns 0 and 4 in sample_columns order).
+void read_strain_eta(const fs::path& csv_path, std::vector<double>& strain, std::vector<double>& eta) {
+  std::ifstream csv(csv_path);
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line.rfind("strain,time,shear_rate,shear_stress,eta_r,", 0), 0u) << line;
+  while (std::getline(csv, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (int c = 0; c < 5 && std::getline(cells, cell, ','); ++c) {
+      if (c == 0) strain.push_back(std::stod(cell));
+      if (c == 4) eta.push_back(std::stod(cell));
+    }
+  }
+}
+
+// The rows end at the first one where the stopping rule says `expected`.
+void expect_stops_at_first_point(const json& spec, const fs::path& csv,
+                                 lfdem::analysis::StopDecision expected) {
+  std::vector<double> strain, eta;
+  read_strain_eta(csv, strain, eta);
+  ASSERT_GE(strain.size(), 2u);
+  lfdem::analysis::StopRule rule;
+  rule.strain = spec["strain"].get<double>();
+  rule.discard_strain = spec["analysis"]["discard_strain"].get<double>();
+  rule.until = lfdem::analysis::Until{spec["until"]["rel_error"].get<double>(),
+                                      spec["until"]["max_strain"].get<double>()};
+  EXPECT_EQ(lfdem::analysis::decide_stop(rule, strain, eta), expected);
+  for (std::size_t n = 1; n < strain.size(); ++n) {
+    const std::vector<double> s(strain.begin(), strain.begin() + n), e(eta.begin(), eta.begin() + n);
+    ASSERT_EQ(lfdem::analysis::decide_stop(rule, s, e), lfdem::analysis::StopDecision::kContinue)
+        << "the rule already stopped at row " << n - 1 << " (strain " << strain[n - 1] << ")";
+  }
+}
+
+TEST_F(Cli, UntilStopsWhenConvergedBeforeMaxStrain) {
+  const json spec = until_spec(0.06, 20.0);
+  write("until.json", spec.dump());
+  const Outcome r = lfdem("run until.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("stopped: converged at strain"), std::string::npos) << r.err;
+  std::vector<double> strain, eta;
+  read_strain_eta(dir_ / "out/timeseries.csv", strain, eta);
+  ASSERT_FALSE(strain.empty());
+  EXPECT_GE(strain.back(), 1.0 - 1e-9);
+  EXPECT_LT(strain.back(), 20.0);
+  expect_stops_at_first_point(spec, dir_ / "out/timeseries.csv",
+                              lfdem::analysis::StopDecision::kConverged);
+  // spec.json keeps the spec's strain and the until block.
+  const json canonical = json::parse(slurp(dir_ / "out/spec.json"));
+  EXPECT_EQ(canonical["strain"], 1.0);
+  EXPECT_EQ(canonical["until"]["max_strain"], 20.0);
+}
+
+TEST_F(Cli, UntilStopsAtMaxStrainWhenTheErrorIsNotReached) {
+  const json spec = until_spec(0.001, 1.5);
+  write("until.json", spec.dump());
+  const Outcome r = lfdem("run until.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("stopped: max_strain at strain 1.5"), std::string::npos) << r.err;
+  std::vector<double> strain, eta;
+  read_strain_eta(dir_ / "out/timeseries.csv", strain, eta);
+  ASSERT_EQ(strain.size(), 16u);
+  EXPECT_NEAR(strain.back(), 1.5, 1e-12);
+  expect_stops_at_first_point(spec, dir_ / "out/timeseries.csv",
+                              lfdem::analysis::StopDecision::kMaxStrain);
+}
+
+TEST_F(Cli, FromJobAndBadUntilAreRefusedBeforeRunning) {
+  struct Case {
+    std::string field, says;
+    json spec;
+  };
+  json from_job = tiny_spec();
+  from_job["configuration"] = {{"from_job", "j-000001"}};
+  json no_max = tiny_spec();
+  no_max["until"] = {{"rel_error", 0.02}};
+  json below = tiny_spec();
+  below["until"] = {{"rel_error", 0.02}, {"max_strain", 0.01}};
+  const Case cases[] = {{"configuration.from_job", "lfdemd", from_job},
+                        {"until.max_strain", "is required", no_max},
+                        {"until.max_strain", ">= strain", below}};
+  for (const Case& c : cases) {
+    write("bad.json", c.spec.dump());
+    const Outcome r = lfdem("run bad.json --out badout");
+    EXPECT_EQ(r.status, 2) << c.field << ": " << r.err;
+    EXPECT_NE(r.err.find("error: " + c.field + ": "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "badout")) << c.field;
+  }
 }
 
 }  // namespace
