@@ -97,6 +97,22 @@ TEST(RunSpecFromJob, BuildConfigurationRefusesItNamingTheField) {
   EXPECT_NE(c.error.reason.find("j-000004"), std::string::npos) << c.error.reason;
 }
 
+TEST(RunSpecFromJob, ConfigurationRadiiAreTheGeneratorsWithoutRelaxing) {
+  for (const double zeta : {0.0, 0.5, 1.0}) {
+    json d = minimal();
+    d["configuration"]["generate"]["large_fraction"] = zeta;
+    const RunSpec s = parse_ok(d);
+    const SpecResult<std::vector<double>> radii = configuration_radii(s);
+    ASSERT_TRUE(radii.ok()) << radii.error.message;
+    EXPECT_EQ(*radii.value, generate_bidisperse(s.configuration.generate).radii) << "zeta " << zeta;
+  }
+  json d = minimal();
+  d["configuration"] = {{"from_job", "j-000004"}};
+  const SpecResult<std::vector<double>> none = configuration_radii(parse_ok(d));
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error.field, "configuration.from_job");
+}
+
 struct Rejection {
   std::string field;
   std::string says;  // a piece of the reason

@@ -338,6 +338,27 @@ SpecResult<Configuration> build_configuration(const RunSpec& spec) {
   return r;
 }
 
+SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
+  SpecResult<std::vector<double>> r;
+  const ConfigurationSource& src = spec.configuration;
+  if (src.kind == ConfigurationSource::Kind::Generate) {
+    // generate_bidisperse's layout: the small particles (radius 1) first, then the large ones.
+    const GenerateParams& g = src.generate;
+    const SpeciesCounts counts = species_counts(g);
+    std::vector<double> radii(static_cast<std::size_t>(g.particles), g.size_ratio);
+    std::fill(radii.begin(), radii.begin() + counts.small, 1.0);
+    r.value = std::move(radii);
+    return r;
+  }
+  const SpecResult<Configuration> c = build_configuration(spec);
+  if (!c.ok()) {
+    r.error = c.error;
+    return r;
+  }
+  r.value = c.value->radii;
+  return r;
+}
+
 std::uint64_t fnv1a64(const std::string& bytes) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (unsigned char c : bytes) {

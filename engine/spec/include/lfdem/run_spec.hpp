@@ -21,6 +21,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -97,6 +98,12 @@ SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseO
 // "configuration.file"; a from_job source is an error naming "configuration.from_job" (only
 // the daemon can read another job's state).
 SpecResult<Configuration> build_configuration(const RunSpec& spec);
+
+// The particle radii (a_s, in particle order) of the configuration a generate or file source
+// describes, without relaxing a generated one: what a state restored for this spec must hold.
+// A from_job source has no radii of its own (they are its parent's): an error naming
+// "configuration.from_job".
+SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec);
 
 // A stable identifier of the physics asked for: FNV-1a 64 of canonical.dump(), as 16 lowercase
 // hex digits. Equal specs (after defaults) give equal hashes, whatever their key order or the
