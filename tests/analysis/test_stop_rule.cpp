@@ -95,6 +95,37 @@ TEST(StopRule, ConvergesAtTheFirstRowMeetingThePlateauAndError) {
   EXPECT_EQ(decide_stop(rule, st, et), StopDecision::kConverged);
 }
 
+TEST(StopRule, RestoredTrackerContinuesLikeAnUninterruptedOne) {
+  const Series s = ar1_series(4000, 10.0, 0.5, 0.5, 18);
+  StopRule rule;
+  rule.strain = 0.5;
+  rule.discard_strain = 0.2;
+  rule.until = Until{0.003, 39.0};
+  StopDecision why = StopDecision::kContinue;
+  const std::size_t k = first_stop(rule, s, why);
+  ASSERT_EQ(why, StopDecision::kConverged);
+  ASSERT_GT(k, 200u);
+  // Resume half-way: the tracker is rebuilt from the rows so far, then fed the rest.
+  StopTracker t(rule);
+  const std::size_t cut = k / 2;
+  EXPECT_EQ(t.restore({s.strain.begin(), s.strain.begin() + cut + 1},
+                      {s.eta.begin(), s.eta.begin() + cut + 1}),
+            StopDecision::kContinue);
+  EXPECT_EQ(t.rows(), cut + 1);
+  std::size_t j = cut + 1;
+  while (j < s.strain.size() && t.add(s.strain[j], s.eta[j]) == StopDecision::kContinue) ++j;
+  EXPECT_EQ(j, k);
+  EXPECT_EQ(t.decision(), StopDecision::kConverged);
+  // Restoring the whole prefix up to the stop decides the same; lengths beyond the shorter
+  // vector are ignored.
+  StopTracker u(rule);
+  std::vector<double> eta_prefix(s.eta.begin(), s.eta.begin() + k + 1);
+  EXPECT_EQ(u.restore(s.strain, eta_prefix), StopDecision::kConverged);
+  EXPECT_EQ(u.rows(), k + 1);
+  EXPECT_EQ(u.estimate().samples, t.estimate().samples);
+  EXPECT_EQ(u.estimate().mean, t.estimate().mean);
+}
+
 TEST(StopRule, NeverStopsBeforeTheStrainEvenWhenConverged) {
   const Series s = ar1_series(3000, 10.0, 0.0, 0.1, 12);
   StopRule loose;

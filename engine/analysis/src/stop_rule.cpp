@@ -45,4 +45,14 @@ StopDecision StopTracker::add(double strain, double eta_r) {
   return decision_;
 }
 
+StopDecision StopTracker::restore(std::vector<double> strain, std::vector<double> eta_r) {
+  const std::size_t n = std::min(strain.size(), eta_r.size());
+  strain.resize(n);
+  eta_r.resize(n);
+  strain_ = std::move(strain);
+  eta_r_ = std::move(eta_r);
+  decision_ = decide_stop(rule_, strain_, eta_r_);
+  return decision_;
+}
+
 }  // namespace lfdem::analysis

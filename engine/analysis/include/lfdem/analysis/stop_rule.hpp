@@ -19,6 +19,8 @@
 #include <optional>
 #include <vector>
 
+#include "lfdem/analysis/steady_state.hpp"
+
 namespace lfdem::analysis {
 
 // The run spec's "until" block.
@@ -51,9 +53,14 @@ class StopTracker {
   explicit StopTracker(StopRule rule) : rule_(rule) {}
   // Appends one row and returns the decision at it.
   StopDecision add(double strain, double eta_r);
+  // Replaces the rows by a whole series (as a resumed run re-reads its results) and returns
+  // the decision at its last row; the same as add()ing them one by one, in one pass.
+  StopDecision restore(std::vector<double> strain, std::vector<double> eta_r);
   StopDecision decision() const { return decision_; }  // at the last row added
   const StopRule& rule() const { return rule_; }
   std::size_t rows() const { return strain_.size(); }
+  // The steady-state estimate of eta_r over the rows so far (the one the rule judged).
+  SteadyEstimate estimate() const { return steady_estimate(strain_, eta_r_, rule_.discard_strain); }
 
  private:
   StopRule rule_;
