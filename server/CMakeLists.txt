@@ -12,6 +12,7 @@ add_library(lfdem_server_lib STATIC
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
+  src/from_job.cpp
   src/job_documents.cpp
   src/job_runner.cpp
   src/job_service.cpp
@@ -23,6 +24,7 @@ add_library(lfdem_server_lib STATIC
   src/service_routes.cpp
   src/spec_bridge.cpp
   src/steady_stats.cpp
+  src/stopping.cpp
   src/worker_pool.cpp)
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

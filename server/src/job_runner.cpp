@@ -6,13 +6,24 @@
 // only after its file is committed. On resume the rows are cut back to the checkpoint's
 // output_index, so every row after its strain is produced again by the (deterministic)
 // engine: no duplicate and no gap.
+//
+// When the run ends is the stopping rule's (stop_rule.hpp) to say: at the spec's strain, or,
+// with "until", at the first row where eta_r has converged or at max_strain (the engine's
+// target). The rule is fed every appended row and, after a resume, the rows kept, so a resumed
+// run stops at the same row as an uninterrupted one. A job that stops early is completed with
+// progress.target_strain left as planned (max_strain); its document's fraction is then 1.
+//
+// A from_job run without a checkpoint of its own starts from its parent's pinned checkpoint
+// (from_job.hpp) through restart_from, with its own strain, rows and MSD from 0.
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <optional>
 
+#include "lfdem/server/from_job.hpp"
 #include "lfdem/server/spec_bridge.hpp"
+#include "lfdem/server/stopping.hpp"
 #include "lfdem/server/worker_pool.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/store/checkpoint.hpp"
@@ -35,6 +46,9 @@ class JobDriver {
  private:
   // Returns an empty string when ready to loop, otherwise why the job failed.
   std::string prepare();
+  // Builds the engine at the run's start (its configuration, or its parent's state) and
+  // writes the strain-0 row; empty string or why not.
+  std::string start_fresh();
   void loop();
   bool checkpoint();
   void publish(bool force);
@@ -53,6 +67,7 @@ class JobDriver {
   RunPlan plan_;
   std::unique_ptr<store::ResultsFile> results_;
   std::unique_ptr<Simulation> sim_;
+  std::unique_ptr<analysis::StopTracker> stop_;
   Sample last_{};
   bool have_last_ = false;
   double last_checkpoint_strain_ = -1;
@@ -73,6 +88,7 @@ std::string JobDriver::prepare() {
   target_ = job_.progress.target_strain > 0 ? job_.progress.target_strain
                                             : plan_.config.target_strain;
   plan_.config.target_strain = target_;
+  stop_ = std::make_unique<analysis::StopTracker>(plan_.stop);
   base_wall_ = job_.progress.wall_seconds;
 
   auto results = store::ResultsFile::open(ctx_.env, dir_, job_.spec);
@@ -103,21 +119,13 @@ std::string JobDriver::prepare() {
       last_checkpoint_strain_ = found.record->strain;
       ctx_.counters->resumes++;
       log("resumed from " + found.record->file);
+      // The rule sees every row the run has, not only those after the checkpoint.
+      auto kept = results_->read();
+      if (!kept.ok()) return "cannot read the results back: " + kept.status().to_string();
+      restore_stop_tracker(*stop_, kept.value());
     } else {
       if (!job_.checkpoints.empty()) log("no valid checkpoint: starting from strain 0");
-      auto conf = initial_configuration(job_.spec);
-      if (!conf.ok()) return conf.problem().detail;
-      sim_ = std::make_unique<Simulation>(plan_.config, conf.value());
-      store::Status t = results_->truncate_after(-std::numeric_limits<double>::infinity());
-      if (!t.ok()) return "cannot reset the results: " + t.to_string();
-      Sample s;
-      Status st = sim_->sample_now(s);
-      if (!st.ok) return st.message;
-      store::Status a = results_->append({s});
-      if (!a.ok()) return "cannot append to the results: " + a.to_string();
-      ctx_.counters->rows_written++;
-      last_ = s;
-      have_last_ = true;
+      if (std::string why = start_fresh(); !why.empty()) return why;
     }
   } catch (const std::exception& e) {
     return e.what();
@@ -125,6 +133,35 @@ std::string JobDriver::prepare() {
   start_strain_ = sim_->strain();
   const double every = plan_.checkpoint_every_strain;
   next_checkpoint_ = (std::floor(start_strain_ / every + 1e-9) + 1) * every;
+  return {};
+}
+
+std::string JobDriver::start_fresh() {
+  if (plan_.configuration.kind == ConfigurationSource::Kind::FromJob) {
+    // The pinned checkpoint stays valid even if the parent was extended since submission.
+    auto parent = load_parent_state(*ctx_.store, *ctx_.env, ctx_.data_dir,
+                                    plan_.configuration.from_job, plan_.configuration.from_strain,
+                                    /*require_completed=*/false);
+    if (!parent.ok()) return parent.problem().detail;
+    sim_ = std::make_unique<Simulation>(plan_.config,
+                                        restart_from(parent->state, plan_.config.seed));
+    log("starting from " + parent->job_id + "'s " + parent->file);
+  } else {
+    auto conf = initial_configuration(job_.spec);
+    if (!conf.ok()) return conf.problem().detail;
+    sim_ = std::make_unique<Simulation>(plan_.config, conf.value());
+  }
+  store::Status t = results_->truncate_after(-std::numeric_limits<double>::infinity());
+  if (!t.ok()) return "cannot reset the results: " + t.to_string();
+  Sample s;
+  Status st = sim_->sample_now(s);
+  if (!st.ok) return st.message;
+  store::Status a = results_->append({s});
+  if (!a.ok()) return "cannot append to the results: " + a.to_string();
+  ctx_.counters->rows_written++;
+  last_ = s;
+  have_last_ = true;
+  stop_->add(s.strain, s.eta_r);
   return {};
 }
 
@@ -189,7 +226,8 @@ void JobDriver::fail(const std::string& why) {
 
 void JobDriver::loop() {
   bool first = true;
-  while (!ended_ && !sim_->finished()) {
+  while (!ended_ && stop_->decision() == analysis::StopDecision::kContinue &&
+         !sim_->finished()) {
     const JobAction action = ctx_.board->requested(job_.id);
     if (action == JobAction::kCancel) {
       ended_ = true;  // the route already recorded cancelled
@@ -221,6 +259,7 @@ void JobDriver::loop() {
     ctx_.counters->rows_written++;
     last_ = s;
     have_last_ = true;
+    stop_->add(s.strain, s.eta_r);
     if (s.strain >= next_checkpoint_ - 1e-9) {
       checkpoint();
       const double every = plan_.checkpoint_every_strain;
@@ -229,7 +268,10 @@ void JobDriver::loop() {
     publish(false);
   }
   if (ended_) return;
-  // Finished: the last checkpoint lets an extend continue from the end.
+  if (plan_.stop.until)
+    log(std::string("stopped: ") + analysis::stop_decision_name(stop_->decision()) +
+        " at strain " + std::to_string(sim_->strain()));
+  // Finished: the last checkpoint lets an extend (or a from_job run) continue from the end.
   checkpoint();
   publish(true);
   if (ended_) return;

@@ -5,8 +5,10 @@
 #include <limits>
 
 #include "lfdem/sample.hpp"
+#include "lfdem/server/from_job.hpp"
 #include "lfdem/server/spec_bridge.hpp"
 #include "lfdem/server/steady_stats.hpp"
+#include "lfdem/server/stopping.hpp"
 #include "lfdem/store/layout.hpp"
 #include "lfdem/store/results_file.hpp"
 
@@ -58,6 +60,15 @@ Outcome<Submitted> JobService::submit(const json& body,
                                       const std::optional<std::string>& idempotency_key) {
   auto sub = check_submission(body);
   if (!sub.ok()) return sub.problem();
+  if (sub->from_job) {
+    // The parent must be completed with a checkpoint that validates; the stored spec pins it.
+    auto parent = load_parent_state(store_, *env_, data_dir_, *sub->from_job, sub->from_strain,
+                                    /*require_completed=*/true);
+    if (!parent.ok()) return parent.problem();
+    auto pinned = pin_from_strain(sub->spec_text, parent->strain);
+    if (!pinned.ok()) return pinned.problem();
+    sub->spec_text = pinned.value();
+  }
   store::NewJob nj;
   nj.name = sub->name;
   nj.priority = sub->priority;
@@ -134,6 +145,15 @@ Outcome<json> JobService::extend(const std::string& id, const json& body) {
     return Problem::bad_request("strain must be a positive number", "strain");
   for (auto it = body.begin(); it != body.end(); ++it)
     if (it.key() != "strain") return Problem::bad_request("unknown key " + it.key(), it.key());
+  if (auto current = store_.get(id); current.ok()) {
+    // An until run's length is its rule's to decide; moving its strain could break the rule
+    // (max_strain >= strain) and would change why it stopped.
+    auto plan = plan_run(current->spec);
+    if (plan.ok() && plan->stop.until)
+      return Problem::conflict("job " + id + " stops by its until rule; extend applies to "
+                               "fixed-strain runs (continue it with configuration.from_job)",
+                               "strain");
+  }
   auto job = store_.extend(id, s.get<double>());
   if (!job.ok()) return problem_from(job.status(), "strain");
   board_.notify_work();
@@ -219,6 +239,7 @@ Outcome<json> JobService::result(const std::string& id) const {
       "mean over rows with strain >= discard_strain; standard error = sd of up to 10 "
       "non-overlapping batch means / sqrt(batches)";
   doc["window"] = std::move(window);
+  doc["stopped"] = plan.ok() ? stopped_field(job->state, plan->stop, rows.value()) : json();
   doc["quantities"] = std::move(quantities);
   doc["links"] = json{{"timeseries", "/v1/jobs/" + id + "/timeseries"}, {"files", files}};
   if (samples == 0)

@@ -87,12 +87,17 @@ json schemas() {
       {"type", "object"},
       {"description",
        "The run spec of `lfdem run` (configuration, control, strain, seed, model, integrator, "
-       "output incl. checkpoint_every_strain, analysis.discard_strain) plus optional name and "
-       "priority. configuration.file must be absolute."},
+       "output incl. checkpoint_every_strain, analysis.discard_strain, optional until "
+       "{rel_error, max_strain}) plus optional name and priority. configuration is one of "
+       "generate, file (absolute) or from_job (a completed job's id; the daemon adds "
+       "from_strain, the parent checkpoint's strain)."},
       {"required", {"configuration", "control"}},
       {"properties", {{"name", str}, {"priority", {{"type", "integer"}}},
                       {"configuration", {{"type", "object"}}}, {"control", {{"type", "object"}}},
-                      {"strain", num}}},
+                      {"strain", num},
+                      {"until", {{"type", "object"},
+                                 {"required", {"rel_error", "max_strain"}},
+                                 {"properties", {{"rel_error", num}, {"max_strain", num}}}}}}},
       {"additionalProperties", true}};
   s["Timeseries"] = {{"type", "object"},
                      {"properties", {{"columns", {{"type", "array"}, {"items", str}}},
@@ -106,6 +111,8 @@ json schemas() {
                  {"properties", {{"id", str}, {"state", str}, {"final", {{"type", "boolean"}}},
                                  {"discard_strain", num}, {"method", str},
                                  {"window", {{"type", "object"}}},
+                                 {"stopped", {{"type", "string"}, {"nullable", true},
+                                              {"enum", {"converged", "max_strain", "strain"}}}},
                                  {"quantities", {{"type", "object"},
                                                  {"additionalProperties", ref("Estimate")}}},
                                  {"links", {{"type", "object"}}}}}};

@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <limits>
 
-#include "lfdem/run_spec.hpp"
 
 namespace lfdem::server {
 namespace {
@@ -53,7 +52,22 @@ Outcome<Submission> check_submission(const json& body) {
   if (!parsed.ok()) return spec_problem(parsed.error);
   sub.spec_text = parsed.value->canonical.dump();
   sub.target_strain = parsed.value->run.target_strain;
+  const ConfigurationSource& src = parsed.value->configuration;
+  if (src.kind == ConfigurationSource::Kind::FromJob) {
+    sub.from_job = src.from_job;
+    sub.from_strain = src.from_strain;
+  }
   return sub;
+}
+
+Outcome<std::string> pin_from_strain(const std::string& spec_text, double strain) {
+  json doc = json::parse(spec_text, nullptr, false);
+  if (doc.is_discarded() || !doc.contains("configuration"))
+    return Problem::internal("pin_from_strain: not a stored spec");
+  doc["configuration"]["from_strain"] = strain;
+  auto parsed = parse_run_spec(doc, daemon_options());
+  if (!parsed.ok()) return spec_problem(parsed.error);
+  return parsed.value->canonical.dump();
 }
 
 Outcome<RunPlan> plan_run(const std::string& spec_text) {
@@ -63,6 +77,8 @@ Outcome<RunPlan> plan_run(const std::string& spec_text) {
   plan.config = parsed.value->run;
   plan.checkpoint_every_strain = parsed.value->checkpoint_every_strain;
   plan.discard_strain = parsed.value->discard_strain;
+  plan.stop = parsed.value->stop_rule();
+  plan.configuration = parsed.value->configuration;
   if (!(plan.checkpoint_every_strain > 0))
     plan.checkpoint_every_strain = std::numeric_limits<double>::infinity();
   return plan;
@@ -74,6 +90,20 @@ Outcome<Configuration> initial_configuration(const std::string& spec_text) {
   auto conf = build_configuration(*parsed.value);
   if (!conf.ok()) return spec_problem(conf.error);
   return *conf.value;
+}
+
+Outcome<ParticleSource> particle_source(const std::string& spec_text) {
+  auto parsed = parse_run_spec_text(spec_text, daemon_options());
+  if (!parsed.ok()) return spec_problem(parsed.error);
+  ParticleSource src;
+  if (parsed.value->configuration.kind == ConfigurationSource::Kind::FromJob) {
+    src.from_job = parsed.value->configuration.from_job;
+    return src;
+  }
+  auto radii = configuration_radii(*parsed.value);
+  if (!radii.ok()) return spec_problem(radii.error);
+  src.radii = std::move(*radii.value);
+  return src;
 }
 
 }  // namespace lfdem::server
