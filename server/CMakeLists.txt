@@ -14,6 +14,7 @@ add_library(lfdem_server_lib STATIC
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
+  src/from_job.cpp
   src/job_documents.cpp
   src/job_runner.cpp
   src/job_service.cpp
@@ -31,6 +32,7 @@ add_library(lfdem_server_lib STATIC
   src/sweep_routes.cpp
   src/sweep_service.cpp
   src/sweep_table.cpp
+  src/stopping.cpp
   src/worker_pool.cpp)
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
