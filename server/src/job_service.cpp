@@ -56,8 +56,7 @@ JobService::JobService(store::JobStore& store, std::shared_ptr<store::Env> env,
     : store_(store), env_(std::move(env)), data_dir_(std::move(data_dir)), board_(board),
       counters_(counters) {}
 
-Outcome<Submitted> JobService::submit(const json& body,
-                                      const std::optional<std::string>& idempotency_key) {
+Outcome<Submission> JobService::prepare_submission(const json& body) const {
   auto sub = check_submission(body);
   if (!sub.ok()) return sub.problem();
   if (sub->from_job) {
@@ -69,6 +68,13 @@ Outcome<Submitted> JobService::submit(const json& body,
     if (!pinned.ok()) return pinned.problem();
     sub->spec_text = pinned.value();
   }
+  return sub;
+}
+
+Outcome<Submitted> JobService::submit(const json& body,
+                                      const std::optional<std::string>& idempotency_key) {
+  auto sub = prepare_submission(body);
+  if (!sub.ok()) return sub.problem();
   store::NewJob nj;
   nj.name = sub->name;
   nj.priority = sub->priority;

@@ -157,7 +157,8 @@ json point_values(const SweepAxes& axes, const std::vector<json>& combo) {
 
 Outcome<std::vector<BuiltPoint>> build_points(const json& base, const SweepAxes& axes,
                                               const std::vector<std::vector<json>>& combos,
-                                              int replicas, int first_index) {
+                                              int replicas, int first_index,
+                                              const SubmissionCheck& check) {
   if (static_cast<double>(combos.size()) * replicas > kMaxSweepPoints)
     return Problem::bad_request("grid x replicas exceeds " + std::to_string(kMaxSweepPoints) +
                                     " points",
@@ -175,7 +176,7 @@ Outcome<std::vector<BuiltPoint>> build_points(const json& base, const SweepAxes&
     for (int r = 0; r < replicas; ++r, ++index) {
       json replica_spec = spec;
       if (r > 0) replica_spec["configuration"]["generate"]["seed"] = seed0 + r;
-      auto sub = check_submission(replica_spec);
+      auto sub = check(replica_spec);
       if (!sub.ok()) {
         const Problem& p = sub.problem();
         const SweepAxis* axis = blamed_axis(axes, p.field);

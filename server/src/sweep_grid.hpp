@@ -1,9 +1,10 @@
 // The grid of a sweep, free of HTTP and of the store: parsing the axes, taking their product or
 // zip, and building each point's run spec from the base (value set at the axis's dotted path,
 // generator seed varied per replica) through the same validation as POST /v1/jobs
-// (check_submission). Private to server/src. Pure functions; thread-safe.
+// (JobService::prepare_submission). Private to server/src. Pure functions; thread-safe.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,12 +46,16 @@ struct BuiltPoint {
   Submission submission;  // canonical spec text and target strain, from check_submission
 };
 
-// Builds and validates the run spec of every (combination, replica), numbering them from
+// How a point's spec is checked: JobService::prepare_submission, the same as POST /v1/jobs.
+using SubmissionCheck = std::function<Outcome<Submission>(const nlohmann::json&)>;
+
+// Builds and validates (with `check`) the run spec of every (combination, replica), numbering them from
 // `first_index`. An unknown path or a refused value is a 400 whose field is the axis and whose
 // detail names the grid point and the parser's reason; replicas > 1 on a base without a
 // generated configuration is a 400 on "replicas".
 Outcome<std::vector<BuiltPoint>> build_points(const nlohmann::json& base, const SweepAxes& axes,
                                               const std::vector<std::vector<nlohmann::json>>& combos,
-                                              int replicas, int first_index);
+                                              int replicas, int first_index,
+                                              const SubmissionCheck& check);
 
 }  // namespace lfdem::server

@@ -100,7 +100,7 @@ Outcome<SweepSubmitted> SweepService::submit(const ordered_json& body,
   auto combos = grid_of(axes.value(), mode);
   if (!combos.ok()) return combos.problem();
   const json base = json::parse(body["base"].dump());
-  auto built = build_points(base, axes.value(), combos.value(), replicas, 0);
+  auto built = build_points(base, axes.value(), combos.value(), replicas, 0, submission_check());
   if (!built.ok()) return built.problem();
 
   store::NewSweep ns;
@@ -211,7 +211,7 @@ Outcome<ordered_json> SweepService::add_points(const std::string& id, const orde
   for (auto& c : combos)
     if (!have.count(point_values(axes, c).dump())) fresh.push_back(std::move(c));
   const json base = json::parse(sweep->base);
-  auto built = build_points(base, axes, fresh, sweep->replicas, next);
+  auto built = build_points(base, axes, fresh, sweep->replicas, next, submission_check());
   if (!built.ok()) return built.problem();
   std::vector<int> added;
   auto after = store_.add_sweep_points(id, axes_to_store(axes).dump(),

@@ -519,5 +519,40 @@ TEST_F(SweepsE2E, JammingFitOfASweepAveragesEtaPerPhiOverTheStressWindow) {
             404);
 }
 
+// A sweep whose base continues another job (a stress ramp from a sheared state) is checked and
+// pinned exactly as POST /v1/jobs would: an unknown or unfinished parent is a 400 naming the base
+// field with nothing stored, and a completed parent's final strain is pinned in every point.
+TEST_F(SweepsE2E, FromJobBaseIsCheckedAndPinnedLikeAJob) {
+  const std::string parent = submit(*http_, small_spec(0.3));
+  ASSERT_FALSE(parent.empty());
+  json body{{"name", "ramp"},
+            {"base", {{"configuration", {{"from_job", "j-999999"}}},
+                      {"control", {{"stress", 1.0}}},
+                      {"strain", 0.2}}},
+            {"axes", {{"control.stress", {2.0, 5.0}}}}};
+  const std::size_t jobs_before = job_count();
+  int status = 0;
+  json refused = submit_sweep(body, &status);
+  EXPECT_EQ(status, 400) << refused.dump();
+  EXPECT_EQ(refused.value("field", ""), "base.configuration.from_job") << refused.dump();
+  EXPECT_EQ(job_count(), jobs_before);
+  EXPECT_EQ(sweep_count(), 0u);
+
+  const json done = wait_for_job(*http_, parent, is_terminal, std::chrono::seconds(120));
+  ASSERT_EQ(done["state"], "completed") << done.dump();
+  body["base"]["configuration"]["from_job"] = parent;
+  json sweep = submit_sweep(body, &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  ASSERT_EQ(sweep["points"].size(), 2u);
+  for (const auto& p : sweep["points"]) {
+    const json job = http_->get("/v1/jobs/" + p["job_id"].get<std::string>()).json();
+    EXPECT_EQ(job["spec"]["configuration"]["from_job"], parent);
+    EXPECT_NEAR(job["spec"]["configuration"]["from_strain"].get<double>(),
+                done["progress"]["strain"].get<double>(), 1e-9);
+  }
+  sweep = wait_for_sweep(sweep["id"], all_closed, std::chrono::seconds(120));
+  for (const auto& p : sweep["points"]) EXPECT_EQ(p["state"], "completed") << sweep.dump();
+}
+
 }  // namespace
 }  // namespace lfdem::testing

@@ -14,6 +14,7 @@
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/metrics.hpp"
 #include "lfdem/server/problem.hpp"
+#include "lfdem/server/spec_bridge.hpp"
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
 
@@ -40,6 +41,10 @@ class JobService {
   JobService(store::JobStore& store, std::shared_ptr<store::Env> env, std::string data_dir,
              ControlBoard& board, Counters& counters);
 
+  // Everything POST /v1/jobs checks before storing: the spec (check_submission) and, for
+  // configuration.from_job, the parent's checkpoint, whose strain the returned spec pins.
+  // Sweeps build their points through this too, so a point is refused exactly as a job would be.
+  Outcome<Submission> prepare_submission(const nlohmann::json& body) const;
   Outcome<Submitted> submit(const nlohmann::json& body,
                             const std::optional<std::string>& idempotency_key);
   Outcome<nlohmann::json> get(const std::string& id) const;

@@ -16,6 +16,7 @@
 //   /result (JobService::result), so the two always agree.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -73,6 +74,10 @@ class SweepService {
 
  private:
   nlohmann::ordered_json document(const store::Sweep& sweep, bool with_points) const;
+  // Points are checked as POST /v1/jobs checks a job (JobService::prepare_submission).
+  std::function<Outcome<Submission>(const nlohmann::json&)> submission_check() const {
+    return [this](const nlohmann::json& body) { return jobs_.prepare_submission(body); };
+  }
 
   JobService& jobs_;
   store::JobStore& store_;
