@@ -8,6 +8,32 @@ if(NOT TARGET lfdem_store OR NOT TARGET lfdem_spec)
   return()
 endif()
 
+# The dashboard (server/web/ plus Debian's Chart.js, libjs-chart.js) is embedded into the
+# binary as generated C++: lfdemd serves it with no run-time path and nothing is fetched
+# from elsewhere. LFDEM_WEB_FILES is the one list of the files; the URL name is the file name.
+find_file(LFDEM_CHARTJS chart.min.js PATHS /usr/share/javascript/chart.js NO_DEFAULT_PATH)
+if(NOT LFDEM_CHARTJS)
+  message(FATAL_ERROR "Chart.js not found: install Debian's libjs-chart.js "
+                      "(deploy/install-deps.sh)")
+endif()
+set(LFDEM_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
+set(LFDEM_WEB_FILES index.html style.css lfdem.js jobs.js sweeps.js)
+set(LFDEM_WEB_ASSETS "chart.js=${LFDEM_CHARTJS}")
+set(LFDEM_WEB_DEPENDS ${LFDEM_CHARTJS} ${LFDEM_WEB_DIR}/embed.cmake)
+foreach(f ${LFDEM_WEB_FILES})
+  list(APPEND LFDEM_WEB_ASSETS "${f}=${LFDEM_WEB_DIR}/${f}")
+  list(APPEND LFDEM_WEB_DEPENDS ${LFDEM_WEB_DIR}/${f})
+endforeach()
+set(LFDEM_WEB_ASSETS_CPP ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+string(REPLACE ";" "|" LFDEM_WEB_ASSETS_ARG "${LFDEM_WEB_ASSETS}")
+add_custom_command(
+  OUTPUT ${LFDEM_WEB_ASSETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${LFDEM_WEB_ASSETS_CPP} "-DASSETS=${LFDEM_WEB_ASSETS_ARG}"
+          -P ${LFDEM_WEB_DIR}/embed.cmake
+  DEPENDS ${LFDEM_WEB_DEPENDS}
+  COMMENT "Embedding the dashboard into lfdemd"
+  VERBATIM)
+
 add_library(lfdem_server_lib STATIC
   src/control_board.cpp
   src/daemon.cpp
@@ -23,7 +49,9 @@ add_library(lfdem_server_lib STATIC
   src/service_routes.cpp
   src/spec_bridge.cpp
   src/steady_stats.cpp
-  src/worker_pool.cpp)
+  src/web_routes.cpp
+  src/worker_pool.cpp
+  ${LFDEM_WEB_ASSETS_CPP})
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib

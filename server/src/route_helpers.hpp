@@ -22,5 +22,7 @@ void install_service_routes(httplib::Server& http, JobService& service, ControlB
 // GET /v1/jobs/{id}/events (server-sent events).
 void install_event_route(httplib::Server& http, JobService& service, ControlBoard& board,
                          Counters& counters, const RouteConfig& cfg);
+// GET / and GET /ui/{name}: the embedded dashboard (web_routes.cpp).
+void install_web_routes(httplib::Server& http);
 
 }  // namespace lfdem::server

@@ -92,6 +92,7 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
   const std::string id_re = "([A-Za-z0-9_.-]+)";
   install_service_routes(http, service, board, counters, cfg);
   install_event_route(http, service, board, counters, cfg);
+  install_web_routes(http);
 
   http.Post("/v1/jobs", [&service, cfg](const httplib::Request& req, httplib::Response& res) {
     if (!authorized(req, res, cfg)) return;
