@@ -168,6 +168,13 @@ std::string openapi_document(const std::string& version) {
   paths["/metrics"] = {{"get", {{"summary", "Prometheus metrics: jobs by state, steps/s, queue length"},
                                 {"responses", {{"200", {{"description", "text/plain; version=0.0.4"},
                                                         {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}}}}}}};
+  paths["/"] = {{"get", {{"summary", "The dashboard: jobs, a job's plots, a sweep's flow curves"},
+                          {"responses", {{"200", {{"description", "text/html"},
+                                                  {"content", {{"text/html", {{"schema", {{"type", "string"}}}}}}}}}}}}}};
+  paths["/ui/{name}"] = {{"get", {{"summary", "The dashboard's scripts, style sheet and Chart.js, embedded in lfdemd"},
+                                  {"parameters", json::array({param("name", "path", json{{"type", "string"}}, "e.g. lfdem.js, chart.js, style.css")})},
+                                  {"responses", {{"200", {{"description", "The file"}}},
+                                                 {"404", problem_response("No such file")}}}}}};
   paths["/v1/openapi.json"] = {{"get", {{"summary", "This document"},
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}}}};
   json doc{{"openapi", "3.0.3"},

@@ -153,6 +153,9 @@
     }
     await poll();
     if (!done) await pullResult();
+    // What the first draw saw, so a test can tell that later polls added rows.
+    document.body.dataset.firstRows = String(etaChart.data.datasets[0].data.length);
+    document.body.dataset.firstState = job.state;
     ready();
     every(1000, async () => { if (!done) await poll(); });
   };

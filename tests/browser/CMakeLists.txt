@@ -1,0 +1,17 @@
+# The dashboard in headless Chromium against a real lfdemd (label "browser", in the default
+# suite). Needs Debian's chromium (deploy/install-deps.sh).
+if(NOT TARGET lfdemd OR NOT TARGET lfdem_e2e_harness)
+  return()
+endif()
+find_program(LFDEM_CHROMIUM chromium)
+if(NOT LFDEM_CHROMIUM)
+  message(FATAL_ERROR "chromium not found: the browser tests need Debian's chromium "
+                      "(deploy/install-deps.sh)")
+endif()
+
+add_executable(browser_tests dashboard_test.cpp chromium.cpp)
+target_link_libraries(browser_tests PRIVATE lfdem_e2e_harness GTest::gtest_main)
+target_compile_definitions(browser_tests PRIVATE LFDEM_CHROMIUM_PATH="${LFDEM_CHROMIUM}"
+                                                 LFDEM_CHARTJS_PATH="${LFDEM_CHARTJS}")
+add_dependencies(browser_tests lfdemd)
+gtest_discover_tests(browser_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS browser TIMEOUT 300)

@@ -1,0 +1,122 @@
+// The dashboard in headless Chromium against a real lfdemd on loopback: each page loads, its
+// plots are drawn with the daemon's data (the number of points Chart.js placed, read back from
+// the canvas's data-points, equals what the API returns), a running job's page keeps adding
+// rows, and nothing is printed to the browser console (no error, no failed load, no warning).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+
+#include "chromium.hpp"
+#include "harness.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+// What every page must show: it finished its first draw, its error hook caught nothing, and
+// the browser printed no console line at all (the pages log nothing when all is well).
+void expect_clean(const PageDump& page, const std::string& kind) {
+  ASSERT_EQ(page.exit_status, 0) << page.log;
+  EXPECT_EQ(page.attribute("body", "data-page").value_or("?"), kind);
+  EXPECT_GE(page.number("body", "data-ready"), 1) << "the page never finished drawing\n"
+                                                  << page.dom;
+  EXPECT_EQ(page.number("body", "data-errors"), 0) << page.dom;
+  for (const auto& line : page.console) ADD_FAILURE() << "console: " << line;
+}
+
+std::size_t row_count(Http& http, const std::string& id) {
+  auto ts = http.get("/v1/jobs/" + id + "/timeseries?columns=eta_r");
+  EXPECT_EQ(ts.status, 200);
+  return ts.json()["rows"].size();
+}
+
+std::string completed_job(Http& http, double strain) {
+  const std::string id = submit(http, small_spec(strain));
+  EXPECT_FALSE(id.empty());
+  auto job = wait_for_job(http, id, is_terminal, 120s);
+  EXPECT_EQ(job["state"], "completed") << job.dump();
+  return id;
+}
+
+TEST(Dashboard, JobListAndJobPageDrawTheDaemonsData) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = completed_job(http, 0.4);
+  const long rows = static_cast<long>(row_count(http, id));
+  ASSERT_GT(rows, 10);
+
+  PageDump list = load_page(d.url() + "/");
+  expect_clean(list, "list");
+  EXPECT_EQ(list.count("data-job-id=\"" + id + "\""), 1u) << list.dom;
+
+  PageDump page = load_page(d.url() + "/#/jobs/" + id);
+  expect_clean(page, "job");
+  EXPECT_EQ(page.number("chart-eta", "data-points"), rows) << page.dom;
+  EXPECT_EQ(page.number("chart-normal", "data-points"), 2 * rows);  // N1 and N2
+  EXPECT_EQ(page.number("chart-msd", "data-points"), 4 * rows);     // y, z x small, large
+  EXPECT_NE(page.dom.find("id=\"result\""), std::string::npos) << "no steady-state table";
+}
+
+TEST(Dashboard, JobPageKeepsDrawingWhileTheJobRuns) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, small_spec(4.0));
+  ASSERT_FALSE(id.empty());
+  auto job = wait_for_job(
+      http, id,
+      [](const json& j) { return is_terminal(j) || j["progress"]["strain"].get<double>() > 0.05; },
+      60s);
+  ASSERT_EQ(job["state"], "running") << job.dump();
+
+  // A minute of virtual time is sixty polls; each waits for the daemon's real answers.
+  PageDump page = load_page(d.url() + "/#/jobs/" + id, 60000);
+  expect_clean(page, "job");
+  EXPECT_EQ(page.attribute("body", "data-first-state").value_or("?"), "running");
+  const long first = page.number("body", "data-first-rows");
+  const long last = page.number("chart-eta", "data-points");
+  EXPECT_GT(first, 0);
+  EXPECT_GT(last, first) << "the page did not add the rows written after its first draw";
+  EXPECT_LE(last, static_cast<long>(row_count(http, id)));
+  EXPECT_EQ(page.number("chart-normal", "data-points"), 2 * last);
+  http.post("/v1/jobs/" + id + "/cancel", "");
+}
+
+TEST(Dashboard, FilesAreServedFromTheBinary) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+
+  auto page = http.get("/");
+  EXPECT_EQ(page.status, 200);
+  EXPECT_NE(page.content_type.find("text/html"), std::string::npos);
+  EXPECT_NE(page.body.find("/ui/lfdem.js"), std::string::npos);
+
+  // The plotting library is Debian's file, byte for byte, with no run-time path to it.
+  std::ifstream in(LFDEM_CHARTJS_PATH, std::ios::binary);
+  const std::string chartjs((std::istreambuf_iterator<char>(in)), {});
+  auto lib = http.get("/ui/chart.js");
+  EXPECT_EQ(lib.status, 200);
+  EXPECT_NE(lib.content_type.find("javascript"), std::string::npos);
+  EXPECT_TRUE(lib.body == chartjs) << "served " << lib.body.size() << " bytes, Debian's file has "
+                                   << chartjs.size();
+
+  auto missing = http.get("/ui/nothing.js");
+  EXPECT_EQ(missing.status, 404);
+  EXPECT_NE(missing.content_type.find("problem+json"), std::string::npos);
+  EXPECT_EQ(http.get("/ui/../jobs.db").status, 404);
+
+  auto doc = http.get("/v1/openapi.json").json();
+  EXPECT_TRUE(doc["paths"].contains("/"));
+  EXPECT_TRUE(doc["paths"].contains("/ui/{name}"));
+}
+
+}  // namespace
+}  // namespace lfdem::testing
