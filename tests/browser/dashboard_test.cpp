@@ -4,11 +4,13 @@
 // rows, and nothing is printed to the browser console (no error, no failed load, no warning).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 
 #include "chromium.hpp"
 #include "harness.hpp"
+#include "small_sweep.hpp"
 
 namespace lfdem::testing {
 namespace {
@@ -86,6 +88,37 @@ TEST(Dashboard, JobPageKeepsDrawingWhileTheJobRuns) {
   EXPECT_LE(last, static_cast<long>(row_count(http, id)));
   EXPECT_EQ(page.number("chart-normal", "data-points"), 2 * last);
   http.post("/v1/jobs/" + id + "/cancel", "");
+}
+
+TEST(Dashboard, SweepPageDrawsFlowCurvesAndTheCollapse) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--workers", "2"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const json sweep = run_small_sweep(http, 240s);
+  ASSERT_TRUE(sweep.contains("id"));
+  ASSERT_EQ(points_in(sweep, "completed"), 4) << sweep.dump();
+  const std::string id = sweep["id"];
+  // The points the page can draw: the table's rows with an eta_r mean.
+  auto table = http.get("/v1/sweeps/" + id + "/table?format=json").json();
+  const auto& cols = table["columns"];
+  const auto at = std::find(cols.begin(), cols.end(), "eta_r_mean") - cols.begin();
+  long with_mean = 0;
+  for (const auto& row : table["rows"]) with_mean += row[at].is_number();
+  ASSERT_EQ(with_mean, 4) << table.dump();
+
+  PageDump list = load_page(d.url() + "/");
+  expect_clean(list, "list");
+  EXPECT_EQ(list.count("data-sweep-id=\"" + id + "\""), 1u) << list.dom;
+
+  PageDump page = load_page(d.url() + "/#/sweeps/" + id, 10000);
+  expect_clean(page, "sweep");
+  EXPECT_EQ(page.number("chart-flow", "data-points"), with_mean) << page.dom;
+  EXPECT_EQ(page.number("chart-rate", "data-points"), with_mean);
+  EXPECT_EQ(page.number("chart-n2", "data-points"), with_mean);
+  // Two phi per stress: the daemon fits phi_J at each stress and every point is placed.
+  EXPECT_EQ(page.number("chart-collapse", "data-points"), with_mean) << page.dom;
+  EXPECT_EQ(page.count("<tr><td class=\"num\">"), 4u) << "one table row per point";
 }
 
 TEST(Dashboard, FilesAreServedFromTheBinary) {
