@@ -97,11 +97,12 @@
   function resultTable(result) {
     const q = result.quantities || {};
     return el("table", { id: "result" },
-      el("tr", {}, ["quantity", "mean", "std error", "batches"].map((h) => el("th", { text: h }))),
+      el("tr", {}, ["quantity", "mean", "std error", "blocks", "drift"].map((h) => el("th", { text: h }))),
       Object.entries(q).map(([name, e]) => el("tr", {},
         el("td", { text: name }), el("td", { class: "num", text: num(e.mean) }),
         el("td", { class: "num", text: num(e.std_error, 2) }),
-        el("td", { class: "num", text: e.batches }))));
+        el("td", { class: "num", text: e.blocks ?? e.batches ?? "–" }),
+        el("td", { class: e.drift ? "state-failed" : "", text: e.drift ? "drift" : "" }))));
   }
 
   pages.job = async (view, id) => {
