@@ -29,6 +29,7 @@
     return el("tr", { "data-sweep-id": s.id },
       el("td", {}, el("a", { href: "#/sweeps/" + encodeURIComponent(s.id), text: s.id })),
       el("td", { text: s.name || "" }),
+      el("td", { class: "state-" + s.state, text: s.state || "" }),
       el("td", { text: summary }),
       el("td", {}, bar(s.progress && s.progress.fraction)));
   }
@@ -49,7 +50,7 @@
       if (sweeps && sweeps.length) {
         sweepsBox.append(el("h1", { text: "Sweeps" }),
           el("table", { id: "sweeps" },
-             el("tr", {}, ["id", "name", "points", "progress"].map((h) => el("th", { text: h }))),
+             el("tr", {}, ["id", "name", "state", "points", "progress"].map((h) => el("th", { text: h }))),
              sweeps.map(sweepRow)));
       }
       return page.jobs.some((j) => !TERMINAL.has(j.state));
