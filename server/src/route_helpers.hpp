@@ -25,4 +25,8 @@ void install_event_route(httplib::Server& http, JobService& service, ControlBoar
 // GET / and GET /ui/{name}: the embedded dashboard (web_routes.cpp).
 void install_web_routes(httplib::Server& http);
 
+// /v1/sweeps and everything under it (sweep_routes.cpp).
+void install_sweep_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+                          Counters& counters, const RouteConfig& cfg);
+
 }  // namespace lfdem::server
