@@ -35,6 +35,8 @@ add_custom_command(
   VERBATIM)
 
 add_library(lfdem_server_lib STATIC
+  src/analysis_routes.cpp
+  src/analysis_service.cpp
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
@@ -45,10 +47,10 @@ add_library(lfdem_server_lib STATIC
   src/openapi.cpp
   src/options.cpp
   src/problem.cpp
+  src/result_quantities.cpp
   src/routes.cpp
   src/service_routes.cpp
   src/spec_bridge.cpp
-  src/steady_stats.cpp
   src/sweep_grid.cpp
   src/sweep_openapi.cpp
   src/sweep_routes.cpp
@@ -60,7 +62,7 @@ add_library(lfdem_server_lib STATIC
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
-  PUBLIC lfdem_store lfdem_spec lfdem_engine nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::LFDEM_HTTPLIB)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)

@@ -28,5 +28,7 @@ void install_web_routes(httplib::Server& http);
 // /v1/sweeps and everything under it (sweep_routes.cpp).
 void install_sweep_routes(httplib::Server& http, JobService& service, ControlBoard& board,
                           Counters& counters, const RouteConfig& cfg);
+// GET /v1/jobs/{id}/msd, POST /v1/analysis/jamming-fit (analysis_routes.cpp).
+void install_analysis_routes(httplib::Server& http, JobService& service, const RouteConfig& cfg);
 
 }  // namespace lfdem::server

@@ -94,6 +94,7 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
   install_event_route(http, service, board, counters, cfg);
   install_sweep_routes(http, service, board, counters, cfg);
   install_web_routes(http);
+  install_analysis_routes(http, service, cfg);
 
   http.Post("/v1/jobs", [&service, cfg](const httplib::Request& req, httplib::Response& res) {
     if (!authorized(req, res, cfg)) return;

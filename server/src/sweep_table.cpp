@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "lfdem/server/result_quantities.hpp"
 #include "lfdem/server/sweep_service.hpp"
 #include "sweep_grid.hpp"
 
@@ -41,8 +42,8 @@ std::vector<std::string> sweep_table_columns(const std::vector<std::string>& axi
   cols.insert(cols.end(), axis_paths.begin(), axis_paths.end());
   for (const char* c : {"replica", "job_id", "state", "strain", "stopped", "error"})
     cols.push_back(c);
-  for (const std::string& q : result_quantities())
-    for (const char* cell : kQuantityCells) cols.push_back(q + "_" + cell);
+  for (const ResultQuantity& rq : result_quantities())
+    for (const char* cell : kQuantityCells) cols.push_back(std::string(rq.name) + "_" + cell);
   return cols;
 }
 
@@ -108,8 +109,9 @@ Outcome<SweepTable> SweepService::table(const std::string& id) const {
     row.push_back(strain);
     row.push_back(stopped);
     row.push_back(error ? json(*error) : json());
-    for (const std::string& q : result_quantities())
+    for (const ResultQuantity& rq : result_quantities())
       for (const char* cell : kQuantityCells) {
+        const std::string q = rq.name;
         const json* entry = quantities.is_object() && quantities.contains(q) ? &quantities[q]
                                                                              : nullptr;
         row.push_back(entry && entry->is_object() ? entry->value(cell, json()) : json());

@@ -31,9 +31,6 @@ struct Table {
   nlohmann::json to_json() const;
 };
 
-// The quantities /v1/jobs/{id}/result reports, in order (the sweep table's columns follow it).
-const std::vector<std::string>& result_quantities();
-
 // Maps a store error onto an HTTP problem (not found 404, conflict 409, invalid 400,
 // busy 503, anything else 500).
 Problem problem_from(const store::Status& s, const std::string& field = {});
