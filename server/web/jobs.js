@@ -3,7 +3,8 @@
 // The list polls GET /v1/jobs (and GET /v1/sweeps) every 2 s while anything is queued or
 // running. The job page draws eta_r, N1, N2 and the per-species MSD against strain from
 // GET /v1/jobs/{id}/timeseries and, while the job runs, polls it with from_strain= the last
-// strain it has, appending only the new rows.
+// strain it has, appending only the new rows. The steady-state table (/result) and the MSD
+// slopes (/msd) are read once at the start and again when the job stops.
 "use strict";
 
 (() => {
@@ -144,6 +145,15 @@
     async function pullResult() {
       try { resultBox.replaceChildren(resultTable(await api.get(path + "/result"))); }
       catch (e) { resultBox.replaceChildren(el("p", { class: "note", text: e.message })); }
+      // The steady-window MSD slopes (GET /msd): zero in y is the paper's sign of layering.
+      const m = await api.get(path + "/msd");
+      const slope = (sp, ax) => {
+        const e = ((m.slopes || {})[sp] || {})[ax] || {};
+        return num(e.slope, 3) + (e.std_error == null ? "" : " ± " + num(e.std_error, 2));
+      };
+      msd.note.textContent = "slope per unit strain over strain ≥ " + num(m.discard_strain, 3) +
+        ": small y " + slope("small", "y") + ", z " + slope("small", "z") +
+        "; large y " + slope("large", "y") + ", z " + slope("large", "z");
     }
     let done = false;
     async function poll() {

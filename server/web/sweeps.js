@@ -5,7 +5,7 @@
 // of /result). The stress axis (control.stress, in σ0) is the x axis; every other axis
 // (φ, δ, ζ, ...) splits the points into curves. Replicas of a point are averaged, their
 // standard errors combined as sqrt(Σ se²)/k. The collapse plot asks the daemon for φ_J at each
-// stress (POST /v1/analysis/jamming-fit with that stress as the window) and draws every point
+// stress (POST /v1/analysis/jamming-fit with that stress's [φ, η_r] points) and draws every point
 // at φ/φ_J with the fitted law η_r = (1 − φ/φ_J)^−2. Polls every 3 s until every point stops.
 "use strict";
 
@@ -51,21 +51,27 @@
     }));
   }
 
-  // One φ_J per stress that has two or more φ with a value; the daemon does the fit.
-  async function jammingFits(id, rows) {
-    const phis = new Map();
+  // One φ_J per stress that has two or more φ with a value: the daemon fits the replica-averaged
+  // [φ, η_r] points of that stress (POST /v1/analysis/jamming-fit, {"points": ...}).
+  async function jammingFits(rows) {
+    const byStress = new Map();
     for (const r of rows) {
-      if (!Number.isFinite(Number(r.eta_r_mean))) continue;
+      const eta = Number(r.eta_r_mean);
+      if (r.eta_r_mean === null || !Number.isFinite(eta)) continue;
       const s = Number(r[STRESS]);
-      if (!phis.has(s)) phis.set(s, new Set());
-      phis.get(s).add(Number(r[PHI]));
+      if (!byStress.has(s)) byStress.set(s, new Map());
+      const byPhi = byStress.get(s);
+      const phi = Number(r[PHI]);
+      if (!byPhi.has(phi)) byPhi.set(phi, []);
+      byPhi.get(phi).push(eta);
     }
     const fits = [];
-    for (const [s, set] of [...phis.entries()].sort((a, b) => a[0] - b[0])) {
-      if (set.size < 2) continue;
+    for (const [s, byPhi] of [...byStress.entries()].sort((a, b) => a[0] - b[0])) {
+      if (byPhi.size < 2) continue;
+      const points = [...byPhi.entries()].map(([phi, etas]) =>
+        [phi, etas.reduce((a, b) => a + b, 0) / etas.length]);
       try {
-        const fit = await api.post("/v1/analysis/jamming-fit",
-                                   { sweep: id, stress_min: s, stress_max: s });
+        const fit = await api.post("/v1/analysis/jamming-fit", { points });
         if (Number.isFinite(fit.phi_j)) fits.push({ stress: s, fit });
       } catch (e) {
         fits.push({ stress: s, error: e.message });
@@ -154,7 +160,7 @@
         collapse.note.textContent = "the collapse needs a " + PHI + " axis";
       } else if (finished && !fitted) {
         fitted = true;
-        const fits = await jammingFits(id, rows);
+        const fits = await jammingFits(rows);
         charts.collapse.data.datasets = collapseSets(rows, fits);
         const failed = fits.filter((f) => f.error).map((f) => "σ/σ0 = " + f.stress + ": " + f.error);
         collapse.note.textContent = fits.length === 0 ? "no stress has two φ values to fit"
