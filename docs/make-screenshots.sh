@@ -3,7 +3,7 @@
 # submits a small real sweep (3 phi x 4 stresses, N = 60, 2 strain units), waits for it, and
 # photographs the job list, one job's page and the sweep's page with headless Chromium.
 #
-#   docs/make-screenshots.sh [BUILD_DIR]      # default: build; takes a few minutes on 2 cores
+#   docs/make-screenshots.sh [BUILD_DIR]      # default: build; about 12 minutes on 2 busy cores
 #
 # Needs curl, chromium and /usr/bin/python3 (deploy/install-deps.sh).
 set -euo pipefail
