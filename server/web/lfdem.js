@@ -171,7 +171,16 @@ const lfdem = (() => {
   }
 
   // --- view lifecycle -----------------------------------------------------------------------
-  function every(ms, fn) { timers.push(setInterval(fn, ms)); }
+  // Runs fn every ms, but never two at once: a slow answer must not let two polls append the
+  // same rows. An error stops nothing; it is reported like any other.
+  function every(ms, fn) {
+    let busy = false;
+    timers.push(setInterval(async () => {
+      if (busy) return;
+      busy = true;
+      try { await fn(); } catch (e) { console.error(String(e.message || e)); } finally { busy = false; }
+    }, ms));
+  }
   function ready() { body.dataset.ready = String(Number(body.dataset.ready || 0) + 1); }
   function fail(view, err) {
     view.append(el("p", { class: "state-failed", text: String(err.message || err) }));
