@@ -42,8 +42,8 @@ std::vector<std::string> sweep_table_columns(const std::vector<std::string>& axi
   cols.insert(cols.end(), axis_paths.begin(), axis_paths.end());
   for (const char* c : {"replica", "job_id", "state", "strain", "stopped", "error"})
     cols.push_back(c);
-  for (const ResultQuantity& rq : result_quantities())
-    for (const char* cell : kQuantityCells) cols.push_back(std::string(rq.name) + "_" + cell);
+  for (const ResultQuantity& q : result_quantities())
+    for (const char* cell : kQuantityCells) cols.push_back(std::string(q.name) + "_" + cell);
   return cols;
 }
 

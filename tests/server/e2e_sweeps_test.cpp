@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -175,6 +176,17 @@ TEST_F(SweepsE2E, CancelLeavesNoJobRunning) {
   const std::string id = sweep["id"];
   sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["running"] == 1; }, seconds(30));
   ASSERT_EQ(sweep["state"], "running") << sweep.dump();
+
+  // Pause takes the running and the queued jobs; resume queues them all again.
+  json paused = http_->post("/v1/sweeps/" + id + "/pause", "").json();
+  EXPECT_EQ(paused["changed"].size(), 3u) << paused.dump();
+  EXPECT_EQ(paused["sweep"]["state"], "paused");
+  sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["paused"] == 3; }, seconds(20));
+  EXPECT_EQ(sweep["counts"]["paused"], 3) << sweep.dump();
+  json resumed = http_->post("/v1/sweeps/" + id + "/resume", "").json();
+  EXPECT_EQ(resumed["changed"].size(), 3u) << resumed.dump();
+  for (const auto& c : resumed["changed"]) EXPECT_EQ(c["to"], "queued");
+  sweep = wait_for_sweep(id, [](const json& s) { return s["counts"]["running"] == 1; }, seconds(30));
 
   HttpReply r = http_->post("/v1/sweeps/" + id + "/cancel", "");
   ASSERT_EQ(r.status, 200) << r.body;
@@ -400,6 +412,111 @@ TEST_F(SweepsE2E, IdempotencyKeyReplaysTheFirstSweepAndRefusesAnotherBody) {
   EXPECT_EQ(sweep_count(), 1u);
   EXPECT_EQ(job_count(), 4u);
   http_->post("/v1/sweeps/" + first["id"].get<std::string>() + "/cancel", "");
+
+  // zip pairs the axes element-wise.
+  json zip = submit_sweep({{"base", small_spec(50, 1.0, 40)},
+                           {"mode", "zip"},
+                           {"axes", {{"control.stress", json::array({1, 3})},
+                                     {"configuration.generate.phi", json::array({0.45, 0.5})}}}});
+  ASSERT_EQ(zip["points"].size(), 2u) << zip.dump();
+  EXPECT_EQ(zip["points"][1]["values"]["control.stress"], 3);
+  EXPECT_EQ(zip["points"][1]["values"]["configuration.generate.phi"], 0.5);
+  const std::string zid = zip["id"];
+  // Adding to a zip sweep takes one new value per axis, element-wise.
+  HttpReply more = http_->post_json(
+      "/v1/sweeps/" + zid + "/points",
+      {{"axes", {{"control.stress", json::array({5})},
+                 {"configuration.generate.phi", json::array({0.47})}}}});
+  ASSERT_EQ(more.status, 200) << more.body;
+  EXPECT_EQ(more.json()["added"], json::array({2}));
+  EXPECT_EQ(more.json()["points"][2]["values"]["configuration.generate.phi"], 0.47);
+  const std::size_t jobs_before = job_count();
+  HttpReply half = http_->post_json("/v1/sweeps/" + zid + "/points",
+                                    {{"axes", {{"control.stress", json::array({6})}}}});
+  EXPECT_EQ(half.status, 400);
+  EXPECT_EQ(half.json()["field"], "axes") << half.body;
+  HttpReply new_axis = http_->post_json("/v1/sweeps/" + zid + "/points",
+                                        {{"axes", {{"model.friction", json::array({0.5})}}}});
+  EXPECT_EQ(new_axis.json()["field"], "model.friction") << new_axis.body;
+  HttpReply partial = http_->post_json("/v1/sweeps/" + zid + "/points",
+                                       {{"points", json::array({{{"control.stress", 7}}})}});
+  EXPECT_EQ(partial.json()["field"], "points") << partial.body;
+  HttpReply refused = http_->post_json(
+      "/v1/sweeps/" + zid + "/points",
+      {{"points", json::array({{{"control.stress", -7}, {"configuration.generate.phi", 0.5}}})}});
+  EXPECT_EQ(refused.status, 400);
+  EXPECT_EQ(refused.json()["field"], "control.stress") << refused.body;
+  EXPECT_NE(refused.json()["detail"].get<std::string>().find("grid point 3"), std::string::npos);
+  EXPECT_EQ(job_count(), jobs_before);
+  EXPECT_EQ(http_->get("/v1/sweeps/" + zid).json()["points"].size(), 3u);
+  http_->post("/v1/sweeps/" + zid + "/cancel", "");
+  const json api = http_->get("/v1/openapi.json").json();
+  for (const char* path : {"/v1/sweeps", "/v1/sweeps/{id}", "/v1/sweeps/{id}/table",
+                           "/v1/sweeps/{id}/points", "/v1/sweeps/{id}/retry"})
+    EXPECT_TRUE(api["paths"].contains(path)) << path;
+}
+
+TEST_F(SweepsE2E, JammingFitOfASweepAveragesEtaPerPhiOverTheStressWindow) {
+  json base = small_spec(0.3, 1.0, 40);
+  int status = 0;
+  json sweep = submit_sweep(
+      {{"base", base},
+       {"axes", {{"configuration.generate.phi", json::array({0.42, 0.47, 0.52})},
+                 {"control.stress", json::array({0.5, 2, 8})}}}},
+      &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(170));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+
+  // The expected points, from each job's /result: per phi, the mean eta_r over the points
+  // with stress in [lo, hi].
+  auto expected_points = [&](double lo, double hi) {
+    std::map<double, std::pair<double, int>> acc;
+    for (const auto& p : sweep["points"]) {
+      const double stress = p["values"]["control.stress"];
+      if (stress < lo || stress > hi) continue;
+      json result = http_->get("/v1/jobs/" + p["job_id"].get<std::string>() + "/result").json();
+      auto& a = acc[p["values"]["configuration.generate.phi"].get<double>()];
+      a.first += result["quantities"]["eta_r"]["mean"].get<double>();
+      a.second += 1;
+    }
+    json pts = json::array();
+    for (const auto& [phi, a] : acc) pts.push_back(json::array({phi, a.first / a.second}));
+    return pts;
+  };
+  for (const auto& window : {std::pair<double, double>{1, 10}, {0.1, 100}}) {
+    HttpReply r = http_->post_json("/v1/analysis/jamming-fit",
+                                   {{"sweep", id}, {"stress_min", window.first},
+                                    {"stress_max", window.second}});
+    ASSERT_EQ(r.status, 200) << r.body;
+    const json fit = r.json();
+    const json pts = expected_points(window.first, window.second);
+    ASSERT_EQ(fit["points"].size(), 3u) << fit.dump();
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_EQ(fit["points"][i][0], pts[i][0]);
+      EXPECT_NEAR(fit["points"][i][1].get<double>(), pts[i][1].get<double>(),
+                  1e-12 * pts[i][1].get<double>());
+    }
+    EXPECT_EQ(fit["sweep"]["groups"][0]["points"], window.first == 1 ? 2 : 3);
+    // The same fit as the points form on those numbers.
+    const json direct =
+        http_->post_json("/v1/analysis/jamming-fit", {{"points", fit["points"]}}).json();
+    ASSERT_TRUE(direct.contains("phi_j")) << direct.dump();
+    EXPECT_EQ(fit["phi_j"], direct["phi_j"]);
+    EXPECT_GT(fit["phi_j"].get<double>(), 0.52);
+  }
+  HttpReply none = http_->post_json("/v1/analysis/jamming-fit",
+                                    {{"sweep", id}, {"stress_min", 20}, {"stress_max", 30}});
+  EXPECT_EQ(none.status, 400);
+  EXPECT_EQ(none.json()["field"], "sweep");
+  HttpReply upside = http_->post_json("/v1/analysis/jamming-fit",
+                                      {{"sweep", id}, {"stress_min", 3}, {"stress_max", 1}});
+  EXPECT_EQ(upside.json()["field"], "stress_min");
+  EXPECT_EQ(http_->post_json("/v1/analysis/jamming-fit",
+                             {{"sweep", "s-000099"}, {"stress_min", 1}, {"stress_max", 2}})
+                .status,
+            404);
 }
 
 }  // namespace
