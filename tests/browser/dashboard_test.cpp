@@ -121,6 +121,19 @@ TEST(Dashboard, SweepPageDrawsFlowCurvesAndTheCollapse) {
   EXPECT_EQ(page.count("<tr><td class=\"num\">"), 4u) << "one table row per point";
 }
 
+// The other side of expect_clean: a page that fails says so where the checks above look.
+TEST(Dashboard, AFailingPageIsCountedAsAnError) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  PageDump page = load_page(d.url() + "/#/jobs/j-999999");
+  ASSERT_EQ(page.exit_status, 0) << page.log;
+  EXPECT_EQ(page.number("body", "data-errors"), 1) << page.dom;
+  EXPECT_NE(page.dom.find("/v1/jobs/j-999999"), std::string::npos) << page.dom;
+  EXPECT_FALSE(page.console.empty()) << "console.error reaches chromium's log too";
+  EXPECT_EQ(page.attribute("chart-eta", "data-points"), std::nullopt) << "nothing to draw";
+}
+
 TEST(Dashboard, FilesAreServedFromTheBinary) {
   TempDir dir;
   DaemonProcess d(dir.file("data"));
