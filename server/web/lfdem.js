@@ -208,7 +208,8 @@ const lfdem = (() => {
   function start() {
     const box = document.getElementById("token");
     box.value = localStorage.getItem(TOKEN_KEY) || "";
-    box.addEventListener("change", () => localStorage.setItem(TOKEN_KEY, box.value.trim()));
+    // A new token redraws the view: the collapse plot's fit is a POST and may have been refused.
+    box.addEventListener("change", () => { localStorage.setItem(TOKEN_KEY, box.value.trim()); route(); });
     document.getElementById("token-form").addEventListener("submit", (e) => e.preventDefault());
     if (typeof Chart === "undefined") return record("Chart.js did not load");
     window.addEventListener("hashchange", route);
