@@ -1,6 +1,10 @@
 // Engine benchmark: wall seconds and steps per strain unit for paper-like systems
-// (phi = 0.57, delta = 3, zeta = 0.5, sigma/sigma0 = 10) at N = 200, 500, 1000.
-// Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X]
+// (phi = 0.57, delta = 3, zeta = 0.5, sigma/sigma0 = 10) at N = 200, 500, 1000, then the
+// per-phase table (ms per step: pair search, assembly, factorisation, solves, stress, other)
+// and the solver's work per step.
+// Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X] [--direct]
+//                    [--skin G] [--refactor-iterations K]
+// --direct factorises before every solve with no pattern skin (the reference code's schedule).
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -11,6 +15,7 @@
 #include <vector>
 
 #include "lfdem/configuration.hpp"
+#include "lfdem/profile.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/threads.hpp"
 
@@ -30,18 +35,28 @@ int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
   double strain = 0.2, stress = 10;
   std::vector<int> sizes = {200, 500, 1000};
+  lfdem::SolverParams solver;
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--strain") && k + 1 < argc) strain = std::atof(argv[++k]);
     else if (!std::strcmp(argv[k], "--stress") && k + 1 < argc) stress = std::atof(argv[++k]);
     else if (!std::strcmp(argv[k], "--particles") && k + 1 < argc) sizes = parse_list(argv[++k]);
+    else if (!std::strcmp(argv[k], "--direct")) {
+      solver.lagged_factor = false;
+      solver.pattern_skin = 0;
+    } else if (!std::strcmp(argv[k], "--skin") && k + 1 < argc) solver.pattern_skin = std::atof(argv[++k]);
+    else if (!std::strcmp(argv[k], "--refactor-iterations") && k + 1 < argc)
+      solver.refactor_iterations = std::atoi(argv[++k]);
     else {
-      std::fprintf(stderr, "usage: lfdem_bench [--strain S] [--particles N,...] [--stress X]\n");
+      std::fprintf(stderr,
+                   "usage: lfdem_bench [--strain S] [--particles N,...] [--stress X] [--direct] "
+                   "[--skin G] [--refactor-iterations K]\n");
       return 2;
     }
   }
   // cpu_s/strain is the process CPU time: on a shared machine it is the steadier figure.
   std::printf("%8s %10s %14s %14s %14s %10s %10s %11s\n", "N", "strain", "wall_s/strain", "cpu_s/strain",
               "steps/strain", "eta_r", "min_gap", "generate_s");
+  std::vector<lfdem::EngineProfile> profiles;
   for (int n : sizes) {
     lfdem::GenerateParams g;
     g.particles = n;
@@ -58,6 +73,7 @@ int main(int argc, char** argv) {
     cfg.model.kt = cfg.model.kn / 2;
     cfg.target_strain = strain;
     cfg.output.every_strain = 0.01;
+    cfg.solver = solver;
     lfdem::Simulation sim(cfg, conf);
     lfdem::Sample s;
     sim.sample_now(s);
@@ -75,6 +91,19 @@ int main(int argc, char** argv) {
     std::printf("%8d %10.3g %14.4g %14.4g %14.4g %10.4g %10.4g %11.3g\n", n, strain, wall / strain,
                 cpu / strain, s.steps / strain, s.eta_r, s.min_gap, gen);
     std::fflush(stdout);
+    profiles.push_back(sim.profile());
+  }
+  std::printf("\nms per step (advance and samples)\n%8s %9s %9s %9s %9s %9s %9s %9s | %9s %9s %9s\n", "N",
+              "pairs", "assembly", "factor", "solves", "stress", "other", "total", "factor/st",
+              "analys/st", "cg_it/sol");
+  for (size_t k = 0; k < profiles.size(); ++k) {
+    const lfdem::EngineProfile& p = profiles[k];
+    const double st = static_cast<double>(p.steps), ms = 1e3 / st;
+    const double other = p.total_s - p.pair_search_s - p.assembly_s - p.factorisation_s - p.solve_s - p.stress_s;
+    std::printf("%8d %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f | %9.3f %9.4f %9.2f\n", sizes[k],
+                p.pair_search_s * ms, p.assembly_s * ms, p.factorisation_s * ms, p.solve_s * ms,
+                p.stress_s * ms, other * ms, p.total_s * ms, p.factorisations / st, p.analyses / st,
+                p.solves > 0 ? static_cast<double>(p.cg_iterations) / p.solves : 0.0);
   }
   return 0;
 }

@@ -76,6 +76,18 @@ std::string validate_integrator(const IntegratorParams& p) {
   return {};
 }
 
+std::string validate_solver(const SolverParams& p) {
+  // The documented accuracy contract: a reused-factor solve is never looser than 1e-10.
+  if (!(p.cg_tolerance > 0 && p.cg_tolerance <= 1e-10))
+    return "solver.cg_tolerance must be in (0, 1e-10] (got " + fmt(p.cg_tolerance) + ")";
+  if (p.refactor_iterations < 1)
+    return "solver.refactor_iterations must be >= 1 (got " + std::to_string(p.refactor_iterations) + ")";
+  if (p.max_cg_iterations < p.refactor_iterations)
+    return "solver.max_cg_iterations must be >= solver.refactor_iterations (got " +
+           std::to_string(p.max_cg_iterations) + ")";
+  return require_non_negative("solver.pattern_skin", p.pattern_skin);
+}
+
 }  // namespace
 
 std::string validate(const RunConfig& cfg) {
@@ -83,6 +95,7 @@ std::string validate(const RunConfig& cfg) {
   if (!(e = validate_model(cfg.model)).empty()) return e;
   if (!(e = validate_control(cfg.control)).empty()) return e;
   if (!(e = validate_integrator(cfg.integrator)).empty()) return e;
+  if (!(e = validate_solver(cfg.solver)).empty()) return e;
   if (!(e = require_positive("output.every_strain", cfg.output.every_strain)).empty()) return e;
   if (!(e = require_positive("strain", cfg.target_strain)).empty()) return e;
   return {};

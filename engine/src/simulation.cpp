@@ -98,7 +98,7 @@ void SimulationImpl::init_common() {
   const bool tangential = m.lubrication == LubricationModel::Tangential;
   beta_t_ = (tangential || m.friction > 0) ? std::log(1 / m.lub_regularization) : 0.0;
   Ehat_ << 0, 0, 0.5, 0, 0, 0, 0.5, 0, 0;
-  solver_ = detail::make_cholmod_solver();
+  solver_ = detail::make_cholmod_solver(cfg_.solver);
 }
 
 void SimulationImpl::use_dense_solver() {
@@ -175,11 +175,15 @@ Status SimulationImpl::step() {
 
   if (cfg_.integrator.scheme == IntegrationScheme::Euler) {
     move(v0, dt, nullptr, g);
+    const auto t0 = Clock::now();
     update_pairs(v0, w0, g, dt);
+    t_pairs_ += since(t0);
   } else {
     std::vector<Vec3> v0c = v0;
     move(v0, dt, &v0c, g);
+    auto t0 = Clock::now();
     update_pairs(v0, w0, g, dt);
+    t_pairs_ += since(t0);
     detail::Solution corr;
     if (Status s = solve(false, corr); !s.ok) return s;
     std::vector<Vec3> v1, w1;
@@ -191,9 +195,13 @@ Status SimulationImpl::step() {
       wbar[i] = 0.5 * (w1[i] + w0[i]);
     }
     move(dv, dt, nullptr, g);
+    t0 = Clock::now();
     update_pairs(vbar, wbar, 0.5 * (g + corr.rate), dt);
+    t_pairs_ += since(t0);
   }
+  const auto t1 = Clock::now();
   search_pairs();
+  t_pairs_ += since(t1);
   rate_ = g;
   dt_ = dt;
   dt_sum_ += dt;
@@ -205,10 +213,16 @@ Status SimulationImpl::step() {
 }
 
 Status SimulationImpl::sample_now(Sample& out) {
+  const auto t0 = Clock::now();
   detail::Solution sol;
-  if (Status s = solve(true, sol); !s.ok) return s;
-  fill_sample(sol, out);
-  return Status::Ok();
+  Status s = solve(true, sol);
+  if (s.ok) {
+    const auto t1 = Clock::now();
+    fill_sample(sol, out);
+    t_stress_ += since(t1);
+  }
+  t_total_ += since(t0);
+  return s;
 }
 
 Status SimulationImpl::advance(Sample& out) {
@@ -216,11 +230,21 @@ Status SimulationImpl::advance(Sample& out) {
   const double target = next_output_strain();
   dt_sum_ = 0;
   dt_count_ = 0;
+  // Every output interval starts from a solver state that depends on the engine state alone (a
+  // fresh pattern and factorisation), so a run restored from an export made here continues
+  // exactly as the uninterrupted run does.
+  pattern_valid_ = false;
+  solver_->reset();
+  const auto t0 = Clock::now();
   const std::uint64_t budget = 1'000'000;
   for (std::uint64_t n = 0; strain_ < target - 1e-12 * std::max(1.0, target); ++n) {
     if (n >= budget) return Status::Error("no progress towards the next output strain");
-    if (Status s = step(); !s.ok) return s;
+    if (Status s = step(); !s.ok) {
+      t_total_ += since(t0);
+      return s;
+    }
   }
+  t_total_ += since(t0);
   ++output_index_;
   Status s = sample_now(out);
   dt_sum_ = 0;
@@ -259,6 +283,23 @@ EngineState SimulationImpl::export_state() const {
   return st;
 }
 
+EngineProfile SimulationImpl::profile() const {
+  const detail::SolverCounters& c = solver_->counters();
+  EngineProfile p;
+  p.steps = steps_;
+  p.analyses = c.analyses;
+  p.factorisations = c.factorisations;
+  p.solves = c.solves;
+  p.cg_iterations = c.cg_iterations;
+  p.pair_search_s = t_pairs_;
+  p.assembly_s = t_assembly_;
+  p.factorisation_s = c.factor_seconds;
+  p.solve_s = c.solve_seconds;
+  p.stress_s = t_stress_;
+  p.total_s = t_total_;
+  return p;
+}
+
 // ---- public face ----
 
 Simulation::Simulation(const RunConfig& cfg, const Configuration& conf)
@@ -274,5 +315,6 @@ const RunConfig& Simulation::config() const { return impl_->config(); }
 void Simulation::set_target_strain(double s) { impl_->set_target_strain(s); }
 EngineState Simulation::export_state() const { return impl_->export_state(); }
 Simulation::LiveProgress Simulation::live_progress() const { return impl_->live_progress(); }
+EngineProfile Simulation::profile() const { return impl_->profile(); }
 
 }  // namespace lfdem

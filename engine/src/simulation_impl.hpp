@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <random>
 #include <vector>
@@ -70,6 +71,8 @@ class SimulationImpl {
   const detail::SymBlockMatrix& assemble_for_test();
   void use_dense_solver();
   int solver_analyses() const { return solver_->analyses(); }
+  const detail::SolverCounters& solver_counters() const { return solver_->counters(); }
+  EngineProfile profile() const;
   const std::vector<detail::Pair>& pairs() const { return pairs_; }
 
  private:
@@ -83,6 +86,9 @@ class SimulationImpl {
   void update_pairs(const std::vector<Vec3>& vel, const std::vector<Vec3>& omega, double rate,
                     double dt);
   void assemble(bool* pattern_changed);
+  // The matrix pattern: the resisting pairs plus those within solver.pattern_skin beyond the
+  // pair range, sorted; rebuilt when a resisting pair falls outside it.
+  void rebuild_pattern();
   // Right-hand sides: columns spring, repulsion, E-flow (unit rate), dashpot U-inf (unit rate).
   Eigen::MatrixXd build_rhs() const;
   Status solve(bool split, detail::Solution& sol);
@@ -119,8 +125,9 @@ class SimulationImpl {
 
   // Assembly products, valid after assemble().
   detail::SymBlockMatrix R_;
-  std::vector<std::pair<int, int>> pattern_;
+  std::vector<std::pair<int, int>> pattern_;       // pairs with a block in R_
   std::vector<int> res_pair_;                       // pair index of each resistance slot
+  std::vector<int> res_block_;                      // pattern_ index of each resistance slot
   std::vector<detail::PairResistance> res_coeff_;   // per resistance slot
   std::vector<detail::PairBlocks> res_blocks_;      // per resistance slot
   std::unique_ptr<detail::SymmetricSolver> solver_;
@@ -128,6 +135,13 @@ class SimulationImpl {
   double beta_n_ = 0, beta_t_ = 0;
   Mat3 Ehat_;
   Vec3 Whaty_;
+
+  // Wall time by phase (the solver keeps its own).
+  using Clock = std::chrono::steady_clock;
+  static double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  double t_pairs_ = 0, t_assembly_ = 0, t_stress_ = 0, t_total_ = 0;
 };
 
 }  // namespace lfdem

@@ -17,22 +17,59 @@ constexpr double kSixPi = 6 * M_PI;
 constexpr double kEta0 = 1 / kSixPi;  // solvent viscosity in internal units
 }  // namespace
 
+void SimulationImpl::rebuild_pattern() {
+  std::vector<std::pair<int, int>> resisting;
+  for (const int k : res_pair_) resisting.emplace_back(pairs_[k].i, pairs_[k].j);
+  pattern_.clear();
+  if (cfg_.solver.pattern_skin > 0) {
+    // Union of the resisting pairs and the pairs within the skin, both sorted.
+    const auto near = detail::find_pairs(x_, a_, box_, cfg_.model.lub_max_gap + cfg_.solver.pattern_skin);
+    size_t q = 0;
+    for (const auto& f : near) {
+      const std::pair<int, int> ij(f.i, f.j);
+      for (; q < resisting.size() && resisting[q] < ij; ++q) pattern_.push_back(resisting[q]);
+      if (q < resisting.size() && resisting[q] == ij) ++q;
+      pattern_.push_back(ij);
+    }
+    for (; q < resisting.size(); ++q) pattern_.push_back(resisting[q]);
+  } else {
+    pattern_ = std::move(resisting);
+  }
+  R_.set_pattern(N_, pattern_);
+  pattern_valid_ = true;
+}
+
 void SimulationImpl::assemble(bool* pattern_changed) {
+  const auto t0 = Clock::now();
   const bool lub_on = cfg_.model.lubrication != LubricationModel::None;
   const bool tangential = cfg_.model.lubrication == LubricationModel::Tangential;
-  std::vector<std::pair<int, int>> pattern;
   res_pair_.clear();
+  res_block_.clear();
+  // Find each resisting pair's block in the pattern (both lists sorted by (i, j)).
+  bool covered = pattern_valid_;
+  size_t q = 0;
   for (size_t k = 0; k < pairs_.size(); ++k) {
     const Pair& p = pairs_[k];
     if (!p.resisting(lub_on)) continue;
-    pattern.emplace_back(p.i, p.j);
     res_pair_.push_back(static_cast<int>(k));
+    if (!covered) continue;
+    const std::pair<int, int> ij(p.i, p.j);
+    while (q < pattern_.size() && pattern_[q] < ij) ++q;
+    if (q < pattern_.size() && pattern_[q] == ij) res_block_.push_back(static_cast<int>(q++));
+    else covered = false;
   }
-  *pattern_changed = !pattern_valid_ || pattern != pattern_;
-  if (*pattern_changed) {
-    pattern_.swap(pattern);
-    R_.set_pattern(N_, pattern_);
-    pattern_valid_ = true;
+  // Without a skin the pattern is exactly the resisting set, as the reference keeps it.
+  if (covered && cfg_.solver.pattern_skin <= 0 && res_pair_.size() != pattern_.size()) covered = false;
+  *pattern_changed = !covered;
+  if (!covered) {
+    rebuild_pattern();
+    res_block_.clear();
+    q = 0;
+    for (const int k : res_pair_) {
+      const std::pair<int, int> ij(pairs_[k].i, pairs_[k].j);
+      while (pattern_[q] < ij) ++q;
+      res_block_.push_back(static_cast<int>(q++));
+    }
   }
   R_.set_zero();
   const double sd = cfg_.model.drag;
@@ -53,8 +90,9 @@ void SimulationImpl::assemble(bool* pattern_changed) {
     res_blocks_[s] = detail::resistance_blocks(res_coeff_[s], p.n);
     R_.add_diagonal(p.i, res_blocks_[s].ii);
     R_.add_diagonal(p.j, res_blocks_[s].jj);
-    R_.add_pair_block(static_cast<int>(s), res_blocks_[s].ij);
+    R_.add_pair_block(res_block_[s], res_blocks_[s].ij);
   }
+  t_assembly_ += since(t0);
 }
 
 namespace {
@@ -120,20 +158,23 @@ Status SimulationImpl::solve(bool split, detail::Solution& sol) {
   assemble(&changed);
   std::string err;
   if (!solver_->factor(R_, changed, &err)) return Status::Error(err);
+  auto t0 = Clock::now();
   const Eigen::MatrixXd B = build_rhs();
+  t_assembly_ += since(t0);
   Eigen::VectorXd U0, U1;
   if (split) {
-    solver_->solve(B, sol.by_source);
+    if (!solver_->solve(B, sol.by_source, &err)) return Status::Error(err);
     U0 = sol.by_source.col(0) + sol.by_source.col(1);
     U1 = sol.by_source.col(2) + sol.by_source.col(3);
   } else {
     Eigen::MatrixXd B2(6 * N_, 2), X2;
     B2.col(0) = B.col(0) + B.col(1);
     B2.col(1) = B.col(2) + B.col(3);
-    solver_->solve(B2, X2);
+    if (!solver_->solve(B2, X2, &err)) return Status::Error(err);
     U0 = X2.col(0);
     U1 = X2.col(1);
   }
+  t0 = Clock::now();
   if (cfg_.control.mode == ControlMode::Stress) {
     const double V = box_.volume();
     const Mat3 S0 = (stress_gu(U0) + stress_dashpot(U0, 0) + stress_springs() + stress_repulsion()) / V;
@@ -144,6 +185,7 @@ Status SimulationImpl::solve(bool split, detail::Solution& sol) {
     sol.rate = cfg_.control.value;
   }
   sol.U = U0 + sol.rate * U1;
+  t_stress_ += since(t0);
   if (!sol.U.allFinite() || !std::isfinite(sol.rate))
     return Status::Error("non-finite velocities from the force balance at strain " +
                          std::to_string(strain_));

@@ -1,30 +1,57 @@
 // Linear solvers for the symmetric positive definite resistance matrix. The CHOLMOD one is the
-// production path (supernodal Cholesky, symbolic analysis reused while the pattern is
-// unchanged); the dense Eigen one is the reference used by tests on small systems. Each solver
-// owns its workspace; one instance per simulation, not thread-safe.
+// production path; the dense Eigen one is the reference used by tests on small systems. Each
+// solver owns its factor and workspaces, kept between calls; one instance per simulation, not
+// thread-safe.
+//
+// The CHOLMOD solver can lag its factorisation (SolverParams::lagged_factor): set_matrix()
+// keeps the factor of an earlier matrix with the same pattern, and solve() runs conjugate
+// gradients on the new matrix preconditioned by that factor until every column reaches
+// |b - A x| <= cg_tolerance |b| (true residual, checked after the recurrence converges). A solve
+// that needs more than refactor_iterations iterations makes the next set_matrix() refactor; one
+// that has not converged after max_cg_iterations refactors at once and solves directly. The
+// schedule depends only on the matrices, so a run and its restored continuation agree once
+// both start from reset().
 #pragma once
 
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
 
+#include "lfdem/config.hpp"
 #include "sym_matrix.hpp"
 
 namespace lfdem::detail {
 
+// Work done so far, for tests of the reuse and for the benchmark's table.
+struct SolverCounters {
+  long analyses = 0;         // symbolic analyses (orderings)
+  long factorisations = 0;   // numeric factorisations
+  long solves = 0;           // calls of solve()
+  long cg_iterations = 0;    // summed over solves (each iteration covers all columns)
+  double factor_seconds = 0; // wall time in analysis and numeric factorisation
+  double solve_seconds = 0;  // wall time in solve()
+};
+
 class SymmetricSolver {
  public:
   virtual ~SymmetricSolver() = default;
-  // Factorises m. pattern_changed tells whether the sparsity pattern differs from the previous
+  // Takes m as the matrix of the following solve() calls (m must outlive them and stay
+  // unchanged). pattern_changed tells whether the sparsity pattern differs from the previous
   // call. Returns false and sets *error on failure (not positive definite, out of memory).
   virtual bool factor(const SymBlockMatrix& m, bool pattern_changed, std::string* error) = 0;
-  // Solves m X = B for the last factorised m; B has one right-hand side per column.
-  virtual void solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) = 0;
+  // Solves m X = B for the last matrix given to factor(); B has one right-hand side per column.
+  virtual bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* error) = 0;
+  // Forgets any lagged factor: the next factor() factorises its matrix afresh.
+  virtual void reset() {}
   // Number of symbolic analyses done so far (for tests of the reuse).
-  virtual int analyses() const = 0;
+  int analyses() const { return static_cast<int>(counters_.analyses); }
+  const SolverCounters& counters() const { return counters_; }
+
+ protected:
+  SolverCounters counters_;
 };
 
-std::unique_ptr<SymmetricSolver> make_cholmod_solver();
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {});
 std::unique_ptr<SymmetricSolver> make_dense_solver();
 
 }  // namespace lfdem::detail

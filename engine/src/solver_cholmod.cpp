@@ -1,77 +1,219 @@
+// CHOLMOD solver: supernodal Cholesky with the symbolic analysis kept while the pattern holds,
+// the factor, the CHOLMOD copy of the matrix and all solve workspaces kept between calls, and
+// the lagged factorisation with preconditioned conjugate gradients described in solver.hpp.
 #include <cholmod.h>
 
+#include <chrono>
 #include <cstring>
+#include <vector>
 
 #include "solver.hpp"
 
 namespace lfdem::detail {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A cholmod_dense view of column-major memory (no ownership, no copy).
+cholmod_dense dense_view(double* data, size_t rows, size_t cols) {
+  cholmod_dense d;
+  d.nrow = rows;
+  d.ncol = cols;
+  d.nzmax = rows * cols;
+  d.d = rows;
+  d.x = data;
+  d.z = nullptr;
+  d.xtype = CHOLMOD_REAL;
+  d.dtype = CHOLMOD_DOUBLE;
+  return d;
+}
+
 class CholmodSolver final : public SymmetricSolver {
  public:
-  CholmodSolver() {
+  explicit CholmodSolver(const SolverParams& params) : params_(params) {
     cholmod_start(&common_);
     common_.print = 0;  // the engine never prints; failures come back as errors
   }
   ~CholmodSolver() override {
     release();
-    if (Y_) cholmod_free_dense(&Y_, &common_);
-    if (E_) cholmod_free_dense(&E_, &common_);
+    if (work_.X) cholmod_free_dense(&work_.X, &common_);
+    if (work_.Y) cholmod_free_dense(&work_.Y, &common_);
+    if (work_.E) cholmod_free_dense(&work_.E, &common_);
     cholmod_finish(&common_);
   }
 
   bool factor(const SymBlockMatrix& m, bool pattern_changed, std::string* error) override {
-    const auto& p = m.column_pointers();
-    const auto& ri = m.row_indices();
-    const auto& v = m.values();
-    const size_t n = m.dimension();
-    if (pattern_changed || !A_ || A_->nrow != n || A_->nzmax != ri.size()) {
+    const auto t0 = Clock::now();
+    m_ = &m;
+    bool ok = true;
+    if (pattern_changed || !L_ || A_->nrow != static_cast<size_t>(m.dimension()) ||
+        A_->nzmax != m.row_indices().size()) {
+      ok = load_pattern(error) && refactor(error);
+    } else if (!params_.lagged_factor || stale_) {
+      ok = refactor(error);
+    } else {
+      lagging_ = true;  // keep the factor of an earlier matrix as the preconditioner
+    }
+    counters_.factor_seconds += seconds_since(t0);
+    return ok;
+  }
+
+  bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* error) override {
+    const auto t0 = Clock::now();
+    ++counters_.solves;
+    bool ok = true;
+    if (!lagging_) {
+      direct(B, X);
+    } else if (int it = 0; pcg(B, X, &it)) {
+      if (it > params_.refactor_iterations) stale_ = true;
+    } else {
+      const auto t1 = Clock::now();
+      ok = refactor(error);
+      counters_.factor_seconds += seconds_since(t1);
+      if (ok) direct(B, X);
+    }
+    if (ok) guess_ = X;
+    counters_.solve_seconds += seconds_since(t0);
+    return ok;
+  }
+
+  void reset() override {
+    stale_ = true;
+    guess_.resize(0, 0);
+  }
+
+ private:
+  // Single-column solve workspaces; cholmod_solve2 reuses X, Y and E while their shapes hold.
+  struct Work {
+    cholmod_dense* X = nullptr;
+    cholmod_dense* Y = nullptr;
+    cholmod_dense* E = nullptr;
+  };
+
+  bool load_pattern(std::string* error) {
+    const auto& p = m_->column_pointers();
+    const auto& ri = m_->row_indices();
+    const size_t n = m_->dimension();
+    if (!A_ || A_->nrow != n || A_->nzmax != ri.size()) {
       release();
       A_ = cholmod_allocate_sparse(n, n, ri.size(), /*sorted=*/1, /*packed=*/1, /*stype=*/-1,
                                    CHOLMOD_REAL, &common_);
       if (!A_) return fail(error, "cholmod_allocate_sparse failed");
-      std::memcpy(A_->p, p.data(), sizeof(int) * (n + 1));
-      std::memcpy(A_->i, ri.data(), sizeof(int) * ri.size());
-      std::memcpy(A_->x, v.data(), sizeof(double) * v.size());
-      if (!analyze()) return fail(error, "cholmod_analyze failed");
-    } else {
-      std::memcpy(A_->x, v.data(), sizeof(double) * v.size());
     }
-    if (factorize()) return true;
-    // Retry once with a simplicial factorisation, as the reference does.
-    common_.supernodal = CHOLMOD_SIMPLICIAL;
-    cholmod_free_factor(&L_, &common_);
-    const bool ok = analyze() && factorize();
-    common_.supernodal = CHOLMOD_AUTO;
-    if (!ok) return fail(error, "CHOLMOD factorisation failed: resistance matrix not positive definite");
+    std::memcpy(A_->p, p.data(), sizeof(int) * (n + 1));
+    std::memcpy(A_->i, ri.data(), sizeof(int) * ri.size());
+    if (!analyze()) return fail(error, "cholmod_analyze failed");
     return true;
   }
 
-  void solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) override {
-    cholmod_dense b;
-    b.nrow = B.rows();
-    b.ncol = B.cols();
-    b.nzmax = B.size();
-    b.d = B.rows();
-    b.x = const_cast<double*>(B.data());
-    b.z = nullptr;
-    b.xtype = CHOLMOD_REAL;
-    b.dtype = CHOLMOD_DOUBLE;
-    cholmod_dense* x = nullptr;
-    // cholmod_solve2 reuses the Y and E workspaces across calls.
-    cholmod_solve2(CHOLMOD_A, L_, &b, nullptr, &x, nullptr, &Y_, &E_, &common_);
-    X.resize(B.rows(), B.cols());
-    std::memcpy(X.data(), x->x, sizeof(double) * B.size());
-    cholmod_free_dense(&x, &common_);
+  // Numeric factorisation of the current matrix, in place in L_.
+  bool refactor(std::string* error) {
+    std::memcpy(A_->x, m_->values().data(), sizeof(double) * m_->values().size());
+    lagging_ = false;
+    stale_ = false;
+    ++counters_.factorisations;
+    if (factorize()) return true;
+    // Retry once with a simplicial factorisation, as the reference does.
+    common_.supernodal = CHOLMOD_SIMPLICIAL;
+    const bool ok = analyze() && factorize();
+    common_.supernodal = CHOLMOD_AUTO;
+    if (!ok) return fail(error, "CHOLMOD factorisation failed: resistance matrix not positive definite");
+    // The next pattern change returns to the supernodal analysis.
+    return true;
   }
 
-  int analyses() const override { return analyses_; }
+  // x = (L L^T)^-1 b with the current factor (and its permutation), for one column. One column
+  // at a time on purpose: CHOLMOD then runs its supernodal solves with BLAS-2 (dtrsv, dgemv),
+  // while for two or more columns it calls dgemm, whose panel packing cost more than the
+  // arithmetic here (perf: about 30 % of the run in dgemm_incopy/itcopy at N = 1000).
+  void apply_factor(const double* b, double* x) {
+    cholmod_dense bv = dense_view(const_cast<double*>(b), m_->dimension(), 1);
+    cholmod_solve2(CHOLMOD_A, L_, &bv, nullptr, &work_.X, nullptr, &work_.Y, &work_.E, &common_);
+    std::memcpy(x, work_.X->x, sizeof(double) * m_->dimension());
+  }
 
- private:
+  void direct(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) {
+    X.resize(B.rows(), B.cols());
+    for (Eigen::Index c = 0; c < B.cols(); ++c) apply_factor(B.col(c).data(), X.col(c).data());
+  }
+
+  // Conjugate gradients on the current matrix, preconditioned by the lagged factor, all columns
+  // at once (one factor solve per iteration for the columns not yet converged). Returns false if
+  // some column has not converged after max_cg_iterations.
+  bool pcg(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, int* iterations) {
+    const Eigen::Index n = B.rows(), k = B.cols();
+    // Start from the previous solution of the same shape (consecutive systems are close).
+    if (guess_.rows() == n && guess_.cols() == k) X = guess_;
+    else X.setZero(n, k);
+    R_ = B;
+    Z_.resize(n, k);
+    Q_.resize(n, k);
+    bnorm_.resize(k);
+    rz_.resize(k);
+    active_.clear();
+    for (Eigen::Index c = 0; c < k; ++c) {
+      bnorm_[c] = B.col(c).norm();
+      if (!(bnorm_[c] > 0)) {
+        X.col(c).setZero();
+        continue;
+      }
+      m_->multiply(X.col(c).data(), Q_.col(c).data());
+      R_.col(c) -= Q_.col(c);
+      if (R_.col(c).norm() > params_.cg_tolerance * bnorm_[c]) active_.push_back(static_cast<int>(c));
+    }
+    if (active_.empty()) {
+      *iterations = 0;
+      return true;
+    }
+    precondition();
+    P_ = Z_;
+    for (int c : active_) rz_[c] = R_.col(c).dot(Z_.col(c));
+    for (int it = 1; it <= params_.max_cg_iterations; ++it) {
+      ++counters_.cg_iterations;
+      size_t kept = 0;
+      for (int c : active_) {
+        m_->multiply(P_.col(c).data(), Q_.col(c).data());
+        const double alpha = rz_[c] / P_.col(c).dot(Q_.col(c));
+        X.col(c) += alpha * P_.col(c);
+        R_.col(c) -= alpha * Q_.col(c);
+        const double tol = params_.cg_tolerance * bnorm_[c];
+        bool done = false;
+        if (R_.col(c).norm() <= tol) {
+          // The recurrence drifts from the true residual; accept on the true one only.
+          m_->multiply(X.col(c).data(), Q_.col(c).data());
+          R_.col(c) = B.col(c) - Q_.col(c);
+          done = R_.col(c).norm() <= tol;
+        }
+        if (!done) active_[kept++] = c;
+      }
+      active_.resize(kept);
+      if (active_.empty()) {
+        *iterations = it;
+        return true;
+      }
+      precondition();
+      for (int c : active_) {
+        const double rz = R_.col(c).dot(Z_.col(c));
+        P_.col(c) = Z_.col(c) + (rz / rz_[c]) * P_.col(c);
+        rz_[c] = rz;
+      }
+    }
+    return false;
+  }
+
+  // Z = M^-1 R for the active columns.
+  void precondition() {
+    for (int c : active_) apply_factor(R_.col(c).data(), Z_.col(c).data());
+  }
+
   bool analyze() {
     if (L_) cholmod_free_factor(&L_, &common_);
     L_ = cholmod_analyze(A_, &common_);
-    ++analyses_;
+    ++counters_.analyses;
     return L_ != nullptr;
   }
   bool factorize() {
@@ -87,18 +229,25 @@ class CholmodSolver final : public SymmetricSolver {
     return false;
   }
 
+  const SolverParams params_;
   cholmod_common common_;
-  cholmod_sparse* A_ = nullptr;
+  cholmod_sparse* A_ = nullptr;  // CHOLMOD's copy of the matrix of the last factorisation
   cholmod_factor* L_ = nullptr;
-  cholmod_dense* Y_ = nullptr;
-  cholmod_dense* E_ = nullptr;
-  int analyses_ = 0;
+  Work work_;
+  const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
+  bool lagging_ = false;  // L_ factors an earlier matrix than *m_
+  bool stale_ = false;    // the next factor() refactors
+  // CG workspaces, kept between solves.
+  Eigen::MatrixXd R_, Z_, P_, Q_;
+  Eigen::MatrixXd guess_;  // the last solution, the next CG's starting point
+  std::vector<double> bnorm_, rz_;
+  std::vector<int> active_;
 };
 
 }  // namespace
 
-std::unique_ptr<SymmetricSolver> make_cholmod_solver() {
-  return std::make_unique<CholmodSolver>();
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params) {
+  return std::make_unique<CholmodSolver>(params);
 }
 
 }  // namespace lfdem::detail

@@ -6,7 +6,8 @@ namespace {
 class DenseSolver final : public SymmetricSolver {
  public:
   bool factor(const SymBlockMatrix& m, bool pattern_changed, std::string* error) override {
-    if (pattern_changed || analyses_ == 0) ++analyses_;
+    if (pattern_changed || counters_.analyses == 0) ++counters_.analyses;
+    ++counters_.factorisations;
     llt_.compute(m.to_dense());
     if (llt_.info() != Eigen::Success) {
       *error = "dense Cholesky failed: matrix not positive definite";
@@ -14,12 +15,14 @@ class DenseSolver final : public SymmetricSolver {
     }
     return true;
   }
-  void solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) override { X = llt_.solve(B); }
-  int analyses() const override { return analyses_; }
+  bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string*) override {
+    ++counters_.solves;
+    X = llt_.solve(B);
+    return true;
+  }
 
  private:
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  int analyses_ = 0;
 };
 
 }  // namespace

@@ -56,6 +56,26 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
   }
 }
 
+void SymBlockMatrix::multiply(const double* x, double* y) const {
+  const int n = dimension();
+  std::fill(y, y + n, 0.0);
+  const int* rows = row_idx_.data();
+  const double* v = values_.data();
+  for (int c = 0; c < n; ++c) {
+    // The first stored entry of every column is its diagonal (rows ascend from c).
+    int p = col_ptr_[c];
+    const int end = col_ptr_[c + 1];
+    const double xc = x[c];
+    double yc = v[p] * xc;
+    for (++p; p < end; ++p) {
+      const int r = rows[p];
+      y[r] += v[p] * xc;
+      yc += v[p] * x[r];
+    }
+    y[c] += yc;
+  }
+}
+
 Eigen::MatrixXd SymBlockMatrix::to_dense() const {
   const int n = dimension();
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);

@@ -28,6 +28,8 @@ class SymBlockMatrix {
   const std::vector<int>& column_pointers() const { return col_ptr_; }
   const std::vector<int>& row_indices() const { return row_idx_; }
   const std::vector<double>& values() const { return values_; }
+  // y = M x for vectors of length dimension() (y is overwritten); reads only the stored triangle.
+  void multiply(const double* x, double* y) const;
   Eigen::MatrixXd to_dense() const;  // full symmetric matrix, for tests and the dense solver
 
  private:

@@ -47,8 +47,8 @@ TEST(System, CholmodSolveMatchesDenseSolve) {
   ASSERT_TRUE(dense->factor(R, true, &err)) << err;
   const Eigen::MatrixXd B = Eigen::MatrixXd::Random(R.dimension(), 3);
   Eigen::MatrixXd xc, xd;
-  chol->solve(B, xc);
-  dense->solve(B, xd);
+  ASSERT_TRUE(chol->solve(B, xc, &err)) << err;
+  ASSERT_TRUE(dense->solve(B, xd, &err)) << err;
   EXPECT_LT((xc - xd).norm(), 1e-9 * xd.norm());
   // Refactorising the same pattern reuses the symbolic analysis.
   ASSERT_TRUE(chol->factor(R, false, &err));

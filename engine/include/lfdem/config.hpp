@@ -44,6 +44,21 @@ struct IntegratorParams {
   double initial_dt = 1e-4;  // t0; reported as dt before the first step
 };
 
+// How the force balance is solved. Engine tuning, not physics: every choice here gives the
+// velocities to the stated relative residual, so results agree to that precision.
+struct SolverParams {
+  // Reuse the last Cholesky factor as the preconditioner of conjugate gradients on the new
+  // matrix (a lagged factorisation); false factorises afresh before every solve.
+  bool lagged_factor = true;
+  double cg_tolerance = 1e-10;  // relative residual |b - A x| / |b| of every reused-factor solve
+  int refactor_iterations = 12; // a solve needing more CG iterations refactors before the next
+  int max_cg_iterations = 30;   // past this the solve refactors at once and solves directly
+  // Reduced gap beyond model.lub_max_gap whose pairs stay in the matrix pattern (as explicit
+  // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
+  // starts to resist. 0 keeps exactly the resisting pairs.
+  double pattern_skin = 0.2;
+};
+
 struct OutputParams {
   double every_strain = 0.01;  // strain between time-series rows
 };
@@ -52,6 +67,7 @@ struct RunConfig {
   ModelParams model;
   ControlParams control;
   IntegratorParams integrator;
+  SolverParams solver;
   OutputParams output;
   double target_strain = 30.0;  // total strain of the run
   std::uint64_t seed = 1;       // seeds the engine's random generator (exported with the state)

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "lfdem/config.hpp"
+#include "lfdem/profile.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/sample.hpp"
 #include "lfdem/state.hpp"
@@ -55,6 +56,9 @@ class Simulation {
     std::uint64_t steps = 0;
   };
   LiveProgress live_progress() const;
+
+  // Wall time by phase and solver work since construction (benchmarks).
+  EngineProfile profile() const;
 
  private:
   std::unique_ptr<SimulationImpl> impl_;
