@@ -1,0 +1,158 @@
+// The CHOLMOD solver's lagged factorisation and the matrix pattern skin: a reused factor
+// still solves to the documented residual, the refactor bounds act, and a skin keeps the
+// pattern (explicit zeros) without changing the matrix.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lfdem/configuration.hpp"
+#include "simulation_impl.hpp"
+
+namespace {
+
+using lfdem::detail::SymBlockMatrix;
+
+lfdem::Configuration configuration(int n, double phi, std::uint64_t seed) {
+  lfdem::GenerateParams g;
+  g.particles = n;
+  g.phi = phi;
+  g.size_ratio = 1.4;
+  g.large_fraction = 0.5;
+  g.seed = seed;
+  return lfdem::generate_bidisperse(g);
+}
+
+lfdem::RunConfig stress_run(double stress) {
+  lfdem::RunConfig cfg;
+  cfg.control = {lfdem::ControlMode::Stress, stress};
+  cfg.model.kn = 2000;
+  cfg.model.kt = 1000;
+  cfg.target_strain = 0.02;
+  cfg.output.every_strain = 0.02;
+  return cfg;
+}
+
+double relative_residual(const SymBlockMatrix& m, const Eigen::MatrixXd& B, const Eigen::MatrixXd& X) {
+  const Eigen::MatrixXd A = m.to_dense();
+  double worst = 0;
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    worst = std::max(worst, (B.col(c) - A * X.col(c)).norm() / B.col(c).norm());
+  return worst;
+}
+
+// A second matrix on the same pattern: every diagonal entry scaled up by 1 + s (still SPD).
+SymBlockMatrix perturbed(const SymBlockMatrix& m, double s) {
+  SymBlockMatrix p = m;
+  for (int k = 0; k < m.dimension(); ++k) p.add_diagonal_entry(k, s * m.values()[m.column_pointers()[k]]);
+  return p;
+}
+
+TEST(Solver, MultiplyMatchesTheDenseProduct) {
+  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m = sim.assemble_for_test();
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(m.dimension());
+  Eigen::VectorXd y(m.dimension());
+  m.multiply(x.data(), y.data());
+  const Eigen::VectorXd ref = m.to_dense() * x;
+  EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm());
+}
+
+TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
+  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m0 = sim.assemble_for_test();
+  const SymBlockMatrix m1 = perturbed(m0, 0.05);
+  auto chol = lfdem::detail::make_cholmod_solver();
+  std::string err;
+  ASSERT_TRUE(chol->factor(m0, true, &err)) << err;
+  ASSERT_TRUE(chol->factor(m1, false, &err)) << err;
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m1.dimension(), 2);
+  Eigen::MatrixXd X;
+  ASSERT_TRUE(chol->solve(B, X, &err)) << err;
+  EXPECT_EQ(chol->counters().factorisations, 1);  // m1 was not factorised
+  EXPECT_GT(chol->counters().cg_iterations, 0);
+  EXPECT_LE(relative_residual(m1, B, X), 1e-10);
+  // The old factor alone would be far off: the iterations did the work.
+  auto fresh = lfdem::detail::make_cholmod_solver();
+  ASSERT_TRUE(fresh->factor(m0, true, &err));
+  Eigen::MatrixXd X0;
+  ASSERT_TRUE(fresh->solve(B, X0, &err));
+  EXPECT_GT(relative_residual(m1, B, X0), 1e-4);
+}
+
+TEST(Solver, TooManyIterationsRefactorAtOnceAndExactlyWhenBound) {
+  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m0 = sim.assemble_for_test();
+  const SymBlockMatrix m1 = perturbed(m0, 0.5);
+  lfdem::SolverParams p;
+  p.refactor_iterations = 1;
+  p.max_cg_iterations = 1;  // one iteration cannot reach 1e-10 on this change
+  auto chol = lfdem::detail::make_cholmod_solver(p);
+  std::string err;
+  ASSERT_TRUE(chol->factor(m0, true, &err));
+  ASSERT_TRUE(chol->factor(m1, false, &err));
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m1.dimension(), 2);
+  Eigen::MatrixXd X;
+  ASSERT_TRUE(chol->solve(B, X, &err)) << err;
+  EXPECT_EQ(chol->counters().factorisations, 2);  // gave up on CG and factorised m1
+  EXPECT_LE(relative_residual(m1, B, X), 1e-10);
+
+  // With lagging off, every factor() call factorises.
+  p.lagged_factor = false;
+  auto direct = lfdem::detail::make_cholmod_solver(p);
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(direct->factor(k % 2 ? m1 : m0, k == 0, &err));
+  EXPECT_EQ(direct->counters().factorisations, 3);
+  EXPECT_EQ(direct->counters().analyses, 1);
+
+  // A solve above refactor_iterations makes the next factor() refactor; reset() does too.
+  p = lfdem::SolverParams{};
+  p.refactor_iterations = 1;
+  auto lag = lfdem::detail::make_cholmod_solver(p);
+  ASSERT_TRUE(lag->factor(m0, true, &err));
+  ASSERT_TRUE(lag->factor(m1, false, &err));
+  ASSERT_TRUE(lag->solve(B, X, &err));
+  ASSERT_GT(lag->counters().cg_iterations, 1);
+  EXPECT_EQ(lag->counters().factorisations, 1);
+  ASSERT_TRUE(lag->factor(m1, false, &err));
+  EXPECT_EQ(lag->counters().factorisations, 2);
+  ASSERT_TRUE(lag->factor(m0, false, &err));
+  EXPECT_EQ(lag->counters().factorisations, 2);  // lagging again
+  lag->reset();
+  ASSERT_TRUE(lag->factor(m0, false, &err));
+  EXPECT_EQ(lag->counters().factorisations, 3);
+}
+
+TEST(Solver, PatternSkinAddsExplicitZerosOnly) {
+  const lfdem::Configuration conf = configuration(60, 0.55, 7);
+  lfdem::RunConfig with = stress_run(1), without = stress_run(1);
+  without.solver.pattern_skin = 0;
+  with.solver.pattern_skin = 0.3;
+  lfdem::SimulationImpl a(without, conf), b(with, conf);
+  const SymBlockMatrix& ma = a.assemble_for_test();
+  const SymBlockMatrix& mb = b.assemble_for_test();
+  EXPECT_GT(mb.row_indices().size(), ma.row_indices().size());
+  EXPECT_EQ((ma.to_dense() - mb.to_dense()).norm(), 0.0);
+}
+
+TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
+  // One output interval of 0.05 strain; without a skin every pair entering or leaving the
+  // resisting set redoes the analysis.
+  const lfdem::Configuration conf = configuration(60, 0.55, 5);
+  int analyses[2];
+  double eta[2];
+  for (int k = 0; k < 2; ++k) {
+    lfdem::RunConfig cfg = stress_run(1);
+    cfg.solver.pattern_skin = k == 0 ? 0.0 : 0.3;
+    cfg.target_strain = cfg.output.every_strain = 0.05;
+    lfdem::SimulationImpl sim(cfg, conf);
+    lfdem::Sample s;
+    ASSERT_TRUE(sim.advance(s).ok);
+    ASSERT_GT(s.steps, 10);
+    analyses[k] = sim.solver_analyses();
+    eta[k] = s.eta_r;
+  }
+  EXPECT_GT(analyses[0], 3);
+  EXPECT_LT(analyses[1], analyses[0]);
+  EXPECT_NEAR(eta[0], eta[1], 1e-8 * std::abs(eta[0]));
+}
+
+}  // namespace
