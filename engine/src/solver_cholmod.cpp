@@ -150,7 +150,7 @@ class CholmodSolver final : public SymmetricSolver {
     if (guess_.rows() == n && guess_.cols() == k) X = guess_;
     else X.setZero(n, k);
     R_ = B;
-    Z_.resize(n, k);
+    Z_.setZero(n, k);
     Q_.resize(n, k);
     bnorm_.resize(k);
     rz_.resize(k);
@@ -175,8 +175,9 @@ class CholmodSolver final : public SymmetricSolver {
     for (int it = 1; it <= params_.max_cg_iterations; ++it) {
       ++counters_.cg_iterations;
       size_t kept = 0;
+      // One pass over the matrix for every column (converged ones ride along unused).
+      m_->multiply(P_.data(), Q_.data(), static_cast<int>(k));
       for (int c : active_) {
-        m_->multiply(P_.col(c).data(), Q_.col(c).data());
         const double alpha = rz_[c] / P_.col(c).dot(Q_.col(c));
         X.col(c) += alpha * P_.col(c);
         R_.col(c) -= alpha * Q_.col(c);

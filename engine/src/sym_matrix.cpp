@@ -56,23 +56,63 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
   }
 }
 
-void SymBlockMatrix::multiply(const double* x, double* y) const {
-  const int n = dimension();
-  std::fill(y, y + n, 0.0);
-  const int* rows = row_idx_.data();
-  const double* v = values_.data();
+namespace {
+
+// Y = M X with the lower triangle in CSC. Every column 6i + c holds its diagonal-block rows
+// 6i + c .. 6i + 5, then whole pair blocks of six consecutive rows, which the inner loop uses.
+template <int K>
+void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v, const double* x,
+                    double* y) {
+  std::fill(y, y + static_cast<size_t>(n) * K, 0.0);
   for (int c = 0; c < n; ++c) {
-    // The first stored entry of every column is its diagonal (rows ascend from c).
-    int p = col_ptr_[c];
-    const int end = col_ptr_[c + 1];
-    const double xc = x[c];
-    double yc = v[p] * xc;
-    for (++p; p < end; ++p) {
-      const int r = rows[p];
-      y[r] += v[p] * xc;
-      yc += v[p] * x[r];
+    int p = col_ptr[c];
+    const int end = col_ptr[c + 1];
+    double xc[K], yc[K];
+    for (int q = 0; q < K; ++q) {
+      xc[q] = x[static_cast<size_t>(q) * n + c];
+      yc[q] = v[p] * xc[q];
     }
-    y[c] += yc;
+    // The rest of the diagonal block: rows c+1 .. 6i+5.
+    const int block_end = c - c % 6 + 6;
+    for (++p; p < end && rows[p] < block_end; ++p) {
+      const int r = rows[p];
+      for (int q = 0; q < K; ++q) {
+        y[static_cast<size_t>(q) * n + r] += v[p] * xc[q];
+        yc[q] += v[p] * x[static_cast<size_t>(q) * n + r];
+      }
+    }
+    for (; p < end; p += 6) {
+      const int r0 = rows[p];
+      for (int q = 0; q < K; ++q) {
+        double* yq = y + static_cast<size_t>(q) * n + r0;
+        const double* xq = x + static_cast<size_t>(q) * n + r0;
+        double acc = 0;
+        for (int r = 0; r < 6; ++r) {
+          yq[r] += v[p + r] * xc[q];
+          acc += v[p + r] * xq[r];
+        }
+        yc[q] += acc;
+      }
+    }
+    for (int q = 0; q < K; ++q) y[static_cast<size_t>(q) * n + c] += yc[q];
+  }
+}
+
+}  // namespace
+
+void SymBlockMatrix::multiply(const double* x, double* y, int k) const {
+  const int n = dimension();
+  const int* cp = col_ptr_.data();
+  const int* ri = row_idx_.data();
+  const double* v = values_.data();
+  switch (k) {
+    case 1: return multiply_lower<1>(n, cp, ri, v, x, y);
+    case 2: return multiply_lower<2>(n, cp, ri, v, x, y);
+    case 3: return multiply_lower<3>(n, cp, ri, v, x, y);
+    case 4: return multiply_lower<4>(n, cp, ri, v, x, y);
+    default:
+      for (int q = 0; q < k; ++q)
+        multiply_lower<1>(n, cp, ri, v, x + static_cast<size_t>(q) * n, y + static_cast<size_t>(q) * n);
   }
 }
 

@@ -28,8 +28,9 @@ class SymBlockMatrix {
   const std::vector<int>& column_pointers() const { return col_ptr_; }
   const std::vector<int>& row_indices() const { return row_idx_; }
   const std::vector<double>& values() const { return values_; }
-  // y = M x for vectors of length dimension() (y is overwritten); reads only the stored triangle.
-  void multiply(const double* x, double* y) const;
+  // Y = M X for k columns (column-major, leading dimension dimension(); Y is overwritten),
+  // reading the stored triangle once for all columns. k in 1..4.
+  void multiply(const double* x, double* y, int k = 1) const;
   Eigen::MatrixXd to_dense() const;  // full symmetric matrix, for tests and the dense solver
 
  private:

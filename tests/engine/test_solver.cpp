@@ -50,11 +50,13 @@ SymBlockMatrix perturbed(const SymBlockMatrix& m, double s) {
 TEST(Solver, MultiplyMatchesTheDenseProduct) {
   lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
   const SymBlockMatrix& m = sim.assemble_for_test();
-  const Eigen::VectorXd x = Eigen::VectorXd::Random(m.dimension());
-  Eigen::VectorXd y(m.dimension());
-  m.multiply(x.data(), y.data());
-  const Eigen::VectorXd ref = m.to_dense() * x;
-  EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm());
+  for (int k = 1; k <= 5; ++k) {
+    const Eigen::MatrixXd x = Eigen::MatrixXd::Random(m.dimension(), k);
+    Eigen::MatrixXd y(m.dimension(), k);
+    m.multiply(x.data(), y.data(), k);
+    const Eigen::MatrixXd ref = m.to_dense() * x;
+    EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm()) << k << " columns";
+  }
 }
 
 TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
