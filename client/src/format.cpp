@@ -103,11 +103,12 @@ std::string format_result(const json& r) {
   const json& w = r.value("window", json::object());
   o << "steady window: strain >= " << fmt(num(r, "discard_strain")) << ", "
     << str(w, "samples") << " rows; standard errors by " << str(r, "method") << "\n";
-  o << pad("quantity", 36) << pad("mean", 16) << pad("std_error", 14) << "batches\n";
+  o << pad("quantity", 36) << pad("mean", 16) << pad("std_error", 14) << pad("blocks", 8) << "drift\n";
   const json quantities = r.value("quantities", json::object());
   for (const auto& [name, q] : quantities.items()) {
     o << pad(name, 36) << pad(fmt(num(q, "mean"), "%.8g"), 16)
-      << pad(fmt(num(q, "std_error"), "%.3g"), 14) << str(q, "batches") << "\n";
+      << pad(fmt(num(q, "std_error"), "%.3g"), 14) << pad(str(q, "blocks"), 8)
+      << (q.value("drift", false) ? "yes" : "no") << "\n";
   }
   const json links = r.value("links", json::object());
   const json files = links.value("files", json::array());

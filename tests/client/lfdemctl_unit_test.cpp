@@ -67,5 +67,28 @@ TEST(LfdemctlFormat, ProgressLineAndDurations) {
   EXPECT_EQ(lfdemctl::format_duration(-1), "-");
 }
 
+
+// The result table prints each quantity's blocking fields as /result names them.
+TEST(LfdemctlFormat, ResultTableShowsBlocksAndDrift) {
+  const nlohmann::json r = nlohmann::json::parse(R"({
+    "id": "j-000001", "state": "completed", "final": true, "discard_strain": 1,
+    "method": "blocking", "window": {"samples": 96},
+    "quantities": {
+      "eta_r": {"mean": 25.5, "std_error": 0.4, "blocks": 12, "drift": false},
+      "N2": {"mean": -6.1, "std_error": 0.7, "blocks": 9, "drift": true}}})");
+  const std::string text = lfdemctl::format_result(r);
+  std::istringstream lines(text);
+  std::string line, eta, n2;
+  while (std::getline(lines, line)) {
+    if (line.rfind("eta_r ", 0) == 0) eta = line;
+    if (line.rfind("N2 ", 0) == 0) n2 = line;
+  }
+  EXPECT_NE(text.find("blocks"), std::string::npos) << text;
+  EXPECT_NE(eta.find(" 12 "), std::string::npos) << eta;
+  EXPECT_NE(eta.find("no"), std::string::npos) << eta;
+  EXPECT_NE(n2.find(" 9 "), std::string::npos) << n2;
+  EXPECT_NE(n2.find("yes"), std::string::npos) << n2;
+}
+
 }  // namespace
 }  // namespace lfdem::testing

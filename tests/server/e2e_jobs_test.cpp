@@ -3,6 +3,8 @@
 // with the field named and nothing stored; idempotency, pagination, token, limits, files.
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -242,7 +244,15 @@ TEST_F(JobsE2E, AnEngineErrorMarksTheJobFailedWithItsMessage) {
   EXPECT_NE(job["error"].get<std::string>().find("time step"), std::string::npos) << job.dump();
   EXPECT_TRUE(job["finished_at"].is_string());
   EXPECT_EQ(http_->post("/v1/jobs/" + id + "/resume", "").status, 409);
-  EXPECT_EQ(http_->get("/healthz").json()["running"], 0);
+  // The worker records the failure, then lets go of the job: /healthz's count of running jobs
+  // reaches 0 a moment later, never stays at 1.
+  json health;
+  for (int i = 0; i < 100; ++i) {
+    health = http_->get("/healthz").json();
+    if (health["running"] == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(health["running"], 0) << health.dump();
 }
 
 TEST_F(JobsE2E, HealthMetricsAndOpenApi) {
