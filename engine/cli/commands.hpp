@@ -10,10 +10,15 @@ namespace lfdem::cli {
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitUsage = 2;
+// lfdem worker only: stopped on SIGTERM/SIGUSR1 after writing a checkpoint (resume it).
+constexpr int kExitCheckpointed = 3;
 
 int run_command(const std::vector<std::string>& args);
 int generate_command(const std::vector<std::string>& args);
 // Exit 2 on unreadable or malformed input (the error names the line and column).
 int fit_jamming_command(const std::vector<std::string>& args);
+// lfdem worker --job-dir DIR (worker_command.cpp): 0 completed, 1 failed (reason in
+// DIR/status.json), 2 bad usage, 3 checkpointed on a signal.
+int worker_command(const std::vector<std::string>& args);
 
 }  // namespace lfdem::cli

@@ -22,9 +22,14 @@ const char* kUsage =
     "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
     "      eta_r columns of a CSV file with a header line (other columns are ignored).\n"
     "      Prints phi_J +- its standard error and each point's residual.\n"
+    "  lfdem worker --job-dir DIR\n"
+    "      Run or resume the lfdemd job in DIR (DIR/spec.json, checkpoints, results), as a\n"
+    "      Slurm batch script does. SIGTERM/SIGUSR1: checkpoint and exit 3. DIR/status.json\n"
+    "      is its heartbeat and outcome.\n"
     "  lfdem --help | --version\n"
     "\n"
-    "Exit status: 0 success, 1 the run failed, 2 bad usage, a rejected spec or bad input.\n";
+    "Exit status: 0 success, 1 the run failed, 2 bad usage, a rejected spec or bad input,\n"
+    "3 (worker) checkpointed on a signal.\n";
 
 }  // namespace
 
@@ -47,6 +52,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "run") return lfdem::cli::run_command(args);
   if (cmd == "generate") return lfdem::cli::generate_command(args);
+  if (cmd == "worker") return lfdem::cli::worker_command(args);
   if (cmd == "fit-jamming") return lfdem::cli::fit_jamming_command(args);
   std::fprintf(stderr, "error: unknown command '%s'\n%s", cmd.c_str(), kUsage);
   return lfdem::cli::kExitUsage;

@@ -25,7 +25,7 @@ Result<std::int64_t> parse_cursor(const std::string& cursor) {
 const char* const kJobColumns =
     "seq, id, name, priority, state, spec, spec_hash, idempotency_key, strain, target_strain, "
     "eta_r, wall_seconds, steps_per_second, created_at, started_at, updated_at, finished_at, "
-    "attempts, error, owner";
+    "attempts, error, owner, executor, slurm_job_id";
 
 Job row_to_job(const sql::Stmt& s) {
   Job j;
@@ -48,6 +48,8 @@ Job row_to_job(const sql::Stmt& s) {
   j.attempts = static_cast<int>(s.int64(17));
   j.error = s.opt_text(18);
   j.owner = s.opt_text(19);
+  j.executor = s.opt_text(20);
+  j.slurm_job_id = s.opt_text(21);
   return j;
 }
 
@@ -261,7 +263,8 @@ Result<JobPage> JobStore::list(const ListOptions& o) {
   return page;
 }
 
-Result<std::optional<Job>> JobStore::claim_next(const std::string& worker) {
+Result<std::optional<Job>> JobStore::claim_next(const std::string& worker,
+                                                const std::string& executor) {
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
@@ -277,9 +280,11 @@ Result<std::optional<Job>> JobStore::claim_next(const std::string& worker) {
   sql::Stmt up(db,
                "UPDATE jobs SET state = 'running', owner = ?1, attempts = attempts + 1, "
                "started_at = COALESCE(started_at, ?2), updated_at = ?2, "
-               "strain = COALESCE((SELECT MAX(strain) FROM checkpoints WHERE job_id = ?3), 0) "
+               "strain = COALESCE((SELECT MAX(strain) FROM checkpoints WHERE job_id = ?3), 0), "
+               "executor = ?4, slurm_job_id = NULL "
                "WHERE id = ?3 AND state = 'queued'");
-  if (Status s = up.bind(1, worker).bind(2, now).bind(3, id).run(); !s.ok()) return s;
+  if (Status s = up.bind(1, worker).bind(2, now).bind(3, id).bind(4, executor).run(); !s.ok())
+    return s;
   auto job = load_job(db, id);
   if (!job.ok()) return job.status();
   if (Status s = tx.commit(); !s.ok()) return s;
@@ -308,6 +313,21 @@ Status JobStore::update_progress(const std::string& id, const std::string& worke
                             ", not running under " + worker);
   }
   return tx.commit();
+}
+
+Status JobStore::set_slurm_job_id(const std::string& id, const std::string& worker,
+                                  const std::string& slurm_job_id) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Stmt up(db,
+               "UPDATE jobs SET slurm_job_id = ?1, error = NULL, updated_at = ?2 "
+               "WHERE id = ?3 AND state = 'running' AND owner = ?4");
+  up.bind(1, slurm_job_id).bind(2, format_utc(env_->now())).bind(3, id).bind(4, worker);
+  if (Status s = up.run(); !s.ok()) return s;
+  if (sqlite3_changes(db) == 0)
+    return Status::conflict("job " + id + " is not running under " + worker);
+  return {};
 }
 
 Result<std::map<JobState, std::int64_t>> JobStore::count_by_state() {

@@ -119,6 +119,10 @@ Result<Job> JobStore::fail(const std::string& id, const std::string& worker,
 Result<Job> JobStore::release(const std::string& id, const std::string& worker) {
   return set_state(id, JobState::kQueued, worker);
 }
+Result<Job> JobStore::release_with_error(const std::string& id, const std::string& worker,
+                                         const std::string& error) {
+  return set_state(id, JobState::kQueued, worker, error);
+}
 
 Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
   auto lease = pool_->acquire();
@@ -184,14 +188,17 @@ Result<std::vector<CheckpointRecord>> JobStore::list_checkpoints(const std::stri
   return std::move(job->checkpoints);
 }
 
-Result<std::vector<std::string>> JobStore::requeue_orphans() {
+Result<std::vector<std::string>> JobStore::requeue_orphans(const std::string& keep_owner) {
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
   std::vector<std::string> ids;
-  sql::Stmt q(db, "SELECT id FROM jobs WHERE state = 'running' ORDER BY seq");
+  sql::Stmt q(db,
+              "SELECT id FROM jobs WHERE state = 'running' AND COALESCE(owner, '') != ?1 "
+              "ORDER BY seq");
+  q.bind(1, keep_owner);
   for (;;) {
     Result<bool> row = q.step();
     if (!row.ok()) return row.status();
@@ -200,8 +207,9 @@ Result<std::vector<std::string>> JobStore::requeue_orphans() {
   }
   sql::Stmt up(db,
                "UPDATE jobs SET state = 'queued', owner = NULL, updated_at = ?1 "
-               "WHERE state = 'running'");
-  if (Status s = up.bind(1, format_utc(env_->now())).run(); !s.ok()) return s;
+               "WHERE state = 'running' AND COALESCE(owner, '') != ?2");
+  if (Status s = up.bind(1, format_utc(env_->now())).bind(2, keep_owner).run(); !s.ok())
+    return s;
   if (Status s = tx.commit(); !s.ok()) return s;
   return ids;
 }

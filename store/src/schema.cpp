@@ -75,13 +75,20 @@ CREATE TABLE sweep_points (
 CREATE INDEX jobs_by_spec_hash ON jobs (spec_hash, seq);
 )sql";
 
+// Version 2 -> 3: which executor ran a job, and its Slurm job id (issue 8). NULL for jobs
+// never claimed and, for slurm_job_id, for jobs the local executor ran.
+const char* const kV2ToV3 = R"sql(
+ALTER TABLE jobs ADD COLUMN executor TEXT;
+ALTER TABLE jobs ADD COLUMN slurm_job_id TEXT;
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
 
 // Append a migration here (and raise JobStore::kSchemaVersion) to change the schema.
-const Migration kMigrations[] = {{2, kV1ToV2}};
+const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}};
 
 Status set_version(sqlite3* db, int version) {
   sql::Stmt up(db, "UPDATE schema_version SET version = ?1");

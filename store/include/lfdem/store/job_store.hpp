@@ -69,6 +69,8 @@ struct Job {
   int attempts = 0;                         // claims so far
   std::optional<std::string> error;         // why it failed (set by fail())
   std::optional<std::string> owner;         // worker id while running
+  std::optional<std::string> executor;      // "local" or "slurm": who ran the latest claim
+  std::optional<std::string> slurm_job_id;  // the latest sbatch's job id (slurm executor)
   std::vector<CheckpointRecord> checkpoints;  // oldest (lowest strain) first
 };
 
@@ -111,7 +113,7 @@ class JobStore {
   JobStore(const JobStore&) = delete;
   JobStore& operator=(const JobStore&) = delete;
 
-  static constexpr int kSchemaVersion = 2;  // 2: sweeps and sweep_points
+  static constexpr int kSchemaVersion = 3;  // 2: sweeps; 3: executor, slurm_job_id
 
   // Inserts a queued job. With an idempotency key already in use, returns the existing job
   // (created = false) when its spec_hash equals this spec's, kConflict otherwise.
@@ -122,7 +124,18 @@ class JobStore {
   // Atomically takes the best queued job (highest priority, then oldest): state -> running,
   // owner = worker, attempts + 1, started_at set on the first claim, progress.strain reset to
   // the newest recorded checkpoint's strain (0 without one). std::nullopt when none is queued.
-  Result<std::optional<Job>> claim_next(const std::string& worker);
+  // `executor` is recorded on the job (and slurm_job_id cleared: a new claim, a new sbatch).
+  Result<std::optional<Job>> claim_next(const std::string& worker,
+                                        const std::string& executor = "local");
+
+  // The Slurm job id of the running job's current claim, stored as soon as sbatch returns it;
+  // clears the job's error (an earlier sbatch failure). kConflict unless running under worker.
+  Status set_slurm_job_id(const std::string& id, const std::string& worker,
+                          const std::string& slurm_job_id);
+  // running (under worker) -> queued, keeping `error` on the job: a submission that failed
+  // and will be retried (sbatch refused it, the controller was down).
+  Result<Job> release_with_error(const std::string& id, const std::string& worker,
+                                 const std::string& error);
 
   // Only while the job is running under `worker`; otherwise kConflict and nothing changes
   // (a late update from a worker that lost the job, or on a closed job, is dropped).
@@ -157,7 +170,8 @@ class JobStore {
   // Jobs a dead process left running go back to queued (owner cleared) so that a worker
   // resumes them from their last checkpoint. Call once at daemon start, before any worker
   // claims. Returns the ids requeued.
-  Result<std::vector<std::string>> requeue_orphans();
+  // Jobs whose owner is `keep_owner` are left alone (the slurm executor adopts its own).
+  Result<std::vector<std::string>> requeue_orphans(const std::string& keep_owner = "");
 
   // failed -> queued, a user's retry of a failed job: clears error,
   // owner and finished_at; a worker resumes it from its newest good checkpoint, if any.

@@ -1,0 +1,128 @@
+// spec.json, status.json and the directory scan of checkpoints (worker_files.hpp).
+#include "lfdem/store/worker_files.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include <nlohmann/json.hpp>
+
+#include "lfdem/store/checksum.hpp"
+
+namespace lfdem::store {
+
+const std::vector<std::string>& worker_states() {
+  static const std::vector<std::string> kStates = {"running", "completed", "failed",
+                                                   "checkpointed"};
+  return kStates;
+}
+
+Status write_job_spec(Env& env, const std::string& job_dir, const std::string& spec) {
+  if (Status s = env.create_dirs(job_dir); !s.ok()) return s;
+  return env.write_file_atomic(join_path(job_dir, kSpecFileName), spec);
+}
+
+Result<std::string> read_job_spec(Env& env, const std::string& job_dir) {
+  return env.read_file(join_path(job_dir, kSpecFileName));
+}
+
+Status write_worker_status(Env& env, const std::string& job_dir, WorkerStatus st) {
+  st.updated_at = format_utc(env.now());
+  nlohmann::json j = {{"state", st.state},
+                      {"reason", st.reason},
+                      {"strain", st.strain},
+                      {"target_strain", st.target_strain},
+                      {"eta_r", st.eta_r ? nlohmann::json(*st.eta_r) : nlohmann::json()},
+                      {"wall_seconds", st.wall_seconds},
+                      {"steps_per_second", st.steps_per_second},
+                      {"rows", st.rows},
+                      {"checkpoint", st.checkpoint},
+                      {"slurm_job_id", st.slurm_job_id},
+                      {"restart_count", st.restart_count},
+                      {"pid", st.pid},
+                      {"host", st.host},
+                      {"updated_at", st.updated_at}};
+  return env.write_file_atomic(join_path(job_dir, kStatusFileName), j.dump() + "\n");
+}
+
+Result<WorkerStatus> read_worker_status(Env& env, const std::string& job_dir) {
+  const std::string path = join_path(job_dir, kStatusFileName);
+  if (!env.file_exists(path)) return Status::not_found(path + " does not exist");
+  auto text = env.read_file(path);
+  if (!text.ok()) return text.status();
+  const nlohmann::json j = nlohmann::json::parse(text.value(), nullptr, false);
+  if (!j.is_object()) return Status::corruption(path + ": not a JSON object");
+  WorkerStatus st;
+  std::string field;
+  try {
+    field = "state";
+    st.state = j.at("state").get<std::string>();
+    bool known = false;
+    for (const auto& s : worker_states()) known = known || s == st.state;
+    if (!known) return Status::corruption(path + ": state: unknown value '" + st.state + "'");
+    field = "reason";
+    st.reason = j.at("reason").get<std::string>();
+    field = "strain";
+    st.strain = j.at("strain").get<double>();
+    field = "target_strain";
+    st.target_strain = j.at("target_strain").get<double>();
+    field = "eta_r";
+    if (!j.at("eta_r").is_null()) st.eta_r = j.at("eta_r").get<double>();
+    field = "wall_seconds";
+    st.wall_seconds = j.at("wall_seconds").get<double>();
+    field = "steps_per_second";
+    st.steps_per_second = j.at("steps_per_second").get<double>();
+    field = "rows";
+    st.rows = j.at("rows").get<std::uint64_t>();
+    field = "checkpoint";
+    st.checkpoint = j.at("checkpoint").get<std::string>();
+    field = "slurm_job_id";
+    st.slurm_job_id = j.at("slurm_job_id").get<std::string>();
+    field = "restart_count";
+    st.restart_count = j.at("restart_count").get<int>();
+    field = "pid";
+    st.pid = j.at("pid").get<long>();
+    field = "host";
+    st.host = j.at("host").get<std::string>();
+    field = "updated_at";
+    st.updated_at = j.at("updated_at").get<std::string>();
+  } catch (const std::exception& e) {
+    return Status::corruption(path + ": " + field + ": " + e.what());
+  }
+  return st;
+}
+
+Status remove_worker_status(Env& env, const std::string& job_dir) {
+  return env.remove_file(join_path(job_dir, kStatusFileName));
+}
+
+Result<std::vector<CheckpointRecord>> scan_checkpoints(Env& env, const std::string& job_dir,
+                                                       const std::string& job_id) {
+  std::vector<CheckpointRecord> out;
+  if (!env.file_exists(job_dir)) return out;
+  auto names = env.list_dir(job_dir);
+  if (!names.ok()) return names.status();
+  for (const std::string& name : names.value()) {
+    // ckpt-<strain %010.4f>.h5 exactly; "ckpt-....h5.tmp" and the like are not committed.
+    if (name.size() < 9 || name.rfind("ckpt-", 0) != 0 ||
+        name.compare(name.size() - 3, 3, ".h5") != 0)
+      continue;
+    const std::string number = name.substr(5, name.size() - 8);
+    char* end = nullptr;
+    const double strain = std::strtod(number.c_str(), &end);
+    if (number.empty() || end != number.c_str() + number.size()) continue;
+    auto bytes = env.read_file(join_path(job_dir, name));
+    if (!bytes.ok()) return bytes.status();
+    CheckpointRecord rec;
+    rec.job_id = job_id;
+    rec.strain = strain;
+    rec.file = name;
+    rec.bytes = bytes->size();
+    rec.checksum = fnv1a64_hex(bytes.value());
+    out.push_back(std::move(rec));
+  }
+  std::sort(out.begin(), out.end(),
+            [](const CheckpointRecord& a, const CheckpointRecord& b) { return a.strain < b.strain; });
+  return out;
+}
+
+}  // namespace lfdem::store
