@@ -44,6 +44,7 @@ add_library(lfdem_server_lib STATIC
   src/job_documents.cpp
   src/job_runner.cpp
   src/job_service.cpp
+  src/local_executor.cpp
   src/metrics.cpp
   src/openapi.cpp
   src/options.cpp
@@ -51,6 +52,8 @@ add_library(lfdem_server_lib STATIC
   src/result_quantities.cpp
   src/routes.cpp
   src/service_routes.cpp
+  src/slurm_commands.cpp
+  src/slurm_executor.cpp
   src/spec_bridge.cpp
   src/sweep_grid.cpp
   src/sweep_jamming.cpp

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "lfdem/server/control_board.hpp"
+#include "lfdem/server/executor.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
 #include "lfdem/server/routes.hpp"
@@ -25,6 +26,21 @@
 namespace lfdem::server {
 
 std::string code_version() { return LFDEM_VERSION; }
+
+namespace {
+// The lfdem binary next to this lfdemd (both land in the build directory and in bin/), else
+// "lfdem" for PATH.
+std::string default_worker_command() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n > 0) {
+    std::string self(buf, static_cast<std::size_t>(n));
+    const std::string candidate = self.substr(0, self.rfind('/') + 1) + "lfdem";
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "lfdem";
+}
+}  // namespace
 
 Daemon::Daemon(ServerOptions options, LogFn log)
     : options_(std::move(options)), log_(std::move(log)) {}
@@ -61,10 +77,6 @@ Outcome<std::unique_ptr<Daemon>> Daemon::create(const ServerOptions& options, Lo
 }
 
 Done Daemon::start() {
-  auto orphans = store_->requeue_orphans();
-  if (!orphans.ok()) return Problem::internal("requeue: " + orphans.status().to_string());
-  for (const auto& id : orphans.value()) log_("requeued job " + id + " left running");
-
   RunnerContext ctx;
   ctx.store = store_.get();
   ctx.env = env_;
@@ -74,7 +86,16 @@ Done Daemon::start() {
   ctx.progress_interval_s = options_.progress_interval_s;
   ctx.code_version = code_version();
   ctx.log = log_;
-  workers_ = std::make_unique<WorkerPool>(ctx, options_.workers);
+  if (options_.executor == "slurm") {
+    SlurmOptions so = options_.slurm;
+    if (so.worker_command.empty()) so.worker_command = default_worker_command();
+    executor_ = make_slurm_executor(ctx, so);
+  } else {
+    executor_ = make_local_executor(ctx, options_.workers);
+  }
+  // Recovery (requeue or adoption) before anything is served; a Slurm that cannot be reached
+  // is one clear error here, not a hang.
+  if (Done d = executor_->start(); !d.ok()) return d;
 
   http_ = std::make_unique<httplib::Server>();
   const int threads = options_.http_threads;
@@ -89,7 +110,7 @@ Done Daemon::start() {
   rc.token = token_;
   rc.max_watchers = options_.max_watchers;
   rc.event_interval_s = options_.event_interval_s;
-  rc.workers = options_.workers;
+  rc.workers = executor_->capacity();
   rc.version = code_version();
   install_routes(*http_, *service_, *board_, *counters_, rc);
 
@@ -102,7 +123,6 @@ Done Daemon::start() {
                                std::to_string(options_.port));
     port_ = options_.port;
   }
-  workers_->start();
   http_thread_ = std::thread([this] { http_->listen_after_bind(); });
   if (!options_.port_file.empty()) {
     // Written after binding, renamed into place so a reader never sees a partial number.
@@ -111,7 +131,8 @@ Done Daemon::start() {
     std::rename(tmp.c_str(), options_.port_file.c_str());
   }
   log_("lfdemd " + code_version() + " listening on " + options_.host + ":" +
-       std::to_string(port_) + " with " + std::to_string(options_.workers) + " worker(s), data " +
+       std::to_string(port_) + " with " + std::to_string(executor_->capacity()) + " " + executor_->name() +
+       " worker(s), data " +
        options_.data_dir + (token_.empty() ? "" : ", token required for mutating routes"));
   return done();
 }
@@ -120,7 +141,7 @@ void Daemon::stop() {
   if (stopped_) return;
   stopped_ = true;
   // Workers first: they checkpoint and requeue their jobs while /healthz still answers.
-  if (workers_) workers_->stop_and_join();
+  if (executor_) executor_->stop();
   if (board_) board_->stop();
   if (http_) http_->stop();
   if (http_thread_.joinable()) http_thread_.join();

@@ -101,6 +101,8 @@ json JobService::job_document(const store::Job& job) const {
   doc["updated_at"] = job.updated_at;
   doc["finished_at"] = optional_string(job.finished_at);
   doc["attempts"] = job.attempts;
+  doc["executor"] = optional_string(job.executor);
+  doc["slurm_job_id"] = optional_string(job.slurm_job_id);
   doc["checkpoints"] = std::move(checkpoints);
   doc["error"] = optional_string(job.error);
   doc["links"] = json{{"self", self},

@@ -46,6 +46,10 @@ std::string render_metrics(const Counters& c, const std::map<std::string, std::i
       {"lfdem_checkpoints_skipped_total", "Checkpoints that failed validation on resume.",
        c.checkpoints_skipped.load()},
       {"lfdem_resumes_total", "Runs continued from a checkpoint.", c.resumes.load()},
+      {"lfdem_slurm_squeue_calls_total", "squeue calls of the slurm executor.",
+       c.slurm_squeue_calls.load()},
+      {"lfdem_slurm_sbatch_calls_total", "sbatch calls of the slurm executor.",
+       c.slurm_sbatch_calls.load()},
       {"lfdem_sse_refused_total", "/events requests refused for lack of a watcher slot.",
        c.watchers_refused.load()},
   };

@@ -39,6 +39,9 @@ std::string usage_text() {
          "              [--allow-remote] [--http-threads N] [--max-watchers N]\n"
          "              [--max-body-bytes B] [--read-timeout S] [--write-timeout S]\n"
          "              [--progress-interval S] [--port-file F]\n"
+         "              [--executor local|slurm] [--slurm-partition P] [--slurm-max-jobs K]\n"
+         "              [--slurm-sbatch-args \"...\"] [--slurm-poll-seconds S]\n"
+         "              [--slurm-worker LFDEM] [--slurm-max-resubmits N]\n"
          "defaults: --data-dir ./lfdem-data --listen 127.0.0.1:8080 --workers <cores>\n"
          "A non-loopback --listen address is refused unless --allow-remote is given.\n";
 }
@@ -139,6 +142,26 @@ ParseOutcome parse_flags(const std::vector<std::string>& args) {
         return fail("--progress-interval needs seconds >= 0");
     } else if (a == "--port-file") {
       if (!value(o.port_file)) return fail("--port-file needs a path");
+    } else if (a == "--executor") {
+      if (!value(o.executor) || (o.executor != "local" && o.executor != "slurm"))
+        return fail("--executor needs local or slurm");
+    } else if (a == "--slurm-partition") {
+      if (!value(o.slurm.partition) || o.slurm.partition.empty())
+        return fail("--slurm-partition needs a partition name");
+    } else if (a == "--slurm-max-jobs") {
+      if (!value(v) || !parse_int(v, o.slurm.max_jobs) || o.slurm.max_jobs < 1)
+        return fail("--slurm-max-jobs needs an integer >= 1");
+    } else if (a == "--slurm-sbatch-args") {
+      if (!value(o.slurm.sbatch_args)) return fail("--slurm-sbatch-args needs a value");
+    } else if (a == "--slurm-poll-seconds") {
+      if (!value(v) || !parse_double(v, o.slurm.poll_seconds) || !(o.slurm.poll_seconds >= 0.2))
+        return fail("--slurm-poll-seconds needs seconds >= 0.2");
+    } else if (a == "--slurm-worker") {
+      if (!value(o.slurm.worker_command) || o.slurm.worker_command.empty())
+        return fail("--slurm-worker needs the path of the lfdem binary");
+    } else if (a == "--slurm-max-resubmits") {
+      if (!value(v) || !parse_int(v, o.slurm.max_lost) || o.slurm.max_lost < 0)
+        return fail("--slurm-max-resubmits needs an integer >= 0");
     } else {
       return fail("unknown argument " + a);
     }

@@ -31,7 +31,7 @@ namespace lfdem::server {
 
 class ControlBoard;
 class JobService;
-class WorkerPool;
+class Executor;
 struct Counters;
 
 using LogFn = std::function<void(const std::string&)>;
@@ -60,7 +60,7 @@ class Daemon {
   std::unique_ptr<ControlBoard> board_;
   std::unique_ptr<Counters> counters_;
   std::unique_ptr<JobService> service_;
-  std::unique_ptr<WorkerPool> workers_;
+  std::unique_ptr<Executor> executor_;
   std::unique_ptr<httplib::Server> http_;
   std::thread http_thread_;
   int port_ = 0;

@@ -17,6 +17,8 @@ struct Counters {
   std::atomic<std::uint64_t> checkpoints_written{0};
   std::atomic<std::uint64_t> checkpoints_skipped{0};  // failed validation on resume
   std::atomic<std::uint64_t> resumes{0};              // runs continued from a checkpoint
+  std::atomic<std::uint64_t> slurm_squeue_calls{0};   // slurm executor: one per poll
+  std::atomic<std::uint64_t> slurm_sbatch_calls{0};   // submissions tried (failed ones too)
   std::atomic<int> watchers{0};                       // open /events streams
   std::atomic<std::uint64_t> watchers_refused{0};
 };

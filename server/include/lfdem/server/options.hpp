@@ -9,6 +9,17 @@
 
 namespace lfdem::server {
 
+// --executor slurm (executor.hpp, slurm_executor.cpp).
+struct SlurmOptions {
+  std::string partition;            // --slurm-partition; empty: the cluster's default
+  int max_jobs = 100;               // --slurm-max-jobs: Slurm jobs in flight at once
+  std::string sbatch_args;          // --slurm-sbatch-args, split on white space, after ours
+  double poll_seconds = 10;         // --slurm-poll-seconds: one squeue per interval
+  std::string worker_command;       // --slurm-worker: the lfdem binary; default next to lfdemd
+  int max_lost = 3;                 // resubmissions of a job Slurm lost, then failed
+  double command_timeout_s = 30;    // sbatch/squeue/scancel taking longer count as failed
+};
+
 struct ServerOptions {
   std::string data_dir = "./lfdem-data";  // jobs.db, per-job HDF5 files
   std::string host = "127.0.0.1";         // bind address
@@ -24,6 +35,8 @@ struct ServerOptions {
   double progress_interval_s = 0.5;       // minimum wall time between progress writes
   double event_interval_s = 0.5;          // SSE progress period
   std::string port_file;                  // if set, the bound port is written here (tests)
+  std::string executor = "local";         // --executor: one of executor_names()
+  SlurmOptions slurm;                     // used with --executor slurm
 };
 
 struct ParseOutcome {
