@@ -10,6 +10,10 @@ set -euo pipefail
 DIR="${1:?usage: start-slurm.sh DIR [CTLD_PORT] [SLURMD_PORT]}"
 CTLD_PORT="${2:-16817}"
 SLURMD_PORT="${3:-16818}"
+if [ "$(id -u)" -ne 0 ]; then
+  echo "start-slurm: must run as root (munged and slurmd of the test cluster run as root)" >&2
+  exit 77
+fi
 for tool in slurmctld slurmd munged sbatch squeue; do
   if ! command -v "$tool" >/dev/null 2>&1 && [ ! -x "/usr/sbin/$tool" ]; then
     echo "start-slurm: $tool is not installed (Debian packages slurm-wlm and munge)" >&2

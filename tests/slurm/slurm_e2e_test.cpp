@@ -1,0 +1,300 @@
+// End-to-end tests of lfdemd --executor slurm on a real one-node Slurm (slurm_cluster.hpp):
+// the real daemon, sbatch, squeue, scontrol, scancel, and `lfdem worker` run by slurmd.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "harness.hpp"
+#include "slurm_cluster.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+std::vector<std::string> slurm_flags(std::vector<std::string> more = {}) {
+  std::vector<std::string> f = {"--executor", "slurm", "--slurm-poll-seconds", "0.5",
+                                "--slurm-worker", LFDEM_PATH};
+  f.insert(f.end(), more.begin(), more.end());
+  return f;
+}
+
+std::string sid_of(const json& job) {
+  return job.contains("slurm_job_id") && job["slurm_job_id"].is_string()
+             ? job["slurm_job_id"].get<std::string>()
+             : std::string();
+}
+
+std::string slurm_state(const std::string& sid) {
+  std::string s = shell("squeue --noheader --states=all --format=%T --jobs=" + sid).out;
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+// Waits until Slurm runs the job's current Slurm job (and the worker has a checkpoint).
+json wait_running_in_slurm(Http& http, const std::string& id, std::chrono::seconds timeout,
+                           std::size_t checkpoints = 1) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  json doc;
+  while (std::chrono::steady_clock::now() < deadline) {
+    doc = http.get("/v1/jobs/" + id).json();
+    const std::string sid = sid_of(doc);
+    if (!sid.empty() && doc["state"] == "running" && slurm_state(sid) == "RUNNING" &&
+        doc["checkpoints"].size() >= checkpoints)
+      return doc;
+    if (is_terminal(doc)) return doc;
+    std::this_thread::sleep_for(200ms);
+  }
+  return doc;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+TEST(SlurmE2E, JobCompletesWithTheLocalExecutorsSeries) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  const json spec = small_spec(0.2, 0.05);
+  DaemonProcess slurm(dir.file("slurm"), slurm_flags());
+  ASSERT_TRUE(slurm.start()) << slurm.log();
+  DaemonProcess local(dir.file("local"));
+  ASSERT_TRUE(local.start()) << local.log();
+  Http hs(slurm.port()), hl(local.port());
+  const std::string js = submit(hs, spec), jl = submit(hl, spec);
+  ASSERT_FALSE(js.empty());
+  ASSERT_FALSE(jl.empty());
+  json ds = wait_for_job(hs, js, is_terminal, 120s, 200ms);
+  json dl = wait_for_job(hl, jl, is_terminal, 120s, 200ms);
+  ASSERT_EQ(ds["state"], "completed") << ds.dump() << slurm.log();
+  ASSERT_EQ(dl["state"], "completed") << dl.dump();
+  EXPECT_EQ(ds["executor"], "slurm");
+  EXPECT_EQ(dl["executor"], "local");
+  EXPECT_TRUE(dl["slurm_job_id"].is_null());
+  const std::string sid = sid_of(ds);
+  ASSERT_FALSE(sid.empty());
+  EXPECT_EQ(slurm_state(sid), "COMPLETED");
+  EXPECT_EQ(ds["checkpoints"].size(), dl["checkpoints"].size());
+  EXPECT_DOUBLE_EQ(ds["progress"]["strain"].get<double>(), 0.2);
+  const auto rs = rows_of(hs.get("/v1/jobs/" + js + "/timeseries").json());
+  const auto rl = rows_of(hl.get("/v1/jobs/" + jl + "/timeseries").json());
+  ASSERT_EQ(rs.size(), 21u);
+  EXPECT_EQ(max_relative_difference(rs, rl), 0.0);
+  std::printf("[figure] slurm job completed in %.1f s\n", seconds_since(t0));
+}
+
+TEST(SlurmE2E, ScontrolRequeueResumesFromTheCheckpoint) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  const json spec = small_spec(0.5, 0.05);
+  DaemonProcess d(dir.file("data"), slurm_flags());
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, spec);
+  json doc = wait_running_in_slurm(http, id, 120s, 2);
+  const std::string sid = sid_of(doc);
+  ASSERT_EQ(doc["state"], "running") << doc.dump() << d.log();
+  ASSERT_LT(doc["progress"]["strain"].get<double>(), 0.5);
+  ASSERT_EQ(shell("scontrol requeue " + sid).status, 0);
+  // Slurm holds a requeued job (BeginTime) for about two minutes; release it now.
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  while (std::chrono::steady_clock::now() < deadline && slurm_state(sid) != "RUNNING" &&
+         !is_terminal(http.get("/v1/jobs/" + id).json())) {
+    shell("scontrol update JobId=" + sid + " StartTime=now");
+    std::this_thread::sleep_for(500ms);
+  }
+  doc = wait_for_job(http, id, is_terminal, 180s, 200ms);
+  ASSERT_EQ(doc["state"], "completed") << doc.dump() << d.log();
+  EXPECT_EQ(sid_of(doc), sid);  // the same Slurm job, restarted by Slurm, not a new sbatch
+  const std::string out = read_text(dir.file("data") + "/jobs/" + id + "/slurm-" + sid + ".out");
+  EXPECT_NE(out.find("stopped by SIGTERM"), std::string::npos) << out;
+  EXPECT_NE(out.find("resumed from ckpt-"), std::string::npos) << out;
+  const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
+  const auto direct = run_engine_directly(spec);
+  ASSERT_EQ(rows.size(), direct.size());
+  EXPECT_LE(max_relative_difference(rows, direct), 1e-10);
+  std::printf("[figure] requeue case took %.1f s\n", seconds_since(t0));
+}
+
+TEST(SlurmE2E, ScancelFromOutsideCancelsTheJobWithTheReason) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), slurm_flags());
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, small_spec(5.0, 0.05));
+  json doc = wait_running_in_slurm(http, id, 120s);
+  ASSERT_EQ(doc["state"], "running") << doc.dump();
+  ASSERT_EQ(shell("scancel " + sid_of(doc)).status, 0);
+  doc = wait_for_job(http, id, is_terminal, 60s, 200ms);
+  EXPECT_EQ(doc["state"], "cancelled") << doc.dump();
+  ASSERT_TRUE(doc["error"].is_string()) << doc.dump();
+  EXPECT_NE(doc["error"].get<std::string>().find("scancel"), std::string::npos);
+  EXPECT_NE(doc["error"].get<std::string>().find(sid_of(doc)), std::string::npos);
+  std::printf("[figure] scancel case took %.1f s\n", seconds_since(t0));
+}
+
+TEST(SlurmE2E, ApiPauseCheckpointsAndResumeSubmitsAgain) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  TempDir dir;
+  const json spec = small_spec(0.4, 0.05);
+  DaemonProcess d(dir.file("data"), slurm_flags());
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, spec);
+  json doc = wait_running_in_slurm(http, id, 120s);
+  ASSERT_EQ(doc["state"], "running") << doc.dump();
+  const std::string first = sid_of(doc);
+  ASSERT_EQ(http.post_json("/v1/jobs/" + id + "/pause", json::object()).status, 200);
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         (slurm_state(first) == "RUNNING" || slurm_state(first) == "COMPLETING"))
+    std::this_thread::sleep_for(200ms);
+  EXPECT_NE(slurm_state(first), "RUNNING");
+  ASSERT_EQ(http.post_json("/v1/jobs/" + id + "/resume", json::object()).status, 200);
+  doc = wait_for_job(http, id, is_terminal, 120s, 200ms);
+  ASSERT_EQ(doc["state"], "completed") << doc.dump() << d.log();
+  EXPECT_NE(sid_of(doc), first);  // resume is a new sbatch
+  const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
+  EXPECT_LE(max_relative_difference(rows, run_engine_directly(spec)), 1e-10);
+}
+
+TEST(SlurmE2E, Kill9OfTheDaemonThenRestartAdoptsBothJobs) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  const std::string data = dir.file("data");
+  const json a = small_spec(0.4, 0.05, 60, 3), b = small_spec(0.4, 0.05, 60, 4);
+  std::string ja, jb;
+  {
+    DaemonProcess d(data, slurm_flags());
+    ASSERT_TRUE(d.start()) << d.log();
+    Http http(d.port());
+    ja = submit(http, a);
+    jb = submit(http, b);
+    ASSERT_EQ(wait_running_in_slurm(http, ja, 120s)["state"], "running");
+    ASSERT_EQ(wait_running_in_slurm(http, jb, 120s)["state"], "running");
+    d.kill9();
+  }
+  DaemonProcess d(data, slurm_flags());
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const json da = wait_for_job(http, ja, is_terminal, 180s, 200ms);
+  const json db = wait_for_job(http, jb, is_terminal, 180s, 200ms);
+  ASSERT_EQ(da["state"], "completed") << da.dump() << d.log();
+  ASSERT_EQ(db["state"], "completed") << db.dump() << d.log();
+  EXPECT_EQ(da["attempts"], 1);
+  EXPECT_EQ(db["attempts"], 1);
+  // Slurm's job list: exactly one Slurm job per lfdemd job, none started twice.
+  std::map<std::string, int> per_job;
+  std::istringstream list(shell("squeue --noheader --states=all --format=%j").out);
+  for (std::string name; std::getline(list, name);) per_job[name]++;
+  EXPECT_EQ(per_job["lfdem-" + ja + "-1"], 1);
+  EXPECT_EQ(per_job["lfdem-" + jb + "-1"], 1);
+  EXPECT_EQ(per_job.size(), 2u);
+  EXPECT_LE(max_relative_difference(rows_of(http.get("/v1/jobs/" + ja + "/timeseries").json()),
+                                    run_engine_directly(a)),
+            1e-10);
+  std::printf("[figure] kill -9 and adoption case took %.1f s\n", seconds_since(t0));
+}
+
+TEST(SlurmE2E, SbatchFailureKeepsTheJobQueuedUntilTheCauseIsGone) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), slurm_flags({"--slurm-partition", "later"}));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, small_spec(0.1, 0.05));
+  json doc = wait_for_job(
+      http, id, [](const json& j) { return j["error"].is_string(); }, 30s, 100ms);
+  ASSERT_TRUE(doc["error"].is_string()) << doc.dump();
+  EXPECT_EQ(doc["state"], "queued");
+  EXPECT_NE(doc["error"].get<std::string>().find("sbatch failed"), std::string::npos);
+  EXPECT_NE(doc["error"].get<std::string>().find("partition"), std::string::npos) << doc.dump();
+  // Retried with backoff: between tries it is queued (running only while sbatch runs), never
+  // failed, and the error stays on it.
+  for (int i = 0; i < 20; ++i) {
+    const json now = http.get("/v1/jobs/" + id).json();
+    EXPECT_TRUE(now["state"] == "queued" || now["state"] == "running") << now.dump();
+    EXPECT_TRUE(now["error"].is_string()) << now.dump();
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_EQ(shell("scontrol create PartitionName=later Nodes=ALL State=UP").status, 0);
+  doc = wait_for_job(http, id, is_terminal, 120s, 200ms);
+  EXPECT_EQ(doc["state"], "completed") << doc.dump() << d.log();
+  EXPECT_TRUE(doc["error"].is_null());
+  std::printf("[figure] sbatch failure case took %.1f s\n", seconds_since(t0));
+}
+
+TEST(SlurmE2E, ASweepCompletes) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), slurm_flags());
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json body = {{"name", "s"}, {"base", small_spec(0.1, 0.05)},
+               {"axes", {{"control.stress", {0.5, 2.0}}}}};
+  HttpReply r = http.post_json("/v1/sweeps", body);
+  ASSERT_EQ(r.status, 202) << r.body;
+  const std::string sweep = r.json()["id"];
+  json s;
+  for (int i = 0; i < 600; ++i) {
+    s = http.get("/v1/sweeps/" + sweep).json();
+    if (s["state"] == "completed" || s["state"] == "failed") break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_EQ(s["state"], "completed") << s.dump();
+  for (const auto& p : s["points"]) {
+    const json job = http.get("/v1/jobs/" + p["job_id"].get<std::string>()).json();
+    EXPECT_EQ(job["executor"], "slurm");
+    EXPECT_FALSE(sid_of(job).empty());
+  }
+}
+
+TEST(SlurmE2E, StartupErrorsAreOneClearLine) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  TempDir dir;
+  // No sbatch on PATH.
+  ShellResult r = shell("env PATH=/nonexistent '" + std::string(LFDEMD_PATH) + "' --data-dir '" +
+                        dir.file("a") + "' --listen 127.0.0.1:0 --executor slurm");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("sbatch is not on PATH"), std::string::npos) << r.out;
+  // A controller that does not answer (a port nobody listens on).
+  const std::string conf = dir.file("dead.conf");
+  shell("sed 's/^SlurmctldPort=.*/SlurmctldPort=16899/' \"$SLURM_CONF\" > '" + conf + "'");
+  const auto t0 = std::chrono::steady_clock::now();
+  r = shell("env SLURM_CONF='" + conf + "' '" + std::string(LFDEMD_PATH) + "' --data-dir '" +
+            dir.file("b") + "' --listen 127.0.0.1:0 --executor slurm");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("cannot reach the Slurm controller"), std::string::npos) << r.out;
+  EXPECT_LT(seconds_since(t0), 60.0);
+}
+
+}  // namespace
+}  // namespace lfdem::testing
