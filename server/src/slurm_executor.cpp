@@ -331,7 +331,7 @@ bool SlurmExecutor::submit(const store::Job& job) {
   } else {
     std::vector<std::string> argv = {"sbatch", "--parsable", "--requeue", "--signal=B:USR1@120",
                                      "--job-name=" + slurm_job_name(job.id, job.attempts),
-                                     "--output=" + store::join_path(dir, "slurm-%j.out"),
+                                     "--output=" + store::join_path(dir, "slurm-%j.out"), "--open-mode=append",
                                      "--chdir=" + dir};
     if (!o_.partition.empty()) argv.push_back("--partition=" + o_.partition);
     for (auto& w : split_words(o_.sbatch_args)) argv.push_back(w);

@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -248,6 +249,34 @@ TEST(SlurmE2E, SbatchFailureKeepsTheJobQueuedUntilTheCauseIsGone) {
   EXPECT_EQ(doc["state"], "completed") << doc.dump() << d.log();
   EXPECT_TRUE(doc["error"].is_null());
   std::printf("[figure] sbatch failure case took %.1f s\n", seconds_since(t0));
+}
+
+TEST(SlurmE2E, TimeLimitSignalCheckpointsRequeuesAndCompletes) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  const json spec = small_spec(1.5, 0.05);
+  // One minute of time limit, USR1 40 s before it (Slurm may send it up to a minute early):
+  // every Slurm job is stopped by the signal before the run can end.
+  DaemonProcess d(dir.file("data"), slurm_flags({"--slurm-sbatch-args", "--time=1 --signal=B:USR1@45"}));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, spec);
+  const json doc = wait_for_job(http, id, is_terminal, 300s, 500ms);
+  ASSERT_EQ(doc["state"], "completed") << doc.dump() << d.log();
+  EXPECT_GE(doc["attempts"].get<int>(), 2) << doc.dump();
+  const std::string jobdir = dir.file("data") + "/jobs/" + id;
+  std::string outs;
+  for (const auto& e : std::filesystem::directory_iterator(jobdir))
+    if (e.path().filename().string().rfind("slurm-", 0) == 0 && e.path().extension() == ".out")
+      outs += read_text(e.path().string());
+  EXPECT_NE(outs.find("stopped by SIGUSR1"), std::string::npos) << outs;
+  EXPECT_NE(outs.find("resumed from ckpt-"), std::string::npos) << outs;
+  const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
+  EXPECT_LE(max_relative_difference(rows, run_engine_directly(spec)), 1e-10);
+  std::printf("[figure] time-limit case took %.1f s over %d Slurm jobs\n", seconds_since(t0),
+              doc["attempts"].get<int>());
 }
 
 TEST(SlurmE2E, ASweepCompletes) {
