@@ -11,3 +11,7 @@ add_dependencies(slurm_e2e_tests lfdemd lfdem)
 gtest_discover_tests(slurm_e2e_tests DISCOVERY_TIMEOUT 30
                      PROPERTIES LABELS slurm TIMEOUT 400 RESOURCE_LOCK slurm_cluster
                                 ENVIRONMENT "OMP_THREAD_LIMIT=1;OPENBLAS_NUM_THREADS=1")
+
+add_executable(slurm_commands_tests slurm_commands_test.cpp)
+target_link_libraries(slurm_commands_tests PRIVATE lfdem_server_lib GTest::gtest_main)
+gtest_discover_tests(slurm_commands_tests DISCOVERY_TIMEOUT 30)
