@@ -123,8 +123,10 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   EXPECT_EQ(job["spec"]["configuration"]["file"], dir_.file("case/conf.dat"));
 
   Http http(daemon_->port());
-  wait_for_job(http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
-               std::chrono::seconds(30), std::chrono::milliseconds(10));
+  json started = wait_for_job(
+      http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
+      std::chrono::seconds(30), std::chrono::milliseconds(10));
+  ASSERT_GT(started["progress"]["strain"].get<double>(), 0.02) << started.dump();
   ASSERT_EQ(ctl({"pause", id}, out, err), 0) << err;
   EXPECT_NE(out.find("paused"), std::string::npos);
   EXPECT_EQ(ctl({"pause", id}, out, err), 1);  // 409

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../shared_data.hpp"
 #include "lfdem/configuration.hpp"
 
 namespace lfdem {
@@ -109,10 +110,9 @@ TEST(TextFormat, RoundTripIsExact) {
 }
 
 TEST(TextFormat, ReadsTheReferenceFile) {
-  const std::filesystem::path path = std::filesystem::path(LFDEM_SHARED_DIR) /
-                                     "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
-  if (!std::filesystem::exists(path))
-    GTEST_SKIP() << "reference configuration not found at " << path;
+  const std::filesystem::path path =
+      lfdem::testing::shared_dir() / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
+  LFDEM_REQUIRE_SHARED_FILE(path);
   const Configuration c = read_text_configuration_file(path.string());
   ASSERT_EQ(c.size(), 200);
   int small = 0, large = 0;

@@ -4,7 +4,10 @@
 #include <cmath>
 
 #include "lfdem/configuration.hpp"
+#include "lubrication.hpp"
+#include "pair_laws.hpp"
 #include "simulation_impl.hpp"
+#include "sym_matrix.hpp"
 
 namespace {
 
@@ -28,11 +31,39 @@ lfdem::RunConfig stress_run(double stress) {
   return cfg;
 }
 
+// The matrix stores one triangle, so to_dense() is symmetric by construction; the symmetry that
+// can fail is that of the pair laws: the upper half of a diagonal block is dropped when it is
+// stored, and the (j, i) block is taken as the transpose of the (i, j) one. So for every pair
+// of the system, the diagonal blocks must be symmetric and the law seen from j must give the
+// transposed (i, j) block and the swapped diagonal blocks.
 TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
-  lfdem::SimulationImpl sim(stress_run(1), dense_configuration(60, 0.55, 1.4, 7));
+  const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 7);
+  lfdem::SimulationImpl sim(stress_run(1), conf);
   ASSERT_GT(sim.pairs().size(), 40u);
-  const Eigen::MatrixXd R = sim.assemble_for_test().to_dense();
-  EXPECT_LT((R - R.transpose()).norm(), 1e-12 * R.norm());
+  int checked = 0;
+  for (const lfdem::detail::Pair& p : sim.pairs()) {
+    if (!(p.xi > 0)) continue;
+    const double ai = conf.radii[p.i], aj = conf.radii[p.j];
+    const lfdem::detail::GapFactors g = lfdem::detail::lubrication_gap_factors(p.xi, 1e-3);
+    const lfdem::detail::PairBlocks b =
+        lfdem::detail::resistance_blocks(lfdem::detail::lubrication_resistance(ai, aj, g, true), p.n);
+    const lfdem::detail::PairBlocks r =
+        lfdem::detail::resistance_blocks(lfdem::detail::lubrication_resistance(aj, ai, g, true), -p.n);
+    const double scale = b.ii.norm() + b.jj.norm();
+    EXPECT_LT((b.ii - b.ii.transpose()).norm(), 1e-12 * scale) << p.i << "-" << p.j;
+    EXPECT_LT((b.jj - b.jj.transpose()).norm(), 1e-12 * scale) << p.i << "-" << p.j;
+    EXPECT_LT((r.ij - b.ij.transpose()).norm(), 1e-12 * scale) << p.i << "-" << p.j;
+    EXPECT_LT((r.ii - b.jj).norm(), 1e-12 * scale) << p.i << "-" << p.j;
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+  const lfdem::detail::SymBlockMatrix& M = sim.assemble_for_test();
+  const Eigen::MatrixXd R = M.to_dense();
+  // The product the solver uses reads the stored triangle on its own path.
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(M.dimension());
+  Eigen::VectorXd y(M.dimension());
+  M.multiply(x.data(), y.data());
+  EXPECT_LT((y - R * x).norm(), 1e-12 * (R * x).norm());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(R);
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0);
 }
@@ -106,8 +137,32 @@ TEST(System, StressControlImposesTheStress) {
   ASSERT_TRUE(sim.sample_now(s).ok);
   EXPECT_NEAR(s.shear_stress, 4.0, 1e-9);
   EXPECT_NEAR(s.eta_r * s.shear_rate, 4.0, 1e-9);  // eta_r = (sigma/sigma0)/(rate/rate0)
-  EXPECT_NEAR(s.eta_hydro + s.eta_contact + s.eta_repulsion + s.eta_dashpot, s.eta_r, 1e-9 * s.eta_r);
   EXPECT_GT(s.eta_r, 1.0);
+}
+
+// eta_r is the sum of its parts by definition; what can go wrong is a stress put in the wrong
+// part. A generated configuration has no contacts, so at strain 0 the contact and dashpot parts
+// are exactly zero and the repulsion part is not; with repulsion off it is exactly zero too.
+TEST(System, EtaPartsComeFromTheirSources) {
+  const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 2);
+  lfdem::Sample s;
+  {
+    lfdem::SimulationImpl sim(stress_run(4), conf);
+    ASSERT_TRUE(sim.sample_now(s).ok);
+  }
+  ASSERT_EQ(s.contacts_per_particle, 0.0);
+  EXPECT_EQ(s.eta_contact, 0.0);
+  EXPECT_EQ(s.eta_dashpot, 0.0);
+  EXPECT_GT(std::abs(s.eta_repulsion), 1e-3 * s.eta_r);
+  EXPECT_GT(s.eta_hydro, 1.0);
+  lfdem::RunConfig cfg = stress_run(4);
+  cfg.control.mode = lfdem::ControlMode::Rate;
+  cfg.model.repulsion_amplitude = 0;
+  lfdem::SimulationImpl sim(cfg, conf);
+  ASSERT_TRUE(sim.sample_now(s).ok);
+  EXPECT_EQ(s.eta_repulsion, 0.0);
+  EXPECT_EQ(s.eta_contact, 0.0);
+  EXPECT_NEAR(s.eta_hydro, s.eta_r, 1e-12 * s.eta_r);
 }
 
 TEST(System, RateControlIsLinearInTheRateWithoutStaticForces) {

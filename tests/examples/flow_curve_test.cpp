@@ -82,7 +82,7 @@ TEST(FlowCurveExample, RefusesATableThatIsNotASweepTable) {
   Http http(d.port());
   const std::string id = submit(http, small_spec(0.05, 1.0, 40));
   ASSERT_FALSE(id.empty());
-  wait_for_job(http, id, is_terminal, 120s);
+  ASSERT_EQ(wait_for_job(http, id, is_terminal, 120s)["state"], "completed") << d.log();
   write_file(dir.file("series.csv"), http.get("/v1/jobs/" + id + "/timeseries?format=csv").body);
 
   std::string out, err;

@@ -19,7 +19,12 @@ std::vector<lfdem::Sample> run(const lfdem::Configuration& conf, double stress) 
   std::vector<lfdem::Sample> rows;
   lfdem::Sample s;
   while (!sim.finished()) {
-    if (!sim.advance(s).ok) break;
+    // A failed step fails the test: two runs failing at the same step would otherwise agree.
+    const lfdem::Status st = sim.advance(s);
+    if (!st.ok) {
+      ADD_FAILURE() << "stress " << stress << ": at strain " << sim.strain() << ": " << st.message;
+      break;
+    }
     rows.push_back(s);
   }
   return rows;
@@ -40,6 +45,7 @@ TEST(Concurrency, ParallelRunsEqualSequentialRuns) {
   ta.join();
   tb.join();
   ASSERT_EQ(par_a.size(), 5u);
+  ASSERT_EQ(par_b.size(), 5u);
   ASSERT_EQ(par_a.size(), alone_a.size());
   ASSERT_EQ(par_b.size(), alone_b.size());
   for (size_t k = 0; k < par_a.size(); ++k) {

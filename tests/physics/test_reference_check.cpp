@@ -9,12 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "../shared_data.hpp"
 #include "lfdem/run_spec.hpp"
 #include "lfdem/simulation.hpp"
 
 namespace {
 
-const std::string kRefDir = std::string(LFDEM_SHARED_DIR) + "/reference/lfdem-check";
+const std::string kRefDir = (lfdem::testing::shared_dir() / "reference/lfdem-check").string();
 const std::string kRefData = kRefDir + "/data_D3N200VF0.45Bidi1.4_0.5Cubic_1_repulsive_stress_stress5r.dat";
 
 // Rows of the reference data_ file (old column layout, listed in its header): 1 time,
@@ -37,9 +38,7 @@ std::vector<std::vector<double>> read_reference() {
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 TEST(ReferenceCheck, Stress5MatchesTheReferenceCode) {
-  if (!std::filesystem::exists(kRefData))
-    GTEST_SKIP() << "reference data not found at " << kRefData
-                 << " (../shared is absent; this check runs where it is present)";
+  LFDEM_REQUIRE_SHARED_FILE(kRefData);
   const auto ref = read_reference();
   ASSERT_EQ(ref.size(), 11u);
 

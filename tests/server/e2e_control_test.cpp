@@ -30,8 +30,10 @@ TEST(ControlE2E, PauseResumeExtendCancel) {
   const json spec = small_spec(0.25, 1.0, 60, 11);
   const std::string id = submit(http, spec);
   ASSERT_FALSE(id.empty());
-  wait_for_job(http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
-               std::chrono::seconds(30), std::chrono::milliseconds(10));
+  json started = wait_for_job(
+      http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
+      std::chrono::seconds(30), std::chrono::milliseconds(10));
+  ASSERT_GT(started["progress"]["strain"].get<double>(), 0.02) << started.dump() << d.log();
 
   HttpReply p = http.post("/v1/jobs/" + id + "/pause", "");
   ASSERT_EQ(p.status, 200) << p.body;
@@ -71,8 +73,9 @@ TEST(ControlE2E, PauseResumeExtendCancel) {
 
   // Cancel: a running job stops, a second cancel conflicts, unknown ids are 404.
   const std::string c = submit(http, small_spec(2.0, 1.0, 60, 12));
-  wait_for_job(http, c, [](const json& j) { return j["state"] == "running"; },
-               std::chrono::seconds(30), std::chrono::milliseconds(10));
+  json running = wait_for_job(http, c, [](const json& j) { return j["state"] == "running"; },
+                                    std::chrono::seconds(30), std::chrono::milliseconds(10));
+  ASSERT_EQ(running["state"], "running") << running.dump() << d.log();
   HttpReply cancel = http.post("/v1/jobs/" + c + "/cancel", "");
   ASSERT_EQ(cancel.status, 200);
   EXPECT_EQ(cancel.json()["state"], "cancelled");

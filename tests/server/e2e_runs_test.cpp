@@ -217,8 +217,9 @@ TEST_F(RunsE2E, BadUntilAndFromJobAre400sWithNothingStored) {
   ASSERT_EQ(run_to_end(contact_spec(1.0, 0.1), done)["state"], "completed");
   // A long job keeps the single worker busy: it is running, the next one queued.
   const std::string running = submit(*http_, contact_spec(1.0, 50.0));
-  wait_for_job(*http_, running, [](const json& j) { return j["state"] == "running"; },
-               std::chrono::seconds(30));
+  ASSERT_EQ(wait_for_job(*http_, running, [](const json& j) { return j["state"] == "running"; },
+                         std::chrono::seconds(30))["state"],
+            "running");
   const std::string queued = submit(*http_, contact_spec(1.0, 0.1));
   ASSERT_EQ(http_->get("/v1/jobs/" + queued).json()["state"], "queued");
   const std::size_t before = job_count(*http_);

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
 #include <httplib.h>
 
 #include <cmath>
@@ -185,10 +186,18 @@ std::vector<std::vector<double>> run_engine_directly(const json& spec) {
   std::vector<std::vector<double>> rows;
   SpecParseOptions opts;
   opts.extra_top_level_keys = {"name", "priority"};
+  // A failure here fails the calling test: a short or empty reference would otherwise be
+  // compared with whatever the daemon wrote and could agree with a daemon failing the same way.
   auto parsed = parse_run_spec(spec, opts);
-  if (!parsed.ok()) return rows;
+  if (!parsed.ok()) {
+    ADD_FAILURE() << "reference run: spec rejected: " << parsed.error.message;
+    return rows;
+  }
   auto conf = build_configuration(*parsed.value);
-  if (!conf.ok()) return rows;
+  if (!conf.ok()) {
+    ADD_FAILURE() << "reference run: configuration: " << conf.error.message;
+    return rows;
+  }
   Simulation sim(parsed.value->run, *conf.value);
   auto add = [&](const Sample& s) {
     std::vector<double> r;
@@ -196,10 +205,16 @@ std::vector<std::vector<double>> run_engine_directly(const json& spec) {
     rows.push_back(std::move(r));
   };
   Sample s;
-  if (!sim.sample_now(s).ok) return rows;
+  if (const lfdem::Status st = sim.sample_now(s); !st.ok) {
+    ADD_FAILURE() << "reference run: at strain 0: " << st.message;
+    return rows;
+  }
   add(s);
   while (!sim.finished()) {
-    if (!sim.advance(s).ok) break;
+    if (const lfdem::Status st = sim.advance(s); !st.ok) {
+      ADD_FAILURE() << "reference run: at strain " << sim.strain() << ": " << st.message;
+      return rows;
+    }
     add(s);
   }
   return rows;

@@ -2,11 +2,14 @@
 // name the offending field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
 
+#include "../shared_data.hpp"
 #include "lfdem/run_spec.hpp"
 
 namespace lfdem {
@@ -232,8 +235,9 @@ TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
 
 TEST(RunSpec, ReferenceRegressionSpecParses) {
   const fs::path spec = fs::path(LFDEM_SOURCE_DIR) / "tests/data/lfdem_check_stress5.json";
-  const fs::path conf = fs::path(LFDEM_SHARED_DIR) / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
-  if (!fs::exists(conf)) GTEST_SKIP() << "reference configuration not found at " << conf;
+  const fs::path conf =
+      lfdem::testing::shared_dir() / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
+  LFDEM_REQUIRE_SHARED_FILE(conf);
   const SpecResult<RunSpec> r = load_run_spec_file(spec.string());
   ASSERT_TRUE(r.ok()) << r.error.message;
   const RunSpec& s = *r.value;
@@ -251,11 +255,34 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   EXPECT_EQ(c.value->size(), 200);
 }
 
-TEST(RunSpec, GeneratedConfigurationMatchesTheEngine) {
-  const RunSpec s = parse_ok(minimal());
-  const SpecResult<Configuration> c = build_configuration(s);
+// The spec's generate block must reach the generator field by field: the configuration built
+// from minimal() (30 particles, phi 0.4, size ratio 1.4, large fraction 0.5, seed 9) is checked
+// against those numbers as written here, not against the parsed spec.
+TEST(RunSpec, GeneratedConfigurationFollowsTheSpec) {
+  const SpecResult<Configuration> c = build_configuration(parse_ok(minimal()));
   ASSERT_TRUE(c.ok()) << c.error.message;
-  EXPECT_EQ(c.value->positions, generate_bidisperse(s.configuration.generate).positions);
+  const Configuration& conf = *c.value;
+  ASSERT_EQ(conf.size(), 30);
+  EXPECT_EQ(check_configuration(conf), "");
+  const double small = *std::min_element(conf.radii.begin(), conf.radii.end());
+  const double large = *std::max_element(conf.radii.begin(), conf.radii.end());
+  EXPECT_NEAR(large / small, 1.4, 1e-12);
+  double solid = 0, large_solid = 0;
+  for (double a : conf.radii) {
+    solid += 4.0 / 3.0 * M_PI * a * a * a;
+    if (a == large) large_solid += 4.0 / 3.0 * M_PI * a * a * a;
+  }
+  const double volume = conf.box[0] * conf.box[1] * conf.box[2];
+  EXPECT_NEAR(solid / volume, 0.4, 0.02);
+  EXPECT_NEAR(large_solid / solid, 0.5, 0.1);
+  // The seed is honoured: the same seed repeats the configuration, another one changes it.
+  json other = minimal();
+  other["configuration"]["generate"]["seed"] = 10;
+  const SpecResult<Configuration> again = build_configuration(parse_ok(minimal()));
+  const SpecResult<Configuration> moved = build_configuration(parse_ok(other));
+  ASSERT_TRUE(again.ok() && moved.ok());
+  EXPECT_EQ(again.value->positions, conf.positions);
+  EXPECT_NE(moved.value->positions, conf.positions);
 }
 
 }  // namespace
