@@ -15,6 +15,8 @@ option(LFDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+# The command lines of lfdem, lfdemd, lfdemctl and the benchmarks (header-only, Debian libcli11-dev).
+find_package(CLI11 2.1 REQUIRED)
 
 # SuiteSparse on Debian ships no CMake package for CHOLMOD: find it by hand.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -10,5 +10,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libhdf5-dev hdf5-tools libsqlite3-dev sqlite3 \
   libcpp-httplib-dev nlohmann-json3-dev \
-  libgtest-dev libgmock-dev \
+  libgtest-dev libgmock-dev libcli11-dev \
   libjs-chart.js chromium python3-h5py python3-matplotlib

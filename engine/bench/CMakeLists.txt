@@ -2,7 +2,7 @@ file(GLOB LFDEM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 foreach(src ${LFDEM_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE lfdem_engine)
+  target_link_libraries(${name} PRIVATE lfdem_engine CLI11::CLI11)
 endforeach()
 # The flow curve's means and errors come from the project's one steady-state estimator.
 target_link_libraries(lfdem_flow_curve PRIVATE lfdem_analysis)

@@ -8,50 +8,47 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "command_line.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/profile.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/threads.hpp"
-
-namespace {
-
-std::vector<int> parse_list(const char* s) {
-  std::vector<int> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) v.push_back(std::atoi(item.c_str()));
-  return v;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
   double strain = 0.2, stress = 10;
   std::vector<int> sizes = {200, 500, 1000};
   lfdem::SolverParams solver;
-  for (int k = 1; k < argc; ++k) {
-    if (!std::strcmp(argv[k], "--strain") && k + 1 < argc) strain = std::atof(argv[++k]);
-    else if (!std::strcmp(argv[k], "--stress") && k + 1 < argc) stress = std::atof(argv[++k]);
-    else if (!std::strcmp(argv[k], "--particles") && k + 1 < argc) sizes = parse_list(argv[++k]);
-    else if (!std::strcmp(argv[k], "--direct")) {
-      solver.lagged_factor = false;
-      solver.pattern_skin = 0;
-    } else if (!std::strcmp(argv[k], "--skin") && k + 1 < argc) solver.pattern_skin = std::atof(argv[++k]);
-    else if (!std::strcmp(argv[k], "--refactor-iterations") && k + 1 < argc)
-      solver.refactor_iterations = std::atoi(argv[++k]);
-    else {
-      std::fprintf(stderr,
-                   "usage: lfdem_bench [--strain S] [--particles N,...] [--stress X] [--direct] "
-                   "[--skin G] [--refactor-iterations K]\n");
-      return 2;
-    }
+  bool direct = false;
+  CLI::App app("Engine benchmark: seconds and steps per strain unit, then ms per step by phase.",
+               "lfdem_bench");
+  app.add_option("--strain", strain, "strain to run each system to")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 1e6));
+  app.add_option("--particles", sizes, "system sizes N, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000000));
+  app.add_option("--stress", stress, "imposed stress sigma/sigma0")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 1e9));
+  app.add_flag("--direct", direct,
+               "factorise before every solve, no pattern skin (the reference code's schedule)");
+  app.add_option("--skin", solver.pattern_skin, "pattern skin (reduced gap)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--refactor-iterations", solver.refactor_iterations,
+                 "CG iterations beyond which the factor is refreshed")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  if (const std::optional<int> rc = parse_bench_args(app, argc, argv)) return *rc;
+  if (direct) {
+    solver.lagged_factor = false;
+    solver.pattern_skin = 0;
   }
   // cpu_s/strain is the process CPU time: on a shared machine it is the steadier figure.
   std::printf("%8s %10s %14s %14s %14s %10s %10s %11s\n", "N", "strain", "wall_s/strain", "cpu_s/strain",

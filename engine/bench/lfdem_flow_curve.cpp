@@ -14,11 +14,13 @@
 #include <cstring>
 #include <ctime>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "command_line.hpp"
 #include "lfdem/analysis/steady_state.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
@@ -46,14 +48,6 @@ const Quantity kQuantities[] = {{"eta_r", &lfdem::Sample::eta_r},
                                 {"rate", &lfdem::Sample::shear_rate}};
 constexpr int kNumQuantities = sizeof kQuantities / sizeof kQuantities[0];
 
-std::vector<double> parse_list(const char* s) {
-  std::vector<double> v;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) v.push_back(std::atof(item.c_str()));
-  return v;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,23 +60,30 @@ int main(int argc, char** argv) {
   double strain = 5, discard = 1;
   int threads = 2;
   std::vector<double> stresses = {0.1, 1, 10, 100};
-  for (int k = 1; k + 1 < argc; k += 2) {
-    const std::string a = argv[k];
-    const char* v = argv[k + 1];
-    if (a == "--particles") g.particles = std::atoi(v);
-    else if (a == "--phi") g.phi = std::atof(v);
-    else if (a == "--size-ratio") g.size_ratio = std::atof(v);
-    else if (a == "--large-fraction") g.large_fraction = std::atof(v);
-    else if (a == "--strain") strain = std::atof(v);
-    else if (a == "--discard") discard = std::atof(v);
-    else if (a == "--stresses") stresses = parse_list(v);
-    else if (a == "--threads") threads = std::atoi(v);
-    else if (a == "--seed") g.seed = std::strtoull(v, nullptr, 10);
-    else {
-      std::fprintf(stderr, "unknown option %s\n", a.c_str());
-      return 2;
-    }
-  }
+  CLI::App app("Flow curve eta_r(sigma/sigma0) with N1, N2 and the particle pressure of one "
+               "bidisperse system.",
+               "lfdem_flow_curve");
+  app.add_option("--particles", g.particles, "number of particles N")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000000));
+  app.add_option("--phi", g.phi, "volume fraction")->capture_default_str()->check(CLI::Range(0.0, 0.74));
+  app.add_option("--size-ratio", g.size_ratio, "large to small radius ratio")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100.0));
+  app.add_option("--large-fraction", g.large_fraction, "volume fraction of large particles")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--strain", strain, "strain of each run")->capture_default_str()->check(CLI::Range(1e-9, 1e6));
+  app.add_option("--discard", discard, "strain discarded before the averages")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--stresses", stresses, "stresses sigma/sigma0, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 1e9));
+  app.add_option("--threads", threads, "runs at a time")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--seed", g.seed, "random seed of the configuration")->capture_default_str();
+  if (const std::optional<int> rc = parse_bench_args(app, argc, argv)) return *rc;
   const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
   std::vector<Point> points(stresses.size());
   std::atomic<size_t> next{0};

@@ -1,5 +1,5 @@
 # The lfdem command: one simulation in the foreground, a configuration generator, a jamming fit.
 add_executable(lfdem main.cpp run_command.cpp generate_command.cpp fit_jamming_command.cpp args.cpp)
-target_link_libraries(lfdem PRIVATE lfdem_spec lfdem_engine lfdem_analysis Threads::Threads)
+target_link_libraries(lfdem PRIVATE lfdem_spec lfdem_engine lfdem_analysis CLI11::CLI11 Threads::Threads)
 target_compile_definitions(lfdem PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem PRIVATE -Wall -Wextra)

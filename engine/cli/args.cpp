@@ -1,45 +1,44 @@
 #include "args.hpp"
 
-#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+
+#include "commands.hpp"
 
 namespace lfdem::cli {
 
-ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<std::string>& known) {
-  ParsedArgs out;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a.size() < 2 || a[0] != '-') {
-      out.positional.push_back(a);
-      continue;
-    }
-    std::string name = a, value;
-    bool has_value = false;
-    if (const auto eq = a.find('='); eq != std::string::npos) {
-      name = a.substr(0, eq);
-      value = a.substr(eq + 1);
-      has_value = true;
-    }
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
-      out.error = "unknown option " + name;
-      return out;
-    }
-    if (!has_value) {
-      if (i + 1 >= args.size()) {
-        out.error = "option " + name + " needs a value";
-        return out;
-      }
-      value = args[++i];
-    }
-    if (out.flags.count(name)) {
-      out.error = "option " + name + " given twice";
-      return out;
-    }
-    out.flags[name] = value;
+std::optional<int> parse_command_line(CLI::App& app, const std::vector<std::string>& args) {
+  // CLI11 takes the words last first.
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
+  try {
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: %s\n(see %s --help)\n", e.what(), app.get_name().c_str());
+    return kExitUsage;
   }
-  return out;
+  return std::nullopt;
+}
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& v) {
+        return to_double(v) ? std::string() : "'" + v + "' is not a finite number";
+      },
+      "FINITE");
+}
+
+CLI::Validator non_negative_integer() {
+  return CLI::Validator(
+      [](std::string& v) {
+        const std::optional<long long> n = to_integer(v);
+        return n && *n >= 0 ? std::string() : "'" + v + "' is not a non-negative integer";
+      },
+      "INTEGER >= 0");
 }
 
 std::optional<double> to_double(const std::string& s) {

@@ -1,21 +1,26 @@
-// Minimal "--flag value" / "--flag=value" parsing for the lfdem subcommands.
+// The lfdem subcommands' command lines, defined with CLI11: each subcommand declares its flags
+// once (name, value type, check, help text) on a CLI::App, and parse_command_line() turns the
+// result into the process exit status. Not thread-safe (CLI11 apps are not).
 #pragma once
 
-#include <map>
+#include <CLI/CLI.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace lfdem::cli {
 
-struct ParsedArgs {
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> flags;  // flag name including dashes -> value
-  std::string error;                         // non-empty if the command line is malformed
-};
+// Parses `args` (the words after the subcommand name) with `app`. Returns nothing when the
+// command should go on. Otherwise the exit status: 0 after printing the help to stdout for
+// --help, 2 (kExitUsage) after printing "error: <the flag>: <the reason>" and a pointer to
+// --help to stderr.
+std::optional<int> parse_command_line(CLI::App& app, const std::vector<std::string>& args);
 
-// Every flag in `known` takes exactly one value; any other argument starting with '-' is an error.
-ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<std::string>& known);
+// Checks for flag values CLI11 would otherwise let through: "nan" and "inf" read as doubles,
+// and CLI11's own range messages print the double limits in full.
+CLI::Validator finite_number();
+CLI::Validator non_negative_integer();
 
 // Strict number parsing: the whole string must be the number.
 std::optional<double> to_double(const std::string& s);

@@ -4,6 +4,7 @@
 // starting with '#' are skipped. Every error names the line and the column.
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,10 +45,14 @@ int input_error(const std::string& message) {
 }  // namespace
 
 int fit_jamming_command(const std::vector<std::string>& args) {
-  const ParsedArgs a = parse_args(args, {});
-  if (!a.error.empty()) return input_error(a.error + " (usage: lfdem fit-jamming FILE.csv)");
-  if (a.positional.size() != 1) return input_error("usage: lfdem fit-jamming FILE.csv");
-  const std::string path = a.positional[0];
+  std::string path;
+  CLI::App app("Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
+               "eta_r columns of a CSV file with a header line (other columns are ignored).\n"
+               "Exit status: 0 success, 2 bad usage or bad input (the error names the line).",
+               "lfdem fit-jamming");
+  app.add_option("FILE.csv", path, "the points: a CSV file with columns phi and eta_r")
+      ->required();
+  if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
   std::ifstream in(path);
   if (!in) return input_error("cannot read " + path);
 

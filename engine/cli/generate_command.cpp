@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -30,41 +31,27 @@ int usage_error(const std::string& message) {
 }  // namespace
 
 int generate_command(const std::vector<std::string>& args) {
-  const ParsedArgs a = parse_args(
-      args, {"--particles", "--phi", "--size-ratio", "--large-fraction", "--seed", "-o", "--out"});
-  if (!a.error.empty()) return usage_error(a.error);
-  if (!a.positional.empty()) return usage_error("unexpected argument '" + a.positional[0] + "'");
-  for (const char* required : {"--particles", "--phi"}) {
-    if (!a.flags.count(required)) return usage_error(std::string(required) + " is required");
-  }
+  GenerateParams p;  // its member defaults are the flags' defaults
   std::string out;
-  if (a.flags.count("-o")) out = a.flags.at("-o");
-  if (a.flags.count("--out")) {
-    if (!out.empty()) return usage_error("give -o or --out, not both");
-    out = a.flags.at("--out");
-  }
-  if (out.empty()) return usage_error("-o CONF.dat is required");
-
-  GenerateParams p;
-  const auto n = to_integer(a.flags.at("--particles"));
-  if (!n || *n < 2 || *n > 1000000000) return usage_error("--particles must be an integer >= 2");
-  p.particles = static_cast<int>(*n);
-  struct Real {
-    const char* flag;
-    double* target;
-  };
-  for (const Real& r : {Real{"--phi", &p.phi}, Real{"--size-ratio", &p.size_ratio},
-                        Real{"--large-fraction", &p.large_fraction}}) {
-    if (!a.flags.count(r.flag)) continue;
-    const auto v = to_double(a.flags.at(r.flag));
-    if (!v) return usage_error(std::string(r.flag) + " must be a number");
-    *r.target = *v;
-  }
-  if (a.flags.count("--seed")) {
-    const auto s = to_integer(a.flags.at("--seed"));
-    if (!s || *s < 0) return usage_error("--seed must be a non-negative integer");
-    p.seed = static_cast<std::uint64_t>(*s);
-  }
+  CLI::App app("Write a random bidisperse configuration without overlaps, in the reference code's\n"
+               "text format. Exit status: 0 success, 1 the write failed, 2 bad usage.",
+               "lfdem generate");
+  // Ranges that validate() checks are left to it, so one message names the flag and the rule.
+  app.add_option("--particles", p.particles, "number of particles N")
+      ->required()
+      ->check(CLI::Range(2, 1000000000));
+  app.add_option("--phi", p.phi, "volume fraction")->required()->check(finite_number());
+  app.add_option("--size-ratio", p.size_ratio, "large to small radius ratio")
+      ->capture_default_str()
+      ->check(finite_number());
+  app.add_option("--large-fraction", p.large_fraction, "volume fraction of large particles")
+      ->capture_default_str()
+      ->check(finite_number());
+  app.add_option("--seed", p.seed, "random seed (non-negative integer)")
+      ->capture_default_str()
+      ->check(non_negative_integer());
+  app.add_option("-o,--out", out, "the configuration file CONF.dat")->required();
+  if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
   if (const std::string e = validate(p); !e.empty()) {
     const auto space = e.find(' ');
     const std::string field = e.substr(0, space);

@@ -22,6 +22,8 @@ const char* kUsage =
     "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
     "      eta_r columns of a CSV file with a header line (other columns are ignored).\n"
     "      Prints phi_J +- its standard error and each point's residual.\n"
+    "  lfdem COMMAND --help\n"
+    "      The flags of one command, with their defaults and checks.\n"
     "  lfdem --help | --version\n"
     "\n"
     "Exit status: 0 success, 1 the run failed, 2 bad usage, a rejected spec or bad input.\n";

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -132,14 +133,16 @@ void print_stop(const Simulation& sim, const RunSpec& spec, const analysis::Stop
 }  // namespace
 
 int run_command(const std::vector<std::string>& args) {
-  const ParsedArgs a = parse_args(args, {"--out", "-o"});
-  if (!a.error.empty() || a.positional.size() != 1 || a.flags.size() != 1) {
-    std::fprintf(stderr, "error: %s\nusage: lfdem run SPEC.json --out DIR\n",
-                 !a.error.empty() ? a.error.c_str() : "expected one SPEC.json and --out DIR");
-    return kExitUsage;
-  }
-  const std::string out_dir = a.flags.begin()->second;
-  const SpecResult<RunSpec> parsed = load_run_spec_file(a.positional[0]);
+  std::string spec_file, out_dir;
+  CLI::App app("Run the simulation described by the JSON run spec in the foreground. Writes\n"
+               "DIR/spec.json (the spec with every default filled in) and DIR/timeseries.csv\n"
+               "(one row per output point, from strain 0). Exit status: 0 success, 1 the run\n"
+               "failed, 2 bad usage or a rejected spec.",
+               "lfdem run");
+  app.add_option("SPEC.json", spec_file, "the run spec (JSON)")->required();
+  app.add_option("-o,--out", out_dir, "the output directory DIR (created)")->required();
+  if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
+  const SpecResult<RunSpec> parsed = load_run_spec_file(spec_file);
   if (!parsed.ok()) return spec_error(parsed.error);
   const RunSpec& spec = *parsed.value;
 

@@ -1,0 +1,23 @@
+// The benchmarks' command lines: each main declares its flags on a CLI::App (one definition per
+// flag: name, type, check, default, help) and calls parse_bench_args.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <optional>
+
+// Nothing when the benchmark should run; otherwise its exit status: 0 after --help (printed to
+// stdout), 2 after a bad command line (the error, naming the flag, on stderr).
+inline std::optional<int> parse_bench_args(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "error: %s\n(see %s --help)\n", e.what(), app.get_name().c_str());
+    return 2;
+  }
+  return std::nullopt;
+}
