@@ -11,6 +11,7 @@ add_library(lfdemctl_lib STATIC
 target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                           Threads::Threads)
+target_link_libraries(lfdemctl_lib PRIVATE CLI11::CLI11)
 target_compile_options(lfdemctl_lib PRIVATE -Wall -Wextra)
 
 add_executable(lfdemctl src/main.cpp)

@@ -1,64 +1,215 @@
-// Command-line parsing of lfdemctl.
+// Command-line parsing of lfdemctl, with CLI11. The commands are one table: each row gives a
+// command's name, its positional arguments, its options (with the check of each value) and
+// its flags. The CLI11 app, the usage text and --help are all built from that table.
 #include "args.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
 
 namespace lfdemctl {
 namespace {
 
-struct CommandShape {
-  std::size_t positional;               // exact number of positional arguments
-  std::set<std::string> value_options;  // options that take a value
-  std::set<std::string> flag_options;   // options without a value
+enum class Check { kText, kInteger, kPositiveInteger, kNumber };
+
+struct OptionDef {
+  const char* name;     // "--name"
+  const char* metavar;  // "N"
+  Check check;
+  const char* help;
 };
 
-const std::map<std::string, CommandShape>& shapes() {
-  static const std::map<std::string, CommandShape> s = {
-      {"submit", {1, {"--name", "--priority", "--idempotency-key"}, {"--wait"}}},
-      {"list", {0, {"--state", "--limit"}, {}}},
-      {"status", {1, {}, {}}},
-      {"watch", {1, {}, {"--poll"}}},
-      {"timeseries", {1, {"--csv", "--columns", "--from-strain"}, {}}},
-      {"result", {1, {}, {}}},
-      {"cancel", {1, {}, {}}},
-      {"pause", {1, {}, {}}},
-      {"resume", {1, {}, {}}},
-      {"extend", {1, {"--strain"}, {}}},
-      {"download", {2, {"-o"}, {}}},
-      // "sweep SUB": the sub-command is part of the command name.
-      {"sweep submit", {1, {"--name", "--idempotency-key"}, {}}},
-      {"sweep list", {0, {}, {}}},
-      {"sweep status", {1, {}, {}}},
-      {"sweep table", {1, {"--csv"}, {}}},
-      {"sweep watch", {1, {}, {}}},
-      {"sweep add", {2, {}, {}}},
-      {"sweep cancel", {1, {}, {}}},
-      {"sweep pause", {1, {}, {}}},
-      {"sweep resume", {1, {}, {}}},
-      {"sweep retry", {1, {}, {}}},
+struct FlagDef {
+  const char* name;
+  const char* help;
+};
+
+struct CommandDef {
+  const char* name;  // "sweep add": the sub-command is part of the name
+  std::vector<const char*> positional;
+  std::vector<OptionDef> options;
+  std::vector<FlagDef> flags;
+  const char* help;
+  std::vector<const char*> required = {};  // options that must be given
+};
+
+const std::vector<CommandDef>& commands() {
+  static const std::vector<CommandDef> c = {
+      {"submit",
+       {"SPEC.json"},
+       {{"--name", "N", Check::kText, "job name"},
+        {"--priority", "P", Check::kInteger, "priority (higher runs first)"},
+        {"--idempotency-key", "K", Check::kText, "a retried submit with the same key is one job"}},
+       {{"--wait", "follow the job to its end"}},
+       "submit a run spec (a relative configuration.file is made absolute)"},
+      {"list",
+       {},
+       {{"--state", "S", Check::kText, "only jobs in this state"},
+        {"--limit", "N", Check::kPositiveInteger, "at most N jobs"}},
+       {},
+       "list jobs"},
+      {"status", {"ID"}, {}, {}, "one job's document"},
+      {"watch", {"ID"}, {}, {{"--poll", "poll instead of following the event stream"}},
+       "follow a job to its end"},
+      {"timeseries",
+       {"ID"},
+       {{"--csv", "FILE|-", Check::kText, "write CSV to FILE (- for stdout)"},
+        {"--columns", "a,b,...", Check::kText, "only these columns"},
+        {"--from-strain", "X", Check::kNumber, "only rows at strain >= X"}},
+       {},
+       "a job's time series"},
+      {"result", {"ID"}, {}, {}, "a job's steady-state result"},
+      {"cancel", {"ID"}, {}, {}, "cancel a job"},
+      {"pause", {"ID"}, {}, {}, "pause a job at a checkpoint"},
+      {"resume", {"ID"}, {}, {}, "resume a paused job"},
+      {"extend",
+       {"ID"},
+       {{"--strain", "S", Check::kNumber, "the new target strain"}},
+       {},
+       "run a job on to a larger strain",
+       {"--strain"}},
+      {"download", {"ID", "NAME"}, {{"-o", "FILE", Check::kText, "write to FILE"}}, {},
+       "download one of a job's files"},
+      {"sweep submit",
+       {"FILE"},
+       {{"--name", "N", Check::kText, "sweep name"},
+        {"--idempotency-key", "K", Check::kText, "a retried submit with the same key is one sweep"}},
+       {},
+       "submit a sweep (FILE: {name, base, axes, ...})"},
+      {"sweep list", {}, {}, {}, "list sweeps"},
+      {"sweep status", {"ID"}, {}, {}, "one sweep's document"},
+      {"sweep table", {"ID"}, {{"--csv", "FILE|-", Check::kText, "write CSV to FILE (- for stdout)"}},
+       {}, "a sweep's table of results"},
+      {"sweep watch", {"ID"}, {}, {}, "one line per point change"},
+      {"sweep add", {"ID", "FILE"}, {}, {},
+       "add points (FILE: {\"axes\": {...}} or {\"points\": [...]})"},
+      {"sweep cancel", {"ID"}, {}, {}, "cancel a sweep"},
+      {"sweep pause", {"ID"}, {}, {}, "pause a sweep"},
+      {"sweep resume", {"ID"}, {}, {}, "resume a sweep"},
+      {"sweep retry", {"ID"}, {}, {}, "retry a sweep's failed points"},
   };
-  return s;
+  return c;
+}
+
+const char* kFooter =
+    "The server defaults to $LFDEM_SERVER or http://127.0.0.1:8080; the token file to\n"
+    "$LFDEM_TOKEN_FILE. Exit status: 0 ok, 1 server error or failed job (sweep watch: a point\n"
+    "failed or was cancelled), 2 usage, 3 no server.\n";
+
+std::string check_server(const std::string& url) {
+  if (url.rfind("http://", 0) == 0 || url.rfind("https://", 0) == 0) return {};
+  return "must be a URL like http://127.0.0.1:8080 (got '" + url + "')";
+}
+
+CLI::Validator validator(Check check) {
+  switch (check) {
+    case Check::kInteger:
+    case Check::kPositiveInteger:
+      return CLI::Validator(
+          [check](std::string& v) -> std::string {
+            errno = 0;
+            char* end = nullptr;
+            const long long n = std::strtoll(v.c_str(), &end, 10);
+            const bool whole = !v.empty() && *end == '\0' && errno != ERANGE && n >= INT32_MIN &&
+                               n <= INT32_MAX;
+            if (check == Check::kPositiveInteger && !(whole && n > 0))
+              return "'" + v + "' is not a positive integer";
+            return whole ? std::string() : "'" + v + "' is not an integer";
+          },
+          check == Check::kInteger ? "INTEGER" : "INTEGER > 0");
+    case Check::kNumber:
+      return CLI::Validator(
+          [](std::string& v) -> std::string {
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            return !v.empty() && *end == '\0' && std::isfinite(x)
+                       ? std::string()
+                       : "'" + v + "' is not a finite number";
+          },
+          "NUMBER");
+    case Check::kText:
+      break;
+  }
+  return CLI::Validator([](std::string&) { return std::string(); }, "");
+}
+
+// What parsing fills in: one string per option and a count per flag, per command.
+struct Slots {
+  std::map<std::string, std::vector<std::string>> positional;
+  std::map<std::string, std::map<std::string, std::string>> options;
+  std::map<std::string, std::map<std::string, bool>> flags;
+};
+
+// Builds the app from commands(); `slots` receives the values.
+std::unique_ptr<CLI::App> build_app(Invocation& inv, Slots& slots) {
+  auto app = std::make_unique<CLI::App>("lfdemctl: the lfdemd client", "lfdemctl");
+  app->footer(kFooter);
+  app->add_option("--server", inv.server, "the daemon's URL")
+      ->type_name("URL")
+      ->check(CLI::Validator([](std::string& v) { return check_server(v); }, "URL"));
+  app->add_option("--token-file", inv.token_file, "file holding the bearer token")
+      ->type_name("F");
+  // --json may come after the command too.
+  app->add_flag("--json", inv.json, "machine-readable output");
+  app->fallthrough();
+  app->require_subcommand(1);
+  CLI::App* sweep = nullptr;
+  for (const CommandDef& d : commands()) {
+    std::string name = d.name;
+    CLI::App* parent = app.get();
+    if (name.rfind("sweep ", 0) == 0) {
+      if (sweep == nullptr) {
+        sweep = app->add_subcommand("sweep", "sweeps of jobs over a grid of spec values");
+        sweep->require_subcommand(1);
+        sweep->fallthrough();
+      }
+      parent = sweep;
+      name = name.substr(6);
+    }
+    CLI::App* sub = parent->add_subcommand(name, d.help);
+    sub->fallthrough();
+    std::vector<std::string>& pos = slots.positional[d.name];
+    pos.resize(d.positional.size());
+    for (std::size_t k = 0; k < d.positional.size(); ++k)
+      sub->add_option(d.positional[k], pos[k])->required();
+    for (const OptionDef& o : d.options) {
+      CLI::Option* opt = sub->add_option(o.name, slots.options[d.name][o.name], o.help)
+                             ->type_name(o.metavar)
+                             ->check(validator(o.check));
+      for (const char* r : d.required)
+        if (std::string(r) == o.name) opt->required();
+    }
+    for (const FlagDef& f : d.flags) sub->add_flag(f.name, slots.flags[d.name][f.name], f.help);
+  }
+  return app;
+}
+
+// "  submit SPEC.json [--name N] [--priority P] [--idempotency-key K] [--wait]"
+std::string usage_line(const CommandDef& d) {
+  std::string line = std::string("  ") + d.name;
+  for (const char* p : d.positional) line += std::string(" ") + p;
+  for (const OptionDef& o : d.options) {
+    bool required = false;
+    for (const char* r : d.required) required = required || std::string(r) == o.name;
+    const std::string text = std::string(o.name) + " " + o.metavar;
+    line += required ? " " + text : " [" + text + "]";
+  }
+  for (const FlagDef& f : d.flags) line += std::string(" [") + f.name + "]";
+  return line;
 }
 
 }  // namespace
 
 std::string usage_text() {
-  return "usage: lfdemctl [--server URL] [--token-file F] [--json] COMMAND ...\n"
-         "  submit SPEC.json [--wait] [--name N] [--priority P] [--idempotency-key K]\n"
-         "  list [--state S] [--limit N]\n"
-         "  status ID\n"
-         "  watch ID [--poll]\n"
-         "  timeseries ID [--csv FILE|-] [--columns a,b,...] [--from-strain X]\n"
-         "  result ID\n"
-         "  cancel ID | pause ID | resume ID\n"
-         "  extend ID --strain S\n"
-         "  download ID NAME [-o FILE]\n"
-         "  sweep submit FILE [--name N] [--idempotency-key K]   (FILE: {name, base, axes, ...})\n"
-         "  sweep list | sweep status ID | sweep watch ID (one line per point change)\n"
-         "  sweep table ID [--csv FILE|-]\n"
-         "  sweep cancel ID | sweep pause ID | sweep resume ID | sweep retry ID\n"
-         "  sweep add ID FILE   (FILE: {\"axes\": {...}} or {\"points\": [...]})\n"
-         "The server defaults to $LFDEM_SERVER or http://127.0.0.1:8080; the token file to\n"
-         "$LFDEM_TOKEN_FILE. Exit status: 0 ok, 1 server error or failed job (sweep watch: a point\n"
-         "failed or was cancelled), 2 usage, 3 no server.\n";
+  std::ostringstream s;
+  s << "usage: lfdemctl [--server URL] [--token-file F] [--json] COMMAND ...\n";
+  for (const CommandDef& d : commands()) s << usage_line(d) << "\n";
+  s << "lfdemctl COMMAND --help describes one command.\n" << kFooter;
+  return s.str();
 }
 
 ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& env_server,
@@ -67,60 +218,72 @@ ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& 
   Invocation& inv = r.inv;
   if (!env_server.empty()) inv.server = env_server;
   inv.token_file = env_token_file;
-  auto fail = [&](std::string msg) {
-    r.error = std::move(msg);
+  Slots slots;
+  std::unique_ptr<CLI::App> app = build_app(inv, slots);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app->parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    r.help = true;
+    // The help of the deepest command named, or the usage of all of them.
+    const CLI::App* deepest = app.get();
+    for (bool more = true; more;) {
+      more = false;
+      for (const CLI::App* sub : deepest->get_subcommands())
+        if (sub->parsed()) deepest = sub, more = true;
+    }
+    if (deepest == app.get()) {
+      r.help_text = usage_text();
+    } else {
+      // CLI11 names a sub-command by its own word; say the whole command.
+      std::string path = deepest->get_name();
+      for (const CLI::App* p = deepest->get_parent(); p != app.get(); p = p->get_parent())
+        path = p->get_name() + " " + path;
+      r.help_text = deepest->help();
+      const std::string from = "Usage: " + deepest->get_name();
+      if (const auto at = r.help_text.find(from); at != std::string::npos)
+        r.help_text.replace(at, from.size(), "Usage: lfdemctl " + path);
+    }
     return r;
-  };
-  std::size_t i = 0;
-  // Global options come before the command.
-  for (; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
-      r.help = true;
-      return r;
-    } else if (a == "--json") {
-      inv.json = true;
-    } else if (a == "--server" || a == "--token-file") {
-      if (i + 1 >= args.size()) return fail(a + " needs a value");
-      (a == "--server" ? inv.server : inv.token_file) = args[++i];
-    } else if (!a.empty() && a[0] == '-') {
-      return fail("unknown option " + a);
-    } else {
-      break;
+  } catch (const CLI::ParseError& e) {
+    r.error = e.what();
+    // A word that is no command is left over when the missing sub-command is reported.
+    const CLI::App* sweep = app->get_subcommand("sweep");
+    const bool in_sweep = sweep->parsed();
+    const CLI::App* level = in_sweep ? sweep : app.get();
+    if (level->get_subcommands().empty()) {
+      std::vector<std::string> rest = level->remaining();
+      if (rest.empty() && in_sweep) rest = app->remaining();  // it fell through to the top
+      if (!rest.empty())
+        r.error = "unknown command " + std::string(in_sweep ? "sweep " : "") + rest.front();
+      else if (in_sweep)
+        r.error = "sweep needs a sub-command (submit, list, status, table, watch, add, cancel, "
+                  "pause, resume, retry)";
+      else if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr &&
+               app->get_subcommands().empty())
+        r.error = "no command given";
     }
+    return r;
   }
-  if (i >= args.size()) return fail("no command given");
-  inv.command = args[i++];
-  if (inv.command == "sweep") {
-    if (i >= args.size() || args[i].empty() || args[i][0] == '-')
-      return fail("sweep needs a sub-command (submit, list, status, table, watch, add, cancel, "
-                  "pause, resume, retry)");
-    inv.command += " " + args[i++];
-  }
-  auto shape_it = shapes().find(inv.command);
-  if (shape_it == shapes().end()) return fail("unknown command " + inv.command);
-  const CommandShape& shape = shape_it->second;
-  for (; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--json") {
-      inv.json = true;
-    } else if (shape.value_options.count(a)) {
-      if (i + 1 >= args.size()) return fail(a + " needs a value");
-      inv.options[a] = args[++i];
-    } else if (shape.flag_options.count(a)) {
-      inv.flags.insert(a);
-    } else if (a.size() > 1 && a[0] == '-' && a != "-") {
-      return fail("unknown option " + a + " for " + inv.command);
+  for (const CommandDef& d : commands()) {
+    std::string name = d.name;
+    const CLI::App* sub = nullptr;
+    if (name.rfind("sweep ", 0) == 0) {
+      const CLI::App* sweep = app->get_subcommand("sweep");
+      if (sweep->parsed()) sub = sweep->get_subcommand(name.substr(6));
     } else {
-      inv.positional.push_back(a);
+      sub = app->get_subcommand(name);
     }
+    if (sub == nullptr || !sub->parsed()) continue;
+    inv.command = d.name;
+    inv.positional = slots.positional[d.name];
+    for (const OptionDef& o : d.options)
+      if (sub->count(o.name) > 0) inv.options[o.name] = slots.options[d.name][o.name];
+    for (const FlagDef& f : d.flags)
+      if (sub->count(f.name) > 0) inv.flags.insert(f.name);
   }
-  if (inv.positional.size() != shape.positional)
-    return fail(inv.command + " takes " + std::to_string(shape.positional) +
-                " argument(s), got " + std::to_string(inv.positional.size()));
-  if (inv.command == "extend" && !inv.has("--strain")) return fail("extend needs --strain S");
-  if (inv.server.rfind("http://", 0) != 0 && inv.server.rfind("https://", 0) != 0)
-    return fail("--server must be a URL like http://127.0.0.1:8080");
+  // A server from the environment gets the same check as --server.
+  if (const std::string why = check_server(inv.server); !why.empty()) r.error = "--server: " + why;
   return r;
 }
 

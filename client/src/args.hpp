@@ -1,5 +1,6 @@
 // lfdemctl's command line: global options, a command name, its positional arguments and its
-// options. Parsing is pure and returns errors as values. Plain data.
+// options. Parsing (CLI11, from one table of commands in args.cpp) is pure and returns errors
+// as values; the error names the flag or argument and the reason. Plain data.
 #pragma once
 
 #include <map>
@@ -28,12 +29,14 @@ struct ArgsOutcome {
   Invocation inv;
   std::string error;  // empty on success
   bool help = false;
+  std::string help_text;  // with help: the usage of all commands, or of the one named
 };
 
 // env_server / env_token_file are the environment's defaults (may be empty).
 ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& env_server,
                        const std::string& env_token_file);
 
+// Every command's usage line, generated from the same table.
 std::string usage_text();
 
 }  // namespace lfdemctl

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   lfdemctl::ArgsOutcome parsed =
       lfdemctl::parse_args(args, env("LFDEM_SERVER"), env("LFDEM_TOKEN_FILE"));
   if (parsed.help) {
-    std::cout << lfdemctl::usage_text();
+    std::cout << parsed.help_text;
     return lfdemctl::kExitOk;
   }
   if (!parsed.error.empty()) {

@@ -4,7 +4,7 @@ if(NOT TARGET lfdemctl OR NOT TARGET lfdem_e2e_harness)
   return()
 endif()
 
-add_executable(client_unit_tests lfdemctl_unit_test.cpp)
+add_executable(client_unit_tests lfdemctl_unit_test.cpp lfdemctl_args_test.cpp)
 target_link_libraries(client_unit_tests PRIVATE lfdemctl_lib lfdem_e2e_harness GTest::gtest_main)
 add_dependencies(client_unit_tests lfdemd lfdemctl)
 gtest_discover_tests(client_unit_tests DISCOVERY_TIMEOUT 30)
