@@ -37,6 +37,7 @@ add_custom_command(
 add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
+  src/connection_pool.cpp
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
@@ -50,6 +51,8 @@ add_library(lfdem_server_lib STATIC
   src/problem.cpp
   src/result_quantities.cpp
   src/routes.cpp
+  src/routes_guard.cpp
+  src/routes_table.cpp
   src/service_routes.cpp
   src/spec_bridge.cpp
   src/sweep_grid.cpp

@@ -9,17 +9,16 @@ namespace lfdem::server {
 
 using nlohmann::json;
 
-void install_analysis_routes(httplib::Server& http, JobService& service, const RouteConfig& cfg) {
-  http.Get("/v1/jobs/([A-Za-z0-9_.-]+)/msd",
+void install_analysis_routes(Router& http, JobService& service, const RouteConfig& cfg) {
+  http.handle("GET", "/v1/jobs/{id}/msd",
            [&service](const httplib::Request& req, httplib::Response& res) {
              auto doc = msd_document(service, req.matches[1]);
              if (!doc.ok()) return send_problem(res, doc.problem());
              send_json(res, 200, doc.value());
            });
 
-  http.Post("/v1/analysis/jamming-fit",
-            [&service, cfg](const httplib::Request& req, httplib::Response& res) {
-              if (!authorized(req, res, cfg)) return;
+  http.handle("POST", "/v1/analysis/jamming-fit",
+            [&service](const httplib::Request& req, httplib::Response& res) {
               json body = json::parse(req.body, nullptr, false);
               if (body.is_discarded())
                 return send_problem(

@@ -4,11 +4,13 @@
 #include <fcntl.h>
 #include <httplib.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
 
+#include "connection_pool.hpp"
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
@@ -23,6 +25,29 @@
 #endif
 
 namespace lfdem::server {
+
+namespace {
+
+// Pending connections the kernel queues before accept (httplib's own is 5).
+constexpr int kListenBacklog = 512;
+
+// httplib's server (plain or TLS) with its listening socket visible, to raise the backlog.
+template <class Base>
+class HttpServer final : public Base {
+ public:
+  using Base::Base;
+  int listen_fd() const { return static_cast<int>(this->svr_sock_); }
+};
+
+// The listening socket's options: SO_REUSEADDR only (a restart may bind over TIME_WAIT), and
+// never SO_REUSEPORT, which httplib sets by default and which lets a second daemon bind the
+// same port and take half the connections.
+void listen_socket_options(socket_t sock) {
+  int yes = 1;
+  setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+}
+
+}  // namespace
 
 std::string code_version() { return LFDEM_VERSION; }
 
@@ -76,9 +101,26 @@ Done Daemon::start() {
   ctx.log = log_;
   workers_ = std::make_unique<WorkerPool>(ctx, options_.workers);
 
-  http_ = std::make_unique<httplib::Server>();
+  std::function<int()> listen_fd;
+  if (!options_.tls_cert.empty()) {
+    auto tls = std::make_unique<HttpServer<httplib::SSLServer>>(options_.tls_cert.c_str(),
+                                                                options_.tls_key.c_str());
+    if (!tls->is_valid())
+      return Problem::internal("cannot load --tls-cert " + options_.tls_cert + " and --tls-key " +
+                               options_.tls_key + " (PEM certificate and matching private key)");
+    listen_fd = [p = tls.get()] { return p->listen_fd(); };
+    http_ = std::move(tls);
+  } else {
+    auto plain = std::make_unique<HttpServer<httplib::Server>>();
+    listen_fd = [p = plain.get()] { return p->listen_fd(); };
+    http_ = std::move(plain);
+  }
+  http_->set_socket_options(listen_socket_options);
   const int threads = options_.http_threads;
-  http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  const int max_connections = options_.max_connections;
+  http_->new_task_queue = [threads, max_connections] {
+    return new ConnectionPool(threads, max_connections);
+  };
   http_->set_payload_max_length(options_.max_body_bytes);
   http_->set_read_timeout(options_.read_timeout_s, 0);
   http_->set_write_timeout(options_.write_timeout_s, 0);
@@ -91,6 +133,7 @@ Done Daemon::start() {
   rc.event_interval_s = options_.event_interval_s;
   rc.workers = options_.workers;
   rc.version = code_version();
+  rc.max_body_bytes = options_.max_body_bytes;
   install_routes(*http_, *service_, *board_, *counters_, rc);
 
   if (options_.port == 0) {
@@ -102,6 +145,9 @@ Done Daemon::start() {
                                std::to_string(options_.port));
     port_ = options_.port;
   }
+  // httplib listened with a backlog of 5; listening again on the bound socket raises it.
+  if (::listen(listen_fd(), kListenBacklog) != 0)
+    return Problem::internal("cannot listen on " + options_.host + ":" + std::to_string(port_));
   workers_->start();
   http_thread_ = std::thread([this] { http_->listen_after_bind(); });
   if (!options_.port_file.empty()) {
@@ -112,7 +158,8 @@ Done Daemon::start() {
   }
   log_("lfdemd " + code_version() + " listening on " + options_.host + ":" +
        std::to_string(port_) + " with " + std::to_string(options_.workers) + " worker(s), data " +
-       options_.data_dir + (token_.empty() ? "" : ", token required for mutating routes"));
+       options_.data_dir + (options_.tls_cert.empty() ? "" : ", https") +
+       (token_.empty() ? "" : ", token required"));
   return done();
 }
 

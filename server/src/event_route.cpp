@@ -38,9 +38,9 @@ void nap(const ControlBoard& board, double seconds) {
 
 }  // namespace
 
-void install_event_route(httplib::Server& http, JobService& service, ControlBoard& board,
+void install_event_route(Router& http, JobService& service, ControlBoard& board,
                          Counters& counters, const RouteConfig& cfg) {
-  http.Get("/v1/jobs/([A-Za-z0-9_.-]+)/events", [&service, &board, &counters, cfg](
+  http.handle("GET", "/v1/jobs/{id}/events", [&service, &board, &counters, cfg](
                                                      const httplib::Request& req,
                                                      httplib::Response& res) {
     const std::string id = req.matches[1];

@@ -83,6 +83,12 @@ Outcome<Submitted> JobService::submit(const json& body,
   nj.idempotency_key = idempotency_key;
   auto created = store_.create(nj);
   if (!created.ok()) return problem_from(created.status(), "Idempotency-Key");
+  // A replay must be the same request: the spec is compared by the store, name and priority
+  // (kept outside the spec) here, so a different one is a 409 rather than a silent replay.
+  if (!created->created && (created->job.name != nj.name || created->job.priority != nj.priority))
+    return Problem::conflict("Idempotency-Key already used for job " + created->job.id +
+                                 " with a different name or priority",
+                             "Idempotency-Key");
   if (created->created) {
     counters_.jobs_submitted++;
     board_.notify_work();

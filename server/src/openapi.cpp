@@ -1,8 +1,14 @@
-// The OpenAPI 3.0 description of lfdemd's HTTP API, served at /v1/openapi.json.
+// The OpenAPI 3.0 description of lfdemd's HTTP API, served at /v1/openapi.json. The operations
+// are those of route_table() (routes_table.hpp); this file adds their parameters, bodies,
+// responses and the shared schemas. Pure functions.
 #include <nlohmann/json.hpp>
+
+#include <stdexcept>
+#include <utility>
 
 #include "lfdem/server/routes.hpp"
 #include "openapi_paths.hpp"
+#include "routes_table.hpp"
 
 namespace lfdem::server {
 
@@ -126,9 +132,7 @@ json schemas() {
   return s;
 }
 
-}  // namespace
-
-std::string openapi_document(const std::string& version) {
+json operation_details() {
   json paths;
   json submit{{"summary", "Submit a run"},
               {"parameters", json::array({param("Idempotency-Key", "header", json{{"type", "string"}},
@@ -192,13 +196,70 @@ std::string openapi_document(const std::string& version) {
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}}}};
   sweep_openapi_paths(paths);
   analysis_openapi_paths(paths);
+  return paths;
+}
+
+}  // namespace
+
+// The document: one operation per row of route_table(), in table order, with the row's
+// operationId, tag, summary and security, and the details (parameters, bodies, responses) of
+// operation_details(). A row without details, or details without a row, is a bug caught here.
+std::string openapi_document(const std::string& version) {
+  const json details = operation_details();
+  json paths = json::object();
+  std::size_t described = 0;
+  for (const RouteRow& row : route_table()) {
+    const std::string method = row.method == std::string("GET") ? "get" : "post";
+    if (!details.contains(row.path) || !details[row.path].contains(method))
+      throw std::logic_error(std::string("openapi: no details for ") + row.method + " " + row.path);
+    json op = details[row.path][method];
+    ++described;
+    op["operationId"] = row.operation_id;
+    op["tags"] = json::array({row.tag});
+    if (op.contains("summary") && op["summary"] != row.summary && !op.contains("description"))
+      op["description"] = op["summary"];
+    op["summary"] = row.summary;
+    json& responses = op["responses"];
+    if (row.access == Access::kToken) {
+      op["security"] = json::array({json{{"bearer", json::array()}}});
+      responses["401"] = problem_response("Missing or invalid bearer token (when the daemon has one)");
+    } else {
+      op["security"] = json::array();  // explicitly open, whatever the token
+    }
+    if (method == "post") {
+      responses["403"] = problem_response("Origin is not the daemon's own (a cross-origin page)");
+      if (row.json_body)
+        responses["415"] = problem_response("The body is not application/json");
+    }
+    responses["405"] = problem_response("Another method than this path serves; Allow lists them");
+    paths[row.path][method] = op;
+  }
+  std::size_t detailed = 0;
+  for (const auto& entry : details.items()) detailed += entry.value().size();
+  if (detailed != described)
+    throw std::logic_error("openapi: operation details for a route that is not in route_table()");
+  json tags = json::array();
+  for (const auto& [name, what] : {std::pair<const char*, const char*>{"jobs", "Runs: submit, follow, control, results"},
+                                   {"sweeps", "Grids of runs over spec parameters"},
+                                   {"analysis", "Fits and derived curves"},
+                                   {"service", "Liveness, metrics and this document"},
+                                   {"dashboard", "The embedded web pages (static, no data)"}})
+    tags.push_back(json{{"name", name}, {"description", what}});
   json doc{{"openapi", "3.0.3"},
            {"info", {{"title", "lfdemd job service"}, {"version", version},
-                     {"description", "Submit LF-DEM runs, follow them, fetch their results."}}},
-           {"servers", json::array({json{{"url", "http://127.0.0.1:8080"}}})},
+                     {"description", "Submit LF-DEM runs, follow them, fetch their results. "
+                                     "With --token-file every operation but /healthz and the "
+                                     "dashboard's static files needs the bearer token."},
+                     {"license", {{"name", "All rights reserved (the repository has no license file)"},
+                                  {"url", "https://spdx.org/licenses/"}}}}},
+           {"servers", json::array({json{{"url", "http://127.0.0.1:8080"},
+                                         {"description", "the default --listen address"}}})},
+           {"security", json::array({json{{"bearer", json::array()}}})},
+           {"tags", tags},
            {"paths", paths},
            {"components", {{"schemas", schemas()},
-                           {"securitySchemes", {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}}}}}}};
+                           {"securitySchemes", {{"bearer", {{"type", "http"}, {"scheme", "bearer"},
+                                                            {"description", "the first line of --token-file"}}}}}}}};
   return doc.dump(2);
 }
 

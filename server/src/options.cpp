@@ -39,8 +39,10 @@ std::string usage_text() {
          "              [--allow-remote] [--http-threads N] [--max-watchers N]\n"
          "              [--max-body-bytes B] [--read-timeout S] [--write-timeout S]\n"
          "              [--progress-interval S] [--port-file F]\n"
+         "              [--max-connections N] [--tls-cert F --tls-key F]\n"
          "defaults: --data-dir ./lfdem-data --listen 127.0.0.1:8080 --workers <cores>\n"
-         "A non-loopback --listen address is refused unless --allow-remote is given.\n";
+         "A non-loopback --listen address is refused unless --allow-remote is given,\n"
+         "and --allow-remote is refused without --token-file.\n";
 }
 
 bool is_loopback_host(const std::string& host) {
@@ -139,6 +141,13 @@ ParseOutcome parse_flags(const std::vector<std::string>& args) {
         return fail("--progress-interval needs seconds >= 0");
     } else if (a == "--port-file") {
       if (!value(o.port_file)) return fail("--port-file needs a path");
+    } else if (a == "--max-connections") {
+      if (!value(v) || !parse_int(v, o.max_connections) || o.max_connections < 2)
+        return fail("--max-connections needs an integer >= 2");
+    } else if (a == "--tls-cert") {
+      if (!value(o.tls_cert) || o.tls_cert.empty()) return fail("--tls-cert needs a PEM file");
+    } else if (a == "--tls-key") {
+      if (!value(o.tls_key) || o.tls_key.empty()) return fail("--tls-key needs a PEM file");
     } else {
       return fail("unknown argument " + a);
     }
@@ -149,6 +158,13 @@ ParseOutcome parse_flags(const std::vector<std::string>& args) {
   }
   if (o.max_watchers >= o.http_threads)
     return fail("--max-watchers must be smaller than --http-threads");
+  if (o.max_connections < o.http_threads)
+    return fail("--max-connections must be at least --http-threads");
+  if (o.tls_cert.empty() != o.tls_key.empty())
+    return fail("--tls-cert and --tls-key go together");
+  if (o.allow_remote && o.token_file.empty())
+    return fail("--allow-remote needs --token-file: a remote daemon without a token is open to "
+                "anyone who can reach it");
   if (!o.allow_remote && !is_loopback_host(o.host))
     return fail("refusing to listen on non-loopback address " + o.host +
                 " without --allow-remote");

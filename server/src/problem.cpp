@@ -27,6 +27,15 @@ Problem make(int status, const char* title, std::string detail, std::string fiel
   return p;
 }
 
+// Request text echoed in a problem (an unknown key, a bad value) is cut to `limit` bytes, on a
+// UTF-8 character boundary, so a huge key cannot make a huge reply.
+std::string bounded(const std::string& s, std::size_t limit) {
+  if (s.size() <= limit) return s;
+  std::size_t n = limit;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n) + "... (" + std::to_string(s.size() - n) + " more bytes)";
+}
+
 }  // namespace
 
 nlohmann::json Problem::to_json() const {
@@ -34,8 +43,8 @@ nlohmann::json Problem::to_json() const {
   j["type"] = type.empty() ? "/problems/" + slug(title) : type;
   j["title"] = title;
   j["status"] = status;
-  j["detail"] = detail;
-  if (!field.empty()) j["field"] = field;
+  j["detail"] = bounded(detail, kMaxDetailBytes);
+  if (!field.empty()) j["field"] = bounded(field, kMaxFieldBytes);
   return j;
 }
 

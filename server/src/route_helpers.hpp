@@ -8,6 +8,7 @@
 
 #include "lfdem/server/problem.hpp"
 #include "lfdem/server/routes.hpp"
+#include "routes_table.hpp"
 
 namespace lfdem::server {
 
@@ -16,19 +17,27 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& doc);
 // Checks the bearer token; on failure sends 401 and returns false.
 bool authorized(const httplib::Request& req, httplib::Response& res, const RouteConfig& cfg);
 
+// Runs the checks of routes_guard.cpp for `row`; on refusal sends the problem, returns false.
+bool admit(const RouteRow& row, const RouteConfig& cfg, const httplib::Request& req,
+           httplib::Response& res);
+// The pre-routing hook: 411 for Transfer-Encoding, Content-Length 0 when absent.
+void install_request_guard(httplib::Server& http, const RouteConfig& cfg);
+
 // /healthz, /metrics, /v1/openapi.json, and the error, exception and logging hooks.
-void install_service_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+void install_service_routes(httplib::Server& http, Router& router, JobService& service, ControlBoard& board,
                             Counters& counters, const RouteConfig& cfg);
+// /v1/jobs and the job routes under it (routes.cpp).
+void install_job_routes(Router& http, JobService& service);
 // GET /v1/jobs/{id}/events (server-sent events).
-void install_event_route(httplib::Server& http, JobService& service, ControlBoard& board,
+void install_event_route(Router& http, JobService& service, ControlBoard& board,
                          Counters& counters, const RouteConfig& cfg);
 // GET / and GET /ui/{name}: the embedded dashboard (web_routes.cpp).
-void install_web_routes(httplib::Server& http);
+void install_web_routes(Router& http);
 
 // /v1/sweeps and everything under it (sweep_routes.cpp).
-void install_sweep_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+void install_sweep_routes(Router& http, JobService& service, ControlBoard& board,
                           Counters& counters, const RouteConfig& cfg);
 // GET /v1/jobs/{id}/msd, POST /v1/analysis/jamming-fit (analysis_routes.cpp).
-void install_analysis_routes(httplib::Server& http, JobService& service, const RouteConfig& cfg);
+void install_analysis_routes(Router& http, JobService& service, const RouteConfig& cfg);
 
 }  // namespace lfdem::server

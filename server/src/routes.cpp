@@ -89,15 +89,19 @@ void serve_file(httplib::Response& res, const std::string& path, const std::stri
 
 void install_routes(httplib::Server& http, JobService& service, ControlBoard& board,
                     Counters& counters, const RouteConfig& cfg) {
-  const std::string id_re = "([A-Za-z0-9_.-]+)";
-  install_service_routes(http, service, board, counters, cfg);
-  install_event_route(http, service, board, counters, cfg);
-  install_sweep_routes(http, service, board, counters, cfg);
-  install_web_routes(http);
-  install_analysis_routes(http, service, cfg);
+  Router router(http, cfg);
+  install_request_guard(http, cfg);
+  install_service_routes(http, router, service, board, counters, cfg);
+  install_event_route(router, service, board, counters, cfg);
+  install_sweep_routes(router, service, board, counters, cfg);
+  install_web_routes(router);
+  install_analysis_routes(router, service, cfg);
+  install_job_routes(router, service);
+  router.finish();  // every row of route_table() has its handler
+}
 
-  http.Post("/v1/jobs", [&service, cfg](const httplib::Request& req, httplib::Response& res) {
-    if (!authorized(req, res, cfg)) return;
+void install_job_routes(Router& http, JobService& service) {
+  http.handle("POST", "/v1/jobs", [&service](const httplib::Request& req, httplib::Response& res) {
     auto body = body_json(req, "spec", false);
     if (!body.ok()) return send_problem(res, body.problem());
     std::optional<std::string> key;
@@ -116,16 +120,16 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
     send_json(res, out->created ? 202 : 200, job);
   });
 
-  http.Get("/v1/jobs", [&service](const httplib::Request& req, httplib::Response& res) {
+  http.handle("GET", "/v1/jobs", [&service](const httplib::Request& req, httplib::Response& res) {
     reply_json(res, service.list(req.get_param_value("state"), req.get_param_value("limit"),
                                  req.get_param_value("cursor")));
   });
 
-  http.Get("/v1/jobs/" + id_re, [&service](const httplib::Request& req, httplib::Response& res) {
+  http.handle("GET", "/v1/jobs/{id}", [&service](const httplib::Request& req, httplib::Response& res) {
     reply_json(res, service.get(req.matches[1]));
   });
 
-  http.Get("/v1/jobs/" + id_re + "/timeseries",
+  http.handle("GET", "/v1/jobs/{id}/timeseries",
            [&service](const httplib::Request& req, httplib::Response& res) {
              const std::string format =
                  req.has_param("format") ? req.get_param_value("format") : "json";
@@ -142,12 +146,12 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
                res.set_content(t->to_json().dump(), "application/json");
            });
 
-  http.Get("/v1/jobs/" + id_re + "/result",
+  http.handle("GET", "/v1/jobs/{id}/result",
            [&service](const httplib::Request& req, httplib::Response& res) {
              reply_json(res, service.result(req.matches[1]));
            });
 
-  http.Get("/v1/jobs/" + id_re + "/files/([^/]+)",
+  http.handle("GET", "/v1/jobs/{id}/files/{name}",
            [&service](const httplib::Request& req, httplib::Response& res) {
              const std::string name = req.matches[2];
              auto path = service.file_path(req.matches[1], name);
@@ -155,18 +159,17 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
              serve_file(res, path.value(), name);
            });
 
-  http.Post("/v1/jobs/" + id_re + "/(cancel|pause|resume|extend)",
-            [&service, cfg](const httplib::Request& req, httplib::Response& res) {
-              if (!authorized(req, res, cfg)) return;
-              const std::string id = req.matches[1];
-              const std::string action = req.matches[2];
-              if (action == "cancel") return reply_json(res, service.cancel(id));
-              if (action == "pause") return reply_json(res, service.pause(id));
-              if (action == "resume") return reply_json(res, service.resume(id));
-              auto body = body_json(req, "strain", false);
-              if (!body.ok()) return send_problem(res, body.problem());
-              reply_json(res, service.extend(id, body.value()));
-            });
+  for (const std::string action : {"cancel", "pause", "resume", "extend"})
+    http.handle("POST", "/v1/jobs/{id}/" + action,
+                [&service, action](const httplib::Request& req, httplib::Response& res) {
+                  const std::string id = req.matches[1];
+                  if (action == "cancel") return reply_json(res, service.cancel(id));
+                  if (action == "pause") return reply_json(res, service.pause(id));
+                  if (action == "resume") return reply_json(res, service.resume(id));
+                  auto body = body_json(req, "strain", false);
+                  if (!body.ok()) return send_problem(res, body.problem());
+                  reply_json(res, service.extend(id, body.value()));
+                });
 }
 
 }  // namespace lfdem::server

@@ -22,7 +22,8 @@ Problem problem_for_status(int status, const httplib::Request& req) {
       break;
     case 405:
       p.title = "Method not allowed";
-      p.detail = req.method + " is not allowed on " + req.path;
+      p.detail = req.method + " is not allowed on " + req.path + "; allowed: " +
+                 allowed_methods(req.path);
       break;
     case 413:
       p.title = "Payload too large";
@@ -42,11 +43,19 @@ Problem problem_for_status(int status, const httplib::Request& req) {
 
 }  // namespace
 
-void install_service_routes(httplib::Server& http, JobService& service, ControlBoard& board,
+void install_service_routes(httplib::Server& http, Router& router, JobService& service, ControlBoard& board,
                             Counters& counters, const RouteConfig& cfg) {
   httplib::Server::HandlerWithResponse on_error = [](const httplib::Request& req,
                                                       httplib::Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    // No row for this method, but one for the path: the method is wrong, not the path.
+    if (res.status == 404) {
+      const std::string allow = allowed_methods(req.path);
+      if (!allow.empty()) {
+        res.status = 405;
+        res.set_header("Allow", allow);
+      }
+    }
     send_problem(res, problem_for_status(res.status, req));
     return httplib::Server::HandlerResponse::Handled;
   };
@@ -67,7 +76,7 @@ void install_service_routes(httplib::Server& http, JobService& service, ControlB
     if (res.status >= 500) counters.http_errors++;
   });
 
-  http.Get("/healthz", [&board, cfg](const httplib::Request&, httplib::Response& res) {
+  router.handle("GET", "/healthz", [&board, cfg](const httplib::Request&, httplib::Response& res) {
     const bool stopping = board.stopping();
     send_json(res, stopping ? 503 : 200,
               json{{"status", stopping ? "stopping" : "ok"},
@@ -76,13 +85,13 @@ void install_service_routes(httplib::Server& http, JobService& service, ControlB
                    {"running", board.running_count()}});
   });
 
-  http.Get("/metrics", [&service, cfg](const httplib::Request&, httplib::Response& res) {
+  router.handle("GET", "/metrics", [&service, cfg](const httplib::Request&, httplib::Response& res) {
     res.status = 200;
     res.set_content(service.metrics_text(cfg.workers), "text/plain; version=0.0.4");
   });
 
   const std::string openapi = openapi_document(cfg.version);
-  http.Get("/v1/openapi.json", [openapi](const httplib::Request&, httplib::Response& res) {
+  router.handle("GET", "/v1/openapi.json", [openapi](const httplib::Request&, httplib::Response& res) {
     res.status = 200;
     res.set_content(openapi, "application/json");
   });

@@ -33,14 +33,12 @@ Outcome<ordered_json> ordered_body(const httplib::Request& req, const std::strin
 
 }  // namespace
 
-void install_sweep_routes(httplib::Server& http, JobService& jobs, ControlBoard& board,
-                          Counters& /*counters*/, const RouteConfig& cfg) {
-  const std::string id_re = "([A-Za-z0-9_.-]+)";
+void install_sweep_routes(Router& http, JobService& jobs, ControlBoard& board,
+                          Counters& /*counters*/, const RouteConfig& /*cfg*/) {
   // Shared by the handlers, which live as long as the server that holds them.
   auto service = std::make_shared<SweepService>(jobs, jobs.store(), board);
 
-  http.Post("/v1/sweeps", [service, cfg](const httplib::Request& req, httplib::Response& res) {
-    if (!authorized(req, res, cfg)) return;
+  http.handle("POST", "/v1/sweeps", [service](const httplib::Request& req, httplib::Response& res) {
     auto body = ordered_body(req, "sweep");
     if (!body.ok()) return send_problem(res, body.problem());
     std::optional<std::string> key;
@@ -58,15 +56,15 @@ void install_sweep_routes(httplib::Server& http, JobService& jobs, ControlBoard&
     send_ordered(res, out->created ? 202 : 200, out->sweep);
   });
 
-  http.Get("/v1/sweeps", [service](const httplib::Request&, httplib::Response& res) {
+  http.handle("GET", "/v1/sweeps", [service](const httplib::Request&, httplib::Response& res) {
     reply(res, service->list());
   });
 
-  http.Get("/v1/sweeps/" + id_re, [service](const httplib::Request& req, httplib::Response& res) {
+  http.handle("GET", "/v1/sweeps/{id}", [service](const httplib::Request& req, httplib::Response& res) {
     reply(res, service->get(req.matches[1]));
   });
 
-  http.Get("/v1/sweeps/" + id_re + "/table",
+  http.handle("GET", "/v1/sweeps/{id}/table",
            [service](const httplib::Request& req, httplib::Response& res) {
              const std::string format =
                  req.has_param("format") ? req.get_param_value("format") : "json";
@@ -82,15 +80,14 @@ void install_sweep_routes(httplib::Server& http, JobService& jobs, ControlBoard&
                res.set_content(t->to_json().dump(), "application/json");
            });
 
-  http.Post("/v1/sweeps/" + id_re + "/(cancel|pause|resume|retry)",
-            [service, cfg](const httplib::Request& req, httplib::Response& res) {
-              if (!authorized(req, res, cfg)) return;
-              reply(res, service->act(req.matches[1], req.matches[2]));
-            });
+  for (const std::string action : {"cancel", "pause", "resume", "retry"})
+    http.handle("POST", "/v1/sweeps/{id}/" + action,
+                [service, action](const httplib::Request& req, httplib::Response& res) {
+                  reply(res, service->act(req.matches[1], action));
+                });
 
-  http.Post("/v1/sweeps/" + id_re + "/points",
-            [service, cfg](const httplib::Request& req, httplib::Response& res) {
-              if (!authorized(req, res, cfg)) return;
+  http.handle("POST", "/v1/sweeps/{id}/points",
+            [service](const httplib::Request& req, httplib::Response& res) {
               auto body = ordered_body(req, "points");
               if (!body.ok()) return send_problem(res, body.problem());
               reply(res, service->add_points(req.matches[1], body.value()));

@@ -41,13 +41,13 @@ void send_asset(httplib::Response& res, const WebAsset& a) {
 
 }  // namespace
 
-void install_web_routes(httplib::Server& http) {
-  http.Get("/", [](const httplib::Request&, httplib::Response& res) {
+void install_web_routes(Router& http) {
+  http.handle("GET", "/", [](const httplib::Request&, httplib::Response& res) {
     const WebAsset* page = find_asset("index.html");
     if (!page) return send_problem(res, Problem::internal("the dashboard was not built in"));
     send_asset(res, *page);
   });
-  http.Get("/ui/([A-Za-z0-9_.-]+)", [](const httplib::Request& req, httplib::Response& res) {
+  http.handle("GET", "/ui/{name}", [](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[1];
     const WebAsset* a = find_asset(name);
     if (!a) return send_problem(res, Problem::not_found("no dashboard file " + name));

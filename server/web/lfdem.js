@@ -5,8 +5,8 @@
 //   body[data-errors] and listed in #errors: the browser test reads both.
 // - Every chart, once drawn, carries data-points = the number of points Chart.js placed on the
 //   canvas, so a test can tell "drawn with the daemon's data" from "empty" or "not drawn".
-// - api.get/api.post speak the daemon's JSON API; POSTs send the bearer token kept in
-//   localStorage (the token box in the header), reads are open.
+// - api.get/api.post speak the daemon's JSON API; both send the bearer token kept in
+//   localStorage (the token box in the header): with --token-file every route needs it.
 // - A tiny hash router: #/ (jobs and sweeps), #/jobs/ID, #/sweeps/ID. Timers and charts
 //   belong to the current view and are dropped when it changes.
 "use strict";
@@ -40,12 +40,17 @@ const lfdem = (() => {
     }
     return doc;
   }
+  function auth(headers) {
+    const token = localStorage.getItem(TOKEN_KEY);
+    if (token) headers.Authorization = "Bearer " + token;
+    return headers;
+  }
   const api = {
-    async get(path) { return parse(await fetch(path, { cache: "no-store" }), path); },
+    async get(path) {
+      return parse(await fetch(path, { cache: "no-store", headers: auth({}) }), path);
+    },
     async post(path, payload) {
-      const headers = { "Content-Type": "application/json" };
-      const token = localStorage.getItem(TOKEN_KEY);
-      if (token) headers.Authorization = "Bearer " + token;
+      const headers = auth({ "Content-Type": "application/json" });
       const res = await fetch(path, { method: "POST", headers,
                                       body: payload === undefined ? "" : JSON.stringify(payload) });
       return parse(res, path);

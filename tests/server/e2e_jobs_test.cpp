@@ -261,7 +261,7 @@ TEST_F(JobsE2E, HealthMetricsAndOpenApi) {
   EXPECT_EQ(missing.content_type, "application/problem+json");
 }
 
-TEST(TokenE2E, MutatingRoutesNeedTheBearerToken) {
+TEST(TokenE2E, EveryRouteButHealthNeedsTheBearerToken) {
   TempDir dir;
   {
     std::ofstream(dir.file("token")) << "s3cret-token\n";
@@ -280,7 +280,10 @@ TEST(TokenE2E, MutatingRoutesNeedTheBearerToken) {
   HttpReply ok = good.post("/v1/jobs", body);
   ASSERT_EQ(ok.status, 202);
   const std::string id = ok.json()["id"];
-  EXPECT_EQ(anon.get("/v1/jobs/" + id).status, 200);  // reads stay open
+  // Reads need the token too (issue 9): results are data.
+  EXPECT_EQ(anon.get("/v1/jobs/" + id).status, 401);
+  EXPECT_EQ(wrong.get("/v1/jobs/" + id).status, 401);
+  EXPECT_EQ(good.get("/v1/jobs/" + id).status, 200);
   EXPECT_EQ(anon.post("/v1/jobs/" + id + "/cancel", "").status, 401);
   EXPECT_EQ(anon.post("/v1/jobs/" + id + "/extend", "{\"strain\":1}").status, 401);
 }

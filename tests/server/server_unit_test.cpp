@@ -45,7 +45,11 @@ TEST(Flags, RefusesBadValuesAndRemoteBinding) {
   EXPECT_FALSE(parse_flags({"--listen", "nonsense"}).error.empty());
   EXPECT_FALSE(parse_flags({"--bogus"}).error.empty());
   EXPECT_FALSE(parse_flags({"--listen", "0.0.0.0:8080"}).error.empty());
-  EXPECT_TRUE(parse_flags({"--listen", "0.0.0.0:8080", "--allow-remote"}).error.empty());
+  EXPECT_TRUE(parse_flags({"--listen", "0.0.0.0:8080", "--allow-remote", "--token-file", "/t"})
+                  .error.empty());
+  // A remote daemon without a token would be open to anyone who reaches it (issue 9).
+  EXPECT_NE(parse_flags({"--listen", "0.0.0.0:8080", "--allow-remote"}).error.find("--token-file"),
+            std::string::npos);
   EXPECT_TRUE(parse_flags({"--listen", "[::1]:8080"}).error.empty());
   EXPECT_FALSE(parse_flags({"--max-watchers", "16", "--http-threads", "16"}).error.empty());
 }

@@ -14,9 +14,10 @@ struct ServerOptions {
   std::string host = "127.0.0.1";         // bind address
   int port = 8080;                        // 0 picks a free port (tests)
   int workers = 0;                        // simulation worker threads; 0 = one per core
-  std::string token_file;                 // bearer token for mutating routes; empty = none
-  bool allow_remote = false;              // binding a non-loopback address needs this
-  int http_threads = 16;                  // bounded request thread pool
+  std::string token_file;                 // bearer token for every route but /healthz; empty = none
+  bool allow_remote = false;              // binding a non-loopback address needs this and a token
+  int http_threads = 16;                  // request threads started at once
+  int max_connections = 256;              // connections served at once (threads grow to this)
   int max_watchers = 8;                   // concurrent /events streams (must be < http_threads)
   std::size_t max_body_bytes = 1 << 20;   // largest accepted request body
   int read_timeout_s = 10;                // per-request socket read timeout
@@ -24,6 +25,8 @@ struct ServerOptions {
   double progress_interval_s = 0.5;       // minimum wall time between progress writes
   double event_interval_s = 0.5;          // SSE progress period
   std::string port_file;                  // if set, the bound port is written here (tests)
+  std::string tls_cert;                   // PEM certificate: serve https (needs tls_key)
+  std::string tls_key;                    // PEM private key of tls_cert
 };
 
 struct ParseOutcome {

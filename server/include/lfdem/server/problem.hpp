@@ -3,6 +3,7 @@
 // throwing. Plain data.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -17,6 +18,10 @@ struct Problem {
   std::string detail;  // this occurrence, human-readable
   std::string field;   // offending request field ("model.kn"), empty if none
   std::string type;    // URI reference naming the kind; derived from title when empty
+
+  // detail and field are cut to these many bytes in the document (they may echo request input).
+  static constexpr std::size_t kMaxDetailBytes = 1024;
+  static constexpr std::size_t kMaxFieldBytes = 256;
 
   nlohmann::json to_json() const;
 

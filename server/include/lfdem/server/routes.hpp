@@ -1,9 +1,11 @@
 // HTTP routes of lfdemd: maps cpp-httplib requests onto JobService calls, renders problems as
-// application/problem+json, enforces the bearer token on mutating routes and bounds the
+// application/problem+json, enforces the bearer token (every route but /healthz and the
+// dashboard's static files, when a token is set) and bounds the
 // number of concurrent /events streams. install_routes is called once, before listening; the
 // handlers it installs run on httplib's request threads and share only thread-safe objects.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -24,6 +26,7 @@ struct RouteConfig {
   double event_interval_s = 0.5;
   int workers = 1;            // reported by /healthz and /metrics
   std::string version;        // code version for /healthz
+  std::size_t max_body_bytes = 1 << 20;  // named in the 411 for a body of unknown length
 };
 
 void install_routes(httplib::Server& http, JobService& service, ControlBoard& board,
