@@ -65,12 +65,9 @@ int generate_command(const std::vector<std::string>& args) {
     if (!s || *s < 0) return usage_error("--seed must be a non-negative integer");
     p.seed = static_cast<std::uint64_t>(*s);
   }
-  if (const std::string e = validate(p); !e.empty()) {
-    const auto space = e.find(' ');
-    const std::string field = e.substr(0, space);
-    const auto flag = kFlagOfField.find(field);
-    return usage_error((flag != kFlagOfField.end() ? flag->second : field) + ": " +
-                       e.substr(space + 1));
+  if (const auto e = check(p)) {
+    const auto flag = kFlagOfField.find(e->field);
+    return usage_error((flag != kFlagOfField.end() ? flag->second : e->field) + ": " + e->reason);
   }
 
   Configuration c;

@@ -5,7 +5,9 @@
 //   x y z a          (np1 + np2 lines)
 //
 // disp is the Lees-Edwards shift. Users bring files from that code, so the reader is strict and
-// says exactly which line is wrong and why, rather than guessing.
+// says exactly which line is wrong and why, rather than guessing. A message never quotes the
+// file's content (a file the daemon was pointed at may hold anything): only the line number,
+// the field and the reason.
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -20,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "lfdem/bounded_file.hpp"
 #include "lfdem/configuration.hpp"
 
 namespace lfdem {
@@ -44,7 +47,7 @@ double number(const std::string& tok, int line, const std::string& what) {
   char* end = nullptr;
   const double v = std::strtod(tok.c_str(), &end);
   if (end == tok.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-    fail(line, what + " is not a finite number: '" + tok + "'");
+    fail(line, what + " is not a finite number");
   return v;
 }
 
@@ -82,7 +85,7 @@ Configuration read_text_configuration(std::istream& in) {
   const bool names_ok = (names.size() == kHeaderNames.size() ||
                          names.size() == kHeaderNames.size() - 1) &&
                         std::equal(names.begin(), names.end(), kHeaderNames.begin());
-  if (!names_ok) fail(line, "header must be " + expected + ", got '" + s + "'");
+  if (!names_ok) fail(line, "header must be " + expected);
 
   if (!next_line(in, s, line)) fail(line + 1, "file ends before the header values line");
   if (!is_comment(s)) fail(line, "expected the header values line '# np1 np2 ...'");
@@ -94,12 +97,12 @@ Configuration read_text_configuration(std::istream& in) {
   for (std::size_t k = 0; k < vals.size(); ++k) v.push_back(number(vals[k], line, names[k]));
   for (int k = 0; k < 2; ++k) {
     if (v[k] < 0 || v[k] != std::floor(v[k]) || v[k] > 1e8)
-      fail(line, names[k] + " must be a non-negative integer, got '" + vals[k] + "'");
+      fail(line, names[k] + " must be a non-negative integer");
   }
   Configuration c;
   for (int k = 0; k < 3; ++k) {
     c.box[k] = v[3 + k];
-    if (!(c.box[k] > 0)) fail(line, "bad box: " + names[3 + k] + " must be > 0, got " + vals[3 + k]);
+    if (!(c.box[k] > 0)) fail(line, "bad box: " + names[3 + k] + " must be > 0");
   }
   const double disp = v.size() > 8 ? v[8] : 0.0;
   // A shift outside [0, Lx) is the same geometry; store its canonical representative.
@@ -107,6 +110,9 @@ Configuration read_text_configuration(std::istream& in) {
   if (c.lees_edwards_shift >= c.box[0]) c.lees_edwards_shift = 0;
 
   const long expected_count = static_cast<long>(v[0]) + static_cast<long>(v[1]);
+  if (expected_count > max_particles())
+    fail(line, "np1 + np2 must be at most " + std::to_string(max_particles()) +
+                   " particles (the most this machine's memory holds)");
   const std::string count_text = "np1 + np2 = " + std::to_string(expected_count);
   while (next_line(in, s, line)) {
     if (static_cast<long>(c.radii.size()) == expected_count)
@@ -119,7 +125,7 @@ Configuration read_text_configuration(std::istream& in) {
     const double y = number(t[1], line, "y");
     const double z = number(t[2], line, "z");
     const double a = number(t[3], line, "radius");
-    if (!(a > 0)) fail(line, "non-positive radius " + t[3]);
+    if (!(a > 0)) fail(line, "non-positive radius");
     c.positions.push_back({x, y, z});
     c.radii.push_back(a);
   }
@@ -131,13 +137,20 @@ Configuration read_text_configuration(std::istream& in) {
 }
 
 Configuration read_text_configuration_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  const BoundedRead file = read_bounded_regular_file(path, kMaxConfigurationBytes);
+  if (!file.ok) throw std::runtime_error(path + ": " + file.reason);
   try {
-    return read_text_configuration(in);
+    return read_text_configuration_string(file.content);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
+}
+
+Configuration read_text_configuration_string(const std::string& text) {
+  if (text.size() > kMaxConfigurationBytes)
+    throw std::runtime_error("is larger than " + std::to_string(kMaxConfigurationBytes) + " bytes");
+  std::istringstream in(text);
+  return read_text_configuration(in);
 }
 
 void write_text_configuration(std::ostream& out, const Configuration& c) {

@@ -6,13 +6,17 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
 #include "lfdem/server/routes.hpp"
+#include "lfdem/server/spec_bridge.hpp"
 #include "lfdem/server/worker_pool.hpp"
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
@@ -41,12 +45,23 @@ Outcome<std::unique_ptr<Daemon>> Daemon::create(const ServerOptions& options, Lo
     if (!read_token_file(options.token_file, d->token_, error))
       return Problem::internal(error);
   }
+  if (!options.config_root.empty()) {
+    std::error_code ec;
+    const auto root = std::filesystem::canonical(options.config_root, ec);
+    if (ec || !std::filesystem::is_directory(root, ec))
+      return Problem::internal("--config-root " + options.config_root +
+                               " is not a directory" + (ec ? ": " + ec.message() : ""));
+    set_configuration_root(root.string());
+  } else {
+    set_configuration_root("");
+  }
   d->env_ = store::make_posix_env();
   store::Status made = d->env_->create_dirs(options.data_dir);
   if (!made.ok()) return Problem::internal("cannot create data dir: " + made.to_string());
   const std::string lock_path = store::join_path(options.data_dir, "lfdemd.lock");
-  d->lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0640);
-  if (d->lock_fd_ < 0) return Problem::internal("cannot open " + lock_path);
+  d->lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0640);
+  if (d->lock_fd_ < 0)
+    return Problem::internal("cannot open " + lock_path + ": " + std::strerror(errno));
   if (flock(d->lock_fd_, LOCK_EX | LOCK_NB) != 0)
     return Problem::conflict("another lfdemd is already using the data directory " +
                              options.data_dir);

@@ -71,6 +71,14 @@ Outcome<Submission> JobService::prepare_submission(const json& body) const {
   return sub;
 }
 
+store::Status JobService::keep_inline_configuration(const std::string& id,
+                                                    const std::string& text) const {
+  const std::string dir = store::job_dir(data_dir_, id);
+  const store::Status made = env_->create_dirs(dir);
+  if (!made.ok()) return made;
+  return env_->write_file_atomic(store::join_path(dir, kInlineConfigurationFile), text);
+}
+
 Outcome<Submitted> JobService::submit(const json& body,
                                       const std::optional<std::string>& idempotency_key) {
   auto sub = prepare_submission(body);
@@ -83,6 +91,13 @@ Outcome<Submitted> JobService::submit(const json& body,
   nj.idempotency_key = idempotency_key;
   auto created = store_.create(nj);
   if (!created.ok()) return problem_from(created.status(), "Idempotency-Key");
+  if (created->created && sub->inline_configuration) {
+    // The stored spec holds the text (the run reads it from there); the job's directory keeps
+    // it as a file too, next to the results it produced.
+    if (auto kept = keep_inline_configuration(created->job.id, *sub->inline_configuration);
+        !kept.ok())
+      return problem_from(kept);
+  }
   if (created->created) {
     counters_.jobs_submitted++;
     board_.notify_work();
@@ -202,7 +217,7 @@ Outcome<json> JobService::result(const std::string& id) const {
   auto job = store_.get(id);
   if (!job.ok()) return problem_from(job.status());
   auto plan = plan_run(job->spec);
-  const double discard = plan.ok() ? plan->discard_strain : 5.0;
+  const double discard = plan.ok() ? plan->discard_strain : kDefaultDiscardStrain;
   auto rows = store::read_timeseries(*env_, store::job_dir(data_dir_, id));
   if (!rows.ok()) return problem_from(rows.status());
   std::size_t samples = 0;

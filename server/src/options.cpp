@@ -1,9 +1,10 @@
 // Command-line flags of lfdemd.
 #include "lfdem/server/options.hpp"
 
-#include <fstream>
 #include <sstream>
 #include <thread>
+
+#include "lfdem/bounded_file.hpp"
 
 namespace lfdem::server {
 namespace {
@@ -38,9 +39,11 @@ std::string usage_text() {
   return "usage: lfdemd [--data-dir DIR] [--listen HOST:PORT] [--workers W] [--token-file F]\n"
          "              [--allow-remote] [--http-threads N] [--max-watchers N]\n"
          "              [--max-body-bytes B] [--read-timeout S] [--write-timeout S]\n"
-         "              [--progress-interval S] [--port-file F]\n"
+         "              [--progress-interval S] [--port-file F] [--config-root DIR]\n"
          "defaults: --data-dir ./lfdem-data --listen 127.0.0.1:8080 --workers <cores>\n"
-         "A non-loopback --listen address is refused unless --allow-remote is given.\n";
+         "A non-loopback --listen address is refused unless --allow-remote is given.\n"
+         "configuration.file paths are refused unless under --config-root DIR (default: none;\n"
+         "clients send configuration.inline).\n";
 }
 
 bool is_loopback_host(const std::string& host) {
@@ -70,13 +73,13 @@ bool split_host_port(const std::string& listen, std::string& host, int& port) {
 }
 
 bool read_token_file(const std::string& path, std::string& token, std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = "cannot read token file " + path;
+  const BoundedRead file = read_bounded_regular_file(path, kMaxTokenFileBytes);
+  if (!file.ok) {
+    error = "cannot read token file " + path + ": it " + file.reason +
+            (file.reason.rfind("is larger", 0) == 0 ? " (a token is one short line)" : "");
     return false;
   }
-  std::string line;
-  std::getline(in, line);
+  const std::string line = file.content.substr(0, file.content.find('\n'));
   auto first = line.find_first_not_of(" \t\r\n");
   auto last = line.find_last_not_of(" \t\r\n");
   if (first == std::string::npos) {
@@ -137,6 +140,9 @@ ParseOutcome parse_flags(const std::vector<std::string>& args) {
     } else if (a == "--progress-interval") {
       if (!value(v) || !parse_double(v, o.progress_interval_s) || o.progress_interval_s < 0)
         return fail("--progress-interval needs seconds >= 0");
+    } else if (a == "--config-root") {
+      if (!value(o.config_root) || o.config_root.empty())
+        return fail("--config-root needs a directory");
     } else if (a == "--port-file") {
       if (!value(o.port_file)) return fail("--port-file needs a path");
     } else {

@@ -1,4 +1,5 @@
-// Submitted bodies and stored specs through lfdem_spec.
+// Submitted bodies and stored specs through lfdem_spec. Every spec error arrives as the
+// library's FieldError value and becomes a Problem here, at the server's edge, in one place.
 #include "lfdem/server/spec_bridge.hpp"
 
 #include <filesystem>
@@ -10,17 +11,28 @@ namespace {
 
 using nlohmann::json;
 
+// --config-root: written once by set_configuration_root before any request thread starts.
+std::string& configuration_root_storage() {
+  static std::string root;
+  return root;
+}
+
 SpecParseOptions daemon_options() {
   SpecParseOptions o;
   o.extra_top_level_keys = {"name", "priority"};
+  o.restrict_files = true;
+  o.file_root = configuration_root_storage();
   return o;
 }
 
-Problem spec_problem(const SpecError& e) {
-  return Problem::bad_request(e.message, e.field.empty() ? "spec" : e.field);
-}
-
 }  // namespace
+
+void set_configuration_root(const std::string& dir) { configuration_root_storage() = dir; }
+const std::string& configuration_root() { return configuration_root_storage(); }
+
+Problem spec_problem(const FieldError& e) {
+  return Problem::bad_request(e.message(), e.field.empty() ? "spec" : e.field);
+}
 
 Outcome<Submission> check_submission(const json& body) {
   if (!body.is_object()) return Problem::bad_request("the body must be a JSON object", "spec");
@@ -39,13 +51,13 @@ Outcome<Submission> check_submission(const json& body) {
     sub.priority = static_cast<int>(p.get<long long>());
   }
   auto conf = body.find("configuration");
-  if (conf != body.end() && conf->is_object()) {
+  if (conf != body.end() && conf->is_object() && !configuration_root().empty()) {
     auto file = conf->find("file");
     if (file != conf->end() && file->is_string() &&
         std::filesystem::path(file->get<std::string>()).is_relative())
       return Problem::bad_request(
           "configuration.file must be an absolute path when submitted to the daemon "
-          "(lfdemctl resolves it against the spec file's directory)",
+          "(or send the file's content as configuration.inline, as lfdemctl submit does)",
           "configuration.file");
   }
   auto parsed = parse_run_spec(body, daemon_options());
@@ -57,6 +69,7 @@ Outcome<Submission> check_submission(const json& body) {
     sub.from_job = src.from_job;
     sub.from_strain = src.from_strain;
   }
+  if (src.kind == ConfigurationSource::Kind::Inline) sub.inline_configuration = src.inline_text;
   return sub;
 }
 

@@ -153,7 +153,7 @@ TEST(TextFormat, ReaderErrorsNameLineAndReason) {
                     "line 2", "np1 must be a non-negative integer");
   expect_read_error(kHeader + "1 1 1 1\n", "line 3", "file ends after 1 particles");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5 1\n6 6 6 1\n", "line 5", "more particle lines");
-  expect_read_error(kHeader + "1 1 1 1\n5 five 5 1\n", "line 4", "'five'");
+  expect_read_error(kHeader + "1 1 1 1\n5 five 5 1\n", "line 4", "y is not a finite number");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5\n", "line 4", "expected 4 values");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5 0\n", "line 4", "non-positive radius");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5 nan\n", "line 4", "not a finite number");

@@ -82,8 +82,37 @@ struct GenerateParams {
   std::uint64_t seed = 1;
 };
 
-// Returns an empty string when the run configuration is valid, otherwise a message that
-// starts with the offending field's spec path, e.g. "model.kn must be >= 0".
+// The one error value of validation, from the engine's rules through the run spec to the
+// daemon's HTTP edge (where it becomes a Problem with "field" and "detail"): the offending
+// field's dotted spec path and the reason, e.g. {"model.kn", "must be >= 0 (got -1)"}.
+struct FieldError {
+  std::string field;
+  std::string reason;
+  std::string message() const { return field + " " + reason; }
+};
+
+// The ranges a run can meet, written once (each rule below and the spec parser use these).
+// Limits of one run: its strain, and the rows and checkpoints it may write.
+constexpr double kMaxStrain = 1e5;               // strain and until.max_strain
+constexpr double kMaxRowsPerRun = 1e6;           // strain / output.every_strain
+constexpr double kMinOutputInterval = 1e-6;      // output.every_strain, absolute floor
+constexpr double kMaxCheckpointsPerRun = 1e5;    // strain / output.checkpoint_every_strain
+// integrator.fixed_dt in t0: above the engine's step floor (1e-14) with room to land on
+// output strains, and below a step that would cross many output points at once.
+constexpr double kMinFixedDt = 1e-10;
+constexpr double kMaxFixedDt = 1.0;
+// Generated particle counts: at least 2, at most what the memory of this machine holds at
+// about kBytesPerParticle each (pairs, matrix blocks and factor), and never above 10^6.
+constexpr long long kMaxParticlesCeiling = 1000000;
+constexpr long long kBytesPerParticle = 64 * 1024;
+long long max_particles();  // min(kMaxParticlesCeiling, physical memory / kBytesPerParticle)
+// The particles rule on the count as given (not yet narrowed to int).
+std::optional<FieldError> check_particle_count(const std::string& field, long long n);
+
+// Nothing when valid, otherwise the first rule that fails, naming its spec field.
+std::optional<FieldError> check(const RunConfig& cfg);
+std::optional<FieldError> check(const GenerateParams& p);
+// The same as text: empty when valid, otherwise check(...)->message().
 std::string validate(const RunConfig& cfg);
 std::string validate(const GenerateParams& p);
 

@@ -34,7 +34,11 @@ Configuration generate_bidisperse(const GenerateParams& p);
 // Reference-code text format: "# np1 np2 vf lx ly lz vf1 vf2 disp" header line, a line of those
 // values, then "x y z a" per particle. Throws std::runtime_error naming the line and the reason.
 Configuration read_text_configuration(std::istream& in);
+// The file is read with read_bounded_regular_file (a regular file of at most
+// kMaxConfigurationBytes); the string form reads text already in memory (an inline
+// configuration). Messages give the line number and the reason, never the file's content.
 Configuration read_text_configuration_file(const std::string& path);
+Configuration read_text_configuration_string(const std::string& text);
 void write_text_configuration(std::ostream& out, const Configuration& c);
 
 // Empty string if the configuration is usable: every particle inside the box, positive radii,

@@ -22,7 +22,7 @@ struct SpecFailure {
 };
 
 [[noreturn]] inline void fail(const std::string& field, const std::string& reason) {
-  throw SpecFailure{SpecError{field, reason, field + " " + reason}};
+  throw SpecFailure{SpecError{field, reason}};
 }
 
 inline std::string join(const std::string& path, const std::string& key) {
@@ -119,5 +119,10 @@ class Fields {
   const nlohmann::json& v_;
   std::string path_;
 };
+
+// The spec's "configuration" (configuration_source.cpp): parses and checks the source into
+// spec.configuration, building the configuration once so that a spec that parses can run.
+void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec);
+nlohmann::json configuration_canonical(const ConfigurationSource& src);
 
 }  // namespace lfdem::spec_detail

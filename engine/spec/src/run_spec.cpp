@@ -9,10 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "json_fields.hpp"
+#include "lfdem/bounded_file.hpp"
 
 namespace lfdem {
 
@@ -41,10 +40,9 @@ std::string name_of(std::initializer_list<std::pair<const char*, E>> options, E 
   return "?";
 }
 
-// validate() messages are "<field> <reason>"; split them back for SpecError.
-[[noreturn]] void fail_validation(const std::string& message) {
-  const auto space = message.find(' ');
-  fail(message.substr(0, space), space == std::string::npos ? "is invalid" : message.substr(space + 1));
+// The engine's rules give a FieldError; inside the parser it travels as a SpecFailure.
+void require(const std::optional<FieldError>& e) {
+  if (e) throw SpecFailure{*e};
 }
 
 const json& empty_object() {
@@ -56,72 +54,6 @@ const json& member_or_empty(const Fields& f, const std::string& key) {
   return f.has(key) ? f.at(key) : empty_object();
 }
 
-// configuration.from_job: the id as the daemon spells its job ids (the routes' pattern).
-void parse_from_job(const Fields& conf, ConfigurationSource& src) {
-  src.kind = ConfigurationSource::Kind::FromJob;
-  const json& id = conf.at("from_job");
-  if (!id.is_string() || id.get<std::string>().empty())
-    fail(conf.field("from_job"), "must be a non-empty job id string (got " +
-                                     (id.is_string() ? std::string("\"\"") : spec_detail::type_name(id)) + ")");
-  const std::string text = id.get<std::string>();
-  const bool charset_ok = std::all_of(text.begin(), text.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
-  });
-  if (!charset_ok || text.size() > 100)
-    fail(conf.field("from_job"), "must be a job id of at most 100 letters, digits, '_', '.' or "
-                                 "'-' (got " + id.dump() + ")");
-  src.from_job = text;
-  if (conf.has("from_strain")) {
-    const double s = *conf.number("from_strain");
-    if (!(s >= 0) || !std::isfinite(s))
-      fail(conf.field("from_strain"), "must be a finite strain >= 0 (got " + json(s).dump() + ")");
-    src.from_strain = s;
-  }
-}
-
-void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec) {
-  if (!top.has("configuration")) fail("configuration", "is required");
-  const Fields conf(top.at("configuration"), "configuration",
-                    {"generate", "file", "from_job", "from_strain"});
-  const int sources = conf.has("generate") + conf.has("file") + conf.has("from_job");
-  if (sources != 1) fail("configuration", "must give exactly one of generate, file or from_job");
-  if (conf.has("from_strain") && !conf.has("from_job"))
-    fail(conf.field("from_strain"), "is only allowed with configuration.from_job");
-  ConfigurationSource& src = spec.configuration;
-  if (conf.has("from_job")) return parse_from_job(conf, src);
-  if (conf.has("generate")) {
-    src.kind = ConfigurationSource::Kind::Generate;
-    const Fields g(conf.at("generate"), "configuration.generate",
-                   {"particles", "phi", "size_ratio", "large_fraction", "seed"});
-    GenerateParams& p = src.generate;
-    if (!g.has("particles")) fail(g.field("particles"), "is required");
-    const std::int64_t n = *g.integer("particles");
-    // Out-of-int values are clamped so validate() reports them with its own range message.
-    p.particles = static_cast<int>(std::clamp<std::int64_t>(n, INT_MIN, INT_MAX));
-    p.phi = g.required_number("phi");
-    p.size_ratio = g.number_or("size_ratio", p.size_ratio);
-    p.large_fraction = g.number_or("large_fraction", p.large_fraction);
-    p.seed = g.unsigned_integer("seed").value_or(p.seed);
-    if (const std::string e = validate(p); !e.empty()) fail_validation(e);
-    return;
-  }
-  src.kind = ConfigurationSource::Kind::File;
-  const json& file = conf.at("file");
-  if (!file.is_string() || file.get<std::string>().empty())
-    fail("configuration.file", "must be a non-empty string path");
-  namespace fs = std::filesystem;
-  fs::path path(file.get<std::string>());
-  if (path.is_relative()) {
-    std::error_code ec;
-    const fs::path base = opts.base_dir.empty() ? fs::current_path(ec) : fs::path(opts.base_dir);
-    path = base / path;
-  }
-  src.file = fs::absolute(path).lexically_normal().string();
-  // Read and check now, so that a spec that parses is a spec that can run.
-  const SpecResult<Configuration> c = build_configuration(spec);
-  if (!c.ok()) throw SpecFailure{c.error};
-}
-
 void parse_control(const Fields& top, RunSpec& spec) {
   if (!top.has("control")) fail("control", "is required");
   const Fields c(top.at("control"), "control", {"stress", "rate"});
@@ -131,22 +63,72 @@ void parse_control(const Fields& top, RunSpec& spec) {
   ctl.value = *c.number(c.has("stress") ? "stress" : "rate");
 }
 
+// The model keys, written once: parse_model reads them, canonical_of writes them, in this order.
+// A key is a number (a member of ModelParams) or one of the two choices; kn and kt have
+// defaults that depend on the control and on kn (README rule), so kn comes before kt.
+enum class ModelChoice { None, Lubrication, Rotlet };
+struct ModelKey {
+  const char* name;
+  double ModelParams::*number;
+  ModelChoice choice;
+  double (*fallback)(const ModelParams&, const ControlParams&);  // nullptr: ModelParams' default
+};
+const std::vector<ModelKey>& model_keys() {
+  static const std::vector<ModelKey> keys = {
+      {"friction", &ModelParams::friction, ModelChoice::None, nullptr},
+      {"debye_length", &ModelParams::debye_length, ModelChoice::None, nullptr},
+      {"lubrication", nullptr, ModelChoice::Lubrication, nullptr},
+      {"lub_regularization", &ModelParams::lub_regularization, ModelChoice::None, nullptr},
+      {"lub_max_gap", &ModelParams::lub_max_gap, ModelChoice::None, nullptr},
+      {"kn", &ModelParams::kn, ModelChoice::None,
+       [](const ModelParams&, const ControlParams& c) { return default_kn(c); }},
+      {"kt", &ModelParams::kt, ModelChoice::None,
+       [](const ModelParams& m, const ControlParams&) { return m.kn / 2; }},
+      {"contact_relaxation_time", &ModelParams::contact_relaxation_time, ModelChoice::None, nullptr},
+      {"drag", &ModelParams::drag, ModelChoice::None, nullptr},
+      {"rotlet_stress", nullptr, ModelChoice::Rotlet, nullptr},
+  };
+  return keys;
+}
+
 void parse_model(const Fields& top, RunSpec& spec) {
-  const Fields m(member_or_empty(top, "model"), "model",
-                 {"friction", "debye_length", "lubrication", "lub_regularization", "lub_max_gap",
-                  "kn", "kt", "contact_relaxation_time", "drag", "rotlet_stress"});
+  std::vector<std::string> known;
+  for (const ModelKey& k : model_keys()) known.push_back(k.name);
+  const Fields m(member_or_empty(top, "model"), "model", known);
   ModelParams& p = spec.run.model;
-  p.friction = m.number_or("friction", p.friction);
-  p.debye_length = m.number_or("debye_length", p.debye_length);
-  p.lubrication = m.choice("lubrication", kLubrication).value_or(p.lubrication);
-  p.lub_regularization = m.number_or("lub_regularization", p.lub_regularization);
-  p.lub_max_gap = m.number_or("lub_max_gap", p.lub_max_gap);
-  // The stiffness defaults follow the imposed stress (README rule), so they need the control.
-  p.kn = m.number_or("kn", default_kn(spec.run.control));
-  p.kt = m.number_or("kt", p.kn / 2);
-  p.contact_relaxation_time = m.number_or("contact_relaxation_time", p.contact_relaxation_time);
-  p.drag = m.number_or("drag", p.drag);
-  p.rotlet_stress = m.choice("rotlet_stress", kRotlet).value_or(p.rotlet_stress);
+  for (const ModelKey& k : model_keys()) {
+    switch (k.choice) {
+      case ModelChoice::Lubrication:
+        p.lubrication = m.choice(k.name, kLubrication).value_or(p.lubrication);
+        break;
+      case ModelChoice::Rotlet:
+        p.rotlet_stress = m.choice(k.name, kRotlet).value_or(p.rotlet_stress);
+        break;
+      case ModelChoice::None: {
+        const double fallback = k.fallback ? k.fallback(p, spec.run.control) : p.*k.number;
+        p.*k.number = m.number_or(k.name, fallback);
+        break;
+      }
+    }
+  }
+}
+
+json model_canonical(const ModelParams& p) {
+  json doc = json::object();
+  for (const ModelKey& k : model_keys()) {
+    switch (k.choice) {
+      case ModelChoice::Lubrication:
+        doc[k.name] = name_of(kLubrication, p.lubrication);
+        break;
+      case ModelChoice::Rotlet:
+        doc[k.name] = name_of(kRotlet, p.rotlet_stress);
+        break;
+      case ModelChoice::None:
+        doc[k.name] = p.*k.number;
+        break;
+    }
+  }
+  return doc;
 }
 
 void parse_integrator(const Fields& top, RunSpec& spec) {
@@ -186,8 +168,9 @@ void parse_until(const Fields& top, RunSpec& spec) {
   if (!(until.rel_error > 0 && until.rel_error < 1))
     fail(u.field("rel_error"), "must be in (0, 1) (got " + json(until.rel_error).dump() + ")");
   until.max_strain = u.required_number("max_strain");
-  if (!std::isfinite(until.max_strain))
-    fail(u.field("max_strain"), "must be finite");
+  if (!std::isfinite(until.max_strain) || !(until.max_strain <= kMaxStrain))
+    fail(u.field("max_strain"), "must be <= " + json(kMaxStrain).dump() + " (got " +
+                                    json(until.max_strain).dump() + ")");
   if (!(until.max_strain >= spec.strain))
     fail(u.field("max_strain"), "must be >= strain (" + json(spec.strain).dump() + "; got " +
                                     json(until.max_strain).dump() + ")");
@@ -195,40 +178,28 @@ void parse_until(const Fields& top, RunSpec& spec) {
   spec.run.target_strain = until.max_strain;
 }
 
+// Checkpoints are whole engine states: a run writes at most kMaxCheckpointsPerRun of them.
+void check_checkpoint_count(const RunSpec& spec) {
+  const double least = spec.run.target_strain / kMaxCheckpointsPerRun;
+  if (!(spec.checkpoint_every_strain >= least))
+    fail("output.checkpoint_every_strain",
+         "must be >= " + json(least).dump() + ": a run of strain " +
+             json(spec.run.target_strain).dump() + " writes at most " +
+             json(kMaxCheckpointsPerRun).dump() + " checkpoints (got " +
+             json(spec.checkpoint_every_strain).dump() + ")");
+}
+
 json canonical_of(const RunSpec& spec) {
   const RunConfig& r = spec.run;
   json doc;
-  if (spec.configuration.kind == ConfigurationSource::Kind::Generate) {
-    const GenerateParams& g = spec.configuration.generate;
-    doc["configuration"]["generate"] = {{"particles", g.particles},
-                                        {"phi", g.phi},
-                                        {"size_ratio", g.size_ratio},
-                                        {"large_fraction", g.large_fraction},
-                                        {"seed", g.seed}};
-  } else if (spec.configuration.kind == ConfigurationSource::Kind::File) {
-    doc["configuration"]["file"] = spec.configuration.file;
-  } else {
-    doc["configuration"]["from_job"] = spec.configuration.from_job;
-    if (spec.configuration.from_strain)
-      doc["configuration"]["from_strain"] = *spec.configuration.from_strain;
-  }
+  doc["configuration"] = spec_detail::configuration_canonical(spec.configuration);
   doc["control"][r.control.mode == ControlMode::Stress ? "stress" : "rate"] = r.control.value;
   doc["strain"] = spec.strain;
   // Absent rather than null without until, so that fixed-strain specs keep their hashes.
   if (spec.until)
     doc["until"] = {{"rel_error", spec.until->rel_error}, {"max_strain", spec.until->max_strain}};
   doc["seed"] = r.seed;
-  const ModelParams& m = r.model;
-  doc["model"] = {{"friction", m.friction},
-                  {"debye_length", m.debye_length},
-                  {"lubrication", name_of(kLubrication, m.lubrication)},
-                  {"lub_regularization", m.lub_regularization},
-                  {"lub_max_gap", m.lub_max_gap},
-                  {"kn", m.kn},
-                  {"kt", m.kt},
-                  {"contact_relaxation_time", m.contact_relaxation_time},
-                  {"drag", m.drag},
-                  {"rotlet_stress", name_of(kRotlet, m.rotlet_stress)}};
+  doc["model"] = model_canonical(r.model);
   json& integ = doc["integrator"];
   integ["scheme"] = name_of(kScheme, r.integrator.scheme);
   if (r.integrator.fixed_dt > 0) {
@@ -261,8 +232,11 @@ SpecResult<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts
     parse_model(top, spec);
     parse_integrator(top, spec);
     parse_output_and_analysis(top, spec);
-    if (const std::string e = validate(spec.run); !e.empty()) fail_validation(e);
+    require(check(spec.run));
     parse_until(top, spec);
+    // An until run goes to max_strain: its rows and checkpoints are counted to there.
+    require(check(spec.run));
+    check_checkpoint_count(spec);
     parse_configuration(top, opts, spec);
     const bool generated = spec.configuration.kind == ConfigurationSource::Kind::Generate;
     spec.run.seed = top.unsigned_integer("seed").value_or(generated ? spec.configuration.generate.seed : 1);
@@ -280,83 +254,23 @@ SpecResult<RunSpec> parse_run_spec_text(const std::string& text, const SpecParse
     doc = json::parse(text);
   } catch (const json::exception& e) {
     SpecResult<RunSpec> r;
-    r.error = {"spec", std::string("is not valid JSON: ") + e.what(), ""};
-    r.error.message = "spec " + r.error.reason;
+    r.error = {"spec", std::string("is not valid JSON: ") + e.what()};
     return r;
   }
   return parse_run_spec(doc, opts);
 }
 
 SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts) {
-  std::ifstream in(path);
-  if (!in) {
+  // A spec holds at most an inline configuration and a little JSON around it.
+  const BoundedRead file = read_bounded_regular_file(path, kMaxConfigurationBytes + (1u << 20));
+  if (!file.ok) {
     SpecResult<RunSpec> r;
-    r.error = {"spec", "file cannot be opened: " + path, "spec file cannot be opened: " + path};
+    r.error = {"spec", "file " + file.reason + ": " + path};
     return r;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
   SpecParseOptions o = opts;
   o.base_dir = std::filesystem::absolute(path).parent_path().string();
-  return parse_run_spec_text(text.str(), o);
-}
-
-SpecResult<Configuration> build_configuration(const RunSpec& spec) {
-  SpecResult<Configuration> r;
-  const ConfigurationSource& src = spec.configuration;
-  const std::string field = src.kind == ConfigurationSource::Kind::Generate ? "configuration.generate"
-                            : src.kind == ConfigurationSource::Kind::File   ? "configuration.file"
-                                                                             : "configuration.from_job";
-  auto set_error = [&](const std::string& reason) {
-    r.error = {field, reason, field + " " + reason};
-  };
-  if (src.kind == ConfigurationSource::Kind::FromJob) {
-    set_error("names a job of the daemon (" + src.from_job +
-              "); only lfdemd, which holds the job store, can start from its final state");
-    return r;
-  }
-  try {
-    if (src.kind == ConfigurationSource::Kind::Generate) {
-      r.value = generate_bidisperse(src.generate);
-      return r;
-    }
-    if (!std::filesystem::exists(src.file)) {
-      set_error("does not exist: " + src.file);
-      return r;
-    }
-    Configuration c = read_text_configuration_file(src.file);
-    if (const std::string e = check_configuration(c); !e.empty()) {
-      set_error("is not usable: " + src.file + ": " + e);
-      return r;
-    }
-    r.value = std::move(c);
-  } catch (const std::exception& e) {
-    set_error(src.kind == ConfigurationSource::Kind::Generate
-                  ? std::string("failed: ") + e.what()
-                  : std::string("cannot be read: ") + e.what());
-  }
-  return r;
-}
-
-SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
-  SpecResult<std::vector<double>> r;
-  const ConfigurationSource& src = spec.configuration;
-  if (src.kind == ConfigurationSource::Kind::Generate) {
-    // generate_bidisperse's layout: the small particles (radius 1) first, then the large ones.
-    const GenerateParams& g = src.generate;
-    const SpeciesCounts counts = species_counts(g);
-    std::vector<double> radii(static_cast<std::size_t>(g.particles), g.size_ratio);
-    std::fill(radii.begin(), radii.begin() + counts.small, 1.0);
-    r.value = std::move(radii);
-    return r;
-  }
-  const SpecResult<Configuration> c = build_configuration(spec);
-  if (!c.ok()) {
-    r.error = c.error;
-    return r;
-  }
-  r.value = c.value->radii;
-  return r;
+  return parse_run_spec_text(file.content, o);
 }
 
 std::uint64_t fnv1a64(const std::string& bytes) {

@@ -1,7 +1,8 @@
 // The run spec: the JSON document of issue 2 that both `lfdem run` and the HTTP service accept,
 // parsed into the engine's typed RunConfig in this one place.
 //
-//   {"configuration": {"generate": {...}} | {"file": "conf.dat"} | {"from_job": "j-000004"},
+//   {"configuration": {"generate": {...}} | {"file": "conf.dat"} | {"inline": "# np1 ..."}
+//                     | {"from_job": "j-000004"},
 //    "control": {"stress": S} | {"rate": R},
 //    "strain": 30, "seed": 1,
 //    "until": {"rel_error": 0.02, "max_strain": 60},            (optional)
@@ -10,10 +11,15 @@
 // "until" makes the run go past "strain" and stop at the first output point where the
 // steady-state eta_r is known to rel_error, or at max_strain (lfdem/analysis/stop_rule.hpp).
 // "from_job" starts from the final state of a completed daemon job; only lfdemd can resolve it
-// (it needs the job store), so build_configuration refuses it.
+// (it needs the job store), so build_configuration refuses it. "inline" carries the text of a
+// configuration file (the reference format of configuration.hpp) inside the spec, for a client
+// whose files are not on the daemon's disk; "file" names a path the parser opens itself, which
+// SpecParseOptions may restrict to one directory (lfdemd's --config-root).
 //
 // Errors are values: parsing never throws (a malformed document, an unknown key, a wrong type, an
-// out-of-range value, an unreadable or unusable configuration file all come back as SpecError).
+// out-of-range value, an unreadable or unusable configuration file all come back as SpecError,
+// the engine's FieldError {field, reason}; nothing of a configuration file's content is ever
+// quoted in it).
 // All functions are thread-safe (no shared state).
 #pragma once
 
@@ -31,11 +37,14 @@
 
 namespace lfdem {
 
-struct SpecError {
-  std::string field;    // dotted spec path, e.g. "model.kn"; "spec" for the document itself
-  std::string reason;   // e.g. "must be >= 0 (got -1)"
-  std::string message;  // field and reason together, e.g. "model.kn must be >= 0 (got -1)"
-};
+// field: dotted spec path, e.g. "model.kn"; "spec" for the document itself. reason: e.g.
+// "must be >= 0 (got -1)". message(): the two together.
+using SpecError = FieldError;
+
+// The defaults of the spec's own keys (not RunConfig's), written once: RunSpec, the daemon's
+// RunPlan and its documents take them from here.
+constexpr double kDefaultCheckpointEveryStrain = 1.0;  // output.checkpoint_every_strain
+constexpr double kDefaultDiscardStrain = 5.0;          // analysis.discard_strain
 
 // A value or the error that prevented it.
 template <class T>
@@ -46,10 +55,11 @@ struct SpecResult {
 };
 
 struct ConfigurationSource {
-  enum class Kind { Generate, File, FromJob };
+  enum class Kind { Generate, File, Inline, FromJob };
   Kind kind = Kind::Generate;
   GenerateParams generate;  // when kind == Generate
   std::string file;         // when kind == File: absolute, lexically normalised path
+  std::string inline_text;  // when kind == Inline: the configuration in the reference format
   // When kind == FromJob: the parent job's id, and the strain of the parent's checkpoint to
   // start from (configuration.from_strain; lfdemd fills in the parent's final strain at
   // submission, so the stored spec names one immutable state).
@@ -65,8 +75,8 @@ struct RunSpec {
                                         // least an "until" run goes
   std::optional<analysis::Until> until;  // "until", when given
   ConfigurationSource configuration;
-  double checkpoint_every_strain = 1.0;  // output.checkpoint_every_strain
-  double discard_strain = 5.0;           // analysis.discard_strain: transient left out of averages
+  double checkpoint_every_strain = kDefaultCheckpointEveryStrain;  // output.checkpoint_every_strain
+  double discard_strain = kDefaultDiscardStrain;  // analysis.discard_strain: transient left out of averages
   // The document with every default filled in, kn/kt resolved, the file path made absolute,
   // and the caller's extra top-level keys left out. Parsing it again gives the same RunSpec.
   nlohmann::json canonical;
@@ -81,6 +91,12 @@ struct SpecParseOptions {
   std::string base_dir;
   // Top-level keys that are accepted and ignored (the daemon's "name" and "priority").
   std::set<std::string> extra_top_level_keys;
+  // Which paths configuration.file may name. false: any (the lfdem command, whose user owns
+  // the files). true: only paths that resolve (symbolic links followed) inside file_root, and
+  // none at all when file_root is empty. A refused path gets one answer whether or not it
+  // exists, so the parser tells nobody what lies outside the root.
+  bool restrict_files = false;
+  std::string file_root;
 };
 
 // Parses and validates a spec document. A configuration file is read and checked
@@ -94,9 +110,10 @@ SpecResult<RunSpec> parse_run_spec_text(const std::string& text,
 SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts = {});
 
 // The initial configuration of a run: generated (deterministic in the generate seed; may take
-// seconds for large N) or read from the file. Errors name "configuration.generate" or
-// "configuration.file"; a from_job source is an error naming "configuration.from_job" (only
-// the daemon can read another job's state).
+// seconds for large N), read from the file (a regular file of at most kMaxConfigurationBytes,
+// bounded_file.hpp) or from the inline text. Errors name "configuration.generate",
+// "configuration.file" or "configuration.inline"; a from_job source is an error naming
+// "configuration.from_job" (only the daemon can read another job's state).
 SpecResult<Configuration> build_configuration(const RunSpec& spec);
 
 // The particle radii (a_s, in particle order) of the configuration a generate or file source

@@ -70,6 +70,9 @@ class JobService {
   store::JobStore& store() const { return store_; }
 
  private:
+  // Writes a job's inline configuration to kInlineConfigurationFile in its directory.
+  store::Status keep_inline_configuration(const std::string& id, const std::string& text) const;
+
   store::JobStore& store_;
   std::shared_ptr<store::Env> env_;
   std::string data_dir_;

@@ -24,6 +24,7 @@ struct ServerOptions {
   double progress_interval_s = 0.5;       // minimum wall time between progress writes
   double event_interval_s = 0.5;          // SSE progress period
   std::string port_file;                  // if set, the bound port is written here (tests)
+  std::string config_root;                // configuration.file paths allowed under it; empty = none
 };
 
 struct ParseOutcome {
@@ -45,6 +46,9 @@ bool is_loopback_host(const std::string& host);
 bool split_host_port(const std::string& listen, std::string& host, int& port);
 
 // Reads the token file: its first line, whitespace trimmed. Returns false with a reason.
+// Reads the token: the first line of a regular file of at most kMaxTokenFileBytes (a FIFO, a
+// device such as /dev/zero or a larger file is refused at once, with the reason).
+constexpr std::size_t kMaxTokenFileBytes = 4096;
 bool read_token_file(const std::string& path, std::string& token, std::string& error);
 
 }  // namespace lfdem::server

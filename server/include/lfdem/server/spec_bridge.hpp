@@ -1,7 +1,7 @@
 // The server's one door to the run-spec library (lfdem_spec): validating a submitted body and
 // turning a stored spec into what a worker needs to build the engine. Errors come back as
 // problems naming the field. Pure functions (the configuration file is read, nothing is
-// written); thread-safe.
+// written); thread-safe once set_configuration_root has run (at start, before requests).
 #pragma once
 
 #include <optional>
@@ -18,6 +18,16 @@
 
 namespace lfdem::server {
 
+// The directory under which lfdemd opens configuration.file paths (--config-root); empty, the
+// default, refuses every configuration.file with a reason that points to configuration.inline.
+// Call once at start, before any thread parses a spec.
+void set_configuration_root(const std::string& dir);
+const std::string& configuration_root();
+
+// The one conversion of a spec error ({field, reason}) into a 400 problem: detail is
+// field + " " + reason, field the field.
+Problem spec_problem(const FieldError& e);
+
 struct Submission {
   std::string spec_text;  // the run spec as stored (name and priority removed), compact JSON
   std::string name;
@@ -27,11 +37,17 @@ struct Submission {
   // (the caller must check the parent and pin from_strain: see from_job.hpp).
   std::optional<std::string> from_job;
   std::optional<double> from_strain;
+  // configuration.inline, when the particles came in the body: the daemon also keeps it as
+  // kInlineConfigurationFile in the job's directory.
+  std::optional<std::string> inline_configuration;
 };
 
+// The name of an inline configuration's copy in the job's directory.
+inline constexpr const char* kInlineConfigurationFile = "configuration.dat";
+
 // Validates a POST /v1/jobs body: a run spec plus optional "name" (string) and "priority"
-// (integer). A relative configuration.file is refused: the daemon has no spec directory to
-// resolve it against (lfdemctl makes it absolute before sending).
+// (integer). configuration.file is refused unless set_configuration_root named a root, and then
+// must be absolute and inside it; configuration.inline carries a client's file instead.
 Outcome<Submission> check_submission(const nlohmann::json& body);
 
 // Sets configuration.from_strain of a from_job spec (as check_submission returned it) and gives
@@ -40,8 +56,8 @@ Outcome<std::string> pin_from_strain(const std::string& spec_text, double strain
 
 struct RunPlan {
   RunConfig config;  // config.target_strain: until.max_strain with until, else strain
-  double checkpoint_every_strain = 1.0;
-  double discard_strain = 5.0;
+  double checkpoint_every_strain = kDefaultCheckpointEveryStrain;
+  double discard_strain = kDefaultDiscardStrain;
   analysis::StopRule stop;            // when the run stops (stop_rule.hpp)
   ConfigurationSource configuration;  // where its particles come from
 };

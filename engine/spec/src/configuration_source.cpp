@@ -1,0 +1,224 @@
+// The spec's "configuration": which source (generate, file, inline, from_job), the rules on a
+// file path (SpecParseOptions::restrict_files), and building the configuration it describes.
+// Nothing here quotes a configuration file's content in an error.
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cmath>
+#include <filesystem>
+
+#include "json_fields.hpp"
+#include "lfdem/bounded_file.hpp"
+
+namespace lfdem::spec_detail {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// configuration.from_job: the id as the daemon spells its job ids (the routes' pattern).
+void parse_from_job(const Fields& conf, ConfigurationSource& src) {
+  src.kind = ConfigurationSource::Kind::FromJob;
+  const json& id = conf.at("from_job");
+  if (!id.is_string() || id.get<std::string>().empty())
+    fail(conf.field("from_job"), "must be a non-empty job id string (got " +
+                                     (id.is_string() ? std::string("\"\"") : type_name(id)) + ")");
+  const std::string text = id.get<std::string>();
+  const bool charset_ok = std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  });
+  if (!charset_ok || text.size() > 100)
+    fail(conf.field("from_job"), "must be a job id of at most 100 letters, digits, '_', '.' or "
+                                 "'-' (got " + id.dump() + ")");
+  src.from_job = text;
+  if (conf.has("from_strain")) {
+    const double s = *conf.number("from_strain");
+    if (!(s >= 0) || !std::isfinite(s))
+      fail(conf.field("from_strain"), "must be a finite strain >= 0 (got " + json(s).dump() + ")");
+    src.from_strain = s;
+  }
+}
+
+void parse_generate(const Fields& conf, ConfigurationSource& src) {
+  src.kind = ConfigurationSource::Kind::Generate;
+  const Fields g(conf.at("generate"), "configuration.generate",
+                 {"particles", "phi", "size_ratio", "large_fraction", "seed"});
+  GenerateParams& p = src.generate;
+  if (!g.has("particles")) fail(g.field("particles"), "is required");
+  // The count as given, before it is narrowed to int, so the message quotes it exactly.
+  const std::int64_t n = *g.integer("particles");
+  if (const auto e = check_particle_count(g.field("particles"), n)) throw SpecFailure{*e};
+  p.particles = static_cast<int>(n);
+  p.phi = g.required_number("phi");
+  p.size_ratio = g.number_or("size_ratio", p.size_ratio);
+  p.large_fraction = g.number_or("large_fraction", p.large_fraction);
+  p.seed = g.unsigned_integer("seed").value_or(p.seed);
+  if (const auto e = check(p)) throw SpecFailure{*e};
+}
+
+bool inside(const fs::path& path, const fs::path& root) {
+  auto p = path.begin();
+  for (auto r = root.begin(); r != root.end(); ++r, ++p) {
+    if (r->empty()) continue;  // the empty element after a trailing '/'
+    if (p == path.end() || *p != *r) return false;
+  }
+  return true;
+}
+
+// The absolute path configuration.file names, after the restriction of opts.
+std::string resolve_file(const json& file, const SpecParseOptions& opts) {
+  const std::string field = "configuration.file";
+  if (opts.restrict_files && opts.file_root.empty())
+    fail(field, "is not accepted here: this daemon opens no configuration paths (start it with "
+                "--config-root DIR to allow files under DIR); send the file's content as "
+                "configuration.inline instead (lfdemctl submit does)");
+  if (!file.is_string() || file.get<std::string>().empty())
+    fail(field, "must be a non-empty string path");
+  fs::path path(file.get<std::string>());
+  if (path.is_relative()) {
+    std::error_code ec;
+    const fs::path base = opts.base_dir.empty() ? fs::current_path(ec) : fs::path(opts.base_dir);
+    path = base / path;
+  }
+  path = fs::absolute(path).lexically_normal();
+  if (!opts.restrict_files) return path.string();
+  // Follow symbolic links on both sides; a path that leaves the root, exists or not, gets the
+  // same answer.
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(fs::absolute(opts.file_root), ec);
+  const fs::path real = ec ? fs::path() : fs::weakly_canonical(path, ec);
+  if (ec || !inside(real, root))
+    fail(field, "must name a file under the daemon's --config-root " + root.string());
+  return real.string();
+}
+
+}  // namespace
+
+void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec) {
+  if (!top.has("configuration")) fail("configuration", "is required");
+  const Fields conf(top.at("configuration"), "configuration",
+                    {"generate", "file", "inline", "from_job", "from_strain"});
+  const int sources =
+      conf.has("generate") + conf.has("file") + conf.has("inline") + conf.has("from_job");
+  if (sources != 1)
+    fail("configuration", "must give exactly one of generate, file, inline or from_job");
+  if (conf.has("from_strain") && !conf.has("from_job"))
+    fail(conf.field("from_strain"), "is only allowed with configuration.from_job");
+  ConfigurationSource& src = spec.configuration;
+  if (conf.has("from_job")) return parse_from_job(conf, src);
+  if (conf.has("generate")) return parse_generate(conf, src);
+  if (conf.has("inline")) {
+    const json& text = conf.at("inline");
+    if (!text.is_string() || text.get<std::string>().empty())
+      fail(conf.field("inline"), "must be a non-empty string: the configuration in the text "
+                                 "format '# np1 np2 vf lx ly lz vf1 vf2 disp'");
+    if (text.get_ref<const std::string&>().size() > kMaxConfigurationBytes)
+      fail(conf.field("inline"), "is larger than " + std::to_string(kMaxConfigurationBytes) + " bytes");
+    src.kind = ConfigurationSource::Kind::Inline;
+    src.inline_text = text.get<std::string>();
+  } else {
+    src.kind = ConfigurationSource::Kind::File;
+    src.file = resolve_file(conf.at("file"), opts);
+  }
+  // Read and check now, so that a spec that parses is a spec that can run.
+  const SpecResult<Configuration> c = build_configuration(spec);
+  if (!c.ok()) throw SpecFailure{c.error};
+}
+
+json configuration_canonical(const ConfigurationSource& src) {
+  json doc;
+  switch (src.kind) {
+    case ConfigurationSource::Kind::Generate: {
+      const GenerateParams& g = src.generate;
+      doc["generate"] = {{"particles", g.particles},
+                         {"phi", g.phi},
+                         {"size_ratio", g.size_ratio},
+                         {"large_fraction", g.large_fraction},
+                         {"seed", g.seed}};
+      break;
+    }
+    case ConfigurationSource::Kind::File:
+      doc["file"] = src.file;
+      break;
+    case ConfigurationSource::Kind::Inline:
+      doc["inline"] = src.inline_text;
+      break;
+    case ConfigurationSource::Kind::FromJob:
+      doc["from_job"] = src.from_job;
+      if (src.from_strain) doc["from_strain"] = *src.from_strain;
+      break;
+  }
+  return doc;
+}
+
+}  // namespace lfdem::spec_detail
+
+namespace lfdem {
+
+SpecResult<Configuration> build_configuration(const RunSpec& spec) {
+  using Kind = ConfigurationSource::Kind;
+  SpecResult<Configuration> r;
+  const ConfigurationSource& src = spec.configuration;
+  const std::string field = src.kind == Kind::Generate ? "configuration.generate"
+                            : src.kind == Kind::File   ? "configuration.file"
+                            : src.kind == Kind::Inline ? "configuration.inline"
+                                                       : "configuration.from_job";
+  auto set_error = [&](const std::string& reason) { r.error = {field, reason}; };
+  if (src.kind == Kind::FromJob) {
+    set_error("names a job of the daemon (" + src.from_job +
+              "); only lfdemd, which holds the job store, can start from its final state");
+    return r;
+  }
+  // The path is the caller's own input; what follows it is a line number and a reason only.
+  const std::string where = src.kind == Kind::File ? src.file + ": " : std::string();
+  try {
+    if (src.kind == Kind::Generate) {
+      r.value = generate_bidisperse(src.generate);
+      return r;
+    }
+    Configuration c;
+    if (src.kind == Kind::File) {
+      const BoundedRead file = read_bounded_regular_file(src.file, kMaxConfigurationBytes);
+      if (!file.ok) {
+        set_error(file.reason + ": " + src.file);
+        return r;
+      }
+      c = read_text_configuration_string(file.content);
+    } else {
+      c = read_text_configuration_string(src.inline_text);
+    }
+    if (const std::string e = check_configuration(c); !e.empty()) {
+      set_error("is not usable: " + where + e);
+      return r;
+    }
+    r.value = std::move(c);
+  } catch (const std::exception& e) {
+    set_error(src.kind == Kind::Generate ? std::string("failed: ") + e.what()
+                                         : "cannot be read: " + where + e.what());
+  }
+  return r;
+}
+
+SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
+  SpecResult<std::vector<double>> r;
+  const ConfigurationSource& src = spec.configuration;
+  if (src.kind == ConfigurationSource::Kind::Generate) {
+    // generate_bidisperse's layout: the small particles (radius 1) first, then the large ones.
+    const GenerateParams& g = src.generate;
+    const SpeciesCounts counts = species_counts(g);
+    std::vector<double> radii(static_cast<std::size_t>(g.particles), g.size_ratio);
+    std::fill(radii.begin(), radii.begin() + counts.small, 1.0);
+    r.value = std::move(radii);
+    return r;
+  }
+  const SpecResult<Configuration> c = build_configuration(spec);
+  if (!c.ok()) {
+    r.error = c.error;
+    return r;
+  }
+  r.value = c.value->radii;
+  return r;
+}
+
+}  // namespace lfdem
