@@ -7,6 +7,7 @@ add_library(lfdemctl_lib STATIC
   src/args.cpp
   src/commands.cpp
   src/format.cpp
+  src/inline_configuration.cpp
   src/sweep_commands.cpp)
 target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "format.hpp"
+#include "inline_configuration.hpp"
 #include "sweep_commands.hpp"
 
 namespace lfdemctl {
@@ -238,29 +239,18 @@ int cmd_download(Ctx& c) {
 }  // namespace
 
 bool load_spec_for_submit(const std::string& path, json& spec, std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = "cannot read spec file " + path;
+  std::string text;
+  if (!read_local_file(path, kMaxInlineConfigurationBytes + (1u << 20), text, error)) {
+    error = "cannot read spec file: " + error;
     return false;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  spec = json::parse(ss.str(), nullptr, false);
+  spec = json::parse(text, nullptr, false);
   if (spec.is_discarded() || !spec.is_object()) {
     error = path + " is not a JSON object";
     return false;
   }
   auto conf = spec.find("configuration");
-  if (conf != spec.end() && conf->is_object()) {
-    auto file = conf->find("file");
-    if (file != conf->end() && file->is_string()) {
-      fs::path p(file->get<std::string>());
-      if (p.is_relative()) {
-        fs::path base = fs::absolute(fs::path(path)).parent_path();
-        *file = (base / p).lexically_normal().string();
-      }
-    }
-  }
+  if (conf != spec.end()) return inline_configuration_file(*conf, path, error);
   return true;
 }
 

@@ -20,8 +20,9 @@ constexpr int kExitUnreachable = 3;
 
 int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::ostream& err);
 
-// Reads a spec file and rewrites a relative configuration.file to an absolute path resolved
-// against the spec file's directory. Returns false with a reason.
+// Reads a spec file and replaces configuration.file by configuration.inline, the content of
+// that local file (a relative path resolved against the spec file's directory; see
+// inline_configuration.hpp). Returns false with a reason.
 bool load_spec_for_submit(const std::string& path, nlohmann::json& spec, std::string& error);
 
 }  // namespace lfdemctl

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "format.hpp"
+#include "inline_configuration.hpp"
 
 namespace lfdemctl {
 namespace {
@@ -256,25 +257,18 @@ int cmd_add(Ctx& c) {
 }  // namespace
 
 bool load_sweep_file(const std::string& path, ordered_json& body, std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = "cannot read sweep file " + path;
+  std::string text;
+  if (!read_local_file(path, kMaxInlineConfigurationBytes + (1u << 20), text, error)) {
+    error = "cannot read sweep file: " + error;
     return false;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  body = ordered_json::parse(ss.str(), nullptr, false);
+  body = ordered_json::parse(text, nullptr, false);
   if (body.is_discarded() || !body.is_object()) {
     error = path + " is not a JSON object";
     return false;
   }
   if (body.contains("base") && body["base"].is_object() && body["base"].contains("configuration")) {
-    ordered_json& conf = body["base"]["configuration"];
-    if (conf.is_object() && conf.contains("file") && conf["file"].is_string()) {
-      fs::path p(conf["file"].get<std::string>());
-      if (p.is_relative())
-        conf["file"] = (fs::absolute(fs::path(path)).parent_path() / p).lexically_normal().string();
-    }
+    if (!inline_configuration_file(body["base"]["configuration"], path, error)) return false;
   }
   return true;
 }

@@ -19,8 +19,9 @@ namespace lfdemctl {
 int run_sweep_command(const Invocation& inv, ApiClient& api, std::ostream& out,
                       std::ostream& err);
 
-// Reads a sweep file (axes keep their order) and makes a relative base.configuration.file
-// absolute against the file's directory. Returns false with a reason.
+// Reads a sweep file (axes keep their order) and replaces base.configuration.file by
+// base.configuration.inline, that local file's content (inline_configuration.hpp). Returns
+// false with a reason.
 bool load_sweep_file(const std::string& path, nlohmann::ordered_json& body, std::string& error);
 
 // One watch line for a point of a sweep document, e.g.
