@@ -233,7 +233,9 @@ TEST_F(JobsE2E, IdempotencyKeyAndPagination) {
 
 TEST_F(JobsE2E, AnEngineErrorMarksTheJobFailedWithItsMessage) {
   json spec = small_spec(0.1);
-  spec["integrator"] = json{{"fixed_dt", 1e-15}};  // valid, but below the engine's dt floor
+  // Valid, but the adaptive step it gives falls below the engine's dt floor. (A fixed_dt of
+  // 1e-15 did this before; issue 9 made such a fixed step a 400 at submission.)
+  spec["integrator"] = json{{"disp_max", 1e-17}};
   const std::string id = submit(*http_, spec);
   ASSERT_FALSE(id.empty());
   json job = wait_for_job(*http_, id, is_terminal, std::chrono::seconds(30));

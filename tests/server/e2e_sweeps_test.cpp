@@ -346,12 +346,13 @@ TEST_F(SweepsE2E, AnUnreadableJobDirectoryMarksItsPointAndTheTableStillAnswers) 
 }
 
 TEST_F(SweepsE2E, AFailedPointShowsItsReasonTheRestCarryOnAndRetryRequeuesIt) {
-  // The integrator axis takes whole objects: {} is the default, a 1e-15 fixed step is valid
-  // but below the engine's dt floor, so that point fails at run time.
+  // The integrator axis takes whole objects: {} is the default, a disp_max of 1e-17 is valid
+  // but gives steps below the engine's dt floor, so that point fails at run time. (A fixed_dt
+  // of 1e-15 did this before; issue 9 made such a fixed step a 400 at submission.)
   int status = 0;
   json sweep = submit_sweep(
       {{"base", small_spec(0.06, 1.0, 40)},
-       {"axes", {{"integrator", json::array({json{{"fixed_dt", 1e-15}}, json::object()})}}}},
+       {"axes", {{"integrator", json::array({json{{"disp_max", 1e-17}}, json::object()})}}}},
       &status);
   ASSERT_EQ(status, 202) << sweep.dump();
   const std::string id = sweep["id"];
