@@ -52,12 +52,9 @@ int generate_command(const std::vector<std::string>& args) {
       ->check(non_negative_integer());
   app.add_option("-o,--out", out, "the configuration file CONF.dat")->required();
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
-  if (const std::string e = validate(p); !e.empty()) {
-    const auto space = e.find(' ');
-    const std::string field = e.substr(0, space);
-    const auto flag = kFlagOfField.find(field);
-    return usage_error((flag != kFlagOfField.end() ? flag->second : field) + ": " +
-                       e.substr(space + 1));
+  if (const auto e = check(p)) {
+    const auto flag = kFlagOfField.find(e->field);
+    return usage_error((flag != kFlagOfField.end() ? flag->second : e->field) + ": " + e->reason);
   }
 
   Configuration c;

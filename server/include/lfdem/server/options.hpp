@@ -40,6 +40,7 @@ struct ServerOptions {
   SlurmOptions slurm;                     // used with --executor slurm
   std::string tls_cert;                   // PEM certificate: serve https (needs tls_key)
   std::string tls_key;                    // PEM private key of tls_cert
+  std::string config_root;                // configuration.file paths allowed under it; empty = none
 };
 
 struct ParseOutcome {
@@ -61,6 +62,9 @@ bool is_loopback_host(const std::string& host);
 bool split_host_port(const std::string& listen, std::string& host, int& port);
 
 // Reads the token file: its first line, whitespace trimmed. Returns false with a reason.
+// Reads the token: the first line of a regular file of at most kMaxTokenFileBytes (a FIFO, a
+// device such as /dev/zero or a larger file is refused at once, with the reason).
+constexpr std::size_t kMaxTokenFileBytes = 4096;
 bool read_token_file(const std::string& path, std::string& token, std::string& error);
 
 }  // namespace lfdem::server
