@@ -1,7 +1,16 @@
-// Command-line flags of lfdemd.
+// Command-line flags of lfdemd, defined with CLI11: one add_option per flag (its name, the
+// member of ServerOptions it fills, whose initialiser is the default, its check and its help).
+// --help, the checks and the error naming the flag all come from that definition; the rules
+// between flags follow the parse.
 #include "lfdem/server/options.hpp"
 
-#include <sstream>
+#include <CLI/CLI.hpp>
+
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
 #include <thread>
 
 #include "lfdem/bounded_file.hpp"
@@ -11,42 +20,135 @@ namespace {
 
 bool parse_int(const std::string& s, int& out) {
   if (s.empty()) return false;
-  std::size_t used = 0;
-  try {
-    long v = std::stol(s, &used);
-    if (used != s.size() || v < -2147483647L || v > 2147483647L) return false;
-    out = static_cast<int>(v);
-    return true;
-  } catch (...) {
-    return false;
-  }
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (*end != '\0' || errno == ERANGE || v < -2147483647LL || v > 2147483647LL) return false;
+  out = static_cast<int>(v);
+  return true;
 }
 
-bool parse_double(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  std::size_t used = 0;
-  try {
-    out = std::stod(s, &used);
-    return used == s.size();
-  } catch (...) {
-    return false;
-  }
+// Integers and seconds with a lower bound; the message gives the bound in the flag's own words.
+CLI::Validator integer_at_least(long long min, const std::string& what = "an integer") {
+  return CLI::Validator(
+      [min, what](std::string& v) -> std::string {
+        int n = 0;
+        if (parse_int(v, n) && n >= min) return {};
+        return "needs " + what + " >= " + std::to_string(min) + " (got '" + v + "')";
+      },
+      "INT>=" + std::to_string(min));
+}
+
+CLI::Validator seconds_at_least(double min) {
+  return CLI::Validator(
+      [min](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (!v.empty() && *end == '\0' && std::isfinite(x) && x >= min) return {};
+        std::string bound = std::to_string(min);
+        bound.erase(bound.find_last_not_of('0') + 1);
+        if (bound.back() == '.') bound.pop_back();
+        return "needs seconds >= " + bound + " (got '" + v + "')";
+      },
+      "SECONDS");
+}
+
+CLI::Validator non_empty(const std::string& what) {
+  return CLI::Validator(
+      [what](std::string& v) { return v.empty() ? "needs " + what : std::string(); }, "");
+}
+
+// The app that parses into `o`; `listen` receives --listen's text (split after the parse).
+std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
+  auto app = std::make_unique<CLI::App>(
+      "lfdemd: runs LF-DEM simulation jobs and serves their rheology over HTTP.\n"
+      "A non-loopback --listen address is refused unless --allow-remote is given,\n"
+      "and --allow-remote is refused without --token-file. configuration.file paths are\n"
+      "refused unless under --config-root DIR (default: none; clients send\n"
+      "configuration.inline).",
+      "lfdemd");
+  auto text = [&](const char* name, std::string& into, const char* help, const char* what) {
+    return app->add_option(name, into, help)->check(non_empty(what))->capture_default_str();
+  };
+  text("--data-dir", o.data_dir, "jobs.db and the per-job files", "a directory")
+      ->type_name("DIR");
+  listen = o.host + ":" + std::to_string(o.port);
+  app->add_option("--listen", listen, "bind address (port 0: a free one)")
+      ->type_name("HOST:PORT")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            std::string h;
+            int p = 0;
+            return split_host_port(v, h, p) ? std::string()
+                                            : "needs HOST:PORT, e.g. 127.0.0.1:8080 (got '" + v + "')";
+          },
+          ""));
+  app->add_option("--workers", o.workers, "simulation worker threads (0: one per core)")
+      ->type_name("W")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            int n = 0;
+            return parse_int(v, n) && n >= 0 && n <= 1024
+                       ? std::string()
+                       : "needs an integer in [0, 1024] (0: one per core) (got '" + v + "')";
+          },
+          ""));
+  text("--token-file", o.token_file, "bearer token for every route but /healthz", "a path")
+      ->type_name("F");
+  app->add_flag("--allow-remote", o.allow_remote, "allow a non-loopback --listen address");
+  app->add_option("--http-threads", o.http_threads, "request threads started at once")
+      ->type_name("N")->capture_default_str()->check(integer_at_least(2));
+  app->add_option("--max-connections", o.max_connections, "connections served at once")
+      ->type_name("N")->capture_default_str()->check(integer_at_least(2));
+  app->add_option("--max-watchers", o.max_watchers, "concurrent /events streams")
+      ->type_name("N")->capture_default_str()->check(integer_at_least(0));
+  app->add_option("--max-body-bytes", o.max_body_bytes, "largest accepted request body")
+      ->type_name("B")->capture_default_str()->check(integer_at_least(1024));
+  app->add_option("--read-timeout", o.read_timeout_s, "socket read timeout per request")
+      ->type_name("S")->capture_default_str()->check(integer_at_least(1, "seconds"));
+  app->add_option("--write-timeout", o.write_timeout_s, "socket write timeout per request")
+      ->type_name("S")->capture_default_str()->check(integer_at_least(1, "seconds"));
+  app->add_option("--progress-interval", o.progress_interval_s,
+                  "least wall time between progress writes")
+      ->type_name("S")->capture_default_str()->check(seconds_at_least(0));
+  app->add_option("--port-file", o.port_file, "write the bound port here")->type_name("F");
+  text("--config-root", o.config_root, "directory configuration.file paths may be under",
+       "a directory")
+      ->type_name("DIR");
+  text("--tls-cert", o.tls_cert, "PEM certificate: serve https (with --tls-key)", "a PEM file")
+      ->type_name("F");
+  text("--tls-key", o.tls_key, "PEM private key of --tls-cert", "a PEM file")->type_name("F");
+  app->add_option("--executor", o.executor, "where jobs run")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"local", "slurm"}));
+  text("--slurm-partition", o.slurm.partition, "Slurm partition (default: the cluster's)",
+       "a partition name")
+      ->type_name("P");
+  app->add_option("--slurm-max-jobs", o.slurm.max_jobs, "Slurm jobs in flight at once")
+      ->type_name("K")->capture_default_str()->check(integer_at_least(1));
+  app->add_option("--slurm-sbatch-args", o.slurm.sbatch_args,
+                  "more sbatch arguments, split on white space, after ours")
+      ->type_name("\"...\"");
+  app->add_option("--slurm-poll-seconds", o.slurm.poll_seconds, "one squeue per interval")
+      ->type_name("S")->capture_default_str()->check(seconds_at_least(0.2));
+  text("--slurm-worker", o.slurm.worker_command,
+       "the lfdem binary jobs run (default: the one next to lfdemd)",
+       "the path of the lfdem binary")
+      ->type_name("LFDEM");
+  app->add_option("--slurm-max-resubmits", o.slurm.max_lost,
+                  "resubmissions of a job Slurm lost, then it fails")
+      ->type_name("N")->capture_default_str()->check(integer_at_least(0));
+  return app;
 }
 
 }  // namespace
 
 std::string usage_text() {
-  return "usage: lfdemd [--data-dir DIR] [--listen HOST:PORT] [--workers W] [--token-file F]\n"
-         "              [--allow-remote] [--http-threads N] [--max-watchers N]\n"
-         "              [--max-body-bytes B] [--read-timeout S] [--write-timeout S]\n"
-         "              [--progress-interval S] [--port-file F]\n"
-         "              [--executor local|slurm] [--slurm-partition P] [--slurm-max-jobs K]\n"
-         "              [--slurm-sbatch-args \"...\"] [--slurm-poll-seconds S]\n"
-         "              [--slurm-worker LFDEM] [--slurm-max-resubmits N]\n"
-         "              [--max-connections N] [--tls-cert F --tls-key F]\n"
-         "defaults: --data-dir ./lfdem-data --listen 127.0.0.1:8080 --workers <cores>\n"
-         "A non-loopback --listen address is refused unless --allow-remote is given,\n"
-         "and --allow-remote is refused without --token-file.\n";
+  ServerOptions o;
+  std::string listen;
+  return build_app(o, listen)->help();
 }
 
 bool is_loopback_host(const std::string& host) {
@@ -96,89 +198,23 @@ bool read_token_file(const std::string& path, std::string& token, std::string& e
 ParseOutcome parse_flags(const std::vector<std::string>& args) {
   ParseOutcome r;
   ServerOptions& o = r.options;
+  std::string listen;
+  const std::unique_ptr<CLI::App> app = build_app(o, listen);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app->parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    r.help = true;
+    return r;
+  } catch (const CLI::ParseError& e) {
+    r.error = e.what();
+    return r;
+  }
   auto fail = [&](const std::string& msg) {
     r.error = msg;
     return r;
   };
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string& out) {
-      if (i + 1 >= args.size()) return false;
-      out = args[++i];
-      return true;
-    };
-    std::string v;
-    if (a == "--help" || a == "-h") {
-      r.help = true;
-      return r;
-    } else if (a == "--allow-remote") {
-      o.allow_remote = true;
-    } else if (a == "--data-dir") {
-      if (!value(o.data_dir) || o.data_dir.empty()) return fail("--data-dir needs a directory");
-    } else if (a == "--listen") {
-      if (!value(v) || !split_host_port(v, o.host, o.port))
-        return fail("--listen needs HOST:PORT, e.g. 127.0.0.1:8080");
-    } else if (a == "--workers") {
-      if (!value(v) || !parse_int(v, o.workers) || o.workers < 0 || o.workers > 1024)
-        return fail("--workers needs an integer in [0, 1024] (0: one per core)");
-    } else if (a == "--token-file") {
-      if (!value(o.token_file) || o.token_file.empty()) return fail("--token-file needs a path");
-    } else if (a == "--http-threads") {
-      if (!value(v) || !parse_int(v, o.http_threads) || o.http_threads < 2)
-        return fail("--http-threads needs an integer >= 2");
-    } else if (a == "--max-watchers") {
-      if (!value(v) || !parse_int(v, o.max_watchers) || o.max_watchers < 0)
-        return fail("--max-watchers needs an integer >= 0");
-    } else if (a == "--max-body-bytes") {
-      int b = 0;
-      if (!value(v) || !parse_int(v, b) || b < 1024)
-        return fail("--max-body-bytes needs an integer >= 1024");
-      o.max_body_bytes = static_cast<std::size_t>(b);
-    } else if (a == "--read-timeout") {
-      if (!value(v) || !parse_int(v, o.read_timeout_s) || o.read_timeout_s < 1)
-        return fail("--read-timeout needs seconds >= 1");
-    } else if (a == "--write-timeout") {
-      if (!value(v) || !parse_int(v, o.write_timeout_s) || o.write_timeout_s < 1)
-        return fail("--write-timeout needs seconds >= 1");
-    } else if (a == "--progress-interval") {
-      if (!value(v) || !parse_double(v, o.progress_interval_s) || o.progress_interval_s < 0)
-        return fail("--progress-interval needs seconds >= 0");
-    } else if (a == "--config-root") {
-      if (!value(o.config_root) || o.config_root.empty())
-        return fail("--config-root needs a directory");
-    } else if (a == "--port-file") {
-      if (!value(o.port_file)) return fail("--port-file needs a path");
-    } else if (a == "--executor") {
-      if (!value(o.executor) || (o.executor != "local" && o.executor != "slurm"))
-        return fail("--executor needs local or slurm");
-    } else if (a == "--slurm-partition") {
-      if (!value(o.slurm.partition) || o.slurm.partition.empty())
-        return fail("--slurm-partition needs a partition name");
-    } else if (a == "--slurm-max-jobs") {
-      if (!value(v) || !parse_int(v, o.slurm.max_jobs) || o.slurm.max_jobs < 1)
-        return fail("--slurm-max-jobs needs an integer >= 1");
-    } else if (a == "--slurm-sbatch-args") {
-      if (!value(o.slurm.sbatch_args)) return fail("--slurm-sbatch-args needs a value");
-    } else if (a == "--slurm-poll-seconds") {
-      if (!value(v) || !parse_double(v, o.slurm.poll_seconds) || !(o.slurm.poll_seconds >= 0.2))
-        return fail("--slurm-poll-seconds needs seconds >= 0.2");
-    } else if (a == "--slurm-worker") {
-      if (!value(o.slurm.worker_command) || o.slurm.worker_command.empty())
-        return fail("--slurm-worker needs the path of the lfdem binary");
-    } else if (a == "--slurm-max-resubmits") {
-      if (!value(v) || !parse_int(v, o.slurm.max_lost) || o.slurm.max_lost < 0)
-        return fail("--slurm-max-resubmits needs an integer >= 0");
-    } else if (a == "--max-connections") {
-      if (!value(v) || !parse_int(v, o.max_connections) || o.max_connections < 2)
-        return fail("--max-connections needs an integer >= 2");
-    } else if (a == "--tls-cert") {
-      if (!value(o.tls_cert) || o.tls_cert.empty()) return fail("--tls-cert needs a PEM file");
-    } else if (a == "--tls-key") {
-      if (!value(o.tls_key) || o.tls_key.empty()) return fail("--tls-key needs a PEM file");
-    } else {
-      return fail("unknown argument " + a);
-    }
-  }
+  split_host_port(listen, o.host, o.port);  // checked by the option
   if (o.workers == 0) {
     unsigned hc = std::thread::hardware_concurrency();
     o.workers = hc > 0 ? static_cast<int>(hc) : 1;

@@ -22,6 +22,12 @@ add_executable(server_unit_tests server_unit_test.cpp)
 target_link_libraries(server_unit_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_unit_tests DISCOVERY_TIMEOUT 30)
 
+# lfdemd's command line (CLI11): help, every bad value naming its flag, the exit statuses.
+add_executable(server_options_tests options_test.cpp)
+target_link_libraries(server_options_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
+add_dependencies(server_options_tests lfdemd)
+gtest_discover_tests(server_options_tests DISCOVERY_TIMEOUT 30)
+
 add_executable(server_from_job_tests from_job_unit_test.cpp)
 target_link_libraries(server_from_job_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)

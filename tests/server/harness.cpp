@@ -190,12 +190,12 @@ std::vector<std::vector<double>> run_engine_directly(const json& spec) {
   // compared with whatever the daemon wrote and could agree with a daemon failing the same way.
   auto parsed = parse_run_spec(spec, opts);
   if (!parsed.ok()) {
-    ADD_FAILURE() << "reference run: spec rejected: " << parsed.error.message;
+    ADD_FAILURE() << "reference run: spec rejected: " << parsed.error.message();
     return rows;
   }
   auto conf = build_configuration(*parsed.value);
   if (!conf.ok()) {
-    ADD_FAILURE() << "reference run: configuration: " << conf.error.message;
+    ADD_FAILURE() << "reference run: configuration: " << conf.error.message();
     return rows;
   }
   Simulation sim(parsed.value->run, *conf.value);

@@ -1,0 +1,122 @@
+// lfdemd's command line (CLI11, server/src/options.cpp): --help lists every flag with its
+// default, each bad value is refused with an error naming the flag, and the rules between flags
+// still hold after the parse. Pure parsing, plus the real lfdemd for --help and exit statuses.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "lfdem/server/options.hpp"
+
+namespace lfdem::server {
+namespace {
+
+using Args = std::vector<std::string>;
+
+TEST(FlagsCli, HelpListsEveryFlagWithItsDefault) {
+  const std::string help = usage_text();
+  for (const char* flag :
+       {"--data-dir", "--listen", "--workers", "--token-file", "--allow-remote", "--http-threads",
+        "--max-connections", "--max-watchers", "--max-body-bytes", "--read-timeout",
+        "--write-timeout", "--progress-interval", "--port-file", "--config-root", "--tls-cert",
+        "--tls-key", "--executor", "--slurm-partition", "--slurm-max-jobs", "--slurm-sbatch-args",
+        "--slurm-poll-seconds", "--slurm-worker", "--slurm-max-resubmits"})
+    EXPECT_NE(help.find(flag), std::string::npos) << flag << " missing from:\n" << help;
+  // Defaults shown are the struct's.
+  for (const char* shown : {"./lfdem-data", "127.0.0.1:8080", "=16", "=256", "=8", "=1048576",
+                            "=local"})
+    EXPECT_NE(help.find(shown), std::string::npos) << shown << " missing from:\n" << help;
+  EXPECT_TRUE(parse_flags({"--help"}).help);
+  EXPECT_TRUE(parse_flags({"-h"}).help);
+}
+
+TEST(FlagsCli, EveryBadValueNamesItsFlag) {
+  struct Case {
+    Args args;
+    std::string says;
+  };
+  const Case cases[] = {
+      {{"--workers", "-1"}, "--workers: needs an integer in [0, 1024]"},
+      {{"--workers", "two"}, "--workers"},
+      {{"--listen", "nonsense"}, "--listen: needs HOST:PORT"},
+      {{"--listen", "127.0.0.1:70000"}, "--listen"},
+      {{"--http-threads", "1"}, "--http-threads: needs an integer >= 2"},
+      {{"--max-connections", "x"}, "--max-connections"},
+      {{"--max-watchers", "-2"}, "--max-watchers: needs an integer >= 0"},
+      {{"--max-body-bytes", "100"}, "--max-body-bytes: needs an integer >= 1024"},
+      {{"--read-timeout", "0"}, "--read-timeout: needs seconds >= 1"},
+      {{"--write-timeout", "soon"}, "--write-timeout"},
+      {{"--progress-interval", "-1"}, "--progress-interval: needs seconds >= 0"},
+      {{"--progress-interval", "nan"}, "--progress-interval"},
+      {{"--data-dir", ""}, "--data-dir: needs a directory"},
+      {{"--token-file", ""}, "--token-file"},
+      {{"--config-root", ""}, "--config-root: needs a directory"},
+      {{"--tls-cert", ""}, "--tls-cert: needs a PEM file"},
+      {{"--executor", "cloud"}, "--executor"},
+      {{"--slurm-max-jobs", "0"}, "--slurm-max-jobs: needs an integer >= 1"},
+      {{"--slurm-poll-seconds", "0.1"}, "--slurm-poll-seconds: needs seconds >= 0.2"},
+      {{"--slurm-max-resubmits", "-1"}, "--slurm-max-resubmits"},
+      {{"--slurm-worker", ""}, "--slurm-worker"},
+      {{"--workers"}, "--workers"},
+      {{"--bogus"}, "--bogus"},
+      {{"--workers", "2", "--workers", "3"}, "--workers"},
+      {{"--tls-cert", "c.pem"}, "--tls-cert and --tls-key go together"},
+      {{"--max-connections", "4", "--http-threads", "8", "--max-watchers", "2"},
+       "--max-connections must be at least"},
+  };
+  for (const Case& c : cases) {
+    const ParseOutcome r = parse_flags(c.args);
+    EXPECT_NE(r.error.find(c.says), std::string::npos) << c.args[0] << " -> '" << r.error << "'";
+  }
+}
+
+TEST(FlagsCli, ValuesReachTheirFields) {
+  const ParseOutcome r = parse_flags(
+      {"--listen", "[::1]:0", "--max-body-bytes", "4096", "--progress-interval", "0.25",
+       "--executor", "slurm", "--slurm-partition", "debug", "--slurm-max-jobs", "7",
+       "--slurm-sbatch-args", "--time=1:00 --mem=1G", "--slurm-poll-seconds", "0.5",
+       "--slurm-max-resubmits", "0", "--tls-cert", "c.pem", "--tls-key", "k.pem",
+       "--config-root", "/confs", "--port-file", "p"});
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const ServerOptions& o = r.options;
+  EXPECT_EQ(o.host, "::1");
+  EXPECT_EQ(o.port, 0);
+  EXPECT_EQ(o.max_body_bytes, 4096u);
+  EXPECT_DOUBLE_EQ(o.progress_interval_s, 0.25);
+  EXPECT_EQ(o.executor, "slurm");
+  EXPECT_EQ(o.slurm.partition, "debug");
+  EXPECT_EQ(o.slurm.max_jobs, 7);
+  EXPECT_EQ(o.slurm.sbatch_args, "--time=1:00 --mem=1G");
+  EXPECT_DOUBLE_EQ(o.slurm.poll_seconds, 0.5);
+  EXPECT_EQ(o.slurm.max_lost, 0);
+  EXPECT_EQ(o.tls_cert, "c.pem");
+  EXPECT_EQ(o.tls_key, "k.pem");
+  EXPECT_EQ(o.config_root, "/confs");
+  EXPECT_EQ(o.port_file, "p");
+}
+
+int run_lfdemd(const std::string& args, std::string& out) {
+  const std::string file = ::testing::TempDir() + "lfdemd_flags.out";
+  const std::string cmd = "'" LFDEMD_PATH "' " + args + " >'" + file + "' 2>&1";
+  const int raw = std::system(cmd.c_str());
+  out.clear();
+  if (FILE* f = std::fopen(file.c_str(), "r")) {
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
+    std::fclose(f);
+  }
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+TEST(FlagsCli, TheDaemonsExitStatuses) {
+  std::string out;
+  EXPECT_EQ(run_lfdemd("--help", out), 0);
+  EXPECT_NE(out.find("--slurm-poll-seconds"), std::string::npos) << out;
+  EXPECT_EQ(run_lfdemd("--read-timeout 0", out), 2) << out;
+  EXPECT_NE(out.find("--read-timeout: needs seconds >= 1"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace lfdem::server
