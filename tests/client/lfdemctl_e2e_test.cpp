@@ -120,7 +120,11 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   ASSERT_EQ(ctl({"--json", "submit", dir_.file("case/spec.json")}, out, err), 0) << err;
   json job = json::parse(out);
   const std::string id = job["id"];
-  EXPECT_EQ(job["spec"]["configuration"]["file"], dir_.file("case/conf.dat"));
+  // Sent inline (issue 9: the daemon opens no client paths); it was the absolute path before.
+  std::ifstream conf_in(dir_.file("case/conf.dat"));
+  std::stringstream conf_text;
+  conf_text << conf_in.rdbuf();
+  EXPECT_EQ(job["spec"]["configuration"]["inline"], conf_text.str());
 
   Http http(daemon_->port());
   wait_for_job(http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },

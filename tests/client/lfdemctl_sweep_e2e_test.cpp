@@ -150,7 +150,11 @@ TEST_F(LfdemctlSweepE2E, AFileConfigurationIsResolvedAndRefusesReplicas) {
   ASSERT_EQ(ctl({"--json", "sweep", "submit", dir_.file("case/one.json")}, out, err), 0) << err;
   const json sweep = json::parse(out);
   const json job = http.get("/v1/jobs/" + sweep["points"][0]["job_id"].get<std::string>()).json();
-  EXPECT_EQ(job["spec"]["configuration"]["file"], dir_.file("case/conf.dat"));
+  // Sent inline (issue 9: the daemon opens no client paths); it was the absolute path before.
+  std::ifstream conf(dir_.file("case/conf.dat"));
+  std::stringstream text;
+  text << conf.rdbuf();
+  EXPECT_EQ(job["spec"]["configuration"]["inline"], text.str());
   EXPECT_EQ(ctl({"sweep", "cancel", sweep["id"]}, out, err), 0) << err;
 }
 

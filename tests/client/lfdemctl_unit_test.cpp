@@ -38,20 +38,35 @@ TEST(LfdemctlArgs, ParsesGlobalOptionsCommandsAndErrors) {
                   .error.empty());
 }
 
-TEST(LfdemctlSpec, RelativeConfigurationFileBecomesAbsolute) {
+TEST(LfdemctlSpec, ConfigurationFileIsSentInline) {
+  // Issue 9: the daemon opens no client paths, so lfdemctl sends the file's content. (Before,
+  // a relative configuration.file was made absolute and sent as a path.)
   TempDir dir;
   fs::create_directories(dir.file("specs"));
+  fs::create_directories(dir.file("confs"));
+  std::ofstream(dir.file("confs/c.dat")) << "# np1 np2 vf lx ly lz vf1 vf2 disp\nrelative\n";
+  std::ofstream(dir.file("abs.dat")) << "absolute\n";
   std::ofstream(dir.file("specs/s.json"))
       << R"({"configuration":{"file":"../confs/c.dat"},"control":{"stress":1},"strain":0.1})";
   json spec;
   std::string error;
   ASSERT_TRUE(lfdemctl::load_spec_for_submit(dir.file("specs/s.json"), spec, error)) << error;
-  EXPECT_EQ(spec["configuration"]["file"], dir.file("confs/c.dat"));
+  EXPECT_FALSE(spec["configuration"].contains("file"));
+  EXPECT_EQ(spec["configuration"]["inline"], "# np1 np2 vf lx ly lz vf1 vf2 disp\nrelative\n");
   std::ofstream(dir.file("abs.json"))
-      << R"({"configuration":{"file":"/x/c.dat"},"control":{"stress":1}})";
-  ASSERT_TRUE(lfdemctl::load_spec_for_submit(dir.file("abs.json"), spec, error));
-  EXPECT_EQ(spec["configuration"]["file"], "/x/c.dat");
+      << R"({"configuration":{"file":")" << dir.file("abs.dat") << R"("},"control":{"stress":1}})";
+  ASSERT_TRUE(lfdemctl::load_spec_for_submit(dir.file("abs.json"), spec, error)) << error;
+  EXPECT_EQ(spec["configuration"]["inline"], "absolute\n");
   EXPECT_FALSE(lfdemctl::load_spec_for_submit(dir.file("missing.json"), spec, error));
+  // A configuration that is not there, or not a regular file, is an error naming it.
+  std::ofstream(dir.file("gone.json"))
+      << R"({"configuration":{"file":"gone.dat"},"control":{"stress":1}})";
+  EXPECT_FALSE(lfdemctl::load_spec_for_submit(dir.file("gone.json"), spec, error));
+  EXPECT_NE(error.find("gone.dat"), std::string::npos) << error;
+  std::ofstream(dir.file("dev.json"))
+      << R"({"configuration":{"file":"/dev/zero"},"control":{"stress":1}})";
+  EXPECT_FALSE(lfdemctl::load_spec_for_submit(dir.file("dev.json"), spec, error));
+  EXPECT_NE(error.find("not a regular file"), std::string::npos) << error;
 }
 
 TEST(LfdemctlFormat, ProgressLineAndDurations) {

@@ -8,3 +8,7 @@ gtest_discover_tests(lfdem_spec_tests DISCOVERY_TIMEOUT 60)
 add_executable(lfdem_spec_runs_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_until_from_job.cpp)
 target_link_libraries(lfdem_spec_runs_tests PRIVATE lfdem_spec GTest::gtest_main)
 gtest_discover_tests(lfdem_spec_runs_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(lfdem_spec_hardening_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_spec_hardening.cpp)
+target_link_libraries(lfdem_spec_hardening_tests PRIVATE lfdem_spec GTest::gtest_main)
+gtest_discover_tests(lfdem_spec_hardening_tests DISCOVERY_TIMEOUT 60)

@@ -26,7 +26,7 @@ json minimal() {
 
 RunSpec parse_ok(const json& doc, const SpecParseOptions& opts = {}) {
   const SpecResult<RunSpec> r = parse_run_spec(doc, opts);
-  EXPECT_TRUE(r.ok()) << r.error.message;
+  EXPECT_TRUE(r.ok()) << r.error.message();
   return r.ok() ? *r.value : RunSpec{};
 }
 
@@ -176,8 +176,8 @@ TEST(RunSpec, EveryRejectionNamesTheField) {
     c.spoil(d);
     const SpecResult<RunSpec> r = parse_run_spec(d);
     ASSERT_FALSE(r.ok()) << "accepted: " << d.dump();
-    EXPECT_EQ(r.error.field, c.field) << r.error.message << "\n  for " << d.dump();
-    EXPECT_EQ(r.error.message.rfind(c.field + " ", 0), 0u) << r.error.message;
+    EXPECT_EQ(r.error.field, c.field) << r.error.message() << "\n  for " << d.dump();
+    EXPECT_EQ(r.error.message().rfind(c.field + " ", 0), 0u) << r.error.message();
     EXPECT_FALSE(r.error.reason.empty());
   }
 }
@@ -206,11 +206,11 @@ TEST_F(SpecFiles, RelativeFileResolvesAgainstTheSpecDirectory) {
   d["configuration"] = {{"file", "confs/ok.dat"}};
   write(dir_ / "spec.json", d.dump());
   const SpecResult<RunSpec> r = load_run_spec_file((dir_ / "spec.json").string());
-  ASSERT_TRUE(r.ok()) << r.error.message;
+  ASSERT_TRUE(r.ok()) << r.error.message();
   EXPECT_EQ(r.value->configuration.file, (dir_ / "confs/ok.dat").lexically_normal().string());
   EXPECT_EQ(r.value->run.seed, 1u);
   const SpecResult<Configuration> c = build_configuration(*r.value);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->size(), 2);
 }
 
@@ -225,8 +225,8 @@ TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
     opts.base_dir = dir_.string();
     const SpecResult<RunSpec> r = parse_run_spec(d, opts);
     ASSERT_FALSE(r.ok()) << name;
-    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message;
-    EXPECT_NE(r.error.message.find(name), std::string::npos) << r.error.message;
+    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message();
+    EXPECT_NE(r.error.message().find(name), std::string::npos) << r.error.message();
   }
 }
 
@@ -235,7 +235,7 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   const fs::path conf = fs::path(LFDEM_SHARED_DIR) / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
   if (!fs::exists(conf)) GTEST_SKIP() << "reference configuration not found at " << conf;
   const SpecResult<RunSpec> r = load_run_spec_file(spec.string());
-  ASSERT_TRUE(r.ok()) << r.error.message;
+  ASSERT_TRUE(r.ok()) << r.error.message();
   const RunSpec& s = *r.value;
   EXPECT_EQ(fs::path(s.configuration.file), fs::weakly_canonical(conf));
   EXPECT_DOUBLE_EQ(s.run.control.value, 5);
@@ -247,14 +247,14 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   EXPECT_DOUBLE_EQ(s.run.target_strain, 0.01);
   EXPECT_DOUBLE_EQ(s.run.output.every_strain, 0.001);
   const SpecResult<Configuration> c = build_configuration(s);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->size(), 200);
 }
 
 TEST(RunSpec, GeneratedConfigurationMatchesTheEngine) {
   const RunSpec s = parse_ok(minimal());
   const SpecResult<Configuration> c = build_configuration(s);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->positions, generate_bidisperse(s.configuration.generate).positions);
 }
 

@@ -25,7 +25,7 @@ json minimal() {
 
 RunSpec parse_ok(const json& doc) {
   const SpecResult<RunSpec> r = parse_run_spec(doc);
-  EXPECT_TRUE(r.ok()) << r.error.message;
+  EXPECT_TRUE(r.ok()) << r.error.message();
   return r.ok() ? *r.value : RunSpec{};
 }
 
@@ -103,7 +103,7 @@ TEST(RunSpecFromJob, ConfigurationRadiiAreTheGeneratorsWithoutRelaxing) {
     d["configuration"]["generate"]["large_fraction"] = zeta;
     const RunSpec s = parse_ok(d);
     const SpecResult<std::vector<double>> radii = configuration_radii(s);
-    ASSERT_TRUE(radii.ok()) << radii.error.message;
+    ASSERT_TRUE(radii.ok()) << radii.error.message();
     EXPECT_EQ(*radii.value, generate_bidisperse(s.configuration.generate).radii) << "zeta " << zeta;
   }
   json d = minimal();
@@ -147,8 +147,8 @@ TEST(RunSpecRunsFeatures, EveryRejectionNamesTheFieldAndWhy) {
     c.spoil(d);
     const SpecResult<RunSpec> r = parse_run_spec(d);
     ASSERT_FALSE(r.ok()) << "accepted: " << d.dump();
-    EXPECT_EQ(r.error.field, c.field) << r.error.message << "\n  for " << d.dump();
-    EXPECT_EQ(r.error.message.rfind(c.field + " ", 0), 0u) << r.error.message;
+    EXPECT_EQ(r.error.field, c.field) << r.error.message() << "\n  for " << d.dump();
+    EXPECT_EQ(r.error.message().rfind(c.field + " ", 0), 0u) << r.error.message();
     EXPECT_NE(r.error.reason.find(c.says), std::string::npos)
         << "'" << r.error.reason << "' does not say '" << c.says << "'";
   }

@@ -168,7 +168,9 @@ void parse_until(const Fields& top, RunSpec& spec) {
   if (!(until.rel_error > 0 && until.rel_error < 1))
     fail(u.field("rel_error"), "must be in (0, 1) (got " + json(until.rel_error).dump() + ")");
   until.max_strain = u.required_number("max_strain");
-  if (!std::isfinite(until.max_strain) || !(until.max_strain <= kMaxStrain))
+  if (!std::isfinite(until.max_strain))
+    fail(u.field("max_strain"), "must be finite");
+  if (!(until.max_strain <= kMaxStrain))
     fail(u.field("max_strain"), "must be <= " + json(kMaxStrain).dump() + " (got " +
                                     json(until.max_strain).dump() + ")");
   if (!(until.max_strain >= spec.strain))
