@@ -103,8 +103,10 @@ constexpr double kMinFixedDt = 1e-10;
 constexpr double kMaxFixedDt = 1.0;
 // Generated particle counts: at least 2, at most what the memory of this machine holds at
 // about kBytesPerParticle each (pairs, matrix blocks and factor), and never above 10^6.
+// Measured: `lfdem run` of N = 4000, phi 0.55, delta 1.4 peaks at 370 MiB resident
+// (/usr/bin/time -v), about 95 KiB a particle.
 constexpr long long kMaxParticlesCeiling = 1000000;
-constexpr long long kBytesPerParticle = 64 * 1024;
+constexpr long long kBytesPerParticle = 96 * 1024;
 long long max_particles();  // min(kMaxParticlesCeiling, physical memory / kBytesPerParticle)
 // The particles rule on the count as given (not yet narrowed to int).
 std::optional<FieldError> check_particle_count(const std::string& field, long long n);
