@@ -112,7 +112,7 @@ std::string Worker::prepare() {
   SpecParseOptions opts;
   opts.extra_top_level_keys = {"name", "priority"};
   auto parsed = parse_run_spec_text(spec_, opts);
-  if (!parsed.ok()) return "spec.json: " + parsed.error.field + ": " + parsed.error.message;
+  if (!parsed.ok()) return "spec.json: " + parsed.error.field + ": " + parsed.error.reason;
   config_ = parsed.value->run;
   every_ = parsed.value->checkpoint_every_strain > 0 ? parsed.value->checkpoint_every_strain
                                                       : std::numeric_limits<double>::infinity();
@@ -159,7 +159,7 @@ std::string Worker::prepare() {
         return "configuration.from_job: lfdem worker cannot read the parent job (no checkpoint "
                "of this job to start from)";
       auto conf = build_configuration(*parsed.value);
-      if (!conf.ok()) return conf.error.field + ": " + conf.error.message;
+      if (!conf.ok()) return conf.error.field + ": " + conf.error.reason;
       sim_ = std::make_unique<Simulation>(config_, *conf.value);
       if (store::Status t = results_->truncate_rows(0); !t.ok())
         return "cannot reset the results: " + t.to_string();

@@ -29,7 +29,7 @@ json minimal() {
 
 RunSpec parse_ok(const json& doc, const SpecParseOptions& opts = {}) {
   const SpecResult<RunSpec> r = parse_run_spec(doc, opts);
-  EXPECT_TRUE(r.ok()) << r.error.message;
+  EXPECT_TRUE(r.ok()) << r.error.message();
   return r.ok() ? *r.value : RunSpec{};
 }
 
@@ -179,8 +179,8 @@ TEST(RunSpec, EveryRejectionNamesTheField) {
     c.spoil(d);
     const SpecResult<RunSpec> r = parse_run_spec(d);
     ASSERT_FALSE(r.ok()) << "accepted: " << d.dump();
-    EXPECT_EQ(r.error.field, c.field) << r.error.message << "\n  for " << d.dump();
-    EXPECT_EQ(r.error.message.rfind(c.field + " ", 0), 0u) << r.error.message;
+    EXPECT_EQ(r.error.field, c.field) << r.error.message() << "\n  for " << d.dump();
+    EXPECT_EQ(r.error.message().rfind(c.field + " ", 0), 0u) << r.error.message();
     EXPECT_FALSE(r.error.reason.empty());
   }
 }
@@ -209,11 +209,11 @@ TEST_F(SpecFiles, RelativeFileResolvesAgainstTheSpecDirectory) {
   d["configuration"] = {{"file", "confs/ok.dat"}};
   write(dir_ / "spec.json", d.dump());
   const SpecResult<RunSpec> r = load_run_spec_file((dir_ / "spec.json").string());
-  ASSERT_TRUE(r.ok()) << r.error.message;
+  ASSERT_TRUE(r.ok()) << r.error.message();
   EXPECT_EQ(r.value->configuration.file, (dir_ / "confs/ok.dat").lexically_normal().string());
   EXPECT_EQ(r.value->run.seed, 1u);
   const SpecResult<Configuration> c = build_configuration(*r.value);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->size(), 2);
 }
 
@@ -228,8 +228,8 @@ TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
     opts.base_dir = dir_.string();
     const SpecResult<RunSpec> r = parse_run_spec(d, opts);
     ASSERT_FALSE(r.ok()) << name;
-    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message;
-    EXPECT_NE(r.error.message.find(name), std::string::npos) << r.error.message;
+    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message();
+    EXPECT_NE(r.error.message().find(name), std::string::npos) << r.error.message();
   }
 }
 
@@ -239,7 +239,7 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
       lfdem::testing::shared_dir() / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
   LFDEM_REQUIRE_SHARED_FILE(conf);
   const SpecResult<RunSpec> r = load_run_spec_file(spec.string());
-  ASSERT_TRUE(r.ok()) << r.error.message;
+  ASSERT_TRUE(r.ok()) << r.error.message();
   const RunSpec& s = *r.value;
   EXPECT_EQ(fs::path(s.configuration.file), fs::weakly_canonical(conf));
   EXPECT_DOUBLE_EQ(s.run.control.value, 5);
@@ -251,7 +251,7 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   EXPECT_DOUBLE_EQ(s.run.target_strain, 0.01);
   EXPECT_DOUBLE_EQ(s.run.output.every_strain, 0.001);
   const SpecResult<Configuration> c = build_configuration(s);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->size(), 200);
 }
 
@@ -260,7 +260,7 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
 // against those numbers as written here, not against the parsed spec.
 TEST(RunSpec, GeneratedConfigurationFollowsTheSpec) {
   const SpecResult<Configuration> c = build_configuration(parse_ok(minimal()));
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   const Configuration& conf = *c.value;
   ASSERT_EQ(conf.size(), 30);
   EXPECT_EQ(check_configuration(conf), "");
