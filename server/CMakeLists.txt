@@ -37,6 +37,7 @@ add_custom_command(
 add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
+  src/connection_pool.cpp
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
@@ -51,6 +52,8 @@ add_library(lfdem_server_lib STATIC
   src/problem.cpp
   src/result_quantities.cpp
   src/routes.cpp
+  src/routes_guard.cpp
+  src/routes_table.cpp
   src/service_routes.cpp
   src/slurm_commands.cpp
   src/slurm_executor.cpp
@@ -69,7 +72,7 @@ target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
   PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::LFDEM_HTTPLIB)
+  PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)
 

@@ -26,6 +26,8 @@ const char* kUsage =
     "      Run or resume the lfdemd job in DIR (DIR/spec.json, checkpoints, results), as a\n"
     "      Slurm batch script does. SIGTERM/SIGUSR1: checkpoint and exit 3. DIR/status.json\n"
     "      is its heartbeat and outcome.\n"
+    "  lfdem COMMAND --help\n"
+    "      The flags of one command, with their defaults and checks.\n"
     "  lfdem --help | --version\n"
     "\n"
     "Exit status: 0 success, 1 the run failed, 2 bad usage, a rejected spec or bad input,\n"

@@ -22,9 +22,11 @@
 #include <cstdlib>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
+#include "args.hpp"
 #include "commands.hpp"
 #include "lfdem/analysis/stop_rule.hpp"
 #include "lfdem/run_spec.hpp"
@@ -110,7 +112,7 @@ std::string Worker::prepare() {
   SpecParseOptions opts;
   opts.extra_top_level_keys = {"name", "priority"};
   auto parsed = parse_run_spec_text(spec_, opts);
-  if (!parsed.ok()) return "spec.json: " + parsed.error.field + ": " + parsed.error.message;
+  if (!parsed.ok()) return "spec.json: " + parsed.error.field + ": " + parsed.error.reason;
   config_ = parsed.value->run;
   every_ = parsed.value->checkpoint_every_strain > 0 ? parsed.value->checkpoint_every_strain
                                                       : std::numeric_limits<double>::infinity();
@@ -157,7 +159,7 @@ std::string Worker::prepare() {
         return "configuration.from_job: lfdem worker cannot read the parent job (no checkpoint "
                "of this job to start from)";
       auto conf = build_configuration(*parsed.value);
-      if (!conf.ok()) return conf.error.field + ": " + conf.error.message;
+      if (!conf.ok()) return conf.error.field + ": " + conf.error.reason;
       sim_ = std::make_unique<Simulation>(config_, *conf.value);
       if (store::Status t = results_->truncate_rows(0); !t.ok())
         return "cannot reset the results: " + t.to_string();
@@ -249,18 +251,15 @@ int Worker::run(SignalWatch& signals) {
 
 int worker_command(const std::vector<std::string>& args) {
   std::string dir;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--job-dir" && i + 1 < args.size()) {
-      dir = args[++i];
-    } else {
-      std::fprintf(stderr, "error: lfdem worker: unexpected argument '%s'\n", args[i].c_str());
-      return kExitUsage;
-    }
-  }
-  if (dir.empty()) {
-    std::fprintf(stderr, "error: lfdem worker needs --job-dir DIR\n");
-    return kExitUsage;
-  }
+  CLI::App app("Run or resume the lfdemd job in DIR, as a Slurm batch script does. Exit status:\n"
+               "0 done, 1 the run failed, 2 bad usage, 3 checkpointed on a signal.",
+               "lfdem worker");
+  app.add_option("--job-dir", dir, "the job's directory (spec.json, checkpoints, results)")
+      ->required()
+      ->check(CLI::Validator(
+          [](std::string& v) { return v.empty() ? std::string("must not be empty") : std::string(); },
+          "DIR"));
+  if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
   SignalWatch signals;
   signals.start();
   Worker w(dir);

@@ -4,16 +4,22 @@
 #include <fcntl.h>
 #include <httplib.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 
+#include "connection_pool.hpp"
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/executor.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
 #include "lfdem/server/routes.hpp"
+#include "lfdem/server/spec_bridge.hpp"
 #include "lfdem/server/worker_pool.hpp"
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
@@ -24,6 +30,29 @@
 #endif
 
 namespace lfdem::server {
+
+namespace {
+
+// Pending connections the kernel queues before accept (httplib's own is 5).
+constexpr int kListenBacklog = 512;
+
+// httplib's server (plain or TLS) with its listening socket visible, to raise the backlog.
+template <class Base>
+class HttpServer final : public Base {
+ public:
+  using Base::Base;
+  int listen_fd() const { return static_cast<int>(this->svr_sock_); }
+};
+
+// The listening socket's options: SO_REUSEADDR only (a restart may bind over TIME_WAIT), and
+// never SO_REUSEPORT, which httplib sets by default and which lets a second daemon bind the
+// same port and take half the connections.
+void listen_socket_options(socket_t sock) {
+  int yes = 1;
+  setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+}
+
+}  // namespace
 
 std::string code_version() { return LFDEM_VERSION; }
 
@@ -57,12 +86,23 @@ Outcome<std::unique_ptr<Daemon>> Daemon::create(const ServerOptions& options, Lo
     if (!read_token_file(options.token_file, d->token_, error))
       return Problem::internal(error);
   }
+  if (!options.config_root.empty()) {
+    std::error_code ec;
+    const auto root = std::filesystem::canonical(options.config_root, ec);
+    if (ec || !std::filesystem::is_directory(root, ec))
+      return Problem::internal("--config-root " + options.config_root +
+                               " is not a directory" + (ec ? ": " + ec.message() : ""));
+    set_configuration_root(root.string());
+  } else {
+    set_configuration_root("");
+  }
   d->env_ = store::make_posix_env();
   store::Status made = d->env_->create_dirs(options.data_dir);
   if (!made.ok()) return Problem::internal("cannot create data dir: " + made.to_string());
   const std::string lock_path = store::join_path(options.data_dir, "lfdemd.lock");
-  d->lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0640);
-  if (d->lock_fd_ < 0) return Problem::internal("cannot open " + lock_path);
+  d->lock_fd_ = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0640);
+  if (d->lock_fd_ < 0)
+    return Problem::internal("cannot open " + lock_path + ": " + std::strerror(errno));
   if (flock(d->lock_fd_, LOCK_EX | LOCK_NB) != 0)
     return Problem::conflict("another lfdemd is already using the data directory " +
                              options.data_dir);
@@ -97,9 +137,26 @@ Done Daemon::start() {
   // is one clear error here, not a hang.
   if (Done d = executor_->start(); !d.ok()) return d;
 
-  http_ = std::make_unique<httplib::Server>();
+  std::function<int()> listen_fd;
+  if (!options_.tls_cert.empty()) {
+    auto tls = std::make_unique<HttpServer<httplib::SSLServer>>(options_.tls_cert.c_str(),
+                                                                options_.tls_key.c_str());
+    if (!tls->is_valid())
+      return Problem::internal("cannot load --tls-cert " + options_.tls_cert + " and --tls-key " +
+                               options_.tls_key + " (PEM certificate and matching private key)");
+    listen_fd = [p = tls.get()] { return p->listen_fd(); };
+    http_ = std::move(tls);
+  } else {
+    auto plain = std::make_unique<HttpServer<httplib::Server>>();
+    listen_fd = [p = plain.get()] { return p->listen_fd(); };
+    http_ = std::move(plain);
+  }
+  http_->set_socket_options(listen_socket_options);
   const int threads = options_.http_threads;
-  http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  const int max_connections = options_.max_connections;
+  http_->new_task_queue = [threads, max_connections] {
+    return new ConnectionPool(threads, max_connections);
+  };
   http_->set_payload_max_length(options_.max_body_bytes);
   http_->set_read_timeout(options_.read_timeout_s, 0);
   http_->set_write_timeout(options_.write_timeout_s, 0);
@@ -112,6 +169,7 @@ Done Daemon::start() {
   rc.event_interval_s = options_.event_interval_s;
   rc.workers = executor_->capacity();
   rc.version = code_version();
+  rc.max_body_bytes = options_.max_body_bytes;
   install_routes(*http_, *service_, *board_, *counters_, rc);
 
   if (options_.port == 0) {
@@ -123,6 +181,9 @@ Done Daemon::start() {
                                std::to_string(options_.port));
     port_ = options_.port;
   }
+  // httplib listened with a backlog of 5; listening again on the bound socket raises it.
+  if (::listen(listen_fd(), kListenBacklog) != 0)
+    return Problem::internal("cannot listen on " + options_.host + ":" + std::to_string(port_));
   http_thread_ = std::thread([this] { http_->listen_after_bind(); });
   if (!options_.port_file.empty()) {
     // Written after binding, renamed into place so a reader never sees a partial number.
@@ -131,9 +192,9 @@ Done Daemon::start() {
     std::rename(tmp.c_str(), options_.port_file.c_str());
   }
   log_("lfdemd " + code_version() + " listening on " + options_.host + ":" +
-       std::to_string(port_) + " with " + std::to_string(executor_->capacity()) + " " + executor_->name() +
-       " worker(s), data " +
-       options_.data_dir + (token_.empty() ? "" : ", token required for mutating routes"));
+       std::to_string(port_) + " with " + std::to_string(executor_->capacity()) + " " +
+       executor_->name() + " worker(s), data " + options_.data_dir +
+       (options_.tls_cert.empty() ? "" : ", https") + (token_.empty() ? "" : ", token required"));
   return done();
 }
 

@@ -120,11 +120,17 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   ASSERT_EQ(ctl({"--json", "submit", dir_.file("case/spec.json")}, out, err), 0) << err;
   json job = json::parse(out);
   const std::string id = job["id"];
-  EXPECT_EQ(job["spec"]["configuration"]["file"], dir_.file("case/conf.dat"));
+  // Sent inline (issue 9: the daemon opens no client paths); it was the absolute path before.
+  std::ifstream conf_in(dir_.file("case/conf.dat"));
+  std::stringstream conf_text;
+  conf_text << conf_in.rdbuf();
+  EXPECT_EQ(job["spec"]["configuration"]["inline"], conf_text.str());
 
   Http http(daemon_->port());
-  wait_for_job(http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
-               std::chrono::seconds(30), std::chrono::milliseconds(10));
+  json started = wait_for_job(
+      http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
+      std::chrono::seconds(30), std::chrono::milliseconds(10));
+  ASSERT_GT(started["progress"]["strain"].get<double>(), 0.02) << started.dump();
   ASSERT_EQ(ctl({"pause", id}, out, err), 0) << err;
   EXPECT_NE(out.find("paused"), std::string::npos);
   EXPECT_EQ(ctl({"pause", id}, out, err), 1);  // 409

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../shared_data.hpp"
 #include "lfdem/configuration.hpp"
 
 namespace lfdem {
@@ -109,10 +110,9 @@ TEST(TextFormat, RoundTripIsExact) {
 }
 
 TEST(TextFormat, ReadsTheReferenceFile) {
-  const std::filesystem::path path = std::filesystem::path(LFDEM_SHARED_DIR) /
-                                     "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
-  if (!std::filesystem::exists(path))
-    GTEST_SKIP() << "reference configuration not found at " << path;
+  const std::filesystem::path path =
+      lfdem::testing::shared_dir() / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
+  LFDEM_REQUIRE_SHARED_FILE(path);
   const Configuration c = read_text_configuration_file(path.string());
   ASSERT_EQ(c.size(), 200);
   int small = 0, large = 0;
@@ -153,7 +153,7 @@ TEST(TextFormat, ReaderErrorsNameLineAndReason) {
                     "line 2", "np1 must be a non-negative integer");
   expect_read_error(kHeader + "1 1 1 1\n", "line 3", "file ends after 1 particles");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5 1\n6 6 6 1\n", "line 5", "more particle lines");
-  expect_read_error(kHeader + "1 1 1 1\n5 five 5 1\n", "line 4", "'five'");
+  expect_read_error(kHeader + "1 1 1 1\n5 five 5 1\n", "line 4", "y is not a finite number");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5\n", "line 4", "expected 4 values");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5 0\n", "line 4", "non-positive radius");
   expect_read_error(kHeader + "1 1 1 1\n5 5 5 nan\n", "line 4", "not a finite number");

@@ -235,7 +235,9 @@ TEST_F(JobsE2E, IdempotencyKeyAndPagination) {
 
 TEST_F(JobsE2E, AnEngineErrorMarksTheJobFailedWithItsMessage) {
   json spec = small_spec(0.1);
-  spec["integrator"] = json{{"fixed_dt", 1e-15}};  // valid, but below the engine's dt floor
+  // Valid, but the adaptive step it gives falls below the engine's dt floor. (A fixed_dt of
+  // 1e-15 did this before; issue 9 made such a fixed step a 400 at submission.)
+  spec["integrator"] = json{{"disp_max", 1e-17}};
   const std::string id = submit(*http_, spec);
   ASSERT_FALSE(id.empty());
   json job = wait_for_job(*http_, id, is_terminal, std::chrono::seconds(30));
@@ -271,7 +273,7 @@ TEST_F(JobsE2E, HealthMetricsAndOpenApi) {
   EXPECT_EQ(missing.content_type, "application/problem+json");
 }
 
-TEST(TokenE2E, MutatingRoutesNeedTheBearerToken) {
+TEST(TokenE2E, EveryRouteButHealthNeedsTheBearerToken) {
   TempDir dir;
   {
     std::ofstream(dir.file("token")) << "s3cret-token\n";
@@ -290,7 +292,10 @@ TEST(TokenE2E, MutatingRoutesNeedTheBearerToken) {
   HttpReply ok = good.post("/v1/jobs", body);
   ASSERT_EQ(ok.status, 202);
   const std::string id = ok.json()["id"];
-  EXPECT_EQ(anon.get("/v1/jobs/" + id).status, 200);  // reads stay open
+  // Reads need the token too (issue 9): results are data.
+  EXPECT_EQ(anon.get("/v1/jobs/" + id).status, 401);
+  EXPECT_EQ(wrong.get("/v1/jobs/" + id).status, 401);
+  EXPECT_EQ(good.get("/v1/jobs/" + id).status, 200);
   EXPECT_EQ(anon.post("/v1/jobs/" + id + "/cancel", "").status, 401);
   EXPECT_EQ(anon.post("/v1/jobs/" + id + "/extend", "{\"strain\":1}").status, 401);
 }

@@ -2,11 +2,14 @@
 // name the offending field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
 
+#include "../shared_data.hpp"
 #include "lfdem/run_spec.hpp"
 
 namespace lfdem {
@@ -26,7 +29,7 @@ json minimal() {
 
 RunSpec parse_ok(const json& doc, const SpecParseOptions& opts = {}) {
   const SpecResult<RunSpec> r = parse_run_spec(doc, opts);
-  EXPECT_TRUE(r.ok()) << r.error.message;
+  EXPECT_TRUE(r.ok()) << r.error.message();
   return r.ok() ? *r.value : RunSpec{};
 }
 
@@ -176,8 +179,8 @@ TEST(RunSpec, EveryRejectionNamesTheField) {
     c.spoil(d);
     const SpecResult<RunSpec> r = parse_run_spec(d);
     ASSERT_FALSE(r.ok()) << "accepted: " << d.dump();
-    EXPECT_EQ(r.error.field, c.field) << r.error.message << "\n  for " << d.dump();
-    EXPECT_EQ(r.error.message.rfind(c.field + " ", 0), 0u) << r.error.message;
+    EXPECT_EQ(r.error.field, c.field) << r.error.message() << "\n  for " << d.dump();
+    EXPECT_EQ(r.error.message().rfind(c.field + " ", 0), 0u) << r.error.message();
     EXPECT_FALSE(r.error.reason.empty());
   }
 }
@@ -206,11 +209,11 @@ TEST_F(SpecFiles, RelativeFileResolvesAgainstTheSpecDirectory) {
   d["configuration"] = {{"file", "confs/ok.dat"}};
   write(dir_ / "spec.json", d.dump());
   const SpecResult<RunSpec> r = load_run_spec_file((dir_ / "spec.json").string());
-  ASSERT_TRUE(r.ok()) << r.error.message;
+  ASSERT_TRUE(r.ok()) << r.error.message();
   EXPECT_EQ(r.value->configuration.file, (dir_ / "confs/ok.dat").lexically_normal().string());
   EXPECT_EQ(r.value->run.seed, 1u);
   const SpecResult<Configuration> c = build_configuration(*r.value);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->size(), 2);
 }
 
@@ -225,17 +228,18 @@ TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
     opts.base_dir = dir_.string();
     const SpecResult<RunSpec> r = parse_run_spec(d, opts);
     ASSERT_FALSE(r.ok()) << name;
-    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message;
-    EXPECT_NE(r.error.message.find(name), std::string::npos) << r.error.message;
+    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message();
+    EXPECT_NE(r.error.message().find(name), std::string::npos) << r.error.message();
   }
 }
 
 TEST(RunSpec, ReferenceRegressionSpecParses) {
   const fs::path spec = fs::path(LFDEM_SOURCE_DIR) / "tests/data/lfdem_check_stress5.json";
-  const fs::path conf = fs::path(LFDEM_SHARED_DIR) / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
-  if (!fs::exists(conf)) GTEST_SKIP() << "reference configuration not found at " << conf;
+  const fs::path conf =
+      lfdem::testing::shared_dir() / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
+  LFDEM_REQUIRE_SHARED_FILE(conf);
   const SpecResult<RunSpec> r = load_run_spec_file(spec.string());
-  ASSERT_TRUE(r.ok()) << r.error.message;
+  ASSERT_TRUE(r.ok()) << r.error.message();
   const RunSpec& s = *r.value;
   EXPECT_EQ(fs::path(s.configuration.file), fs::weakly_canonical(conf));
   EXPECT_DOUBLE_EQ(s.run.control.value, 5);
@@ -247,15 +251,38 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   EXPECT_DOUBLE_EQ(s.run.target_strain, 0.01);
   EXPECT_DOUBLE_EQ(s.run.output.every_strain, 0.001);
   const SpecResult<Configuration> c = build_configuration(s);
-  ASSERT_TRUE(c.ok()) << c.error.message;
+  ASSERT_TRUE(c.ok()) << c.error.message();
   EXPECT_EQ(c.value->size(), 200);
 }
 
-TEST(RunSpec, GeneratedConfigurationMatchesTheEngine) {
-  const RunSpec s = parse_ok(minimal());
-  const SpecResult<Configuration> c = build_configuration(s);
-  ASSERT_TRUE(c.ok()) << c.error.message;
-  EXPECT_EQ(c.value->positions, generate_bidisperse(s.configuration.generate).positions);
+// The spec's generate block must reach the generator field by field: the configuration built
+// from minimal() (30 particles, phi 0.4, size ratio 1.4, large fraction 0.5, seed 9) is checked
+// against those numbers as written here, not against the parsed spec.
+TEST(RunSpec, GeneratedConfigurationFollowsTheSpec) {
+  const SpecResult<Configuration> c = build_configuration(parse_ok(minimal()));
+  ASSERT_TRUE(c.ok()) << c.error.message();
+  const Configuration& conf = *c.value;
+  ASSERT_EQ(conf.size(), 30);
+  EXPECT_EQ(check_configuration(conf), "");
+  const double small = *std::min_element(conf.radii.begin(), conf.radii.end());
+  const double large = *std::max_element(conf.radii.begin(), conf.radii.end());
+  EXPECT_NEAR(large / small, 1.4, 1e-12);
+  double solid = 0, large_solid = 0;
+  for (double a : conf.radii) {
+    solid += 4.0 / 3.0 * M_PI * a * a * a;
+    if (a == large) large_solid += 4.0 / 3.0 * M_PI * a * a * a;
+  }
+  const double volume = conf.box[0] * conf.box[1] * conf.box[2];
+  EXPECT_NEAR(solid / volume, 0.4, 0.02);
+  EXPECT_NEAR(large_solid / solid, 0.5, 0.1);
+  // The seed is honoured: the same seed repeats the configuration, another one changes it.
+  json other = minimal();
+  other["configuration"]["generate"]["seed"] = 10;
+  const SpecResult<Configuration> again = build_configuration(parse_ok(minimal()));
+  const SpecResult<Configuration> moved = build_configuration(parse_ok(other));
+  ASSERT_TRUE(again.ok() && moved.ok());
+  EXPECT_EQ(again.value->positions, conf.positions);
+  EXPECT_NE(moved.value->positions, conf.positions);
 }
 
 }  // namespace

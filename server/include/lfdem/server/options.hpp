@@ -25,9 +25,10 @@ struct ServerOptions {
   std::string host = "127.0.0.1";         // bind address
   int port = 8080;                        // 0 picks a free port (tests)
   int workers = 0;                        // simulation worker threads; 0 = one per core
-  std::string token_file;                 // bearer token for mutating routes; empty = none
-  bool allow_remote = false;              // binding a non-loopback address needs this
-  int http_threads = 16;                  // bounded request thread pool
+  std::string token_file;                 // bearer token for every route but /healthz; empty = none
+  bool allow_remote = false;              // binding a non-loopback address needs this and a token
+  int http_threads = 16;                  // request threads started at once
+  int max_connections = 256;              // connections served at once (threads grow to this)
   int max_watchers = 8;                   // concurrent /events streams (must be < http_threads)
   std::size_t max_body_bytes = 1 << 20;   // largest accepted request body
   int read_timeout_s = 10;                // per-request socket read timeout
@@ -37,6 +38,9 @@ struct ServerOptions {
   std::string port_file;                  // if set, the bound port is written here (tests)
   std::string executor = "local";         // --executor: one of executor_names()
   SlurmOptions slurm;                     // used with --executor slurm
+  std::string tls_cert;                   // PEM certificate: serve https (needs tls_key)
+  std::string tls_key;                    // PEM private key of tls_cert
+  std::string config_root;                // configuration.file paths allowed under it; empty = none
 };
 
 struct ParseOutcome {
@@ -58,6 +62,9 @@ bool is_loopback_host(const std::string& host);
 bool split_host_port(const std::string& listen, std::string& host, int& port);
 
 // Reads the token file: its first line, whitespace trimmed. Returns false with a reason.
+// Reads the token: the first line of a regular file of at most kMaxTokenFileBytes (a FIFO, a
+// device such as /dev/zero or a larger file is refused at once, with the reason).
+constexpr std::size_t kMaxTokenFileBytes = 4096;
 bool read_token_file(const std::string& path, std::string& token, std::string& error);
 
 }  // namespace lfdem::server
