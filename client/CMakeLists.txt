@@ -9,6 +9,8 @@ add_library(lfdemctl_lib STATIC
   src/format.cpp
   src/sweep_commands.cpp)
 target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Only for lfdem/store/job_states.def (the job-state table, data only); nothing store/ is linked.
+target_include_directories(lfdemctl_lib PRIVATE ${LFDEM_SOURCE_DIR}/store/include)
 target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                           Threads::Threads)
 target_compile_options(lfdemctl_lib PRIVATE -Wall -Wextra)

@@ -45,7 +45,11 @@ std::string id_string(const json& id) {
 std::string state_of(const json& job) { return str(job, "state"); }
 
 bool is_terminal_state(const std::string& s) {
-  return s == "completed" || s == "failed" || s == "cancelled";
+  // The server's state list (a data-only header: the client links no store code).
+#define LFDEM_JOB_STATE(e, name, closed) \
+  if (s == name) return closed;
+#include "lfdem/store/job_states.def"
+  return false;
 }
 
 std::string format_duration(double s) {

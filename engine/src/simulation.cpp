@@ -39,9 +39,9 @@ SimulationImpl::SimulationImpl(const RunConfig& cfg, const EngineState& st) : cf
     throw std::invalid_argument("state: unsupported version " + std::to_string(st.version));
   N_ = static_cast<int>(st.radii.size());
   const size_t P = st.pair_i.size();
-  if (N_ < 1 || st.positions.size() != 3 * st.radii.size() || st.displacement.size() != 3 * st.radii.size() ||
-      st.pair_j.size() != P || st.pair_contact.size() != P || st.pair_stretch.size() != 3 * P)
-    throw std::invalid_argument("state: inconsistent array sizes");
+  if (N_ < 1) throw std::invalid_argument("state: no particles");
+  if (std::string e = state_length_error(st); !e.empty())
+    throw std::invalid_argument("state: inconsistent array sizes: " + e);
   x_.resize(N_);
   disp_.resize(N_);
   a_ = st.radii;

@@ -103,7 +103,7 @@ Outcome<json> JobService::list(const std::string& state, const std::string& limi
     auto s = store::parse_job_state(state);
     if (!s)
       return Problem::bad_request(
-          "state must be one of queued, running, paused, completed, failed, cancelled", "state");
+          "state must be one of " + store::job_state_list(), "state");
     o.state = *s;
   }
   if (!limit.empty()) {

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <type_traits>
 #include <sstream>
 #include <thread>
 
@@ -29,6 +30,12 @@ class ContentHash {
   void add(std::string_view name, const std::string& s) { add(name, s.data(), s.size()); }
   template <typename T>
   void add_scalar(std::string_view name, T v) { add(name, &v, sizeof v); }
+  // One EngineState field: arrays and text as their bytes, numbers as theirs.
+  template <typename T>
+  void add_field(std::string_view name, const T& v) {
+    if constexpr (std::is_arithmetic_v<T>) add_scalar(name, v);
+    else add(name, v.data(), v.size() * sizeof(v[0]));
+  }
   std::uint64_t value() const { return h_; }
 
  private:
@@ -43,22 +50,7 @@ std::string content_checksum(const CheckpointData& c) {
   h.add("spec", c.spec);
   h.add_scalar("strain", c.strain);
   h.add_scalar("state_version", static_cast<std::int64_t>(s.version));
-  h.add("positions", s.positions);
-  h.add("radii", s.radii);
-  h.add("displacement", s.displacement);
-  h.add("box", s.box.data(), sizeof s.box);
-  for (auto [name, v] : {std::pair{"lees_edwards_shift", s.lees_edwards_shift},
-                         {"state_strain", s.strain}, {"time", s.time}, {"dt", s.dt},
-                         {"shear_rate", s.shear_rate},
-                         {"max_contact_velocity", s.max_contact_velocity}})
-    h.add_scalar(name, v);
-  h.add_scalar("steps", s.steps);
-  h.add_scalar("output_index", s.output_index);
-  h.add("pair_i", s.pair_i);
-  h.add("pair_j", s.pair_j);
-  h.add("pair_contact", s.pair_contact);
-  h.add("pair_stretch", s.pair_stretch);
-  h.add("rng_state", s.rng_state);
+  for_each_state_field(s, [&](const StateFieldInfo& f, const auto& v) { h.add_field(f.name, v); });
   return format_fnv1a64(h.value());
 }
 
@@ -83,18 +75,71 @@ Status check_len(const char* name, std::size_t got, std::size_t want, const char
                             " values, expected " + std::to_string(want) + " (" + what + ")");
 }
 
+std::vector<hsize_t> dims_of(const StateFieldInfo& f, std::size_t n, std::size_t p) {
+  const hsize_t count = f.count == StateCount::kParticles ? n : f.count == StateCount::kPairs ? p : 1;
+  if (f.count == StateCount::kFixed) return {static_cast<hsize_t>(f.per)};
+  if (f.per == 1) return {count};
+  return {count, static_cast<hsize_t>(f.per)};
+}
+
+// Writes one EngineState field: numbers as root attributes, text as a text item, arrays as
+// datasets shaped by the table.
+template <typename T>
+Status write_field(hid_t f, const StateFieldInfo& info, const T& v, std::size_t n, std::size_t p) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return h5::write_attr(f, info.name, v);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return h5::write_text(f, info.name, v);
+  } else {
+    using E = typename T::value_type;
+    return h5::write_dataset(f, info.name, std::vector<E>(v.begin(), v.end()), dims_of(info, n, p));
+  }
+}
+
+// Reads one EngineState field as write_field wrote it; kCorruption names what is missing.
+template <typename T>
+Status read_field(hid_t f, const StateFieldInfo& info, T& out) {
+  if constexpr (std::is_same_v<T, double>) {
+    auto r = h5::read_attr_double(f, info.name);
+    if (!r.ok()) return r.status();
+    out = *r;
+  } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+    auto r = h5::read_attr_uint64(f, info.name);
+    if (!r.ok()) return r.status();
+    out = *r;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    auto r = h5::read_text(f, info.name);
+    if (!r.ok()) return r.status();
+    out = std::move(*r);
+  } else if constexpr (std::is_same_v<T, StateBox>) {
+    auto r = h5::read_dataset_double(f, info.name);
+    if (!r.ok()) return r.status();
+    if (Status st = check_len(info.name, r->data.size(), out.size(), "fixed length"); !st.ok())
+      return st;
+    std::copy(r->data.begin(), r->data.end(), out.begin());
+  } else if constexpr (std::is_same_v<typename T::value_type, std::int32_t>) {
+    auto r = h5::read_dataset_int32(f, info.name);
+    if (!r.ok()) return r.status();
+    out = std::move(r->data);
+  } else {
+    static_assert(std::is_same_v<typename T::value_type, double>, "a field type to read");
+    auto r = h5::read_dataset_double(f, info.name);
+    if (!r.ok()) return r.status();
+    out = std::move(r->data);
+  }
+  return {};
+}
+
 Result<std::string> build_image(const CheckpointData& c, const std::string& name) {
   const EngineState& s = c.state;
   const std::size_t n = s.radii.size(), p = s.pair_i.size();
-  if (s.positions.size() != 3 * n || s.displacement.size() != 3 * n || s.pair_j.size() != p ||
-      s.pair_contact.size() != p || s.pair_stretch.size() != 3 * p)
-    return Status::invalid("EngineState: array lengths disagree (N=" + std::to_string(n) +
+  if (std::string e = state_length_error(s); !e.empty())
+    return Status::invalid("EngineState: " + e + " (N=" + std::to_string(n) +
                            ", P=" + std::to_string(p) + ")");
   Handle fapl = core_fapl();
   Handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
   if (!file.valid()) return h5::error("create in-memory checkpoint");
   const hid_t f = file.get();
-  const hsize_t hn = n, hp = p;
   for (Status st : {
            h5::write_attr(f, "format_version", static_cast<std::int64_t>(c.format_version)),
            h5::write_attr(f, "code_version", c.code_version),
@@ -102,26 +147,14 @@ Result<std::string> build_image(const CheckpointData& c, const std::string& name
            h5::write_attr(f, "strain", c.strain),
            h5::write_attr(f, "content_checksum", content_checksum(c)),
            h5::write_attr(f, "state_version", static_cast<std::int64_t>(s.version)),
-           h5::write_attr(f, "lees_edwards_shift", s.lees_edwards_shift),
-           h5::write_attr(f, "state_strain", s.strain),
-           h5::write_attr(f, "time", s.time),
-           h5::write_attr(f, "dt", s.dt),
-           h5::write_attr(f, "shear_rate", s.shear_rate),
-           h5::write_attr(f, "max_contact_velocity", s.max_contact_velocity),
-           h5::write_attr(f, "steps", s.steps),
-           h5::write_attr(f, "output_index", s.output_index),
-           h5::write_text(f, "rng_state", s.rng_state),
-           h5::write_dataset(f, "positions", s.positions, {hn, 3}),
-           h5::write_dataset(f, "radii", s.radii, {hn}),
-           h5::write_dataset(f, "displacement", s.displacement, {hn, 3}),
-           h5::write_dataset(f, "box", std::vector<double>(s.box.begin(), s.box.end()), {3}),
-           h5::write_dataset(f, "pair_i", s.pair_i, {hp}),
-           h5::write_dataset(f, "pair_j", s.pair_j, {hp}),
-           h5::write_dataset(f, "pair_contact", s.pair_contact, {hp}),
-           h5::write_dataset(f, "pair_stretch", s.pair_stretch, {hp, 3}),
        }) {
     if (!st.ok()) return st;
   }
+  Status written;
+  for_each_state_field(s, [&](const StateFieldInfo& info, const auto& v) {
+    if (written.ok()) written = write_field(f, info, v, n, p);
+  });
+  if (!written.ok()) return written;
   if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) return h5::error("flush in-memory checkpoint");
   const ssize_t size = H5Fget_file_image(f, nullptr, 0);
   if (size <= 0) return h5::error("size of checkpoint image");
@@ -154,12 +187,6 @@ Result<CheckpointData> parse_image(std::string& image, const std::string& name) 
     if (!r_.ok()) return r_.status();    \
     out = std::move(*r_);                \
   } while (0)
-#define LFDEM_READ_ARRAY(out, expr)      \
-  do {                                   \
-    auto r_ = (expr);                    \
-    if (!r_.ok()) return r_.status();    \
-    out = std::move(r_->data);           \
-  } while (0)
   std::string checksum;
   std::int64_t state_version = 0;
   LFDEM_READ(c.code_version, h5::read_attr_string(f, "code_version"));
@@ -167,40 +194,18 @@ Result<CheckpointData> parse_image(std::string& image, const std::string& name) 
   LFDEM_READ(c.strain, h5::read_attr_double(f, "strain"));
   LFDEM_READ(checksum, h5::read_attr_string(f, "content_checksum"));
   LFDEM_READ(state_version, h5::read_attr_int64(f, "state_version"));
-  LFDEM_READ(s.lees_edwards_shift, h5::read_attr_double(f, "lees_edwards_shift"));
-  LFDEM_READ(s.strain, h5::read_attr_double(f, "state_strain"));
-  LFDEM_READ(s.time, h5::read_attr_double(f, "time"));
-  LFDEM_READ(s.dt, h5::read_attr_double(f, "dt"));
-  LFDEM_READ(s.shear_rate, h5::read_attr_double(f, "shear_rate"));
-  LFDEM_READ(s.max_contact_velocity, h5::read_attr_double(f, "max_contact_velocity"));
-  LFDEM_READ(s.steps, h5::read_attr_uint64(f, "steps"));
-  LFDEM_READ(s.output_index, h5::read_attr_uint64(f, "output_index"));
-  LFDEM_READ(s.rng_state, h5::read_text(f, "rng_state"));
-  h5::Array<double> box;
-  LFDEM_READ_ARRAY(s.positions, h5::read_dataset_double(f, "positions"));
-  LFDEM_READ_ARRAY(s.radii, h5::read_dataset_double(f, "radii"));
-  LFDEM_READ_ARRAY(s.displacement, h5::read_dataset_double(f, "displacement"));
-  LFDEM_READ(box, h5::read_dataset_double(f, "box"));
-  LFDEM_READ_ARRAY(s.pair_i, h5::read_dataset_int32(f, "pair_i"));
-  LFDEM_READ_ARRAY(s.pair_j, h5::read_dataset_int32(f, "pair_j"));
-  LFDEM_READ_ARRAY(s.pair_contact, h5::read_dataset_int32(f, "pair_contact"));
-  LFDEM_READ_ARRAY(s.pair_stretch, h5::read_dataset_double(f, "pair_stretch"));
 #undef LFDEM_READ
-#undef LFDEM_READ_ARRAY
+  Status read;
+  for_each_state_field(s, [&](const StateFieldInfo& info, auto& v) {
+    if (read.ok()) read = read_field(f, info, v);
+  });
+  if (!read.ok()) return read;
   s.version = static_cast<int>(state_version);
   if (s.version != EngineState::kVersion)
     return Status::corruption("state_version " + std::to_string(s.version) +
                               ", this engine reads " + std::to_string(EngineState::kVersion));
-  const std::size_t n = s.radii.size(), p = s.pair_i.size();
-  for (Status st : {check_len("positions", s.positions.size(), 3 * n, "3 per particle"),
-                    check_len("displacement", s.displacement.size(), 3 * n, "3 per particle"),
-                    check_len("box", box.data.size(), 3, "Lx Ly Lz"),
-                    check_len("pair_j", s.pair_j.size(), p, "one per pair"),
-                    check_len("pair_contact", s.pair_contact.size(), p, "one per pair"),
-                    check_len("pair_stretch", s.pair_stretch.size(), 3 * p, "3 per pair")}) {
-    if (!st.ok()) return st;
-  }
-  std::copy(box.data.begin(), box.data.end(), s.box.begin());
+  if (std::string e = state_length_error(s); !e.empty()) return Status::corruption("dataset " + e);
+
   if (c.strain != s.strain) return Status::corruption("strain attribute differs from the state's");
   const std::string actual = content_checksum(c);
   if (actual != checksum)
@@ -250,12 +255,16 @@ Result<CheckpointData> read_checkpoint(Env& env, const std::string& path,
                                 *expected_checksum + " (" + std::to_string(bytes->size()) +
                                 " bytes)");
   }
-  if (bytes->size() < 64) return Status::corruption(path + ": truncated (" +
-                                                    std::to_string(bytes->size()) + " bytes)");
-  h5::QuietErrors quiet;
-  auto data = parse_image(*bytes, memory_name(path));
+  auto data = parse_checkpoint(std::move(*bytes), path);
   if (!data.ok()) return Status(data.status().code(), path + ": " + data.status().message());
   return data;
+}
+
+Result<CheckpointData> parse_checkpoint(std::string bytes, const std::string& name) {
+  if (bytes.size() < 64)
+    return Status::corruption("truncated (" + std::to_string(bytes.size()) + " bytes)");
+  h5::QuietErrors quiet;
+  return parse_image(bytes, memory_name(name));
 }
 
 CheckpointSearch load_latest_good_checkpoint(Env& env, const std::vector<CheckpointRecord>& records,

@@ -6,6 +6,7 @@
 
 #include "job_store_internal.hpp"
 #include "lfdem/store/checksum.hpp"
+#include "lfdem/store/layout.hpp"
 #include "schema.hpp"
 
 namespace lfdem::store {
@@ -18,6 +19,41 @@ Result<std::int64_t> parse_cursor(const std::string& cursor) {
       !std::all_of(cursor.begin() + 1, cursor.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return Status::invalid("cursor: not a cursor this server issued");
   return static_cast<std::int64_t>(std::stoll(cursor.substr(1)));
+}
+
+Status refuse(const std::string& path, const std::string& why) {
+  return Status::corruption(path + " failed its start check (" + why +
+                            "); refusing to serve. Restore it from a backup, or move it and the "
+                            "jobs/ directory beside it away to start an empty store.");
+}
+
+// Runs on the opening connection inside the opening transaction, before any migration:
+// PRAGMA quick_check must say "ok", and a database without tables (new, or truncated to
+// 0 bytes) is refused when job directories exist beside it.
+Status check_at_start(sqlite3* db, Env& env, const std::string& path) {
+  sql::Stmt check(db, "PRAGMA quick_check(20)");
+  std::string problems;
+  for (;;) {
+    Result<bool> row = check.step();
+    if (!row.ok()) return refuse(path, "PRAGMA quick_check: " + row.status().message());
+    if (!*row) break;
+    const std::string line = check.text(0);
+    if (line == "ok") continue;
+    problems += (problems.empty() ? "" : "; ") + line;
+  }
+  if (!problems.empty()) return refuse(path, "PRAGMA quick_check: " + problems);
+  sql::Stmt tables(db, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'");
+  Result<bool> row = tables.step();
+  if (!row.ok()) return refuse(path, row.status().message());
+  if (tables.int64(0) > 0) return {};
+  const std::string jobs_root = join_path(parent_dir(path), "jobs");
+  if (!env.file_exists(jobs_root)) return {};
+  auto entries = env.list_dir(jobs_root);
+  if (!entries.ok()) return refuse(path, entries.status().message());
+  if (entries->empty()) return {};
+  return refuse(path, "the database is empty but " + jobs_root + " holds " +
+                          std::to_string(entries->size()) + " job director" +
+                          (entries->size() == 1 ? "y" : "ies"));
 }
 
 }  // namespace
@@ -87,7 +123,8 @@ Result<std::string> canonical_spec(const std::string& spec) {
   return j.dump();
 }
 
-Result<std::string> insert_job(sqlite3* db, const NewJob& nj, const std::string& canonical,
+Result<std::string> insert_job(sqlite3* db, Env& env, const std::string& data_dir,
+                               const NewJob& nj, const std::string& canonical,
                                const std::string& now) {
   sql::Stmt ins(db,
                 "INSERT INTO jobs (id, name, priority, state, spec, spec_hash, idempotency_key, "
@@ -104,7 +141,14 @@ Result<std::string> insert_job(sqlite3* db, const NewJob& nj, const std::string&
   Result<bool> r = idq.step();
   if (!r.ok()) return r.status();
   if (!*r) return Status::internal("lost the row just inserted");
-  return idq.text(0);
+  std::string id = idq.text(0);
+  // A directory left by an earlier store (a lost or replaced jobs.db) holds another job's
+  // checkpoints and rows; serving them as this job's would be silent corruption.
+  const std::string dir = job_dir(data_dir, id);
+  if (env.file_exists(dir))
+    return Status::conflict("job directory " + dir + " already exists but jobs.db has no job " +
+                            id + "; refusing to reuse it (was jobs.db replaced?)");
+  return id;
 }
 
 // ---- Pool ----
@@ -162,8 +206,8 @@ void JobStore::Pool::release(sqlite3* db) {
 
 // ---- JobStore ----
 
-JobStore::JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool)
-    : env_(std::move(env)), pool_(std::move(pool)) {}
+JobStore::JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool, std::string data_dir)
+    : env_(std::move(env)), pool_(std::move(pool)), data_dir_(std::move(data_dir)) {}
 JobStore::~JobStore() = default;
 
 Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::shared_ptr<Env> env,
@@ -171,7 +215,7 @@ Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::s
   if (Status s = env->create_dirs(parent_dir(path)); !s.ok()) return s;
   auto pool = std::make_unique<Pool>(path, options);
   auto lease = pool->acquire();
-  if (!lease.ok()) return lease.status();
+  if (!lease.ok()) return refuse(path, lease.status().message());
   sqlite3* db = lease->get();
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
@@ -180,9 +224,11 @@ Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::s
     return Status::internal("schema migrations reach version " +
                             std::to_string(latest_schema_version()) + ", JobStore expects " +
                             std::to_string(kSchemaVersion));
+  if (Status s = check_at_start(db, *env, path); !s.ok()) return s;
   if (Status s = apply_schema(db, path); !s.ok()) return s;
   if (Status s = tx.commit(); !s.ok()) return s;
-  return std::unique_ptr<JobStore>(new JobStore(std::move(env), std::move(pool)));
+  return std::unique_ptr<JobStore>(
+      new JobStore(std::move(env), std::move(pool), parent_dir(path)));
 }
 
 Result<CreateResult> JobStore::create(const NewJob& nj) {
@@ -209,7 +255,7 @@ Result<CreateResult> JobStore::create(const NewJob& nj) {
       return CreateResult{std::move(*job), false};
     }
   }
-  auto id = insert_job(db, nj, *canonical, format_utc(env_->now()));
+  auto id = insert_job(db, *env_, data_dir_, nj, *canonical, format_utc(env_->now()));
   if (!id.ok()) return id.status();
   auto job = load_job(db, *id);
   if (!job.ok()) return job.status();

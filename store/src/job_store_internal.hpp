@@ -58,8 +58,10 @@ Result<Job> load_job(sqlite3* db, const std::string& id);
 Result<std::vector<CheckpointRecord>> load_checkpoints(sqlite3* db, const std::string& id);
 
 // Inserts a queued job inside the caller's transaction; returns its id. `canonical` is the
-// canonical form of nj.spec (its hash is stored).
-Result<std::string> insert_job(sqlite3* db, const NewJob& nj, const std::string& canonical,
+// canonical form of nj.spec (its hash is stored). Refuses (kConflict) when the new id's
+// directory under `data_dir` already exists: a job directory is never reused.
+Result<std::string> insert_job(sqlite3* db, Env& env, const std::string& data_dir,
+                               const NewJob& nj, const std::string& canonical,
                                const std::string& now);
 
 // Canonical (key-sorted, compact) form of a JSON object text, or kInvalidArgument.

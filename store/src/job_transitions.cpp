@@ -37,12 +37,9 @@ Status not_allowed(const Job& job, JobState to) {
 
 const char* job_state_name(JobState s) {
   switch (s) {
-    case JobState::kQueued: return "queued";
-    case JobState::kRunning: return "running";
-    case JobState::kPaused: return "paused";
-    case JobState::kCompleted: return "completed";
-    case JobState::kFailed: return "failed";
-    case JobState::kCancelled: return "cancelled";
+#define LFDEM_JOB_STATE(e, name, closed) \
+  case JobState::e: return name;
+#include "lfdem/store/job_states.def"
   }
   return "unknown";
 }
@@ -54,14 +51,32 @@ std::optional<JobState> parse_job_state(std::string_view name) {
 }
 
 const std::vector<JobState>& all_job_states() {
-  static const std::vector<JobState> kAll = {JobState::kQueued,    JobState::kRunning,
-                                             JobState::kPaused,    JobState::kCompleted,
-                                             JobState::kFailed,    JobState::kCancelled};
+  static const std::vector<JobState> kAll = {
+#define LFDEM_JOB_STATE(e, name, closed) JobState::e,
+#include "lfdem/store/job_states.def"
+  };
   return kAll;
 }
 
+std::vector<std::string> job_state_names() {
+  std::vector<std::string> out;
+  for (JobState s : all_job_states()) out.emplace_back(job_state_name(s));
+  return out;
+}
+
+std::string job_state_list() {
+  std::string out;
+  for (JobState s : all_job_states()) out += (out.empty() ? "" : ", ") + std::string(job_state_name(s));
+  return out;
+}
+
 bool is_closed(JobState s) {
-  return s == JobState::kCompleted || s == JobState::kFailed || s == JobState::kCancelled;
+  switch (s) {
+#define LFDEM_JOB_STATE(e, name, closed) \
+  case JobState::e: return closed;
+#include "lfdem/store/job_states.def"
+  }
+  return false;
 }
 
 Result<Job> JobStore::set_state(const std::string& id, JobState to,

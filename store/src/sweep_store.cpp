@@ -75,7 +75,8 @@ Result<std::optional<std::string>> reusable_job(sqlite3* db, const std::string& 
 
 // Inserts the points (and the jobs they need) of sweep `id` from index `next` on, skipping
 // those whose (values, replica) the sweep already holds. Inside the caller's transaction.
-Status insert_points(sqlite3* db, const std::string& id, int next,
+Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const std::string& id,
+                     int next,
                      const std::vector<NewSweepPoint>& points, const std::string& now,
                      std::vector<int>* added, int* jobs_created) {
   for (const NewSweepPoint& p : points) {
@@ -99,7 +100,7 @@ Status insert_points(sqlite3* db, const std::string& id, int next,
       nj.priority = p.priority;
       nj.spec = p.job_spec;
       nj.target_strain = p.target_strain;
-      auto made = insert_job(db, nj, *canonical, now);
+      auto made = insert_job(db, env, data_dir, nj, *canonical, now);
       if (!made.ok()) return made.status();
       job_id = *made;
       if (jobs_created) ++*jobs_created;
@@ -190,7 +191,7 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
   if (!*r) return Status::internal("lost the sweep just inserted");
   const std::string id = idq.text(0);
   int jobs_created = 0;
-  if (Status s = insert_points(db, id, 0, ns.points, now, nullptr, &jobs_created); !s.ok())
+  if (Status s = insert_points(db, *env_, data_dir_, id, 0, ns.points, now, nullptr, &jobs_created); !s.ok())
     return s;
   auto sweep = load_sweep(db, id);
   if (!sweep.ok()) return sweep.status();
@@ -234,7 +235,7 @@ Result<Sweep> JobStore::add_sweep_points(const std::string& id, const std::strin
   if (!before.ok()) return before.status();
   const int next = before->points.empty() ? 0 : before->points.back().index + 1;
   const std::string now = format_utc(env_->now());
-  if (Status s = insert_points(db, id, next, points, now, added, nullptr); !s.ok()) return s;
+  if (Status s = insert_points(db, *env_, data_dir_, id, next, points, now, added, nullptr); !s.ok()) return s;
   sql::Stmt up(db, "UPDATE sweeps SET axes = ?1, updated_at = ?2 WHERE id = ?3");
   if (Status s = up.bind(1, axes).bind(2, now).bind(3, id).run(); !s.ok()) return s;
   auto after = load_sweep(db, id);

@@ -8,37 +8,65 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace lfdem {
 
+using StateBox = std::array<double, 3>;
+
+// How many values a field of EngineState holds (see state_fields.def).
+enum class StateCount { kScalar, kParticles, kPairs, kFixed };
+struct StateFieldInfo {
+  const char* name;  // its name in a checkpoint
+  StateCount count;
+  std::size_t per;   // values per particle / pair, or the fixed length
+};
+
+// Every field but `version` comes from state_fields.def, so the struct, the checkpoint and its
+// checksum cannot disagree on the list.
 struct EngineState {
   static constexpr int kVersion = 1;
-  int version = kVersion;
-
-  std::vector<double> positions;     // 3N: x y z per particle, wrapped into the box, a_s
-  std::vector<double> radii;         // N, a_s
-  std::vector<double> displacement;  // 3N: unwrapped displacement since strain 0 (for MSD), a_s
-  std::array<double, 3> box{0, 0, 0};
-  double lees_edwards_shift = 0;     // a_s
-  double strain = 0;
-  double time = 0;                   // t0
-  double dt = 0;                     // last time step, t0
-  double shear_rate = 0;             // last shear rate, gamma0_dot
-  double max_contact_velocity = 0;   // max |v_s| of the latest pair update (enters the next dt)
-  std::uint64_t steps = 0;           // integration steps since strain 0
-  // Rows of the time series up to and including the current strain: 1 (the strain-0 row of
-  // sample_now) + one per advance(). A resumed run keeps exactly this many rows.
-  std::uint64_t output_index = 0;
-
-  // Interacting pairs (i < j), sorted by (i, j).
-  std::vector<std::int32_t> pair_i;
-  std::vector<std::int32_t> pair_j;
-  std::vector<std::int32_t> pair_contact;   // 0 = no contact, 1 = static, 2 = sliding
-  std::vector<double> pair_stretch;         // 3P: tangential spring stretch xi_t, a_s
-
-  std::string rng_state;  // textual std::mt19937_64 state
+  int version = kVersion;  // written as "state_version"
+#define LFDEM_STATE_FIELD(type, member, name, count, per) type member{};
+#include "lfdem/state_fields.def"
 };
+
+// Calls f(info, field) for every field of `s` (const or not) in state_fields.def order.
+template <typename State, typename F>
+void for_each_state_field(State& s, F&& f) {
+#define LFDEM_STATE_FIELD(type, member, name, count, per) \
+  f(StateFieldInfo{name, StateCount::k##count, per}, s.member);
+#include "lfdem/state_fields.def"
+}
+
+inline constexpr std::size_t kStateFieldCount = 0
+#define LFDEM_STATE_FIELD(type, member, name, count, per) +1
+#include "lfdem/state_fields.def"
+    ;
+
+// Empty when every array has the length the table gives it (N = radii.size() particles,
+// P = pair_i.size() pairs); otherwise the first field that does not, and why.
+inline std::string state_length_error(const EngineState& s) {
+  std::string error;
+  const std::size_t n = s.radii.size(), p = s.pair_i.size();
+  for_each_state_field(s, [&](const StateFieldInfo& f, const auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (!std::is_arithmetic_v<T> && !std::is_same_v<T, std::string>) {
+      std::size_t want = f.per;
+      const char* what = "fixed";
+      if (f.count == StateCount::kParticles) want *= n, what = " per particle";
+      if (f.count == StateCount::kPairs) want *= p, what = " per pair";
+      if (error.empty() && v.size() != want)
+        error = std::string(f.name) + " has " + std::to_string(v.size()) + " values, expected " +
+                std::to_string(want) + " (" +
+                (f.count == StateCount::kFixed ? std::string("fixed length")
+                                               : std::to_string(f.per) + what) +
+                ")";
+    }
+  });
+  return error;
+}
 
 // The state a new run starts from when it begins where another run ended (the daemon's
 // configuration.from_job): the same particles, radii, box, Lees-Edwards shift, pairs with their

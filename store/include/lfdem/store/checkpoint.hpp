@@ -63,6 +63,10 @@ Result<CheckpointData> read_checkpoint(Env& env, const std::string& path,
                                        const std::optional<std::string>& expected_checksum =
                                            std::nullopt);
 
+// The validation of read_checkpoint after the whole-file checksum, on bytes already in memory
+// (the fuzz target fuzz/checkpoint_reader uses it). `name` only labels the in-memory file.
+Result<CheckpointData> parse_checkpoint(std::string bytes, const std::string& name);
+
 struct SkippedCheckpoint {
   CheckpointRecord record;
   Status why;

@@ -28,11 +28,18 @@ struct sqlite3;
 
 namespace lfdem::store {
 
-enum class JobState { kQueued, kRunning, kPaused, kCompleted, kFailed, kCancelled };
+// The states are listed once, in job_states.def; everything below derives from it.
+enum class JobState {
+#define LFDEM_JOB_STATE(e, name, closed) e,
+#include "lfdem/store/job_states.def"
+};
 
 const char* job_state_name(JobState s);  // "queued", "running", ...
 std::optional<JobState> parse_job_state(std::string_view name);
-const std::vector<JobState>& all_job_states();
+const std::vector<JobState>& all_job_states();  // in job_states.def order
+// "queued, running, paused, completed, failed, cancelled" (for messages and documents).
+std::string job_state_list();
+std::vector<std::string> job_state_names();  // the names, in order (the OpenAPI enum)
 // completed, failed, cancelled: a worker's late update never changes them.
 bool is_closed(JobState s);
 
@@ -103,7 +110,9 @@ struct StoreOptions {
 class JobStore {
  public:
   // Opens or creates the database at `path` (creating its directory), applies the schema
-  // and checks schema_version. `env` supplies the clock.
+  // and checks schema_version. `env` supplies the clock. Refuses (kCorruption, a message
+  // saying what to do) a database that fails PRAGMA quick_check, and an empty database
+  // (new or truncated to 0 bytes) beside a jobs/ directory that holds job directories.
   static Result<std::unique_ptr<JobStore>> open(const std::string& path,
                                                 std::shared_ptr<Env> env,
                                                 StoreOptions options = {});
@@ -191,7 +200,7 @@ class JobStore {
 
  private:
   class Pool;
-  JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool);
+  JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool, std::string data_dir);
   // set_state, optionally restricted to one source state.
   Result<Job> change_state(const std::string& id, JobState to,
                            const std::optional<std::string>& worker,
@@ -200,6 +209,7 @@ class JobStore {
 
   std::shared_ptr<Env> env_;
   std::unique_ptr<Pool> pool_;
+  std::string data_dir_;  // parent of jobs.db; job directories are data_dir_/jobs/<id>
 };
 
 }  // namespace lfdem::store
