@@ -11,6 +11,16 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 option(LFDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+# libFuzzer targets under fuzz/ (clang only; fuzz/run.sh configures a separate build with it).
+option(LFDEM_BUILD_FUZZ "Build the libFuzzer targets with address/undefined sanitizers" OFF)
+if(LFDEM_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LFDEM_BUILD_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -38,7 +48,9 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
   add_subdirectory(client)
 endif()
-
+if(LFDEM_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(LFDEM_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,7 @@
 #include "relax_cell_grid.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace lfdem::detail {
 
@@ -10,9 +11,17 @@ void RelaxCellGrid::build(const std::vector<Vec3>& positions, const Vec3& box, d
   box_ = box;
   shift_ = shift;
   for (int k = 0; k < 3; ++k) {
-    // Cap the cell count so a tiny reach in a huge box cannot allocate without bound.
-    const double cells = std::floor(box[k] / reach);
-    n_[k] = static_cast<int>(std::clamp(cells, 1.0, 1024.0));
+    // Cap the cell count so a tiny reach in a huge box cannot allocate without bound. A reach
+    // of 0 (no particles: radius 0) or NaN gives one cell.
+    const double cells = reach > 0 ? std::floor(box[k] / reach) : 1.0;
+    n_[k] = static_cast<int>(std::clamp(std::isfinite(cells) ? cells : 1.0, 1.0, 1024.0));
+  }
+  // And in total: more cells than a few per particle only costs memory (the fuzzer found 2^30
+  // cells, 4 GB, for an empty configuration). Halving an axis keeps each edge >= reach.
+  const long limit = 8 * static_cast<long>(positions.size()) + 64;
+  while (static_cast<long>(n_[0]) * n_[1] * n_[2] > limit) {
+    int* widest = &*std::max_element(n_.begin(), n_.end());
+    *widest = std::max(1, *widest / 2);
   }
   const int ncell = n_[0] * n_[1] * n_[2];
   cell_start_.assign(ncell + 1, 0);

@@ -37,6 +37,9 @@ class RelaxCellGrid {
   template <class F>
   void for_each_candidate(F&& f) const;
 
+  // Cells in the grid: at most 8 per particle + 64, whatever the box and reach.
+  long cell_count() const { return static_cast<long>(n_[0]) * n_[1] * n_[2]; }
+
  private:
   int cell_of(int axis, double x) const;
   // Cells to visit along one axis around cell c; all cells when c < 0 or when there are fewer

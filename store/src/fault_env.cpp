@@ -4,6 +4,13 @@ namespace lfdem::store {
 
 FaultInjectionEnv::FaultInjectionEnv(std::shared_ptr<Env> base) : base_(std::move(base)) {}
 
+namespace {
+std::uint64_t size_or(Env& env, const std::string& path, std::uint64_t fallback) {
+  auto r = env.file_size(path);
+  return r.ok() ? *r : fallback;
+}
+}  // namespace
+
 bool FaultInjectionEnv::take(Rule& rule, const std::string& path) {
   if (rule.remaining <= 0 || path.find(rule.match) == std::string::npos) return false;
   --rule.remaining;
@@ -36,6 +43,9 @@ void FaultInjectionEnv::clear_faults() {
   rename_rule_ = {};
   append_rule_ = {};
   truncate_rule_ = {};
+  sync_rule_ = {};
+  nospace_rule_ = {};
+  power_ops_left_ = -1;
 }
 
 int FaultInjectionEnv::renames_failed() const {
@@ -48,39 +58,152 @@ int FaultInjectionEnv::writes_truncated() const {
   return writes_truncated_;
 }
 
-Status FaultInjectionEnv::write_file(const std::string& path, std::string_view data) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (take(truncate_rule_, path)) {
-      ++writes_truncated_;
-      data = data.substr(0, std::min(truncate_keep_, data.size()));
+void FaultInjectionEnv::fail_syncs(std::string path_substring, int count) {
+  std::lock_guard<std::mutex> lock(mu_);
+  sync_rule_ = {std::move(path_substring), count};
+}
+
+void FaultInjectionEnv::fail_writes_no_space(std::string path_substring, int count) {
+  std::lock_guard<std::mutex> lock(mu_);
+  nospace_rule_ = {std::move(path_substring), count};
+}
+
+void FaultInjectionEnv::power_off_after(int ops) {
+  std::lock_guard<std::mutex> lock(mu_);
+  power_ops_left_ = ops < 0 ? 0 : ops;
+}
+
+bool FaultInjectionEnv::powered_off() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return power_ops_left_ == 0;
+}
+
+int FaultInjectionEnv::faults_injected() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return faults_;
+}
+
+bool FaultInjectionEnv::powered_locked() {
+  if (power_ops_left_ < 0) return true;
+  if (power_ops_left_ == 0) {
+    ++faults_;
+    return false;
+  }
+  --power_ops_left_;
+  return true;
+}
+
+Status FaultInjectionEnv::power_loss(const std::string& path) {
+  return Status::io_error("injected power loss: " + path);
+}
+
+int FaultInjectionEnv::drop_unsynced_data() {
+  std::lock_guard<std::mutex> lock(mu_);
+  int changed = 0;
+  for (const auto& [path, d] : files_) {
+    if (!base_->file_exists(path)) continue;
+    if (!d.entry_durable) {
+      (void)base_->remove_file(path);
+      ++changed;
+      continue;
+    }
+    auto size = base_->file_size(path);
+    if (size.ok() && *size > d.synced_bytes) {
+      (void)base_->truncate_file(path, d.synced_bytes);
+      ++changed;
     }
   }
-  return base_->write_file(path, data);
+  files_.clear();  // what is left is durable; untracked files count as durable
+  power_ops_left_ = -1;
+  return changed;
+}
+
+Status FaultInjectionEnv::write_file(const std::string& path, std::string_view data) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(path);
+  if (!files_.count(path)) files_[path].entry_durable = base_->file_exists(path);
+  Durability& d = files_[path];
+  if (take(nospace_rule_, path)) {
+    ++faults_;
+    (void)base_->write_file(path, data.substr(0, data.size() / 2));
+    d.synced_bytes = 0;
+    return Status::io_error("write " + path + ": No space left on device (injected ENOSPC)");
+  }
+  if (take(truncate_rule_, path)) {
+    ++writes_truncated_;
+    data = data.substr(0, std::min(truncate_keep_, data.size()));
+  }
+  Status s = base_->write_file(path, data);
+  if (!s.ok()) return s;
+  if (take(sync_rule_, path)) {
+    ++faults_;
+    d.synced_bytes = 0;  // written, never made durable
+    return Status::io_error("fsync " + path + ": Input/output error (injected)");
+  }
+  d.synced_bytes = data.size();
+  return s;
 }
 
 Status FaultInjectionEnv::append_file(const std::string& path, std::string_view data, bool sync) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (take(append_rule_, path)) return Status::io_error("injected append failure: " + path);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(path);
+  if (take(append_rule_, path)) {
+    ++faults_;
+    return Status::io_error("injected append failure: " + path);
   }
-  return base_->append_file(path, data, sync);
+  if (!files_.count(path)) {
+    const bool existed = base_->file_exists(path);
+    files_[path].entry_durable = existed;
+    files_[path].synced_bytes = existed ? size_or(*base_, path, 0) : 0;
+  }
+  Durability& d = files_[path];
+  if (take(nospace_rule_, path)) {
+    ++faults_;
+    (void)base_->append_file(path, data.substr(0, data.size() / 2), false);
+    return Status::io_error("write " + path + ": No space left on device (injected ENOSPC)");
+  }
+  const bool fail_sync = sync && take(sync_rule_, path);
+  Status s = base_->append_file(path, data, sync && !fail_sync);
+  if (!s.ok()) return s;
+  if (fail_sync) {
+    ++faults_;
+    return Status::io_error("fdatasync " + path + ": Input/output error (injected)");
+  }
+  if (sync) d.synced_bytes = size_or(*base_, path, d.synced_bytes);
+  return s;
 }
 
 Status FaultInjectionEnv::rename_file(const std::string& from, const std::string& to) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (take(rename_rule_, to)) {
-      ++renames_failed_;
-      return Status::io_error("injected rename failure: " + from + " -> " + to);
-    }
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(to);
+  if (take(rename_rule_, to)) {
+    ++renames_failed_;
+    ++faults_;
+    return Status::io_error("injected rename failure: " + from + " -> " + to);
   }
-  return base_->rename_file(from, to);
+  Status s = base_->rename_file(from, to);
+  if (!s.ok()) return s;
+  Durability d;
+  if (auto it = files_.find(from); it != files_.end()) {
+    d = it->second;
+    files_.erase(it);
+  } else {
+    d.synced_bytes = size_or(*base_, to, 0);
+  }
+  d.entry_durable = true;  // rename_file fsyncs the destination's directory
+  files_[to] = d;
+  return s;
 }
 
 Status FaultInjectionEnv::truncate_file(const std::string& path, std::uint64_t size) {
-  return base_->truncate_file(path, size);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(path);
+  Status s = base_->truncate_file(path, size);
+  if (!s.ok()) return s;
+  if (auto it = files_.find(path); it != files_.end()) it->second.synced_bytes = size;
+  return s;
 }
+
 Result<std::string> FaultInjectionEnv::read_file(const std::string& path) {
   return base_->read_file(path);
 }
@@ -91,10 +214,47 @@ bool FaultInjectionEnv::file_exists(const std::string& path) { return base_->fil
 Result<std::vector<std::string>> FaultInjectionEnv::list_dir(const std::string& dir) {
   return base_->list_dir(dir);
 }
-Status FaultInjectionEnv::remove_file(const std::string& path) { return base_->remove_file(path); }
-Status FaultInjectionEnv::create_dirs(const std::string& dir) { return base_->create_dirs(dir); }
-Status FaultInjectionEnv::sync_file(const std::string& path) { return base_->sync_file(path); }
-Status FaultInjectionEnv::sync_dir(const std::string& dir) { return base_->sync_dir(dir); }
+
+Status FaultInjectionEnv::remove_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(path);
+  files_.erase(path);
+  return base_->remove_file(path);
+}
+
+Status FaultInjectionEnv::create_dirs(const std::string& dir) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(dir);
+  return base_->create_dirs(dir);  // durable by Env's contract (parents fsynced)
+}
+
+Status FaultInjectionEnv::sync_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(path);
+  if (take(sync_rule_, path)) {
+    ++faults_;
+    return Status::io_error("fsync " + path + ": Input/output error (injected)");
+  }
+  Status s = base_->sync_file(path);
+  if (!s.ok()) return s;
+  if (auto it = files_.find(path); it != files_.end())
+    it->second.synced_bytes = size_or(*base_, path, it->second.synced_bytes);
+  return s;
+}
+
+Status FaultInjectionEnv::sync_dir(const std::string& dir) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!powered_locked()) return power_loss(dir);
+  if (take(sync_rule_, dir)) {
+    ++faults_;
+    return Status::io_error("fsync " + dir + ": Input/output error (injected)");
+  }
+  Status s = base_->sync_dir(dir);
+  if (!s.ok()) return s;
+  for (auto& [path, d] : files_)
+    if (parent_dir(path) == dir) d.entry_durable = true;
+  return s;
+}
 
 std::chrono::system_clock::time_point FaultInjectionEnv::now() {
   {

@@ -144,8 +144,12 @@ class PosixEnv final : public Env {
       pos = dir.find('/', pos + 1);
       partial = dir.substr(0, pos);
       if (partial.empty()) continue;
-      if (::mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
+      if (::mkdir(partial.c_str(), 0755) == 0) {
+        // A new directory survives power loss only once its parent's entry is synced.
+        if (Status st = sync_dir(parent_dir(partial)); !st.ok()) return st;
+      } else if (errno != EEXIST) {
         return errno_status("mkdir", partial, errno);
+      }
     }
     return {};
   }

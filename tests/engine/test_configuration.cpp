@@ -8,6 +8,7 @@
 #include <string>
 
 #include "lfdem/configuration.hpp"
+#include "relax_cell_grid.hpp"
 
 namespace lfdem {
 namespace {
@@ -249,4 +250,24 @@ TEST(CheckConfiguration, CellSearchAgreesWithAllPairs) {
 }
 
 }  // namespace
+}  // namespace lfdem
+
+// Found by fuzz/configuration_text: a header with 0 particles made check_configuration build a
+// relaxation grid of 1024^3 cells (4 GB) because the reach (2 a_max) was 0.
+namespace lfdem {
+TEST(TextFormat, EmptyConfigurationDoesNotAllocateAHugeGrid) {
+  std::istringstream in("# np1 np2 vf lx ly lz vf1 vf2 disp\n# -0 0 01 25 50 05 +.05 01 1\n");
+  const Configuration c = read_text_configuration(in);
+  EXPECT_TRUE(c.radii.empty());
+  (void)check_configuration(c);
+  detail::RelaxCellGrid grid;
+  grid.build(c.positions, c.box, 0, 0.0);
+  EXPECT_LE(grid.cell_count(), 64);
+  const std::vector<detail::Vec3> one{{1, 1, 1}};
+  grid.build(one, {1e6, 1e6, 1e6}, 0, 1e-3);  // tiny reach in a huge box
+  EXPECT_LE(grid.cell_count(), 8 + 64);
+  int pairs = 0;
+  grid.for_each_candidate([&](int, int) { ++pairs; });
+  EXPECT_EQ(pairs, 0);
+}
 }  // namespace lfdem

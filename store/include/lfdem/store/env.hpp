@@ -42,7 +42,8 @@ class Env {
   // Renames and fsyncs the destination's directory, so the rename survives a crash.
   virtual Status rename_file(const std::string& from, const std::string& to) = 0;
   virtual Status remove_file(const std::string& path) = 0;  // ok if already absent
-  virtual Status create_dirs(const std::string& dir) = 0;   // mkdir -p
+  // mkdir -p; fsyncs the parent of every directory it creates, so they survive power loss.
+  virtual Status create_dirs(const std::string& dir) = 0;
   virtual Status sync_file(const std::string& path) = 0;    // fsync a file written elsewhere
   virtual Status sync_dir(const std::string& dir) = 0;
 

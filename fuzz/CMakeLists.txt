@@ -1,0 +1,16 @@
+# libFuzzer targets (LFDEM_BUILD_FUZZ=ON, clang only; fuzz/run.sh configures and runs them).
+# The whole build then carries -fsanitize=fuzzer-no-link,address,undefined (top-level
+# CMakeLists.txt); each target here adds libFuzzer's main.
+foreach(target spec_parser configuration_text checkpoint_reader results_log)
+  add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()
+target_link_libraries(fuzz_spec_parser PRIVATE lfdem_spec)
+target_link_libraries(fuzz_configuration_text PRIVATE lfdem_engine)
+target_link_libraries(fuzz_checkpoint_reader PRIVATE lfdem_store)
+target_link_libraries(fuzz_results_log PRIVATE lfdem_store)
+# results_log.hpp is internal to store/.
+target_include_directories(fuzz_results_log PRIVATE ${LFDEM_SOURCE_DIR}/store/src)
+add_executable(fuzz_make_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp)
+target_link_libraries(fuzz_make_seeds PRIVATE lfdem_store)
+target_include_directories(fuzz_make_seeds PRIVATE ${LFDEM_SOURCE_DIR}/store/src)
