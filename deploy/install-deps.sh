@@ -11,4 +11,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libhdf5-dev hdf5-tools libsqlite3-dev sqlite3 \
   libcpp-httplib-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev \
+  clang libclang-rt-14-dev \
   libjs-chart.js chromium python3-h5py python3-matplotlib

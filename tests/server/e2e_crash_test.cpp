@@ -151,5 +151,29 @@ TEST(CrashE2E, SigtermCheckpointsAndTheNextStartResumes) {
   expect_equal_to_uninterrupted(http, id, spec);
 }
 
+// Issue 9 item 7: a jobs.db truncated to 0 bytes beside the old job directories must not start
+// as an empty store (the next job would get j-000001 and inherit the old job's checkpoints).
+TEST(CrashE2E, ZeroByteDatabaseIsRefusedAtStart) {
+  TempDir dir;
+  const json spec = small_spec(0.05, 0.05);
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  std::string id;
+  {
+    Http http(d.port());
+    id = submit(http, spec);
+    ASSERT_FALSE(id.empty());
+    json job = wait_for_job(http, id, is_terminal, std::chrono::seconds(90));
+    ASSERT_EQ(job["state"], "completed") << d.log();
+  }
+  ASSERT_EQ(d.signal_and_wait(SIGTERM), 0) << d.log();
+  const fs::path db = fs::path(dir.file("data")) / "jobs.db";
+  fs::resize_file(db, 0);
+  for (const char* side : {"-wal", "-shm"}) fs::remove(db.string() + side);
+  EXPECT_FALSE(d.start()) << "lfdemd served an empty store beside job " << id << "'s files";
+  EXPECT_NE(d.log().find("refusing to serve"), std::string::npos) << d.log();
+  EXPECT_TRUE(fs::exists(fs::path(dir.file("data")) / "jobs" / id / "results.log"));
+}
+
 }  // namespace
 }  // namespace lfdem::testing

@@ -1,5 +1,7 @@
 // The full exported state of a simulation: everything a continuation needs. Plain data with
 // flat arrays so that store/ can write it to HDF5 without knowing the engine's internals.
+// The fields (names, types, units, lengths) are listed once, in state_fields.def; the struct,
+// for_each_state_field and state_length_error are generated from it. Not thread-safe (plain data).
 #pragma once
 
 #include <algorithm>
