@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lfdem/server/routes.hpp"
+#include "lfdem/store/job_store.hpp"
 #include "openapi_paths.hpp"
 
 namespace lfdem::server {
@@ -74,7 +75,7 @@ json schemas() {
       {"type", "object"},
       {"properties",
        {{"id", str}, {"name", str}, {"priority", {{"type", "integer"}}},
-        {"state", {{"type", "string"}, {"enum", store::job_state_names()}}},
+        {"state", {{"type", "string"}, {"enum", lfdem::store::job_state_names()}}},
         {"spec", ref("RunSpec")}, {"spec_hash", str}, {"progress", ref("Progress")},
         {"created_at", str}, {"started_at", nstr}, {"updated_at", str}, {"finished_at", nstr},
         {"attempts", {{"type", "integer"}}},
