@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "lfdem/server/routes.hpp"
+#include "lfdem/store/job_store.hpp"
 #include "openapi_paths.hpp"
 #include "routes_table.hpp"
 
@@ -80,8 +81,7 @@ json schemas() {
       {"type", "object"},
       {"properties",
        {{"id", str}, {"name", str}, {"priority", {{"type", "integer"}}},
-        {"state", {{"type", "string"},
-                   {"enum", {"queued", "running", "paused", "completed", "failed", "cancelled"}}}},
+        {"state", {{"type", "string"}, {"enum", lfdem::store::job_state_names()}}},
         {"spec", ref("RunSpec")}, {"spec_hash", str}, {"progress", ref("Progress")},
         {"created_at", str}, {"started_at", nstr}, {"updated_at", str}, {"finished_at", nstr},
         {"attempts", {{"type", "integer"}}},
