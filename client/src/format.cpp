@@ -108,7 +108,7 @@ std::string format_result(const json& r) {
   for (const auto& [name, q] : quantities.items()) {
     o << pad(name, 36) << pad(fmt(num(q, "mean"), "%.8g"), 16)
       << pad(fmt(num(q, "std_error"), "%.3g"), 14) << pad(str(q, "blocks"), 8)
-      << (q.value("drift", false) ? "yes" : "no") << "\n";
+      << (q.contains("drift") && q["drift"].is_boolean() ? (q["drift"].get<bool>() ? "yes" : "no") : "-") << "\n";
   }
   const json links = r.value("links", json::object());
   const json files = links.value("files", json::array());

@@ -75,7 +75,8 @@ TEST(LfdemctlFormat, ResultTableShowsBlocksAndDrift) {
     "method": "blocking", "window": {"samples": 96},
     "quantities": {
       "eta_r": {"mean": 25.5, "std_error": 0.4, "blocks": 12, "drift": false},
-      "N2": {"mean": -6.1, "std_error": 0.7, "blocks": 9, "drift": true}}})");
+      "N2": {"mean": -6.1, "std_error": 0.7, "blocks": 9, "drift": true},
+      "N1": {"mean": null, "std_error": null, "blocks": null, "drift": null}}})");
   const std::string text = lfdemctl::format_result(r);
   std::istringstream lines(text);
   std::string line, eta, n2;
@@ -88,6 +89,7 @@ TEST(LfdemctlFormat, ResultTableShowsBlocksAndDrift) {
   EXPECT_NE(eta.find("no"), std::string::npos) << eta;
   EXPECT_NE(n2.find(" 9 "), std::string::npos) << n2;
   EXPECT_NE(n2.find("yes"), std::string::npos) << n2;
+  EXPECT_NE(text.find("N1 "), std::string::npos) << text;  // a window too short: nulls print
 }
 
 }  // namespace
