@@ -22,6 +22,9 @@ bool admit(const RouteRow& row, const RouteConfig& cfg, const httplib::Request& 
            httplib::Response& res);
 // The pre-routing hook: 411 for Transfer-Encoding, Content-Length 0 when absent.
 void install_request_guard(httplib::Server& http, const RouteConfig& cfg);
+// Shuts the socket of `req` for reading, so httplib closes the connection after its answer
+// (used after a 411: the unread body must not be parsed as requests).
+void stop_reading(const httplib::Request& req);
 
 // /healthz, /metrics, /v1/openapi.json, and the error, exception and logging hooks.
 void install_service_routes(httplib::Server& http, Router& router, JobService& service, ControlBoard& board,

@@ -4,6 +4,7 @@
 #include "route_helpers.hpp"
 
 #include <regex>
+#include <set>
 #include <stdexcept>
 
 namespace lfdem::server {
@@ -109,13 +110,12 @@ const RouteRow* find_route(const std::string& method, const std::string& path) {
 }
 
 std::string allowed_methods(const std::string& path) {
-  std::string out;
+  std::set<std::string> methods;  // sorted: "GET, POST"
   const auto& rows = route_table();
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (!std::regex_match(path, compiled()[i])) continue;
-    if (out.find(rows[i].method) != std::string::npos) continue;
-    out += (out.empty() ? "" : ", ") + std::string(rows[i].method);
-  }
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (std::regex_match(path, compiled()[i])) methods.insert(rows[i].method);
+  std::string out;
+  for (const auto& m : methods) out += (out.empty() ? "" : ", ") + m;
   return out;
 }
 

@@ -71,7 +71,8 @@ void install_service_routes(httplib::Server& http, Router& router, JobService& s
         }
         send_problem(res, Problem::internal(what));
       });
-  http.set_logger([&counters](const httplib::Request&, const httplib::Response& res) {
+  http.set_logger([&counters](const httplib::Request& req, const httplib::Response& res) {
+    if (res.status == 411) stop_reading(req);  // after the answer is written
     counters.http_requests++;
     if (res.status >= 500) counters.http_errors++;
   });

@@ -32,7 +32,7 @@ const std::vector<RouteRow>& route_table();
 std::string route_pattern(const std::string& path);
 // The row whose pattern matches (method, path), or nullptr.
 const RouteRow* find_route(const std::string& method, const std::string& path);
-// The methods some row serves `path` with, in table order ("GET, POST"); empty if none.
+// The methods some row serves `path` with, sorted ("GET, POST"); empty if none.
 std::string allowed_methods(const std::string& path);
 
 }  // namespace lfdem::server
