@@ -36,3 +36,17 @@ foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2
 endforeach()
 # e2e_routes walks route_table() (lfdem_server_lib) and talks https with httplib's OpenSSL build.
 target_link_libraries(server_e2e_routes_tests PRIVATE lfdem_server_lib)
+
+# The route lists outside the code (server/README.md) against route_table().
+add_executable(server_route_docs_tests route_docs_test.cpp)
+target_link_libraries(server_route_docs_tests PRIVATE lfdem_server_lib GTest::gtest_main)
+target_compile_definitions(server_route_docs_tests PRIVATE LFDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(server_route_docs_tests DISCOVERY_TIMEOUT 30)
+
+# redocly lint of the OpenAPI document (label "lint"; installs @redocly/cli into the build tree).
+add_executable(openapi_dump openapi_dump.cpp)
+target_link_libraries(openapi_dump PRIVATE lfdem_server_lib)
+add_test(NAME openapi_lint
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lint_openapi.sh $<TARGET_FILE:openapi_dump>
+                 ${CMAKE_CURRENT_BINARY_DIR}/lint)
+set_tests_properties(openapi_lint PROPERTIES LABELS lint SKIP_RETURN_CODE 77 TIMEOUT 600)

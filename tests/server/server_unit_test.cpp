@@ -2,6 +2,8 @@
 // batch-means statistics, metrics text, the OpenAPI document, the in-process Daemon.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -13,6 +15,7 @@
 #include "lfdem/server/metrics.hpp"
 #include "lfdem/server/options.hpp"
 #include "lfdem/server/problem.hpp"
+#include "lfdem/server/route_table.hpp"
 #include "lfdem/server/routes.hpp"
 #include "lfdem/server/result_quantities.hpp"
 #include "lfdem/sample.hpp"
@@ -130,14 +133,28 @@ TEST(Metrics, PrometheusText) {
 TEST(OpenApi, DescribesEveryRoute) {
   json doc = json::parse(openapi_document("9.9"));
   EXPECT_EQ(doc["openapi"].get<std::string>().substr(0, 2), "3.");
-  const char* paths[] = {"/v1/jobs", "/v1/jobs/{id}", "/v1/jobs/{id}/timeseries",
-                         "/v1/jobs/{id}/result", "/v1/jobs/{id}/files/{name}",
-                         "/v1/jobs/{id}/cancel", "/v1/jobs/{id}/pause", "/v1/jobs/{id}/resume",
-                         "/v1/jobs/{id}/extend", "/v1/jobs/{id}/events", "/healthz", "/metrics",
-                         "/v1/openapi.json"};
-  for (const char* p : paths) EXPECT_TRUE(doc["paths"].contains(p)) << p;
-  EXPECT_TRUE(doc["paths"]["/v1/jobs"].contains("post"));
-  EXPECT_TRUE(doc["paths"]["/v1/jobs"].contains("get"));
+  // The document's operations are exactly the rows of route_table(), the list install_routes
+  // registers (it throws on a row without a handler), not a list kept by this test.
+  std::set<std::string> in_doc, in_table, ids;
+  for (const auto& [path, ops] : doc["paths"].items())
+    for (const auto& [method, op] : ops.items()) {
+      in_doc.insert(method + " " + path);
+      EXPECT_TRUE(ids.insert(op.value("operationId", "")).second) << method << " " << path;
+    }
+  for (const auto& row : lfdem::server::route_table()) {
+    std::string m = row.method;
+    std::transform(m.begin(), m.end(), m.begin(), ::tolower);
+    in_table.insert(m + " " + row.path);
+    const json& op = doc["paths"][row.path][m];
+    EXPECT_EQ(op.value("operationId", ""), row.operation_id);
+    // Token rows say so; /healthz and the dashboard's files are explicitly open.
+    EXPECT_EQ(op["security"].empty(), row.access != lfdem::server::Access::kToken) << row.path;
+    bool has_4xx = false;
+    for (const auto& [code, r] : op["responses"].items()) has_4xx = has_4xx || code[0] == '4';
+    EXPECT_TRUE(has_4xx) << row.path;
+  }
+  EXPECT_EQ(in_doc, in_table);
+  EXPECT_GT(in_table.size(), 20u);
   // Every $ref resolves.
   std::function<void(const json&)> check = [&](const json& j) {
     if (j.is_object()) {

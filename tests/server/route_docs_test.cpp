@@ -1,0 +1,68 @@
+// The route lists outside the code agree with route_table(): server/README.md's HTTP API table
+// (parsed here) names exactly its (method, path) pairs, and openapi_dump prints the document
+// that the `lint` test hands to redocly.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "lfdem/server/route_table.hpp"
+
+namespace {
+
+// "`POST /v1/jobs/{id}/cancel`, `/pause`" -> {"POST /v1/jobs/{id}/cancel", "POST
+// /v1/jobs/{id}/pause"}: a bare "/x" repeats the previous method with its last segment
+// replaced; a query string is dropped; other backticked text (a body) is not a route.
+std::set<std::string> routes_in_cell(const std::string& cell) {
+  std::set<std::string> out;
+  std::string method, path;
+  static const std::regex code("`([^`]*)`");
+  for (auto it = std::sregex_iterator(cell.begin(), cell.end(), code);
+       it != std::sregex_iterator(); ++it) {
+    std::string item = (*it)[1];
+    const auto q = item.find('?');
+    if (q != std::string::npos) item.erase(q);
+    if (item.rfind("GET /", 0) == 0 || item.rfind("POST /", 0) == 0) {
+      method = item.substr(0, item.find(' '));
+      path = item.substr(item.find(' ') + 1);
+    } else if (!method.empty() && item.size() > 1 && item[0] == '/' &&
+               item.find('/', 1) == std::string::npos) {
+      path = path.substr(0, path.rfind('/')) + item;
+    } else {
+      continue;
+    }
+    out.insert(method + " " + path);
+  }
+  return out;
+}
+
+TEST(RouteDocs, ServerReadmeTableNamesExactlyTheRouteTable) {
+  std::ifstream in(std::string(LFDEM_SOURCE_DIR) + "/server/README.md");
+  ASSERT_TRUE(in) << "server/README.md not found under " << LFDEM_SOURCE_DIR;
+  std::set<std::string> readme;
+  std::string line;
+  bool in_api = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) in_api = line.rfind("## HTTP API", 0) == 0;
+    if (!in_api || line.rfind("| `", 0) != 0) continue;
+    const std::string cell = line.substr(1, line.find(" | ", 1));
+    for (const auto& r : routes_in_cell(cell)) readme.insert(r);
+  }
+  std::set<std::string> table;
+  for (const auto& row : lfdem::server::route_table())
+    table.insert(std::string(row.method) + " " + row.path);
+  EXPECT_EQ(readme, table);
+}
+
+TEST(RouteDocs, CellParserReadsTheReadmeForms) {
+  EXPECT_EQ(routes_in_cell("`POST /v1/jobs/{id}/cancel`, `/pause`"),
+            (std::set<std::string>{"POST /v1/jobs/{id}/cancel", "POST /v1/jobs/{id}/pause"}));
+  EXPECT_EQ(routes_in_cell("`GET /v1/jobs?state=&limit=`"), std::set<std::string>{"GET /v1/jobs"});
+  EXPECT_EQ(routes_in_cell("`POST /v1/jobs/{id}/extend` `{\"strain\": S}`"),
+            std::set<std::string>{"POST /v1/jobs/{id}/extend"});
+}
+
+}  // namespace
