@@ -67,6 +67,9 @@ std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
       "refused unless under --config-root DIR (default: none; clients send\n"
       "configuration.inline).",
       "lfdemd");
+  // A flag given twice takes its last value, as the hand-written parser did (wrappers and the
+  // test harness append to a default command line).
+  app->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   auto text = [&](const char* name, std::string& into, const char* help, const char* what) {
     return app->add_option(name, into, help)->check(non_empty(what))->capture_default_str();
   };
