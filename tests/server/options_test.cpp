@@ -61,7 +61,6 @@ TEST(FlagsCli, EveryBadValueNamesItsFlag) {
       {{"--slurm-worker", ""}, "--slurm-worker"},
       {{"--workers"}, "--workers"},
       {{"--bogus"}, "--bogus"},
-      {{"--workers", "2", "--workers", "3"}, "--workers"},
       {{"--tls-cert", "c.pem"}, "--tls-cert and --tls-key go together"},
       {{"--max-connections", "4", "--http-threads", "8", "--max-watchers", "2"},
        "--max-connections must be at least"},
@@ -70,6 +69,18 @@ TEST(FlagsCli, EveryBadValueNamesItsFlag) {
     const ParseOutcome r = parse_flags(c.args);
     EXPECT_NE(r.error.find(c.says), std::string::npos) << c.args[0] << " -> '" << r.error << "'";
   }
+}
+
+// As with the hand-written parser before CLI11: a repeated flag takes its last value (the test
+// harness and wrapper scripts append to a default command line), and each value is checked.
+TEST(FlagsCli, ARepeatedFlagTakesItsLastValue) {
+  const ParseOutcome r = parse_flags({"--workers", "2", "--listen", "127.0.0.1:0", "--workers",
+                                      "3", "--listen", "127.0.0.1:9000"});
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.options.workers, 3);
+  EXPECT_EQ(r.options.port, 9000);
+  EXPECT_NE(parse_flags({"--workers", "-1", "--workers", "3"}).error.find("--workers"),
+            std::string::npos);
 }
 
 TEST(FlagsCli, ValuesReachTheirFields) {
