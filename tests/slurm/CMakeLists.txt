@@ -9,7 +9,7 @@ target_compile_definitions(slurm_e2e_tests PRIVATE
                            LFDEM_SLURM_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(slurm_e2e_tests lfdemd lfdem)
 gtest_discover_tests(slurm_e2e_tests DISCOVERY_TIMEOUT 30
-                     PROPERTIES LABELS slurm TIMEOUT 400 RESOURCE_LOCK slurm_cluster
+                     PROPERTIES LABELS slurm TIMEOUT 900 RESOURCE_LOCK slurm_cluster
                                 ENVIRONMENT "OMP_THREAD_LIMIT=1;OPENBLAS_NUM_THREADS=1")
 
 add_executable(slurm_commands_tests slurm_commands_test.cpp)

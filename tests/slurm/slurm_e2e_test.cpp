@@ -256,14 +256,16 @@ TEST(SlurmE2E, TimeLimitSignalCheckpointsRequeuesAndCompletes) {
   LFDEM_REQUIRE_SLURM(cluster);
   const auto t0 = std::chrono::steady_clock::now();
   TempDir dir;
-  const json spec = small_spec(1.5, 0.05);
-  // One minute of time limit, USR1 40 s before it (Slurm may send it up to a minute early):
-  // every Slurm job is stopped by the signal before the run can end.
-  DaemonProcess d(dir.file("data"), slurm_flags({"--slurm-sbatch-args", "--time=1 --signal=B:USR1@45"}));
+  // Long enough that no machine finishes it inside one Slurm job: 1.5 strain units took 21-24 s
+  // here, and the signal comes 10 to about 40 s into each job (one minute of time limit, USR1
+  // 50 s before it; slurmctld checks time limits periodically, so it may be late).
+  const json spec = small_spec(6.0, 0.05);
+  DaemonProcess d(dir.file("data"),
+                  slurm_flags({"--slurm-sbatch-args", "--time=1 --signal=B:USR1@50"}));
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
   const std::string id = submit(http, spec);
-  const json doc = wait_for_job(http, id, is_terminal, 300s, 500ms);
+  const json doc = wait_for_job(http, id, is_terminal, 900s, 500ms);
   ASSERT_EQ(doc["state"], "completed") << doc.dump() << d.log();
   EXPECT_GE(doc["attempts"].get<int>(), 2) << doc.dump();
   const std::string jobdir = dir.file("data") + "/jobs/" + id;
