@@ -85,10 +85,8 @@ Result<Job> JobStore::set_state(const std::string& id, JobState to,
   return change_state(id, to, worker, error, std::nullopt);
 }
 
-Result<Job> JobStore::change_state(const std::string& id, JobState to,
-                                   const std::optional<std::string>& worker,
-                                   const std::optional<std::string>& error,
-                                   std::optional<JobState> only_from) {
+Result<Job> JobStore::update_job(const std::string& id,
+                                const std::function<Status(sqlite3*, const Job&)>& change) {
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
@@ -96,26 +94,36 @@ Result<Job> JobStore::change_state(const std::string& id, JobState to,
   if (!tx.status().ok()) return tx.status();
   auto job = load_job(db, id);
   if (!job.ok()) return job.status();
-  if (!allowed(job->state, to) || (only_from && job->state != *only_from))
-    return not_allowed(*job, to);
-  if (worker && (job->state != JobState::kRunning || job->owner != worker))
-    return Status::conflict("job " + id + " is not running under " + *worker);
-
-  const std::string now = format_utc(env_->now());
-  // The WHERE repeats the state read above: the update applies to that state or not at all.
-  sql::Stmt up(db,
-               "UPDATE jobs SET state = ?1, updated_at = ?2, owner = NULL, "
-               "finished_at = CASE WHEN ?1 IN ('completed','failed','cancelled') THEN ?2 "
-               "ELSE finished_at END, error = COALESCE(?3, error) "
-               "WHERE id = ?4 AND state = ?5");
-  up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, error).bind(4, id);
-  up.bind(5, std::string(job_state_name(job->state)));
-  if (Status s = up.run(); !s.ok()) return s;
-  if (sqlite3_changes(db) != 1) return Status::internal("job " + id + " changed under a write lock");
+  if (Status s = change(db, *job); !s.ok()) return s;
   auto after = load_job(db, id);
   if (!after.ok()) return after.status();
   if (Status s = tx.commit(); !s.ok()) return s;
   return after;
+}
+
+Result<Job> JobStore::change_state(const std::string& id, JobState to,
+                                   const std::optional<std::string>& worker,
+                                   const std::optional<std::string>& error,
+                                   std::optional<JobState> only_from) {
+  return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
+    if (!allowed(job.state, to) || (only_from && job.state != *only_from))
+      return not_allowed(job, to);
+    if (worker && (job.state != JobState::kRunning || job.owner != worker))
+      return Status::conflict("job " + id + " is not running under " + *worker);
+    const std::string now = format_utc(env_->now());
+    // The WHERE repeats the state read above: the update applies to that state or not at all.
+    sql::Stmt up(db,
+                 "UPDATE jobs SET state = ?1, updated_at = ?2, owner = NULL, "
+                 "finished_at = CASE WHEN ?1 IN ('completed','failed','cancelled') THEN ?2 "
+                 "ELSE finished_at END, error = COALESCE(?3, error) "
+                 "WHERE id = ?4 AND state = ?5");
+    up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, error).bind(4, id);
+    up.bind(5, std::string(job_state_name(job.state)));
+    if (Status s = up.run(); !s.ok()) return s;
+    if (sqlite3_changes(db) != 1)
+      return Status::internal("job " + id + " changed under a write lock");
+    return Status();
+  });
 }
 
 Result<Job> JobStore::cancel(const std::string& id) { return set_state(id, JobState::kCancelled); }
@@ -140,34 +148,26 @@ Result<Job> JobStore::release_with_error(const std::string& id, const std::strin
 }
 
 Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
-  auto lease = pool_->acquire();
-  if (!lease.ok()) return lease.status();
-  sqlite3* db = lease->get();
-  sql::Tx tx(db);
-  if (!tx.status().ok()) return tx.status();
-  auto job = load_job(db, id);
-  if (!job.ok()) return job.status();
-  if (job->state != JobState::kCompleted)
-    return Status::conflict("job " + id + " is " + job_state_name(job->state) +
-                            ", only a completed job can be extended");
-  if (!(new_target_strain > job->progress.strain))
-    return Status::invalid("strain: must exceed the strain reached, " +
-                           std::to_string(job->progress.strain));
-  nlohmann::json spec = nlohmann::json::parse(job->spec, nullptr, false);
-  if (spec.is_discarded() || !spec.is_object())
-    return Status::corruption("job " + id + ": stored spec is not a JSON object");
-  spec["strain"] = new_target_strain;
-  const std::string text = spec.dump();
-  sql::Stmt up(db,
-               "UPDATE jobs SET state = 'queued', spec = ?1, spec_hash = ?2, target_strain = ?3, "
-               "finished_at = NULL, updated_at = ?4 WHERE id = ?5 AND state = 'completed'");
-  up.bind(1, text).bind(2, fnv1a64_hex(text)).bind(3, new_target_strain);
-  up.bind(4, format_utc(env_->now())).bind(5, id);
-  if (Status s = up.run(); !s.ok()) return s;
-  auto after = load_job(db, id);
-  if (!after.ok()) return after.status();
-  if (Status s = tx.commit(); !s.ok()) return s;
-  return after;
+  return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
+    if (job.state != JobState::kCompleted)
+      return Status::conflict("job " + id + " is " + job_state_name(job.state) +
+                              ", only a completed job can be extended");
+    if (!(new_target_strain > job.progress.strain))
+      return Status::invalid("strain: must exceed the strain reached, " +
+                             std::to_string(job.progress.strain));
+    nlohmann::json spec = nlohmann::json::parse(job.spec, nullptr, false);
+    if (spec.is_discarded() || !spec.is_object())
+      return Status::corruption("job " + id + ": stored spec is not a JSON object");
+    spec["strain"] = new_target_strain;
+    const std::string text = spec.dump();
+    sql::Stmt up(db,
+                 "UPDATE jobs SET state = 'queued', spec = ?1, spec_hash = ?2, "
+                 "target_strain = ?3, finished_at = NULL, updated_at = ?4 "
+                 "WHERE id = ?5 AND state = 'completed'");
+    up.bind(1, text).bind(2, fnv1a64_hex(text)).bind(3, new_target_strain);
+    up.bind(4, format_utc(env_->now())).bind(5, id);
+    return up.run();
+  });
 }
 
 Status JobStore::record_checkpoint(const CheckpointRecord& r) {

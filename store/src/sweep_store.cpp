@@ -131,24 +131,15 @@ Result<std::optional<Job>> JobStore::find_job_by_spec_hash(const std::string& sp
 }
 
 Result<Job> JobStore::retry(const std::string& id) {
-  auto lease = pool_->acquire();
-  if (!lease.ok()) return lease.status();
-  sqlite3* db = lease->get();
-  sql::Tx tx(db);
-  if (!tx.status().ok()) return tx.status();
-  auto job = load_job(db, id);
-  if (!job.ok()) return job.status();
-  if (job->state != JobState::kFailed)
-    return Status::conflict("job " + id + " is " + job_state_name(job->state) +
-                            ", only a failed job can be retried");
-  sql::Stmt up(db,
-               "UPDATE jobs SET state = 'queued', error = NULL, owner = NULL, "
-               "finished_at = NULL, updated_at = ?1 WHERE id = ?2 AND state = 'failed'");
-  if (Status s = up.bind(1, format_utc(env_->now())).bind(2, id).run(); !s.ok()) return s;
-  auto after = load_job(db, id);
-  if (!after.ok()) return after.status();
-  if (Status s = tx.commit(); !s.ok()) return s;
-  return after;
+  return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
+    if (job.state != JobState::kFailed)
+      return Status::conflict("job " + id + " is " + job_state_name(job.state) +
+                              ", only a failed job can be retried");
+    sql::Stmt up(db,
+                 "UPDATE jobs SET state = 'queued', error = NULL, owner = NULL, "
+                 "finished_at = NULL, updated_at = ?1 WHERE id = ?2 AND state = 'failed'");
+    return up.bind(1, format_utc(env_->now())).bind(2, id).run();
+  });
 }
 
 Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {

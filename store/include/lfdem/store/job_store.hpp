@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -23,6 +24,8 @@
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/status.hpp"
 #include "lfdem/store/sweep_records.hpp"
+
+struct sqlite3;
 
 struct sqlite3;
 
@@ -220,6 +223,11 @@ class JobStore {
                            const std::optional<std::string>& worker,
                            const std::optional<std::string>& error,
                            std::optional<JobState> only_from);
+
+  // One write transaction on job `id`: loads it, runs `change` on it (a Status that is not ok
+  // rolls everything back and is returned), reloads it and commits. Returns the job as changed.
+  Result<Job> update_job(const std::string& id,
+                         const std::function<Status(sqlite3*, const Job&)>& change);
 
   std::shared_ptr<Env> env_;
   std::unique_ptr<Pool> pool_;
