@@ -67,6 +67,9 @@ Problem Problem::unavailable(std::string detail) {
 Problem Problem::too_many(std::string detail) {
   return make(429, "Too many requests", std::move(detail));
 }
+Problem Problem::of(int status, const char* title, std::string detail, std::string field) {
+  return make(status, title, std::move(detail), std::move(field));
+}
 Problem Problem::internal(std::string detail) {
   return make(500, "Internal error", std::move(detail));
 }

@@ -14,6 +14,23 @@ namespace lfdem::server {
 
 void send_problem(httplib::Response& res, const Problem& p);
 void send_json(httplib::Response& res, int status, const nlohmann::json& doc);
+// Answers a table route as its ?format= asks: json (the default) or csv, anything else a 400
+// naming `format`. `make` (returning an Outcome of a type with to_csv() and to_json()) is called
+// only after the format is known to be good.
+template <class Make>
+void send_table(const httplib::Request& req, httplib::Response& res, Make&& make) {
+  const std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
+  if (format != "json" && format != "csv")
+    return send_problem(res, Problem::bad_request("format must be json or csv", "format"));
+  auto table = make();
+  if (!table.ok()) return send_problem(res, table.problem());
+  res.status = 200;
+  if (format == "csv")
+    res.set_content(table->to_csv(), "text/csv");
+  else
+    res.set_content(table->to_json().dump(), "application/json");
+}
+
 // Checks the bearer token; on failure sends 401 and returns false.
 bool authorized(const httplib::Request& req, httplib::Response& res, const RouteConfig& cfg);
 

@@ -131,19 +131,10 @@ void install_job_routes(Router& http, JobService& service) {
 
   http.handle("GET", "/v1/jobs/{id}/timeseries",
            [&service](const httplib::Request& req, httplib::Response& res) {
-             const std::string format =
-                 req.has_param("format") ? req.get_param_value("format") : "json";
-             if (format != "json" && format != "csv")
-               return send_problem(res, Problem::bad_request("format must be json or csv",
-                                                             "format"));
-             auto t = service.timeseries(req.matches[1], req.get_param_value("columns"),
+             send_table(req, res, [&] {
+               return service.timeseries(req.matches[1], req.get_param_value("columns"),
                                          req.get_param_value("from_strain"));
-             if (!t.ok()) return send_problem(res, t.problem());
-             res.status = 200;
-             if (format == "csv")
-               res.set_content(t->to_csv(), "text/csv");
-             else
-               res.set_content(t->to_json().dump(), "application/json");
+             });
            });
 
   http.handle("GET", "/v1/jobs/{id}/result",

@@ -92,12 +92,7 @@ void stop_reading(const httplib::Request& req) {
 namespace {
 
 Problem make(int status, const char* title, std::string detail, std::string field = {}) {
-  Problem p;
-  p.status = status;
-  p.title = title;
-  p.detail = std::move(detail);
-  p.field = std::move(field);
-  return p;
+  return Problem::of(status, title, std::move(detail), std::move(field));
 }
 
 }  // namespace

@@ -66,18 +66,7 @@ void install_sweep_routes(Router& http, JobService& jobs, ControlBoard& board,
 
   http.handle("GET", "/v1/sweeps/{id}/table",
            [service](const httplib::Request& req, httplib::Response& res) {
-             const std::string format =
-                 req.has_param("format") ? req.get_param_value("format") : "json";
-             if (format != "json" && format != "csv")
-               return send_problem(res, Problem::bad_request("format must be json or csv",
-                                                             "format"));
-             auto t = service->table(req.matches[1]);
-             if (!t.ok()) return send_problem(res, t.problem());
-             res.status = 200;
-             if (format == "csv")
-               res.set_content(t->to_csv(), "text/csv");
-             else
-               res.set_content(t->to_json().dump(), "application/json");
+             send_table(req, res, [&] { return service->table(req.matches[1]); });
            });
 
   for (const std::string action : {"cancel", "pause", "resume", "retry"})

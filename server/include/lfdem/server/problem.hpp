@@ -32,6 +32,8 @@ struct Problem {
   static Problem unavailable(std::string detail);
   static Problem too_many(std::string detail);
   static Problem internal(std::string detail);
+  // Any other status, with its fixed title (the request guard's 403, 411, 415).
+  static Problem of(int status, const char* title, std::string detail, std::string field = {});
 };
 
 // A value or a problem, like std::expected. Copyable when T is.
