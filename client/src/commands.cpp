@@ -239,16 +239,7 @@ int cmd_download(Ctx& c) {
 }  // namespace
 
 bool load_spec_for_submit(const std::string& path, json& spec, std::string& error) {
-  std::string text;
-  if (!read_local_file(path, kMaxInlineConfigurationBytes + (1u << 20), text, error)) {
-    error = "cannot read spec file: " + error;
-    return false;
-  }
-  spec = json::parse(text, nullptr, false);
-  if (spec.is_discarded() || !spec.is_object()) {
-    error = path + " is not a JSON object";
-    return false;
-  }
+  if (!read_json_object_file(path, "spec", spec, error)) return false;
   auto conf = spec.find("configuration");
   if (conf != spec.end()) return inline_configuration_file(*conf, path, error);
   return true;

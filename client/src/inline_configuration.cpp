@@ -65,6 +65,27 @@ bool inline_configuration_file(Json& conf, const std::string& spec_path, std::st
   return true;
 }
 
+template <class Json>
+bool read_json_object_file(const std::string& path, const char* what, Json& out,
+                           std::string& error) {
+  std::string text;
+  if (!read_local_file(path, kMaxInlineConfigurationBytes + (1u << 20), text, error)) {
+    error = std::string("cannot read ") + what + " file: " + error;
+    return false;
+  }
+  out = Json::parse(text, nullptr, false);
+  if (out.is_discarded() || !out.is_object()) {
+    error = path + " is not a JSON object";
+    return false;
+  }
+  return true;
+}
+
+template bool read_json_object_file<nlohmann::json>(const std::string&, const char*,
+                                                    nlohmann::json&, std::string&);
+template bool read_json_object_file<nlohmann::ordered_json>(const std::string&, const char*,
+                                                            nlohmann::ordered_json&,
+                                                            std::string&);
 template bool inline_configuration_file<nlohmann::json>(nlohmann::json&, const std::string&,
                                                         std::string&);
 template bool inline_configuration_file<nlohmann::ordered_json>(nlohmann::ordered_json&,

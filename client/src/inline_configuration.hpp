@@ -20,6 +20,12 @@ constexpr std::size_t kMaxInlineConfigurationBytes = 64u << 20;
 bool read_local_file(const std::string& path, std::size_t max_bytes, std::string& content,
                      std::string& error);
 
+// Reads the JSON object in the local file `path` (a spec or a sweep, with room for an inline
+// configuration); false with "cannot read <what> file: ..." or "<path> is not a JSON object".
+template <class Json>
+bool read_json_object_file(const std::string& path, const char* what, Json& out,
+                           std::string& error);
+
 // In conf (a spec's "configuration" object), turns a string "file" into "inline". Leaves any
 // other configuration as it is. spec_path is the file the spec was read from.
 template <class Json>

@@ -257,16 +257,7 @@ int cmd_add(Ctx& c) {
 }  // namespace
 
 bool load_sweep_file(const std::string& path, ordered_json& body, std::string& error) {
-  std::string text;
-  if (!read_local_file(path, kMaxInlineConfigurationBytes + (1u << 20), text, error)) {
-    error = "cannot read sweep file: " + error;
-    return false;
-  }
-  body = ordered_json::parse(text, nullptr, false);
-  if (body.is_discarded() || !body.is_object()) {
-    error = path + " is not a JSON object";
-    return false;
-  }
+  if (!read_json_object_file(path, "sweep", body, error)) return false;
   if (body.contains("base") && body["base"].is_object() && body["base"].contains("configuration")) {
     if (!inline_configuration_file(body["base"]["configuration"], path, error)) return false;
   }
