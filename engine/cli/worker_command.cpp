@@ -123,9 +123,9 @@ std::string Worker::prepare() {
   auto results = store::ResultsFile::open(env_, dir_, spec_);
   if (!results.ok()) return "cannot open the results: " + results.status().to_string();
   results_ = std::move(results).value();
-  auto records = store::scan_checkpoints(*env_, dir_, "");
-  if (!records.ok()) return "cannot list the checkpoints: " + records.status().to_string();
-  store::CheckpointSearch found = store::load_latest_good_checkpoint(*env_, *records, dir_);
+  auto search = store::load_latest_good_checkpoint_in_dir(*env_, dir_);
+  if (!search.ok()) return "cannot list the checkpoints: " + search.status().to_string();
+  const store::CheckpointSearch& found = *search;
   for (const auto& s : found.skipped)
     std::fprintf(stderr, "lfdem worker: skipping %s: %s\n", s.record.file.c_str(),
                  s.why.to_string().c_str());

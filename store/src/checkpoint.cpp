@@ -1,5 +1,6 @@
 // Checkpoint files: EngineState <-> HDF5, built and read in memory (HDF5 core driver) so that
-// the bytes go through the Env and its atomic commit.
+// the bytes go through the Env and its atomic commit. The header in the HDF5 user block
+// (checkpoint_header.*) is checked before HDF5 parses anything.
 #include "lfdem/store/checkpoint.hpp"
 
 #include <cstdio>
@@ -8,7 +9,9 @@
 #include <sstream>
 #include <thread>
 
+#include "checkpoint_header.hpp"
 #include "h5_util.hpp"
+#include "lfdem/store/worker_files.hpp"
 
 namespace lfdem::store {
 namespace {
@@ -137,7 +140,11 @@ Result<std::string> build_image(const CheckpointData& c, const std::string& name
     return Status::invalid("EngineState: " + e + " (N=" + std::to_string(n) +
                            ", P=" + std::to_string(p) + ")");
   Handle fapl = core_fapl();
-  Handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+  // Room for the header, which seal() writes once the image is complete.
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE));
+  if (H5Pset_userblock(fcpl.get(), checkpoint_header::kUserBlockBytes) < 0)
+    return h5::error("reserve the checkpoint header");
+  Handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()));
   if (!file.valid()) return h5::error("create in-memory checkpoint");
   const hid_t f = file.get();
   for (Status st : {
@@ -158,13 +165,23 @@ Result<std::string> build_image(const CheckpointData& c, const std::string& name
   if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) return h5::error("flush in-memory checkpoint");
   const ssize_t size = H5Fget_file_image(f, nullptr, 0);
   if (size <= 0) return h5::error("size of checkpoint image");
-  std::string image(static_cast<std::size_t>(size), '\0');
-  if (H5Fget_file_image(f, image.data(), image.size()) != size)
+  // H5Fget_file_image leaves the user block out (it copies from the base address on): the
+  // file is the header's 512 bytes, then the image.
+  const std::size_t at = checkpoint_header::kUserBlockBytes;
+  std::string image(at + static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(f, image.data() + at, image.size() - at) != size)
     return h5::error("copy checkpoint image");
+  if (Status st = checkpoint_header::seal(image); !st.ok()) return st;
   return image;
 }
 
-Result<CheckpointData> parse_image(std::string& image, const std::string& name) {
+}  // namespace
+
+Result<CheckpointData> parse_checkpoint_hdf5_unverified(std::string image,
+                                                        const std::string& label) {
+  if (image.empty()) return Status::corruption("empty file");
+  h5::QuietErrors quiet;
+  const std::string name = memory_name(label);
   Handle fapl = core_fapl();
   if (H5Pset_file_image(fapl.get(), image.data(), image.size()) < 0)
     return h5::error("load checkpoint image", ErrorCode::kInternal);
@@ -180,7 +197,7 @@ Result<CheckpointData> parse_image(std::string& image, const std::string& name) 
                               std::to_string(kCheckpointFormatVersion));
   c.format_version = static_cast<int>(*version);
 
-  // Reads one item into `out` or returns its error from parse_image.
+  // Reads one item into `out` or returns its error.
 #define LFDEM_READ(out, expr)            \
   do {                                   \
     auto r_ = (expr);                    \
@@ -214,8 +231,6 @@ Result<CheckpointData> parse_image(std::string& image, const std::string& name) 
   return c;
 }
 
-}  // namespace
-
 std::string checkpoint_file_name(double strain) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "ckpt-%010.4f.h5", strain);
@@ -248,23 +263,27 @@ Result<CheckpointData> read_checkpoint(Env& env, const std::string& path,
                                        const std::optional<std::string>& expected_checksum) {
   auto bytes = env.read_file(path);
   if (!bytes.ok()) return bytes.status();
-  if (expected_checksum) {
-    const std::string actual = fnv1a64_hex(*bytes);
-    if (actual != *expected_checksum)
-      return Status::corruption(path + ": file checksum " + actual + ", recorded " +
-                                *expected_checksum + " (" + std::to_string(bytes->size()) +
-                                " bytes)");
-  }
-  auto data = parse_checkpoint(std::move(*bytes), path);
+  auto data = parse_checkpoint(std::move(*bytes), path, expected_checksum);
   if (!data.ok()) return Status(data.status().code(), path + ": " + data.status().message());
   return data;
 }
 
-Result<CheckpointData> parse_checkpoint(std::string bytes, const std::string& name) {
-  if (bytes.size() < 64)
-    return Status::corruption("truncated (" + std::to_string(bytes.size()) + " bytes)");
-  h5::QuietErrors quiet;
-  return parse_image(bytes, memory_name(name));
+Result<CheckpointData> parse_checkpoint(std::string bytes, const std::string& name,
+                                        const std::optional<std::string>& expected_checksum) {
+  if (expected_checksum) {
+    const std::string actual = fnv1a64_hex(bytes);
+    if (actual != *expected_checksum)
+      return Status::corruption("file checksum " + actual + ", recorded " + *expected_checksum +
+                                " (" + std::to_string(bytes.size()) + " bytes)");
+  }
+  auto kind = checkpoint_header::check(bytes);
+  if (!kind.ok()) return kind.status();
+  if (*kind == checkpoint_header::ImageKind::kLegacy && !expected_checksum)
+    return Status::corruption(
+        "no checkpoint header (a file from before checkpoints carried one) and no checksum "
+        "recorded in the job store to verify it with: refusing to hand unverified bytes to "
+        "HDF5");
+  return parse_checkpoint_hdf5_unverified(std::move(bytes), name);
 }
 
 CheckpointSearch load_latest_good_checkpoint(Env& env, const std::vector<CheckpointRecord>& records,
@@ -288,6 +307,15 @@ CheckpointSearch load_latest_good_checkpoint(Env& env, const std::vector<Checkpo
     out.skipped.push_back({*r, data.status()});
   }
   return out;
+}
+
+Result<CheckpointSearch> load_latest_good_checkpoint_in_dir(Env& env, const std::string& dir) {
+  auto records = scan_checkpoints(env, dir, "");
+  if (!records.ok()) return records.status();
+  // scan_checkpoints hashes the very bytes it would then verify: that proves nothing, so each
+  // file must verify by its own header, and a headerless one is refused.
+  for (CheckpointRecord& r : *records) r.checksum.clear();
+  return load_latest_good_checkpoint(env, *records, dir);
 }
 
 }  // namespace lfdem::store

@@ -3,6 +3,11 @@
 // version, the strain, the format version and a content checksum in root attributes.
 //
 // Layout of `<data-dir>/jobs/<id>/ckpt-<strain %010.4f>.h5` (see store/README.md):
+//   bytes 0-511 the HDF5 user block, holding the store's header (HDF5, h5py and h5dump skip
+//               it): magic "LFDEMCKP", header version, user block size, the file's length and
+//               the FNV-1a 64 of every byte after the user block (src/checkpoint_header.hpp).
+//               The reader checks it before HDF5 parses a byte, so no unverified bytes reach
+//               libhdf5 (which a corrupt image can drive to allocate gigabytes).
 //   attributes  format_version, code_version, spec, strain, content_checksum,
 //               state_version, lees_edwards_shift, state_strain, time, dt, shear_rate,
 //               max_contact_velocity, steps, output_index, rng_state
@@ -55,17 +60,22 @@ Result<CheckpointWritten> write_checkpoint(Env& env, const std::string& job_dir,
                                            const EngineState& state, const std::string& spec,
                                            const std::string& code_version);
 
-// Reads and validates: the file opens, the format version matches, every dataset is present
-// with consistent lengths, the content checksum matches and, when `expected_checksum` is given
-// (the one recorded in the job store), so does the whole-file checksum. kCorruption or
-// kNotFound name the problem.
+// Reads and validates, in order: when `expected_checksum` is given (the one recorded in the
+// job store), the whole-file checksum; the header (magic, version, length, checksum of the
+// HDF5 part); only then HDF5: the file opens, the format version matches, every dataset is
+// present with consistent lengths, the content checksum matches. A file without a header
+// (written before the header existed; it starts with the HDF5 signature) is read only when
+// `expected_checksum` vouches for it, and refused otherwise. kCorruption or kNotFound name the
+// problem, prefixed with the path; a header failure says "checkpoint header: ...".
 Result<CheckpointData> read_checkpoint(Env& env, const std::string& path,
                                        const std::optional<std::string>& expected_checksum =
                                            std::nullopt);
 
-// The validation of read_checkpoint after the whole-file checksum, on bytes already in memory
-// (the fuzz target fuzz/checkpoint_reader uses it). `name` only labels the in-memory file.
-Result<CheckpointData> parse_checkpoint(std::string bytes, const std::string& name);
+// read_checkpoint on bytes already in memory, every check included (the fuzz target
+// fuzz/checkpoint_reader feeds it). `name` only labels the in-memory file.
+Result<CheckpointData> parse_checkpoint(std::string bytes, const std::string& name,
+                                        const std::optional<std::string>& expected_checksum =
+                                            std::nullopt);
 
 struct SkippedCheckpoint {
   CheckpointRecord record;
@@ -84,5 +94,10 @@ struct CheckpointSearch {
 CheckpointSearch load_latest_good_checkpoint(Env& env,
                                              const std::vector<CheckpointRecord>& records,
                                              const std::string& job_dir);
+
+// The same search for a worker without the job store (`lfdem worker`): every ckpt-*.h5 in
+// `job_dir` (scan_checkpoints), each verified by its own header alone, since nothing recorded
+// vouches for it; a headerless file is skipped as corruption. Err only if listing fails.
+Result<CheckpointSearch> load_latest_good_checkpoint_in_dir(Env& env, const std::string& job_dir);
 
 }  // namespace lfdem::store
