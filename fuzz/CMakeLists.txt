@@ -1,13 +1,16 @@
 # libFuzzer targets (LFDEM_BUILD_FUZZ=ON, clang only; fuzz/run.sh configures and runs them).
 # The whole build then carries -fsanitize=fuzzer-no-link,address,undefined (top-level
 # CMakeLists.txt); each target here adds libFuzzer's main.
-foreach(target spec_parser configuration_text checkpoint_reader results_log)
+foreach(target spec_parser configuration_text checkpoint_reader checkpoint_hdf5 results_log)
   add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
 target_link_libraries(fuzz_spec_parser PRIVATE lfdem_spec)
 target_link_libraries(fuzz_configuration_text PRIVATE lfdem_engine)
 target_link_libraries(fuzz_checkpoint_reader PRIVATE lfdem_store)
+target_link_libraries(fuzz_checkpoint_hdf5 PRIVATE lfdem_store)
+# checkpoint_header.hpp (the unverified HDF5 reader) is internal to store/.
+target_include_directories(fuzz_checkpoint_hdf5 PRIVATE ${LFDEM_SOURCE_DIR}/store/src)
 target_link_libraries(fuzz_results_log PRIVATE lfdem_store)
 # results_log.hpp is internal to store/.
 target_include_directories(fuzz_results_log PRIVATE ${LFDEM_SOURCE_DIR}/store/src)

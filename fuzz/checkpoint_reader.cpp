@@ -1,7 +1,11 @@
-// libFuzzer target: the checkpoint reader (store parse_checkpoint) on corrupt HDF5 images.
-// It must return a Status for any bytes; a crash inside HDF5 or our reading is a defect.
-// Seeds are real checkpoints; the fuzzer mutates them past the whole-file checksum, which
-// read_checkpoint checks first when a checksum is recorded.
+// libFuzzer target: the production checkpoint reader (store::parse_checkpoint, what
+// read_checkpoint runs on a file's bytes) with no recorded checksum, as `lfdem worker` reads the
+// files of its job directory. The header in the HDF5 user block (magic, version, length,
+// FNV-1a of the HDF5 part) is checked first; HDF5 parses only images that pass it. The header
+// compares its checksum in a form libFuzzer's comparison tracing cannot copy (see
+// store/src/checkpoint_header.cpp), so mutations do not get past it: what this target proves is
+// that no input reaches HDF5 unverified and that the check itself is sound on any bytes.
+// fuzz/checkpoint_hdf5 probes HDF5 behind the header.
 #include <cstddef>
 #include <cstdint>
 #include <string>

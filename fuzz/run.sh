@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The fuzzing commands (libFuzzer, clang, address + undefined sanitizers).
 #   fuzz/run.sh TARGET RUNS [SECONDS]   run TARGET for RUNS inputs (or SECONDS, if given first)
-#   fuzz/run.sh smoke [SECONDS]         every target for SECONDS each (default 45); CI runs this
+#   fuzz/run.sh smoke [SECONDS]         every smoke target for SECONDS each (default 45); CI runs this
 #   fuzz/run.sh seeds                   rewrite the generated seeds in fuzz/corpus/
-# TARGET: spec_parser | configuration_text | checkpoint_reader | results_log
+# TARGET: spec_parser | configuration_text | checkpoint_reader | results_log (the smoke), or
+# checkpoint_hdf5 (HDF5 without the checkpoint header: a known libhdf5 out-of-memory, not smoked)
 # Builds in ${LFDEM_FUZZ_BUILD_DIR:-build-fuzz} (clang, LFDEM_BUILD_FUZZ=ON). New inputs go to
 # BUILD/corpus-work/TARGET; the committed corpus fuzz/corpus/TARGET is read, never written.
 # Exit status: 0 when no crash, hang, leak or sanitizer report; libFuzzer's otherwise (the
@@ -11,7 +12,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="${LFDEM_FUZZ_BUILD_DIR:-build-fuzz}"
-TARGETS="spec_parser configuration_text checkpoint_reader results_log"
+SMOKE_TARGETS="spec_parser configuration_text checkpoint_reader results_log"
+TARGETS="$SMOKE_TARGETS checkpoint_hdf5"
 
 configure() {
   local launcher=()
@@ -39,8 +41,8 @@ case "${1:-}" in
   smoke)
     seconds="${2:-45}"
     configure
-    build $(for t in $TARGETS; do echo "fuzz_$t"; done)
-    for t in $TARGETS; do run_one "$t" -1 "$seconds"; done
+    build $(for t in $SMOKE_TARGETS; do echo "fuzz_$t"; done)
+    for t in $SMOKE_TARGETS; do run_one "$t" -1 "$seconds"; done
     ;;
   seeds)
     configure
@@ -48,11 +50,12 @@ case "${1:-}" in
     tmp=$(mktemp -d)
     "$BUILD/fuzz_make_seeds" "$tmp" >/dev/null
     cp "$tmp"/ckpt-*.h5 fuzz/corpus/checkpoint_reader/seed-checkpoint.h5
+    cp "$tmp"/ckpt-*.h5 fuzz/corpus/checkpoint_hdf5/seed-checkpoint.h5
     cp "$tmp/results.log" fuzz/corpus/results_log/seed-results.log
     rm -rf "$tmp"
     ;;
   ""|-h|--help)
-    sed -n '2,10p' "$0"
+    sed -n '2,11p' "$0"
     exit 2
     ;;
   *)

@@ -159,6 +159,23 @@ TEST_F(CheckpointHeaderTest, LegacyFileIsReadOnlyWithItsRecordedChecksum) {
   EXPECT_EQ(found.data->state.output_index, 6u);
 }
 
+// The image fuzz/checkpoint_hdf5 found (a mutation of the headerless seed) on which libhdf5's
+// H5C_protect asks malloc for 0x1a800000000 bytes (about 1.8 TB): the reader refuses it before
+// HDF5 both as it is and behind the header of a real checkpoint whose HDF5 part it replaced.
+TEST_F(CheckpointHeaderTest, ImageThatMakesHdf5AllocateTerabytesNeverReachesHdf5) {
+  auto oom = env_->read_file(std::string(LFDEM_STORE_TEST_DATA) + "/hdf5-oom-image.bin");
+  LFDEM_ASSERT_OK(oom);
+  const Status bare = parse(*oom);
+  EXPECT_NE(bare.message().find("no checkpoint header"), std::string::npos) << bare.to_string();
+
+  std::string sealed = image_.substr(0, kUserBlockBytes) + *oom;
+  const std::uint64_t len = sealed.size();
+  for (int k = 0; k < 8; ++k) sealed[16 + k] = static_cast<char>((len >> (8 * k)) & 0xff);
+  const Status behind = parse(sealed);
+  EXPECT_NE(behind.message().find("checkpoint header: checksum"), std::string::npos)
+      << behind.to_string();
+}
+
 // `lfdem worker` picks the newest checkpoint of its directory that verifies: a newest file with
 // one damaged byte, and a newer headerless one that nothing vouches for, are both skipped.
 TEST_F(CheckpointHeaderTest, WorkerSearchSkipsDamagedAndHeaderlessNewerFiles) {
