@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opts.base_dir = "/nonexistent-lfdem-fuzz";  // relative configuration.file paths go nowhere
   opts.extra_top_level_keys = {"name", "priority"};
   auto r = lfdem::parse_run_spec_text(text, opts);
-  // Every error says what is wrong (the field may be "" when the bad key is the empty key).
-  if (!r.ok() && r.error.message.empty() && r.error.reason.empty()) __builtin_trap();
+  // Every error says why (the field may be "" when the bad key is the empty key).
+  if (!r.ok() && r.error.reason.empty()) __builtin_trap();
   return 0;
 }
