@@ -2,6 +2,9 @@
 # the executable is a thin main around it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LFDEM_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The connection guard (src/connection_stream.cpp) drives TLS connections with OpenSSL itself;
+# libssl-dev comes with libcpp-httplib-dev.
+find_package(OpenSSL REQUIRED)
 
 if(NOT TARGET lfdem_store OR NOT TARGET lfdem_spec)
   message(STATUS "server: lfdem_store or lfdem_spec not available yet; lfdemd skipped")
@@ -37,7 +40,9 @@ add_custom_command(
 add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
+  src/connection_guard.cpp
   src/connection_pool.cpp
+  src/connection_stream.cpp
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
@@ -72,7 +77,7 @@ target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
   PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11)
+  PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11 OpenSSL::SSL)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)
 

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "connection_guard.hpp"
 #include "connection_pool.hpp"
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/executor.hpp"
@@ -35,14 +36,6 @@ namespace {
 
 // Pending connections the kernel queues before accept (httplib's own is 5).
 constexpr int kListenBacklog = 512;
-
-// httplib's server (plain or TLS) with its listening socket visible, to raise the backlog.
-template <class Base>
-class HttpServer final : public Base {
- public:
-  using Base::Base;
-  int listen_fd() const { return static_cast<int>(this->svr_sock_); }
-};
 
 // The listening socket's options: SO_REUSEADDR only (a restart may bind over TIME_WAIT), and
 // never SO_REUSEPORT, which httplib sets by default and which lets a second daemon bind the
@@ -139,15 +132,17 @@ Done Daemon::start() {
 
   std::function<int()> listen_fd;
   if (!options_.tls_cert.empty()) {
-    auto tls = std::make_unique<HttpServer<httplib::SSLServer>>(options_.tls_cert.c_str(),
-                                                                options_.tls_key.c_str());
+    auto tls = std::make_unique<GuardedServer<httplib::SSLServer>>(
+        options_.header_timeout_s, options_.max_connections_per_client, options_.tls_cert.c_str(),
+        options_.tls_key.c_str());
     if (!tls->is_valid())
       return Problem::internal("cannot load --tls-cert " + options_.tls_cert + " and --tls-key " +
                                options_.tls_key + " (PEM certificate and matching private key)");
     listen_fd = [p = tls.get()] { return p->listen_fd(); };
     http_ = std::move(tls);
   } else {
-    auto plain = std::make_unique<HttpServer<httplib::Server>>();
+    auto plain = std::make_unique<GuardedServer<httplib::Server>>(
+        options_.header_timeout_s, options_.max_connections_per_client);
     listen_fd = [p = plain.get()] { return p->listen_fd(); };
     http_ = std::move(plain);
   }

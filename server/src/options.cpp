@@ -113,6 +113,12 @@ std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
       ->type_name("S")->capture_default_str()->check(integer_at_least(1, "seconds"));
   app->add_option("--write-timeout", o.write_timeout_s, "socket write timeout per request")
       ->type_name("S")->capture_default_str()->check(integer_at_least(1, "seconds"));
+  app->add_option("--header-timeout", o.header_timeout_s,
+                  "a request's whole header block must arrive within this")
+      ->type_name("S")->capture_default_str()->check(integer_at_least(1, "seconds"));
+  app->add_option("--max-connections-per-client", o.max_connections_per_client,
+                  "open connections from one client address")
+      ->type_name("N")->capture_default_str()->check(integer_at_least(1));
   app->add_option("--progress-interval", o.progress_interval_s,
                   "least wall time between progress writes")
       ->type_name("S")->capture_default_str()->check(seconds_at_least(0));

@@ -16,8 +16,20 @@ namespace lfdem::testing {
 
 class RawConn {
  public:
-  explicit RawConn(int port) {
+  // `source`: the local address to connect from (e.g. "127.0.0.2", another client on
+  // loopback); null for the kernel's choice.
+  explicit RawConn(int port, const char* source = nullptr) {
     fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (source) {
+      sockaddr_in s{};
+      s.sin_family = AF_INET;
+      if (inet_pton(AF_INET, source, &s.sin_addr) != 1 ||
+          ::bind(fd_, reinterpret_cast<sockaddr*>(&s), sizeof s) != 0) {
+        ::close(fd_);
+        fd_ = -1;
+        return;
+      }
+    }
     sockaddr_in a{};
     a.sin_family = AF_INET;
     a.sin_port = htons(static_cast<uint16_t>(port));
@@ -43,6 +55,23 @@ class RawConn {
       off += static_cast<std::size_t>(n);
     }
     return true;
+  }
+
+  // True once the peer has closed (or reset) the connection: waits up to `wait` for it,
+  // reading away whatever arrives meanwhile into `got`.
+  bool closed_within(std::chrono::milliseconds wait, std::string* got = nullptr) {
+    const auto until = std::chrono::steady_clock::now() + wait;
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          until - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return false;
+      char buf[4096];
+      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
+      if (n <= 0) return true;
+      if (got) got->append(buf, static_cast<std::size_t>(n));
+    }
   }
 
   // Reads until the response head and its Content-Length body are in, the peer closes, or

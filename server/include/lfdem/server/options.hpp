@@ -33,6 +33,8 @@ struct ServerOptions {
   std::size_t max_body_bytes = 1 << 20;   // largest accepted request body
   int read_timeout_s = 10;                // per-request socket read timeout
   int write_timeout_s = 10;               // per-request socket write timeout
+  int header_timeout_s = 10;              // a request's whole header block must arrive in this
+  int max_connections_per_client = 32;    // open connections from one client address
   double progress_interval_s = 0.5;       // minimum wall time between progress writes
   double event_interval_s = 0.5;          // SSE progress period
   std::string port_file;                  // if set, the bound port is written here (tests)

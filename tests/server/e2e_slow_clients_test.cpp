@@ -1,0 +1,187 @@
+// End-to-end regression tests of issue 9 item 4's slow clients, against the real lfdemd on
+// loopback with raw sockets: the header-read deadline (--header-timeout) on a fresh and on a
+// keep-alive connection, the limit of connections per client address
+// (--max-connections-per-client, with 127.0.0.2 as a second client), and what the deadline
+// must leave alone: keep-alive clients that send promptly, and event streams.
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "harness.hpp"
+#include "raw_socket.hpp"
+
+namespace lfdem::testing {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+const std::string kHealthz = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+
+TEST(SlowClientsE2E, TricklingHeadersAreCutAtTheDeadlineAndHealthzStaysUp) {
+  // The issue's case: 16 connections each sending one header line every 4 s. The pool is held
+  // at 16 threads, so before the deadline they held every thread for as long as they trickled
+  // and /healthz was not answered at all.
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--header-timeout", "2", "--http-threads", "16",
+                                     "--max-connections", "16", "--read-timeout", "30"});
+  ASSERT_TRUE(d.start()) << d.log();
+  constexpr int kSlow = 16;
+  std::vector<double> closed_after(kSlow, -1);
+  std::vector<std::string> replies(kSlow);
+  std::vector<std::thread> slow;
+  for (int i = 0; i < kSlow; ++i)
+    slow.emplace_back([&, i] {
+      RawConn c(d.port());
+      const auto t0 = Clock::now();
+      if (!c.send_all("POST /v1/jobs HTTP/1.1\r\n")) return;
+      for (int line = 0; line < 5; ++line) {  // ~20 s at most
+        if (c.closed_within(seconds(4), &replies[i])) {
+          closed_after[i] = seconds_since(t0);
+          return;
+        }
+        if (!c.send_all("X-Slow-" + std::to_string(line) + ": 1\r\n")) {
+          closed_after[i] = seconds_since(t0);
+          return;
+        }
+      }
+    });
+  std::this_thread::sleep_for(milliseconds(300));
+  std::vector<double> healthz;
+  const auto poll_until = Clock::now() + seconds(6);
+  while (Clock::now() < poll_until) {
+    RawConn c(d.port());
+    const auto t0 = Clock::now();
+    c.send_all(kHealthz);
+    const bool ok = status_of(c.read_response(seconds(8))) == 200;
+    healthz.push_back(ok ? seconds_since(t0) : 1e9);
+    std::this_thread::sleep_for(milliseconds(250));
+  }
+  for (auto& t : slow) t.join();
+  for (int i = 0; i < kSlow; ++i) {
+    EXPECT_GE(closed_after[i], 1.5) << "connection " << i;
+    EXPECT_LE(closed_after[i], 3.5) << "connection " << i << " (-1: never closed)";
+    EXPECT_EQ(status_of(replies[i]), 408) << replies[i];
+  }
+  ASSERT_GE(healthz.size(), 5u);
+  for (double t : healthz) EXPECT_LT(t, 2.5) << "a /healthz took " << t << " s (1e9: no answer)";
+}
+
+TEST(SlowClientsE2E, SecondRequestOnAKeepAliveConnectionHasItsOwnDeadline) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--header-timeout", "2", "--read-timeout", "30"});
+  ASSERT_TRUE(d.start()) << d.log();
+  RawConn c(d.port());
+  ASSERT_TRUE(c.send_all(kHealthz));
+  const std::string first = c.read_response(seconds(5));
+  ASSERT_EQ(status_of(first), 200) << first;
+  ASSERT_NE(header_of(first, "Connection"), "close") << first;
+  // The second request starts promptly and then trickles, one line every 0.5 s, well inside
+  // --read-timeout: before, it kept the connection (and a thread) for as long as it went on.
+  const auto t0 = Clock::now();
+  ASSERT_TRUE(c.send_all("GET /healthz HTTP/1.1\r\n"));
+  std::string reply;
+  double closed_after = -1;
+  for (int line = 0; line < 16 && closed_after < 0; ++line) {
+    if (c.closed_within(milliseconds(500), &reply) ||
+        !c.send_all("X-Slow-" + std::to_string(line) + ": 1\r\n"))
+      closed_after = seconds_since(t0);
+  }
+  EXPECT_GE(closed_after, 1.5) << "-1: never closed";
+  EXPECT_LE(closed_after, 3.5);
+  EXPECT_EQ(status_of(reply), 408) << reply;
+  EXPECT_EQ(Http(d.port()).get("/healthz").status, 200);
+}
+
+TEST(SlowClientsE2E, PromptKeepAliveRequestsOutlastTheDeadline) {
+  // Each request gets the deadline afresh from the end of the previous response: a client
+  // sending ten requests over ~4 s on one connection, with --header-timeout 1, is served.
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--header-timeout", "1"});
+  ASSERT_TRUE(d.start()) << d.log();
+  RawConn c(d.port());
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(c.send_all(kHealthz)) << "request " << i;
+    const std::string r = c.read_response(seconds(5));
+    ASSERT_EQ(status_of(r), 200) << "request " << i << ": " << r;
+    std::this_thread::sleep_for(milliseconds(400));
+  }
+}
+
+TEST(SlowClientsE2E, ConnectionsPastThePerClientLimitAreRefused) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--max-connections-per-client", "4", "--read-timeout", "30"});
+  ASSERT_TRUE(d.start()) << d.log();
+  // Four connections from 127.0.0.1 in the middle of their request line hold its four slots.
+  std::vector<std::unique_ptr<RawConn>> held;
+  for (int i = 0; i < 4; ++i) {
+    held.push_back(std::make_unique<RawConn>(d.port()));
+    ASSERT_TRUE(held.back()->ok());
+    ASSERT_TRUE(held.back()->send_all("GET /healthz HTTP/1.1\r\n"));
+  }
+  std::this_thread::sleep_for(milliseconds(300));  // each taken by a request thread
+  // A fifth from the same address: a 503 with Retry-After, and closed at once.
+  {
+    RawConn extra(d.port());
+    ASSERT_TRUE(extra.ok());
+    const auto t0 = Clock::now();
+    std::string got;
+    EXPECT_TRUE(extra.closed_within(seconds(3), &got)) << "the fifth connection was kept open";
+    EXPECT_LT(seconds_since(t0), 1.0);
+    EXPECT_EQ(status_of(got), 503) << got;
+    EXPECT_EQ(header_of(got, "Retry-After"), "1") << got;
+    EXPECT_NE(got.find("--max-connections-per-client"), std::string::npos) << got;
+  }
+  // Another address is served meanwhile.
+  {
+    RawConn other(d.port(), "127.0.0.2");
+    ASSERT_TRUE(other.ok()) << "cannot connect from 127.0.0.2";
+    ASSERT_TRUE(other.send_all(kHealthz));
+    EXPECT_EQ(status_of(other.read_response(seconds(5))), 200);
+  }
+  // One held connection finishes its request and closes: its slot is free again.
+  ASSERT_TRUE(held[0]->send_all("Host: x\r\nConnection: close\r\n\r\n"));
+  EXPECT_EQ(status_of(held[0]->read_response(seconds(5))), 200);
+  EXPECT_TRUE(held[0]->closed_within(seconds(2)));
+  int status = 0;
+  for (int attempt = 0; attempt < 20 && status != 200; ++attempt) {
+    RawConn again(d.port());
+    again.send_all(kHealthz);
+    status = status_of(again.read_response(seconds(5)));
+    if (status != 200) std::this_thread::sleep_for(milliseconds(50));
+  }
+  EXPECT_EQ(status, 200) << "the slot of a closed connection was not given back";
+}
+
+TEST(SlowClientsE2E, EventStreamsOutliveTheHeaderDeadline) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--header-timeout", "1", "--workers", "1"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, small_spec(5.0, 10.0, 60, 21));
+  ASSERT_FALSE(id.empty());
+  RawConn c(d.port());
+  ASSERT_TRUE(c.send_all("GET /v1/jobs/" + id + "/events HTTP/1.1\r\nHost: x\r\n\r\n"));
+  // Three times the deadline later the stream is still open and still carrying events.
+  std::string got;
+  EXPECT_FALSE(c.closed_within(seconds(3), &got)) << got;
+  EXPECT_EQ(status_of(got), 200) << got;
+  const auto before = got.size();
+  EXPECT_FALSE(c.closed_within(seconds(1), &got));
+  EXPECT_GT(got.size(), before) << "no event in the last second";
+  EXPECT_NE(got.find("event: progress"), std::string::npos) << got;
+  EXPECT_EQ(http.post("/v1/jobs/" + id + "/cancel", "").status, 200);
+}
+
+}  // namespace
+}  // namespace lfdem::testing
