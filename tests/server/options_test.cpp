@@ -20,8 +20,9 @@ TEST(FlagsCli, HelpListsEveryFlagWithItsDefault) {
   for (const char* flag :
        {"--data-dir", "--listen", "--workers", "--token-file", "--allow-remote", "--http-threads",
         "--max-connections", "--max-watchers", "--max-body-bytes", "--read-timeout",
-        "--write-timeout", "--progress-interval", "--port-file", "--config-root", "--tls-cert",
-        "--tls-key", "--executor", "--slurm-partition", "--slurm-max-jobs", "--slurm-sbatch-args",
+        "--write-timeout", "--header-timeout", "--max-connections-per-client",
+        "--progress-interval", "--port-file", "--config-root", "--tls-cert", "--tls-key",
+        "--executor", "--slurm-partition", "--slurm-max-jobs", "--slurm-sbatch-args",
         "--slurm-poll-seconds", "--slurm-worker", "--slurm-max-resubmits"})
     EXPECT_NE(help.find(flag), std::string::npos) << flag << " missing from:\n" << help;
   // Defaults shown are the struct's.
@@ -48,6 +49,8 @@ TEST(FlagsCli, EveryBadValueNamesItsFlag) {
       {{"--max-body-bytes", "100"}, "--max-body-bytes: needs an integer >= 1024"},
       {{"--read-timeout", "0"}, "--read-timeout: needs seconds >= 1"},
       {{"--write-timeout", "soon"}, "--write-timeout"},
+      {{"--header-timeout", "0"}, "--header-timeout: needs seconds >= 1"},
+      {{"--max-connections-per-client", "0"}, "--max-connections-per-client: needs an integer >= 1"},
       {{"--progress-interval", "-1"}, "--progress-interval: needs seconds >= 0"},
       {{"--progress-interval", "nan"}, "--progress-interval"},
       {{"--data-dir", ""}, "--data-dir: needs a directory"},
@@ -61,7 +64,6 @@ TEST(FlagsCli, EveryBadValueNamesItsFlag) {
       {{"--slurm-worker", ""}, "--slurm-worker"},
       {{"--workers"}, "--workers"},
       {{"--bogus"}, "--bogus"},
-      {{"--workers", "2", "--workers", "3"}, "--workers"},
       {{"--tls-cert", "c.pem"}, "--tls-cert and --tls-key go together"},
       {{"--max-connections", "4", "--http-threads", "8", "--max-watchers", "2"},
        "--max-connections must be at least"},
@@ -78,7 +80,8 @@ TEST(FlagsCli, ValuesReachTheirFields) {
        "--executor", "slurm", "--slurm-partition", "debug", "--slurm-max-jobs", "7",
        "--slurm-sbatch-args", "--time=1:00 --mem=1G", "--slurm-poll-seconds", "0.5",
        "--slurm-max-resubmits", "0", "--tls-cert", "c.pem", "--tls-key", "k.pem",
-       "--config-root", "/confs", "--port-file", "p"});
+       "--config-root", "/confs", "--port-file", "p", "--header-timeout", "3",
+       "--max-connections-per-client", "5"});
   ASSERT_TRUE(r.error.empty()) << r.error;
   const ServerOptions& o = r.options;
   EXPECT_EQ(o.host, "::1");
@@ -95,6 +98,10 @@ TEST(FlagsCli, ValuesReachTheirFields) {
   EXPECT_EQ(o.tls_key, "k.pem");
   EXPECT_EQ(o.config_root, "/confs");
   EXPECT_EQ(o.port_file, "p");
+  EXPECT_EQ(o.header_timeout_s, 3);
+  EXPECT_EQ(o.max_connections_per_client, 5);
+  // A flag given twice takes its last value (wrappers append to a default command line).
+  EXPECT_EQ(parse_flags({"--workers", "2", "--workers", "3"}).options.workers, 3);
 }
 
 int run_lfdemd(const std::string& args, std::string& out) {
