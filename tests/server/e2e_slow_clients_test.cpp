@@ -1,12 +1,14 @@
 // End-to-end regression tests of issue 9 item 4's slow clients, against the real lfdemd on
 // loopback with raw sockets: the header-read deadline (--header-timeout) on a fresh and on a
 // keep-alive connection, the limit of connections per client address
-// (--max-connections-per-client, with 127.0.0.2 as a second client), and what the deadline
-// must leave alone: keep-alive clients that send promptly, and event streams.
+// (--max-connections-per-client, with 127.0.0.2 as a second client), the same two over https
+// (a trickled TLS handshake; a refused connection closed without a handshake), and what the
+// deadline must leave alone: keep-alive clients that send promptly, and event streams.
 #include <gtest/gtest.h>
 #include <httplib.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -27,6 +29,19 @@ double seconds_since(Clock::time_point t0) {
 }
 
 const std::string kHealthz = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+
+// A self-signed certificate for 127.0.0.1 as dir/cert.pem and dir/key.pem.
+bool make_certificate(const TempDir& dir) {
+  const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+                          "-addext subjectAltName=IP:127.0.0.1 -keyout '" + dir.file("key.pem") +
+                          "' -out '" + dir.file("cert.pem") + "' >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+std::vector<std::string> tls_args(const TempDir& dir, std::vector<std::string> more) {
+  more.insert(more.end(), {"--tls-cert", dir.file("cert.pem"), "--tls-key", dir.file("key.pem")});
+  return more;
+}
 
 TEST(SlowClientsE2E, TricklingHeadersAreCutAtTheDeadlineAndHealthzStaysUp) {
   // The issue's case: 16 connections each sending one header line every 4 s. The pool is held
@@ -181,6 +196,64 @@ TEST(SlowClientsE2E, EventStreamsOutliveTheHeaderDeadline) {
   EXPECT_GT(got.size(), before) << "no event in the last second";
   EXPECT_NE(got.find("event: progress"), std::string::npos) << got;
   EXPECT_EQ(http.post("/v1/jobs/" + id + "/cancel", "").status, 200);
+}
+
+TEST(SlowClientsE2E, TlsHandshakeTricklingIsCutAtTheDeadline) {
+  TempDir dir;
+  ASSERT_TRUE(make_certificate(dir)) << "openssl could not make a certificate";
+  DaemonProcess d(dir.file("data"),
+                  tls_args(dir, {"--header-timeout", "2", "--read-timeout", "30"}));
+  ASSERT_TRUE(d.start()) << d.log();
+  // A TLS record header announcing a 512-byte handshake message, then one byte a second: each
+  // wait is far inside --read-timeout, and before, the handshake waited as long as it went on.
+  const std::string bytes("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\x00\x00\x00", 14);
+  RawConn c(d.port());
+  const auto t0 = Clock::now();
+  double closed_after = -1;
+  for (size_t i = 0; i < bytes.size() && closed_after < 0; ++i)
+    if (!c.send_all(bytes.substr(i, 1)) || c.closed_within(seconds(1)))
+      closed_after = seconds_since(t0);
+  EXPECT_GE(closed_after, 1.5) << "-1: never closed";
+  EXPECT_LE(closed_after, 3.5);
+  // An https client sending prompt requests on one connection is served past the deadline.
+  httplib::SSLClient tls("127.0.0.1", d.port());
+  tls.set_ca_cert_path(dir.file("cert.pem").c_str());
+  tls.enable_server_certificate_verification(true);
+  tls.set_keep_alive(true);
+  for (int i = 0; i < 8; ++i) {
+    auto r = tls.Get("/healthz");
+    ASSERT_TRUE(r) << "request " << i << ": " << httplib::to_string(r.error());
+    EXPECT_EQ(r->status, 200);
+    std::this_thread::sleep_for(milliseconds(400));
+  }
+}
+
+TEST(SlowClientsE2E, TlsConnectionsPastThePerClientLimitAreClosedAtOnce) {
+  TempDir dir;
+  ASSERT_TRUE(make_certificate(dir)) << "openssl could not make a certificate";
+  DaemonProcess d(dir.file("data"),
+                  tls_args(dir, {"--max-connections-per-client", "2", "--header-timeout", "20",
+                                 "--read-timeout", "30"}));
+  ASSERT_TRUE(d.start()) << d.log();
+  RawConn a(d.port()), b(d.port());  // two handshakes not begun hold the address's slots
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::this_thread::sleep_for(milliseconds(300));
+  RawConn extra(d.port());
+  std::string got;
+  EXPECT_TRUE(extra.closed_within(seconds(2), &got)) << "the third connection was kept open";
+  EXPECT_TRUE(got.empty()) << "no handshake, no reply";
+  // Another address is admitted: its connection waits for a handshake instead of being closed.
+  RawConn other(d.port(), "127.0.0.2");
+  ASSERT_TRUE(other.ok()) << "cannot connect from 127.0.0.2";
+  EXPECT_FALSE(other.closed_within(seconds(1)));
+  // A slot given back (one holder leaves) admits an https client from the first address.
+  a.close();
+  std::this_thread::sleep_for(milliseconds(200));
+  httplib::SSLClient tls("127.0.0.1", d.port());
+  tls.enable_server_certificate_verification(false);
+  auto r = tls.Get("/healthz");
+  ASSERT_TRUE(r) << httplib::to_string(r.error());
+  EXPECT_EQ(r->status, 200);
 }
 
 }  // namespace

@@ -133,6 +133,8 @@ bool DaemonProcess::start() {
     int port = 0;
     if (in >> port && port > 0) {
       port_ = port;
+      // An https daemon writes its port file after binding and listening: that is enough.
+      if (given("--tls-cert")) return true;
       Http http(port_);
       if (http.get("/healthz").status == 200) return true;
     }

@@ -63,7 +63,8 @@ class DaemonProcess {
   // --workers 1 --progress-interval 0.05.
   DaemonProcess(std::string data_dir, std::vector<std::string> extra_args = {});
   ~DaemonProcess();  // SIGKILLs a daemon still running
-  // Starts lfdemd and waits until /healthz answers; false on failure (see log()).
+  // Starts lfdemd and waits until /healthz answers (with --tls-cert: until the port file is
+  // written, after listen); false on failure (see log()).
   bool start();
   // Sends sig; for SIGTERM/SIGINT waits for the exit and returns its status (-1 on timeout).
   int signal_and_wait(int sig, std::chrono::seconds timeout = std::chrono::seconds(30));

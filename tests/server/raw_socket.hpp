@@ -39,12 +39,14 @@ class RawConn {
       fd_ = -1;
     }
   }
-  ~RawConn() {
-    if (fd_ >= 0) ::close(fd_);
-  }
+  ~RawConn() { close(); }
   RawConn(const RawConn&) = delete;
   RawConn& operator=(const RawConn&) = delete;
   bool ok() const { return fd_ >= 0; }
+  void close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
 
   // Sends all of s; false once the peer has closed or reset.
   bool send_all(const std::string& s) {
