@@ -96,7 +96,7 @@ bool ConnectionGuard::serve(socket_t sock, SSL_CTX* tls, const ConnectionTimeout
     return false;
   }
   SSL* ssl = tls ? SSL_new(tls) : nullptr;
-  ConnectionStream strm(sock, ssl, timeouts.read_s, timeouts.write_s, timeout_reply_);
+  ConnectionStream strm(sock, ssl, timeouts.read_s, timeouts.write_s, timeout_reply_, running);
   strm.arm(ConnectionStream::Clock::now() + header_timeout_);
   bool ret = false;
   if (!tls || (ssl && strm.accept_tls())) {
@@ -106,7 +106,7 @@ bool ConnectionGuard::serve(socket_t sock, SSL_CTX* tls, const ConnectionTimeout
     };
     // httplib's keep-alive loop, with the deadline re-armed after each response.
     for (size_t left = timeouts.keep_alive_max;
-         left > 0 && running() && strm.wait_for_request(timeouts.keep_alive_s, running);
+         left > 0 && running() && strm.wait_for_request(timeouts.keep_alive_s);
          --left) {
       bool connection_closed = false;
       ret = process(strm, left == 1, connection_closed, headers_in);

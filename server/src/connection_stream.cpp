@@ -16,6 +16,9 @@ namespace {
 
 using std::chrono::milliseconds;
 
+// How often a wait for a request that is not in yet looks whether the server is stopping.
+constexpr milliseconds kStopCheck(100);
+
 // The numeric address and port of a socket's peer (or its own end), as routes_guard's
 // stop_reading() spells them (inet_ntop), so the two agree on which connection is which.
 void address_of(socket_t sock, bool peer, std::string& ip, int& port) {
@@ -49,12 +52,14 @@ std::string peer_address(socket_t sock) {
 }
 
 ConnectionStream::ConnectionStream(socket_t sock, SSL* ssl, time_t read_timeout_s,
-                                   time_t write_timeout_s, const std::string& timeout_reply)
+                                   time_t write_timeout_s, const std::string& timeout_reply,
+                                   std::function<bool()> running)
     : sock_(sock),
       ssl_(ssl),
       read_timeout_(std::chrono::seconds(read_timeout_s)),
       write_timeout_(std::chrono::seconds(write_timeout_s)),
-      timeout_reply_(&timeout_reply) {}
+      timeout_reply_(&timeout_reply),
+      running_(std::move(running)) {}
 
 void ConnectionStream::arm(Clock::time_point deadline) {
   armed_ = true;
@@ -71,10 +76,14 @@ ConnectionStream::Wait ConnectionStream::wait(short events, milliseconds timeout
   const bool cut = armed_ && deadline_ <= until;
   if (cut) until = deadline_;
   for (;;) {
+    // A request not yet in is not worth waiting for once the server stops.
+    if (armed_ && !running_()) return Wait::stopping;
     const auto now = Clock::now();
     if (now >= until) return cut ? Wait::deadline : Wait::timeout;
-    // Rounded up, so poll never wakes just before `until` and reports a timeout too early.
-    const auto left = std::chrono::ceil<milliseconds>(until - now).count();
+    // Rounded up, so poll never wakes just before `until` and reports a timeout too early;
+    // while armed, in slices, to see a stop.
+    auto left = std::chrono::ceil<milliseconds>(until - now).count();
+    if (armed_) left = std::min<long long>(left, kStopCheck.count());
     pollfd p{sock_, events, 0};
     const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1 << 30)));
     if (r > 0) return (p.revents & POLLNVAL) ? Wait::error : Wait::ready;
@@ -96,17 +105,16 @@ bool ConnectionStream::accept_tls() {
   }
 }
 
-bool ConnectionStream::wait_for_request(time_t keep_alive_s,
-                                        const std::function<bool()>& running) {
+bool ConnectionStream::wait_for_request(time_t keep_alive_s) {
   if (buf_begin_ < buf_end_ || (ssl_ && SSL_pending(ssl_) > 0)) return true;
   const auto until = Clock::now() + std::chrono::seconds(keep_alive_s);
   for (;;) {
-    if (!running() || past_deadline()) return false;
+    if (!running_() || past_deadline()) return false;
     const auto left = std::chrono::duration_cast<milliseconds>(until - Clock::now());
     if (left.count() <= 0) return false;
-    const Wait w = wait(POLLIN, std::min(left, milliseconds(100)));
+    const Wait w = wait(POLLIN, std::min(left, kStopCheck));
     if (w == Wait::ready) return true;
-    if (w == Wait::error || w == Wait::deadline) return false;
+    if (w != Wait::timeout) return false;
   }
 }
 
@@ -157,6 +165,7 @@ ssize_t ConnectionStream::fill() {
     const Wait w = wait(want, read_timeout_);
     if (w == Wait::ready) continue;
     if (w == Wait::deadline) expire();
+    if (w == Wait::stopping) expired_ = true;  // closed without a reply
     return -1;
   }
 }

@@ -29,9 +29,10 @@ class ConnectionStream final : public httplib::Stream {
   using Clock = std::chrono::steady_clock;
 
   // `ssl` null: plain TCP. The stream does not own sock or ssl; `timeout_reply` (the whole
-  // 408 response) must outlive it.
+  // 408 response) must outlive it. `running` turns false when the server stops: a wait for a
+  // request (or for the rest of its headers) then ends within about 100 ms, without a reply.
   ConnectionStream(socket_t sock, SSL* ssl, time_t read_timeout_s, time_t write_timeout_s,
-                   const std::string& timeout_reply);
+                   const std::string& timeout_reply, std::function<bool()> running);
 
   // The next request's headers must be in by `deadline`.
   void arm(Clock::time_point deadline);
@@ -44,8 +45,7 @@ class ConnectionStream final : public httplib::Stream {
   bool accept_tls();
 
   // Waits up to keep_alive_s (and the deadline) for the first byte of the next request.
-  // `running` is polled about every 100 ms so a stopping server does not wait it out.
-  bool wait_for_request(time_t keep_alive_s, const std::function<bool()>& running);
+  bool wait_for_request(time_t keep_alive_s);
 
   bool is_readable() const override;
   bool is_writable() const override;
@@ -56,7 +56,7 @@ class ConnectionStream final : public httplib::Stream {
   socket_t socket() const override { return sock_; }
 
  private:
-  enum class Wait { ready, timeout, deadline, error };
+  enum class Wait { ready, timeout, deadline, stopping, error };
   // poll() for `events` for up to `timeout`, cut at the deadline when armed (then `deadline`).
   Wait wait(short events, std::chrono::milliseconds timeout) const;
   bool past_deadline() const;
@@ -71,6 +71,7 @@ class ConnectionStream final : public httplib::Stream {
   std::chrono::milliseconds read_timeout_;
   std::chrono::milliseconds write_timeout_;
   const std::string* timeout_reply_;
+  std::function<bool()> running_;
   bool armed_ = false;
   Clock::time_point deadline_{};
   size_t bytes_since_arm_ = 0;  // of the request being waited for

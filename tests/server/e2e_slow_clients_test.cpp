@@ -8,6 +8,7 @@
 #include <httplib.h>
 
 #include <atomic>
+#include <csignal>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -196,6 +197,31 @@ TEST(SlowClientsE2E, EventStreamsOutliveTheHeaderDeadline) {
   EXPECT_GT(got.size(), before) << "no event in the last second";
   EXPECT_NE(got.find("event: progress"), std::string::npos) << got;
   EXPECT_EQ(http.post("/v1/jobs/" + id + "/cancel", "").status, 200);
+}
+
+TEST(SlowClientsE2E, StopDoesNotWaitForTricklingHeaders) {
+  // SIGTERM stops lfdemd once its workers have checkpointed; a connection still sending its
+  // headers is closed then, not served to the end of its deadline (20 s here).
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--header-timeout", "20", "--read-timeout", "30"});
+  ASSERT_TRUE(d.start()) << d.log();
+  std::atomic<bool> done{false};
+  std::thread slow([&, port = d.port()] {
+    RawConn c(port);
+    c.send_all("GET /healthz HTTP/1.1\r\n");
+    for (int line = 0; !done && line < 60; ++line) {
+      if (!c.send_all("X-Slow-" + std::to_string(line) + ": 1\r\n")) return;
+      std::this_thread::sleep_for(milliseconds(500));
+    }
+  });
+  std::this_thread::sleep_for(seconds(1));
+  const auto t0 = Clock::now();
+  const int status = d.signal_and_wait(SIGTERM);
+  const double took = seconds_since(t0);
+  done = true;
+  slow.join();
+  EXPECT_EQ(status, 0) << d.log();
+  EXPECT_LT(took, 3.0);
 }
 
 TEST(SlowClientsE2E, TlsHandshakeTricklingIsCutAtTheDeadline) {
