@@ -213,7 +213,9 @@ void SlurmExecutor::sync_files(const store::Job& job, const std::string& slurm_i
       for (const auto& c : job.checkpoints)
         known = known || (c.file == rec.file && c.checksum == rec.checksum);
       if (known) continue;
-      auto data = store::read_checkpoint(*ctx_.env, store::join_path(dir, rec.file), rec.checksum);
+      // No expected checksum: the scan computed it from these same bytes, so it proves nothing;
+      // the file must verify by its own header (a headerless file is refused).
+      auto data = store::read_checkpoint(*ctx_.env, store::join_path(dir, rec.file));
       if (!data.ok()) continue;  // not valid (yet): the worker never leaves one half-written
       rec.strain = data->strain;
       if (ctx_.store->record_checkpoint(rec).ok()) ctx_.counters->checkpoints_written++;

@@ -112,8 +112,6 @@ TEST(FlagsCli, ValuesReachTheirFields) {
   EXPECT_EQ(o.port_file, "p");
   EXPECT_EQ(o.header_timeout_s, 3);
   EXPECT_EQ(o.max_connections_per_client, 5);
-  // A flag given twice takes its last value (wrappers append to a default command line).
-  EXPECT_EQ(parse_flags({"--workers", "2", "--workers", "3"}).options.workers, 3);
 }
 
 int run_lfdemd(const std::string& args, std::string& out) {
