@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
                  "CG iterations beyond which the factor is refreshed")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--extrapolate", solver.extrapolate_guess,
+                 "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
+      ->capture_default_str();
   if (const std::optional<int> rc = parse_bench_args(app, argc, argv)) return *rc;
   if (direct) {
     solver.lagged_factor = false;

@@ -8,8 +8,10 @@
 // gradients on the new matrix preconditioned by that factor until every column reaches
 // |b - A x| <= cg_tolerance |b| (true residual, checked after the recurrence converges). A solve
 // that needs more than refactor_iterations iterations makes the next set_matrix() refactor; one
-// that has not converged after max_cg_iterations refactors at once and solves directly. The
-// schedule depends only on the matrices, so a run and its restored continuation agree once
+// that has not converged after max_cg_iterations refactors at once and solves directly. CG
+// starts from the extrapolation X_{k-1} + X_{k-2} - X_{k-3} of the last solutions of the same
+// width (SolverParams::extrapolate_guess); the starting point changes only the iteration count,
+// never the acceptance bound. The schedule depends only on the matrices, so a run and its restored continuation agree once
 // both start from reset().
 #pragma once
 

@@ -4,6 +4,7 @@
 #include <cholmod.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -76,14 +77,14 @@ class CholmodSolver final : public SymmetricSolver {
       counters_.factor_seconds += seconds_since(t1);
       if (ok) direct(B, X);
     }
-    if (ok) guess_ = X;
+    if (ok) remember(X);
     counters_.solve_seconds += seconds_since(t0);
     return ok;
   }
 
   void reset() override {
     stale_ = true;
-    guess_.resize(0, 0);
+    for (History& h : history_) h.count = 0;
   }
 
  private:
@@ -146,9 +147,7 @@ class CholmodSolver final : public SymmetricSolver {
   // some column has not converged after max_cg_iterations.
   bool pcg(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, int* iterations) {
     const Eigen::Index n = B.rows(), k = B.cols();
-    // Start from the previous solution of the same shape (consecutive systems are close).
-    if (guess_.rows() == n && guess_.cols() == k) X = guess_;
-    else X.setZero(n, k);
+    initial_guess(n, k, X);
     R_ = B;
     Z_.setZero(n, k);
     Q_.resize(n, k);
@@ -206,6 +205,27 @@ class CholmodSolver final : public SymmetricSolver {
     return false;
   }
 
+  void remember(const Eigen::MatrixXd& X) {
+    if (X.cols() < 1 || X.cols() > 4) return;
+    History& h = history_[X.cols()];
+    if (h.count > 0 && h.x[0].rows() != X.rows()) h.count = 0;
+    std::swap(h.x[2], h.x[1]);
+    std::swap(h.x[1], h.x[0]);
+    h.x[0] = X;
+    h.count = std::min(h.count + 1, 3);
+  }
+
+  // CG's starting point: X_{k-1} + (X_{k-2} - X_{k-3}) from the last three solutions of the same
+  // width. In the predictor-corrector loop the solves alternate between two configurations a
+  // step apart, so the difference of the two before carries one step's change (spec §7.2:
+  // predictor at x(t), corrector at the predicted x(t + dt)). With fewer, the last one.
+  void initial_guess(Eigen::Index n, Eigen::Index k, Eigen::MatrixXd& X) const {
+    const History* h = k >= 1 && k <= 4 ? &history_[k] : nullptr;
+    if (!h || h->count == 0 || h->x[0].rows() != n) X.setZero(n, k);
+    else if (h->count < 3 || !params_.extrapolate_guess) X = h->x[0];
+    else X = h->x[0] + (h->x[1] - h->x[2]);
+  }
+
   // Z = M^-1 R for the active columns.
   void precondition() {
     for (int c : active_) apply_factor(R_.col(c).data(), Z_.col(c).data());
@@ -240,7 +260,13 @@ class CholmodSolver final : public SymmetricSolver {
   bool stale_ = false;    // the next factor() refactors
   // CG workspaces, kept between solves.
   Eigen::MatrixXd R_, Z_, P_, Q_;
-  Eigen::MatrixXd guess_;  // the last solution, the next CG's starting point
+  // The last solutions of each width (1..4 columns; the step loop alternates predictor and
+  // corrector solves of 2 columns, the samples solve 4), newest first.
+  struct History {
+    Eigen::MatrixXd x[3];
+    int count = 0;
+  };
+  History history_[5];
   std::vector<double> bnorm_, rz_;
   std::vector<int> active_;
 };

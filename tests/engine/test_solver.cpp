@@ -81,6 +81,34 @@ TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
   EXPECT_GT(relative_residual(m1, B, X0), 1e-4);
 }
 
+// A smooth sequence of matrices on one pattern, as the step loop makes: starting CG from the
+// extrapolation of the last three solutions takes fewer iterations than starting from the last
+// one, and every solve still meets the residual bound.
+TEST(Solver, ExtrapolatedStartSavesIterationsOnASmoothSequence) {
+  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m0 = sim.assemble_for_test();
+  std::vector<SymBlockMatrix> seq;
+  for (int t = 0; t < 8; ++t) seq.push_back(perturbed(m0, 0.01 * t));
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m0.dimension(), 2);
+  long iterations[2];
+  for (int e = 0; e < 2; ++e) {
+    lfdem::SolverParams params;
+    params.extrapolate_guess = e == 1;
+    params.refactor_iterations = 1000;  // keep the first factor throughout
+    auto chol = lfdem::detail::make_cholmod_solver(params);
+    std::string err;
+    for (size_t t = 0; t < seq.size(); ++t) {
+      ASSERT_TRUE(chol->factor(seq[t], t == 0, &err)) << err;
+      Eigen::MatrixXd X;
+      ASSERT_TRUE(chol->solve(B, X, &err)) << err;
+      EXPECT_LE(relative_residual(seq[t], B, X), 1e-10) << "t = " << t;
+    }
+    EXPECT_EQ(chol->counters().factorisations, 1);
+    iterations[e] = chol->counters().cg_iterations;
+  }
+  EXPECT_LT(iterations[1], iterations[0]);
+}
+
 TEST(Solver, TooManyIterationsRefactorAtOnceAndExactlyWhenBound) {
   lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
   const SymBlockMatrix& m0 = sim.assemble_for_test();

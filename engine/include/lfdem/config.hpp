@@ -57,6 +57,9 @@ struct SolverParams {
   // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
   // starts to resist. 0 keeps exactly the resisting pairs.
   double pattern_skin = 0.2;
+  // Start CG from X_{k-1} + X_{k-2} - X_{k-3} (the last solutions of the same width) instead of
+  // X_{k-1}.
+  bool extrapolate_guess = true;
 };
 
 struct OutputParams {
