@@ -6,3 +6,4 @@ foreach(src ${LFDEM_BENCH_SOURCES})
 endforeach()
 # The flow curve's means and errors come from the project's one steady-state estimator.
 target_link_libraries(lfdem_flow_curve PRIVATE lfdem_analysis)
+target_link_libraries(lfdem_steady PRIVATE lfdem_analysis)
