@@ -3,12 +3,36 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "lfdem/store/checksum.hpp"
 
 namespace lfdem::store {
+
+namespace {
+
+// An integer within T's range. nlohmann's get<T> converts 1e99 or -1e30 to an integer type
+// with undefined behaviour and wraps -1 into an unsigned one; a damaged file must not do either.
+template <class T>
+T integer_of(const nlohmann::json& v) {
+  using L = std::numeric_limits<T>;
+  if (v.is_number_unsigned()) {
+    const std::uint64_t u = v.get<std::uint64_t>();
+    if (u <= static_cast<std::uint64_t>(L::max())) return static_cast<T>(u);
+  } else if (v.is_number_integer()) {
+    const std::int64_t i = v.get<std::int64_t>();
+    if (i >= static_cast<std::int64_t>(L::min()) &&
+        (i < 0 || static_cast<std::uint64_t>(i) <= static_cast<std::uint64_t>(L::max())))
+      return static_cast<T>(i);
+  }
+  throw std::invalid_argument("must be an integer in [" + std::to_string(L::min()) + ", " +
+                              std::to_string(L::max()) + "], got " + v.dump().substr(0, 40));
+}
+
+}  // namespace
 
 const std::vector<std::string>& worker_states() {
   static const std::vector<std::string> kStates = {"running", "completed", "failed",
@@ -49,7 +73,11 @@ Result<WorkerStatus> read_worker_status(Env& env, const std::string& job_dir) {
   if (!env.file_exists(path)) return Status::not_found(path + " does not exist");
   auto text = env.read_file(path);
   if (!text.ok()) return text.status();
-  const nlohmann::json j = nlohmann::json::parse(text.value(), nullptr, false);
+  return parse_worker_status(text.value(), path);
+}
+
+Result<WorkerStatus> parse_worker_status(const std::string& text, const std::string& path) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (!j.is_object()) return Status::corruption(path + ": not a JSON object");
   WorkerStatus st;
   std::string field;
@@ -72,15 +100,15 @@ Result<WorkerStatus> read_worker_status(Env& env, const std::string& job_dir) {
     field = "steps_per_second";
     st.steps_per_second = j.at("steps_per_second").get<double>();
     field = "rows";
-    st.rows = j.at("rows").get<std::uint64_t>();
+    st.rows = integer_of<std::uint64_t>(j.at("rows"));
     field = "checkpoint";
     st.checkpoint = j.at("checkpoint").get<std::string>();
     field = "slurm_job_id";
     st.slurm_job_id = j.at("slurm_job_id").get<std::string>();
     field = "restart_count";
-    st.restart_count = j.at("restart_count").get<int>();
+    st.restart_count = integer_of<int>(j.at("restart_count"));
     field = "pid";
-    st.pid = j.at("pid").get<long>();
+    st.pid = integer_of<long>(j.at("pid"));
     field = "host";
     st.host = j.at("host").get<std::string>();
     field = "updated_at";

@@ -133,6 +133,37 @@ TEST(WorkerFiles, StatusRoundTripsAndAMalformedOneNamesTheField) {
   EXPECT_NE(r.status().message().find("strain"), std::string::npos) << r.status().to_string();
 }
 
+// Found by reading status.json's parsing for fuzz/worker_status (the target reports it as UB
+// at once, fuzz/corpus/worker_status/*-out-of-range.json): nlohmann's get<int> on 1e99 or
+// get<uint64_t> on -1e30 is an out-of-range float-to-integer conversion, and -1 wrapped to
+// 2^64-1 rows. Each integer field must be an integer within its type's range.
+TEST(WorkerFiles, OutOfRangeIntegerFieldsAreCorruptionNamingTheField) {
+  const std::string good =
+      R"({"checkpoint":"","eta_r":null,"host":"n1","pid":7,"reason":"","restart_count":0,)"
+      R"("rows":3,"slurm_job_id":"","state":"running","steps_per_second":1.0,"strain":0.1,)"
+      R"("target_strain":1.0,"updated_at":"2026-12-14T08:00:00Z","wall_seconds":1.0})";
+  ASSERT_TRUE(parse_worker_status(good, "status.json").ok());
+  const std::pair<std::string, std::string> cases[] = {
+      {"\"restart_count\":0", "\"restart_count\":1e99"},
+      {"\"restart_count\":0", "\"restart_count\":4294967296"},
+      {"\"rows\":3", "\"rows\":-1e30"},
+      {"\"rows\":3", "\"rows\":-1"},
+      {"\"rows\":3", "\"rows\":2.5"},
+      {"\"pid\":7", "\"pid\":1e300"},
+  };
+  for (const auto& [from, to] : cases) {
+    std::string text = good;
+    text.replace(text.find(from), from.size(), to);
+    auto r = parse_worker_status(text, "status.json");
+    ASSERT_FALSE(r.ok()) << to;
+    EXPECT_EQ(r.status().code(), ErrorCode::kCorruption) << to;
+    const std::string field = from.substr(1, from.find('"', 1) - 1);
+    EXPECT_NE(r.status().message().find("status.json: " + field + ": must be an integer"),
+              std::string::npos)
+        << r.status().to_string();
+  }
+}
+
 TEST(WorkerFiles, ScanFindsCommittedCheckpointsOnlyWithTheirChecksums) {
   testing::TempDir dir;
   auto env = make_posix_env();

@@ -58,6 +58,8 @@ Result<std::string> read_job_spec(Env& env, const std::string& job_dir);
 Status write_worker_status(Env& env, const std::string& job_dir, WorkerStatus status);
 // kNotFound when the worker has not written one; kCorruption naming the field when malformed.
 Result<WorkerStatus> read_worker_status(Env& env, const std::string& job_dir);
+// The parsing of read_worker_status on the file's bytes; `path` names the file in errors.
+Result<WorkerStatus> parse_worker_status(const std::string& text, const std::string& path);
 Status remove_worker_status(Env& env, const std::string& job_dir);
 
 // The checkpoint files in the directory (ckpt-*.h5, temporaries excluded) as records of
