@@ -37,6 +37,20 @@ add_custom_command(
   COMMENT "Embedding the dashboard into lfdemd"
   VERBATIM)
 
+# The parsing of request bodies and of the Slurm tools' output, free of HTTP and SQLite: a
+# library of its own so that the fuzz targets (fuzz/) link only this.
+add_library(lfdem_server_parse STATIC
+  src/problem.cpp
+  src/slurm_commands.cpp
+  src/spec_bridge.cpp
+  src/sweep_body.cpp
+  src/sweep_grid.cpp)
+target_include_directories(lfdem_server_parse PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lfdem_server_parse
+  PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json)
+target_compile_options(lfdem_server_parse PRIVATE -Wall -Wextra)
+
 add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
@@ -54,16 +68,12 @@ add_library(lfdem_server_lib STATIC
   src/metrics.cpp
   src/openapi.cpp
   src/options.cpp
-  src/problem.cpp
   src/result_quantities.cpp
   src/routes.cpp
   src/routes_guard.cpp
   src/routes_table.cpp
   src/service_routes.cpp
-  src/slurm_commands.cpp
   src/slurm_executor.cpp
-  src/spec_bridge.cpp
-  src/sweep_grid.cpp
   src/sweep_jamming.cpp
   src/sweep_openapi.cpp
   src/sweep_routes.cpp
@@ -76,7 +86,8 @@ add_library(lfdem_server_lib STATIC
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
-  PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC lfdem_server_parse lfdem_store lfdem_spec lfdem_engine lfdem_analysis
+         nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11 OpenSSL::SSL)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)

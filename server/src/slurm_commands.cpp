@@ -117,6 +117,10 @@ std::vector<SlurmJobEntry> parse_squeue(const std::string& out) {
   return jobs;
 }
 
+std::string parse_sbatch_id(const std::string& out) {
+  return out.substr(0, out.find_first_of(";\n"));
+}
+
 bool slurm_state_alive(const std::string& state) {
   static const char* const kFinished[] = {"COMPLETED", "CANCELLED",     "FAILED",   "TIMEOUT",
                                           "NODE_FAIL", "BOOT_FAIL",     "DEADLINE", "OUT_OF_MEMORY",

@@ -340,7 +340,7 @@ bool SlurmExecutor::submit(const store::Job& job) {
     argv.push_back(script);
     ProcessResult r = run_process(argv, o_.command_timeout_s);
     ctx_.counters->slurm_sbatch_calls++;
-    sid = r.out.substr(0, r.out.find_first_of(";\n"));
+    sid = parse_sbatch_id(r.out);
     if (r.exit_code != 0 || sid.empty()) error = "sbatch failed: " + r.one_line();
   }
   if (!error.empty()) {

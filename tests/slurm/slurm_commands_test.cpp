@@ -21,6 +21,13 @@ TEST(SlurmCommands, SqueueLinesSplitIntoFourFieldsAndOthersAreIgnored) {
   EXPECT_EQ(jobs[1].reason, "BeginTime");
 }
 
+TEST(SlurmCommands, SbatchParsableIdIsTheTextBeforeTheClusterOrTheNewline) {
+  EXPECT_EQ(parse_sbatch_id("5678\n"), "5678");
+  EXPECT_EQ(parse_sbatch_id("5679;cluster2\n"), "5679");
+  EXPECT_EQ(parse_sbatch_id(""), "");
+  EXPECT_EQ(parse_sbatch_id("\n5680\n"), "");
+}
+
 TEST(SlurmCommands, JobNamesRoundTripAndForeignNamesAreRejected) {
   EXPECT_EQ(slurm_job_name("j-000007", 3), "lfdem-j-000007-3");
   auto p = parse_slurm_job_name("lfdem-j-000007-3");

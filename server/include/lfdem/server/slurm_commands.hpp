@@ -39,6 +39,10 @@ struct SlurmJobEntry {
 std::vector<std::string> squeue_argv();
 std::vector<SlurmJobEntry> parse_squeue(const std::string& out);
 
+// The Slurm job id in the output of `sbatch --parsable` ("1234" or "1234;cluster"): the text
+// before the first ';' or newline, "" when there is none.
+std::string parse_sbatch_id(const std::string& out);
+
 // True for the states in which a Slurm job still holds or will get a node (PENDING, RUNNING,
 // REQUEUED, SUSPENDED, COMPLETING, CONFIGURING, ...); false for the finished ones.
 bool slurm_state_alive(const std::string& state);
