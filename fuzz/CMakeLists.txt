@@ -1,7 +1,8 @@
 # libFuzzer targets (LFDEM_BUILD_FUZZ=ON, clang only; fuzz/run.sh configures and runs them).
 # The whole build then carries -fsanitize=fuzzer-no-link,address,undefined (top-level
 # CMakeLists.txt); each target here adds libFuzzer's main.
-foreach(target spec_parser configuration_text checkpoint_reader checkpoint_hdf5 results_log)
+foreach(target spec_parser configuration_text checkpoint_reader checkpoint_hdf5 results_log
+               worker_status slurm_output sweep_body)
   add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
@@ -14,6 +15,11 @@ target_include_directories(fuzz_checkpoint_hdf5 PRIVATE ${LFDEM_SOURCE_DIR}/stor
 target_link_libraries(fuzz_results_log PRIVATE lfdem_store)
 # results_log.hpp is internal to store/.
 target_include_directories(fuzz_results_log PRIVATE ${LFDEM_SOURCE_DIR}/store/src)
+target_link_libraries(fuzz_worker_status PRIVATE lfdem_store)
+target_link_libraries(fuzz_slurm_output PRIVATE lfdem_server_parse)
+target_link_libraries(fuzz_sweep_body PRIVATE lfdem_server_parse)
+# sweep_body.hpp is internal to server/.
+target_include_directories(fuzz_sweep_body PRIVATE ${LFDEM_SOURCE_DIR}/server/src)
 add_executable(fuzz_make_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE lfdem_store)
 target_include_directories(fuzz_make_seeds PRIVATE ${LFDEM_SOURCE_DIR}/store/src)

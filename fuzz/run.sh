@@ -3,7 +3,8 @@
 #   fuzz/run.sh TARGET RUNS [SECONDS]   run TARGET for RUNS inputs (or SECONDS, if given first)
 #   fuzz/run.sh smoke [SECONDS]         every smoke target for SECONDS each (default 45); CI runs this
 #   fuzz/run.sh seeds                   rewrite the generated seeds in fuzz/corpus/
-# TARGET: spec_parser | configuration_text | checkpoint_reader | results_log (the smoke), or
+# TARGET: spec_parser | configuration_text | checkpoint_reader | results_log | worker_status |
+# slurm_output | sweep_body (the smoke), or
 # checkpoint_hdf5 (HDF5 without the checkpoint header: a known libhdf5 out-of-memory, not smoked)
 # Builds in ${LFDEM_FUZZ_BUILD_DIR:-build-fuzz} (clang, LFDEM_BUILD_FUZZ=ON). New inputs go to
 # BUILD/corpus-work/TARGET; the committed corpus fuzz/corpus/TARGET is read, never written.
@@ -13,6 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="${LFDEM_FUZZ_BUILD_DIR:-build-fuzz}"
 SMOKE_TARGETS="spec_parser configuration_text checkpoint_reader results_log"
+SMOKE_TARGETS="$SMOKE_TARGETS worker_status slurm_output sweep_body"
 TARGETS="$SMOKE_TARGETS checkpoint_hdf5"
 
 configure() {
@@ -55,7 +57,7 @@ case "${1:-}" in
     rm -rf "$tmp"
     ;;
   ""|-h|--help)
-    sed -n '2,11p' "$0"
+    sed -n '2,12p' "$0"
     exit 2
     ;;
   *)
