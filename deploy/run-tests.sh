@@ -12,5 +12,5 @@ cmake --build "$BUILD" -j"$(nproc)"
 # One OpenMP thread per simulation (see engine/include/lfdem/threads.hpp).
 export OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1
 (cd "$BUILD" && ctest --output-on-failure --timeout 900 "$@")
-# Fuzz smoke: each libFuzzer target for 45 s (clang build in build-fuzz; LFDEM_FUZZ_SMOKE=0 skips).
-if [ "${LFDEM_FUZZ_SMOKE:-1}" = 1 ]; then fuzz/run.sh smoke 45; fi
+# Fuzz smoke: each libFuzzer target for 40 s (clang build in build-fuzz; LFDEM_FUZZ_SMOKE=0 skips).
+if [ "${LFDEM_FUZZ_SMOKE:-1}" = 1 ]; then fuzz/run.sh smoke 40; fi

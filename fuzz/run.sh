@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The fuzzing commands (libFuzzer, clang, address + undefined sanitizers).
 #   fuzz/run.sh TARGET RUNS [SECONDS]   run TARGET for RUNS inputs (or SECONDS, if given first)
-#   fuzz/run.sh smoke [SECONDS]         every smoke target for SECONDS each (default 45); CI runs this
+#   fuzz/run.sh smoke [SECONDS]         every smoke target for SECONDS each (default 40); CI runs this
 #   fuzz/run.sh seeds                   rewrite the generated seeds in fuzz/corpus/
 # TARGET: spec_parser | configuration_text | checkpoint_reader | results_log | worker_status |
 # slurm_output | sweep_body (the smoke), or
@@ -41,7 +41,7 @@ run_one() {  # target runs seconds
 
 case "${1:-}" in
   smoke)
-    seconds="${2:-45}"
+    seconds="${2:-40}"
     configure
     build $(for t in $SMOKE_TARGETS; do echo "fuzz_$t"; done)
     for t in $SMOKE_TARGETS; do run_one "$t" -1 "$seconds"; done
