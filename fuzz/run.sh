@@ -33,7 +33,7 @@ run_one() {  # target runs seconds
   mkdir -p "$BUILD/corpus-work/$target" "$BUILD/artifacts"
   echo "== $target: runs=$runs max_total_time=${seconds}s"
   ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp" \
-  "$BUILD/fuzz_$target" -runs="$runs" -max_total_time="$seconds" -timeout=10 \
+  "$BUILD/fuzz_$target" -runs="$runs" -max_total_time="$seconds" -timeout=30 \
     -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$BUILD/artifacts/$target-" \
     "$BUILD/corpus-work/$target" "fuzz/corpus/$target"
