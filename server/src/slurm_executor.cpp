@@ -15,7 +15,9 @@
 //                                                              times, then failed with why
 // A job paused or cancelled through the API while its Slurm job lives is "tracked": pause
 // sends USR1 to the batch step, waits for the checkpoint, then scancel; cancel is scancel.
-// When squeue itself fails nothing is decided from absence: the poll is skipped.
+// When squeue itself fails nothing is decided from absence: the poll is skipped. A Slurm job
+// seen ended (or missing) is acted on only when two consecutive polls see it so, because Slurm
+// shows a job it is requeueing as FAILED for a moment.
 #include <unistd.h>
 
 #include <algorithm>
@@ -42,6 +44,7 @@ struct Tracked {
   bool signalled = false;       // pause: USR1 sent
   bool cancel_sent = false;     // scancel sent
   Clock::time_point signalled_at{};
+  int ended_polls = 0;          // consecutive polls that saw the Slurm job not alive
 };
 
 class SlurmExecutor : public Executor {
@@ -247,7 +250,8 @@ void SlurmExecutor::follow(const store::Job& job) {
     log("job " + job.id + ": adopted Slurm job " + sid + " found by name " + it->first);
   }
   if (!tracked_.count(job.id)) log("job " + job.id + ": following Slurm job " + sid);
-  tracked_[job.id].slurm_id = sid;
+  Tracked& tracked = tracked_[job.id];
+  if (tracked.slurm_id != sid) tracked = Tracked{sid};
   sync_files(job, sid);
   const std::string dir = store::job_dir(data_dir_, job.id);
   auto st = store::read_worker_status(*ctx_.env, dir);
@@ -262,7 +266,13 @@ void SlurmExecutor::follow(const store::Job& job) {
   }
   if (mine && st->state == "failed") return end(ctx_.store->fail(job.id, kOwner, st->reason));
   const SlurmJobEntry* e = by_id(sid);
-  if (e && slurm_state_alive(e->state)) return;
+  if (e && slurm_state_alive(e->state)) {
+    tracked.ended_polls = 0;
+    return;
+  }
+  // A job Slurm is requeueing (scontrol requeue, preemption) shows FAILED or CANCELLED, or is
+  // missing, for a moment before it is PENDING again: act only when the next poll agrees.
+  if (++tracked.ended_polls < 2) return;
   const std::string what = "Slurm job " + sid;
   if (e && e->state == "CANCELLED")
     return end(ctx_.store->set_state(job.id, store::JobState::kCancelled, std::string(kOwner),
