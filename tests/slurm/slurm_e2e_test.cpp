@@ -124,10 +124,15 @@ TEST(SlurmE2E, ScontrolRequeueResumesFromTheCheckpoint) {
   }
   doc = wait_for_job(http, id, is_terminal, 180s, 200ms);
   ASSERT_EQ(doc["state"], "completed") << doc.dump() << d.log();
-  EXPECT_EQ(sid_of(doc), sid);  // the same Slurm job, restarted by Slurm, not a new sbatch
+  EXPECT_EQ(sid_of(doc), sid) << d.log();  // the same Slurm job, restarted by Slurm
   const std::string out = read_text(dir.file("data") + "/jobs/" + id + "/slurm-" + sid + ".out");
-  EXPECT_NE(out.find("stopped by SIGTERM"), std::string::npos) << out;
+  // Whether the worker checkpointed on the SIGTERM of the requeue or was killed first (KillWait)
+  // and resumes from the last periodic checkpoint, the series must be the uninterrupted one.
   EXPECT_NE(out.find("resumed from ckpt-"), std::string::npos) << out;
+  std::printf("[figure] requeue: the worker %s\n",
+              out.find("stopped by SIGTERM") != std::string::npos
+                  ? "checkpointed on SIGTERM"
+                  : "was stopped before its SIGTERM checkpoint");
   const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
   const auto direct = run_engine_directly(spec);
   ASSERT_EQ(rows.size(), direct.size());
