@@ -4,6 +4,7 @@
 // (--max-connections-per-client, with 127.0.0.2 as a second client), the same two over https
 // (a trickled TLS handshake; a refused connection closed without a handshake), and what the
 // deadline must leave alone: keep-alive clients that send promptly, and event streams.
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <httplib.h>
 
@@ -138,26 +139,35 @@ TEST(SlowClientsE2E, ConnectionsPastThePerClientLimitAreRefused) {
   TempDir dir;
   DaemonProcess d(dir.file("data"), {"--max-connections-per-client", "4", "--read-timeout", "30"});
   ASSERT_TRUE(d.start()) << d.log();
-  // Four connections from 127.0.0.1 in the middle of their request line hold its four slots.
+  // Five connections from 127.0.0.1, each in the middle of its request line. A slot is taken
+  // when a request thread picks the connection up, and under load the threads need not pick
+  // them up in the order they were opened: so exactly one of the five (not necessarily the
+  // last) is refused, with a 503 and Retry-After, and closed at once.
+  std::vector<std::unique_ptr<RawConn>> conns;
+  for (int i = 0; i < 5; ++i) {
+    conns.push_back(std::make_unique<RawConn>(d.port()));
+    ASSERT_TRUE(conns.back()->ok());
+    ASSERT_TRUE(conns.back()->send_all("GET /healthz HTTP/1.1\r\n"));
+    if (i == 3) std::this_thread::sleep_for(milliseconds(300));
+  }
+  const auto t0 = Clock::now();
+  std::vector<int> refused;
+  std::string got;
+  while (refused.empty() && seconds_since(t0) < 3.0)
+    for (int i = 0; i < 5; ++i)
+      if (conns[i]->closed_within(milliseconds(20), &got)) refused.push_back(i);
+  for (int i = 0; i < 5; ++i)  // any other one closing as well is a fault
+    if (std::find(refused.begin(), refused.end(), i) == refused.end() &&
+        conns[i]->closed_within(milliseconds(100)))
+      refused.push_back(i);
+  ASSERT_EQ(refused.size(), 1u) << "connections closed: " << refused.size();
+  EXPECT_LT(seconds_since(t0), 1.5);
+  EXPECT_EQ(status_of(got), 503) << got;
+  EXPECT_EQ(header_of(got, "Retry-After"), "1") << got;
+  EXPECT_NE(got.find("--max-connections-per-client"), std::string::npos) << got;
   std::vector<std::unique_ptr<RawConn>> held;
-  for (int i = 0; i < 4; ++i) {
-    held.push_back(std::make_unique<RawConn>(d.port()));
-    ASSERT_TRUE(held.back()->ok());
-    ASSERT_TRUE(held.back()->send_all("GET /healthz HTTP/1.1\r\n"));
-  }
-  std::this_thread::sleep_for(milliseconds(300));  // each taken by a request thread
-  // A fifth from the same address: a 503 with Retry-After, and closed at once.
-  {
-    RawConn extra(d.port());
-    ASSERT_TRUE(extra.ok());
-    const auto t0 = Clock::now();
-    std::string got;
-    EXPECT_TRUE(extra.closed_within(seconds(3), &got)) << "the fifth connection was kept open";
-    EXPECT_LT(seconds_since(t0), 1.0);
-    EXPECT_EQ(status_of(got), 503) << got;
-    EXPECT_EQ(header_of(got, "Retry-After"), "1") << got;
-    EXPECT_NE(got.find("--max-connections-per-client"), std::string::npos) << got;
-  }
+  for (int i = 0; i < 5; ++i)
+    if (i != refused[0]) held.push_back(std::move(conns[i]));
   // Another address is served meanwhile.
   {
     RawConn other(d.port(), "127.0.0.2");
