@@ -87,8 +87,13 @@ class PosixEnv final : public Env {
   }
 
   Result<std::string> read_file(const std::string& path) override {
-    Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    // O_NONBLOCK: opening a FIFO planted in a job directory must not wait for a writer. Only
+    // regular files are read (a FIFO, /dev/zero or a socket would block or never end).
+    Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
     if (fd.get() < 0) return errno_status("open", path, errno);
+    struct stat st {};
+    if (::fstat(fd.get(), &st) != 0) return errno_status("stat", path, errno);
+    if (!S_ISREG(st.st_mode)) return Status::corruption(path + ": not a regular file");
     std::string out;
     char buf[1 << 16];
     for (;;) {

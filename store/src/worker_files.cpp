@@ -2,6 +2,7 @@
 #include "lfdem/store/worker_files.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
@@ -45,8 +46,28 @@ Status write_job_spec(Env& env, const std::string& job_dir, const std::string& s
   return env.write_file_atomic(join_path(job_dir, kSpecFileName), spec);
 }
 
+namespace {
+
+// Largest spec.json: a spec with an inline configuration (at most 64 MiB, the daemon's bound)
+// and room for the rest. Largest status.json: a few hundred bytes are written; 64 KiB is ample.
+constexpr std::uint64_t kMaxSpecFileBytes = 80ull << 20;
+constexpr std::uint64_t kMaxStatusFileBytes = 64ull << 10;
+
+// Reads a file of the job directory (written on a compute node, so not trusted) only if it is
+// a regular file of at most max_bytes.
+Result<std::string> read_bounded(Env& env, const std::string& path, std::uint64_t max_bytes) {
+  auto size = env.file_size(path);
+  if (!size.ok()) return size.status();
+  if (*size > max_bytes)
+    return Status::corruption(path + ": " + std::to_string(*size) + " bytes, more than the " +
+                              std::to_string(max_bytes) + " such a file may have");
+  return env.read_file(path);
+}
+
+}  // namespace
+
 Result<std::string> read_job_spec(Env& env, const std::string& job_dir) {
-  return env.read_file(join_path(job_dir, kSpecFileName));
+  return read_bounded(env, join_path(job_dir, kSpecFileName), kMaxSpecFileBytes);
 }
 
 Status write_worker_status(Env& env, const std::string& job_dir, WorkerStatus st) {
@@ -71,7 +92,7 @@ Status write_worker_status(Env& env, const std::string& job_dir, WorkerStatus st
 Result<WorkerStatus> read_worker_status(Env& env, const std::string& job_dir) {
   const std::string path = join_path(job_dir, kStatusFileName);
   if (!env.file_exists(path)) return Status::not_found(path + " does not exist");
-  auto text = env.read_file(path);
+  auto text = read_bounded(env, path, kMaxStatusFileBytes);
   if (!text.ok()) return text.status();
   return parse_worker_status(text.value(), path);
 }

@@ -3,7 +3,9 @@
 // in-place migration of a version-2 database. Also the worker's files (worker_files.hpp).
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "lfdem/store/job_store.hpp"
@@ -131,6 +133,39 @@ TEST(WorkerFiles, StatusRoundTripsAndAMalformedOneNamesTheField) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kCorruption);
   EXPECT_NE(r.status().message().find("strain"), std::string::npos) << r.status().to_string();
+}
+
+// status.json and spec.json are written on a compute node: a FIFO, a device or a huge file in
+// their place must give an error at once, not block the daemon's poll or fill its memory.
+TEST(WorkerFiles, StatusAndSpecAreReadOnlyAsBoundedRegularFiles) {
+  testing::TempDir dir;
+  auto env = make_posix_env();
+  const std::string status = join_path(dir.path(), kStatusFileName);
+  ASSERT_EQ(::mkfifo(status.c_str(), 0600), 0);
+  auto r = read_worker_status(*env, dir.path());  // would block in open() without O_NONBLOCK
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("not a regular file"), std::string::npos)
+      << r.status().to_string();
+  ASSERT_EQ(std::remove(status.c_str()), 0);
+  std::filesystem::create_symlink("/dev/zero", status);
+  r = read_worker_status(*env, dir.path());  // would read without end
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("not a regular file"), std::string::npos)
+      << r.status().to_string();
+  ASSERT_EQ(std::remove(status.c_str()), 0);
+  ASSERT_TRUE(env->write_file(status, "{\"state\":\"running\",\"reason\":\"" +
+                                          std::string(100000, 'x') + "\"}")
+                  .ok());
+  r = read_worker_status(*env, dir.path());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::kCorruption);
+  EXPECT_NE(r.status().message().find("more than the 65536"), std::string::npos)
+      << r.status().to_string();
+  const std::string spec = join_path(dir.path(), kSpecFileName);
+  ASSERT_EQ(::mkfifo(spec.c_str(), 0600), 0);
+  auto sp = read_job_spec(*env, dir.path());
+  ASSERT_FALSE(sp.ok());
+  EXPECT_NE(sp.status().message().find("not a regular file"), std::string::npos);
 }
 
 // Found by reading status.json's parsing for fuzz/worker_status (the target reports it as UB
