@@ -11,6 +11,7 @@
 
 #include "../shared_data.hpp"
 #include "lfdem/run_spec.hpp"
+#include "minimal_spec.hpp"
 
 namespace lfdem {
 namespace {
@@ -18,14 +19,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json minimal() {
-  return json::parse(R"({
-    "configuration": {"generate": {"particles": 30, "phi": 0.4, "size_ratio": 1.4,
-                                   "large_fraction": 0.5, "seed": 9}},
-    "control": {"stress": 2.0},
-    "strain": 0.5
-  })");
-}
+using spec_test::minimal;
 
 RunSpec parse_ok(const json& doc, const SpecParseOptions& opts = {}) {
   const SpecResult<RunSpec> r = parse_run_spec(doc, opts);

@@ -13,6 +13,7 @@
 
 #include "lfdem/bounded_file.hpp"
 #include "lfdem/run_spec.hpp"
+#include "minimal_spec.hpp"
 
 namespace lfdem {
 namespace {
@@ -20,14 +21,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json minimal() {
-  return json::parse(R"({
-    "configuration": {"generate": {"particles": 30, "phi": 0.4, "size_ratio": 1.4,
-                                   "large_fraction": 0.5, "seed": 9}},
-    "control": {"stress": 2.0},
-    "strain": 0.5
-  })");
-}
+using spec_test::minimal;
 
 std::string configuration_text() {
   GenerateParams g;
