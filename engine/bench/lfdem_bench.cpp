@@ -3,7 +3,7 @@
 // per-phase table (ms per step: pair search, assembly, factorisation, solves, stress, other)
 // and the solver's work per step.
 // Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X] [--direct]
-//                    [--skin G] [--refactor-iterations K]
+//                    [--skin G] [--refactor-iterations K] [--factor-speed-ratio R]
 // --direct factorises before every solve with no pattern skin (the reference code's schedule).
 #include <chrono>
 #include <ctime>
@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
                  "CG iterations beyond which the factor is refreshed")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--factor-speed-ratio", solver.factor_speed_ratio,
+                 "cost rule for refactoring: factorisation over CG flop rate (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--extrapolate", solver.extrapolate_guess,
                  "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
       ->capture_default_str();

@@ -96,6 +96,7 @@ Check validate_solver(const SolverParams& p) {
   if (p.max_cg_iterations < p.refactor_iterations)
     return error("solver.max_cg_iterations", "must be >= solver.refactor_iterations (got " +
                                                  std::to_string(p.max_cg_iterations) + ")");
+  if (Check e = require_non_negative("solver.factor_speed_ratio", p.factor_speed_ratio)) return e;
   return require_non_negative("solver.pattern_skin", p.pattern_skin);
 }
 

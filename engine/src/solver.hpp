@@ -3,16 +3,19 @@
 // solver owns its factor and workspaces, kept between calls; one instance per simulation, not
 // thread-safe.
 //
-// The CHOLMOD solver can lag its factorisation (SolverParams::lagged_factor): set_matrix()
-// keeps the factor of an earlier matrix with the same pattern, and solve() runs conjugate
+// The CHOLMOD solver can lag its factorisation (SolverParams::lagged_factor):
+// factor() keeps the factor of an earlier matrix with the same pattern, and solve() runs conjugate
 // gradients on the new matrix preconditioned by that factor until every column reaches
-// |b - A x| <= cg_tolerance |b| (true residual, checked after the recurrence converges). A solve
-// that needs more than refactor_iterations iterations makes the next set_matrix() refactor; one
-// that has not converged after max_cg_iterations refactors at once and solves directly. CG
-// starts from the extrapolation X_{k-1} + X_{k-2} - X_{k-3} of the last solutions of the same
-// width (SolverParams::extrapolate_guess); the starting point changes only the iteration count,
-// never the acceptance bound. The schedule depends only on the matrices, so a run and its restored continuation agree once
-// both start from reset().
+// |b - A x| <= cg_tolerance |b| (true residual, checked after the recurrence converges). The
+// next factor() refactors when the cost rule of SolverParams::factor_speed_ratio says the aging
+// factor now costs more per solve than a fresh one would (a factorisation's flops, from the
+// symbolic analysis, against those of the iterations it saves), or when a solve needed more than
+// refactor_iterations iterations; one that has not converged after max_cg_iterations refactors
+// at once and solves directly. CG starts from the extrapolation X_{k-1} + X_{k-2} - X_{k-3} of
+// the last solutions of the same width (SolverParams::extrapolate_guess); the starting point
+// changes only the iteration count,
+// never the acceptance bound. The schedule depends only on the matrices (no clock enters it),
+// so a run and its restored continuation agree once both start from reset().
 #pragma once
 
 #include <Eigen/Dense>

@@ -69,8 +69,10 @@ class CholmodSolver final : public SymmetricSolver {
     bool ok = true;
     if (!lagging_) {
       direct(B, X);
+      account(1, false, B.cols());
     } else if (int it = 0; pcg(B, X, &it)) {
       if (it > params_.refactor_iterations) stale_ = true;
+      account(it, true, B.cols());
     } else {
       const auto t1 = Clock::now();
       ok = refactor(error);
@@ -116,6 +118,9 @@ class CholmodSolver final : public SymmetricSolver {
     std::memcpy(A_->x, m_->values().data(), sizeof(double) * m_->values().size());
     lagging_ = false;
     stale_ = false;
+    age_.solves = 0;
+    age_.iterations = 0;
+    age_.last_cg = -1;
     ++counters_.factorisations;
     if (factorize()) return true;
     // Retry once with a simplicial factorisation, as the reference does.
@@ -205,6 +210,24 @@ class CholmodSolver final : public SymmetricSolver {
     return false;
   }
 
+  // The cost rule of SolverParams::factor_speed_ratio, after a solve that cost `iterations`
+  // (each over k columns; a direct solve after a factorisation counts as one). The decision is
+  // taken after CG solves only, on the mean of the last two of them, since predictor and
+  // corrector solves alternate between a poorer and a better starting point.
+  void account(int iterations, bool cg, Eigen::Index k) {
+    ++age_.solves;
+    age_.iterations += iterations;
+    if (!cg) return;
+    const double latest = age_.last_cg < 0 ? iterations : 0.5 * (iterations + age_.last_cg);
+    age_.last_cg = iterations;
+    if (params_.factor_speed_ratio <= 0 || age_.factor_flops <= 0) return;
+    const double iteration_flops =
+        static_cast<double>(k) * 4.0 * (age_.factor_entries + static_cast<double>(A_->nzmax));
+    const double factor_cost = age_.factor_flops / (params_.factor_speed_ratio * iteration_flops);
+    if (latest * static_cast<double>(age_.solves) >= factor_cost + static_cast<double>(age_.iterations))
+      stale_ = true;
+  }
+
   void remember(const Eigen::MatrixXd& X) {
     if (X.cols() < 1 || X.cols() > 4) return;
     History& h = history_[X.cols()];
@@ -235,6 +258,8 @@ class CholmodSolver final : public SymmetricSolver {
     if (L_) cholmod_free_factor(&L_, &common_);
     L_ = cholmod_analyze(A_, &common_);
     ++counters_.analyses;
+    age_.factor_flops = common_.fl;  // of the ordering cholmod_analyze chose
+    age_.factor_entries = common_.lnz;
     return L_ != nullptr;
   }
   bool factorize() {
@@ -258,6 +283,12 @@ class CholmodSolver final : public SymmetricSolver {
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
   bool lagging_ = false;  // L_ factors an earlier matrix than *m_
   bool stale_ = false;    // the next factor() refactors
+  // The current factor's cost (from the analysis) and the work of the solves since it was made.
+  struct Age {
+    double factor_flops = 0, factor_entries = 0;
+    long solves = 0, iterations = 0;
+    int last_cg = -1;  // iterations of the previous CG solve, -1 before the first
+  } age_;
   // CG workspaces, kept between solves.
   Eigen::MatrixXd R_, Z_, P_, Q_;
   // The last solutions of each width (1..4 columns; the step loop alternates predictor and

@@ -95,6 +95,7 @@ TEST(Solver, ExtrapolatedStartSavesIterationsOnASmoothSequence) {
     lfdem::SolverParams params;
     params.extrapolate_guess = e == 1;
     params.refactor_iterations = 1000;  // keep the first factor throughout
+    params.factor_speed_ratio = 0;      // (the cost rule too)
     auto chol = lfdem::detail::make_cholmod_solver(params);
     std::string err;
     for (size_t t = 0; t < seq.size(); ++t) {

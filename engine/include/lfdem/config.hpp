@@ -52,6 +52,14 @@ struct SolverParams {
   bool lagged_factor = true;
   double cg_tolerance = 1e-10;  // relative residual |b - A x| / |b| of every reused-factor solve
   int refactor_iterations = 12; // a solve needing more CG iterations refactors before the next
+  // Cost rule for refactoring (0 turns it off): a factorisation is worth about
+  // flops(factorisation) / (factor_speed_ratio * flops(one CG iteration)) iterations, since the
+  // dense kernels of the factorisation run that many times faster per flop than the memory-bound
+  // triangular solves. The next factor() refactors once the latest solves need at least as many
+  // iterations as the mean cost per solve since the last factorisation, itself included (the
+  // interval that minimises the mean when iterations grow as the factor ages). 2.3 was measured
+  // with OpenBLAS on the 2-core AMD EPYC test machines at N = 1000 (engine/README.md).
+  double factor_speed_ratio = 2.3;
   int max_cg_iterations = 30;   // past this the solve refactors at once and solves directly
   // Reduced gap beyond model.lub_max_gap whose pairs stay in the matrix pattern (as explicit
   // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
