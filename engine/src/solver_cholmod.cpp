@@ -38,6 +38,14 @@ class CholmodSolver final : public SymmetricSolver {
   explicit CholmodSolver(const SolverParams& params) : params_(params) {
     cholmod_start(&common_);
     common_.print = 0;  // the engine never prints; failures come back as errors
+    // METIS nested dissection alone. CHOLMOD's default tries AMD first and METIS only when AMD's
+    // factor is dense enough, then keeps the sparser: for these matrices METIS wins at every N
+    // measured (N = 500: 12 % fewer factor entries and a third fewer flops than the AMD factor
+    // the default keeps there; N = 1000, 2000: the default ends at METIS after paying for AMD
+    // too, twice the analysis time). engine/README.md has the figures.
+    common_.nmethods = 1;
+    common_.method[0].ordering = CHOLMOD_METIS;
+    common_.postorder = 1;
   }
   ~CholmodSolver() override {
     release();
