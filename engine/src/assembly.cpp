@@ -1,0 +1,151 @@
+// Resistance assembly with the pattern upkeep, and the right-hand sides (spec §3, §4.6, §6).
+#include "assembly.hpp"
+
+#include <cmath>
+
+#include "phase_clock.hpp"
+
+namespace lfdem::detail {
+
+Vec3 dashpot_uinf_force(const PairBlocks& b, const Pair& p, const Vec3& xi, const Vec3& xj,
+                        double Lz) {
+  Vec6 ui, uj;
+  ui << xi.z(), 0, 0, 0, 0.5, 0;
+  uj << xj.z() + p.m * Lz, 0, 0, 0, 0.5, 0;
+  return -(b.ii.topRows<3>() * ui + b.ij.topRows<3>() * uj);
+}
+
+Assembly::Assembly(const RunConfig& cfg)
+    : model_(cfg.model), pattern_skin_(cfg.solver.pattern_skin), Ehat_(unit_shear_rate_tensor()) {
+  const ModelParams& m = model_;
+  beta_n_ = m.contact_relaxation_time > 0 ? 4 * m.kn * m.contact_relaxation_time : 1 / m.lub_regularization;
+  const bool tangential = m.lubrication == LubricationModel::Tangential;
+  beta_t_ = (tangential || m.friction > 0) ? std::log(1 / m.lub_regularization) : 0.0;
+}
+
+void Assembly::rebuild_pattern(const Particles& particles, const std::vector<Pair>& pairs) {
+  std::vector<std::pair<int, int>> resisting;
+  for (const int k : res_pair_) resisting.emplace_back(pairs[k].i, pairs[k].j);
+  pattern_.clear();
+  if (pattern_skin_ > 0) {
+    // Union of the resisting pairs and the pairs within the skin, both sorted.
+    const auto near = find_pairs(particles.x, particles.a, particles.box, model_.lub_max_gap + pattern_skin_);
+    size_t q = 0;
+    for (const auto& f : near) {
+      const std::pair<int, int> ij(f.i, f.j);
+      for (; q < resisting.size() && resisting[q] < ij; ++q) pattern_.push_back(resisting[q]);
+      if (q < resisting.size() && resisting[q] == ij) ++q;
+      pattern_.push_back(ij);
+    }
+    for (; q < resisting.size(); ++q) pattern_.push_back(resisting[q]);
+  } else {
+    pattern_ = std::move(resisting);
+  }
+  R_.set_pattern(particles.n, pattern_);
+  pattern_valid_ = true;
+}
+
+bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pairs) {
+  const auto t0 = PhaseClock::now();
+  const bool lub_on = model_.lubrication != LubricationModel::None;
+  const bool tangential = model_.lubrication == LubricationModel::Tangential;
+  res_pair_.clear();
+  res_block_.clear();
+  // Find each resisting pair's block in the pattern (both lists sorted by (i, j)).
+  bool covered = pattern_valid_;
+  size_t q = 0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const Pair& p = pairs[k];
+    if (!p.resisting(lub_on)) continue;
+    res_pair_.push_back(static_cast<int>(k));
+    if (!covered) continue;
+    const std::pair<int, int> ij(p.i, p.j);
+    while (q < pattern_.size() && pattern_[q] < ij) ++q;
+    if (q < pattern_.size() && pattern_[q] == ij) res_block_.push_back(static_cast<int>(q++));
+    else covered = false;
+  }
+  // Without a skin the pattern is exactly the resisting set, as the reference keeps it.
+  if (covered && pattern_skin_ <= 0 && res_pair_.size() != pattern_.size()) covered = false;
+  if (!covered) {
+    rebuild_pattern(particles, pairs);
+    res_block_.clear();
+    q = 0;
+    for (const int k : res_pair_) {
+      const std::pair<int, int> ij(pairs[k].i, pairs[k].j);
+      while (pattern_[q] < ij) ++q;
+      res_block_.push_back(static_cast<int>(q++));
+    }
+  }
+  R_.set_zero();
+  const std::vector<double>& a = particles.a;
+  const double sd = model_.drag;
+  for (int i = 0; i < particles.n; ++i) {
+    for (int c = 0; c < 3; ++c) R_.add_diagonal_entry(6 * i + c, sd * a[i]);
+    for (int c = 3; c < 6; ++c) R_.add_diagonal_entry(6 * i + c, sd * (4.0 / 3.0) * a[i] * a[i] * a[i]);
+  }
+  res_coeff_.resize(res_pair_.size());
+  res_blocks_.resize(res_pair_.size());
+  for (size_t s = 0; s < res_pair_.size(); ++s) {
+    const Pair& p = pairs[res_pair_[s]];
+    const double ai = a[p.i], aj = a[p.j];
+    if (p.contact != kNoContact)
+      res_coeff_[s] = dashpot_resistance(ai, aj, beta_n_, beta_t_);
+    else
+      res_coeff_[s] = lubrication_resistance(
+          ai, aj, lubrication_gap_factors(p.xi, model_.lub_regularization), tangential);
+    res_blocks_[s] = resistance_blocks(res_coeff_[s], p.n);
+    R_.add_diagonal(p.i, res_blocks_[s].ii);
+    R_.add_diagonal(p.j, res_blocks_[s].jj);
+    R_.add_pair_block(res_block_[s], res_blocks_[s].ij);
+  }
+  seconds_ += seconds_since(t0);
+  return !covered;
+}
+
+void Assembly::build_rhs(const Particles& particles, const std::vector<Pair>& pairs,
+                         Eigen::MatrixXd& B) {
+  const auto t0 = PhaseClock::now();
+  B.setZero(6 * particles.n, 4);
+  const std::vector<double>& a = particles.a;
+  const ModelParams& m = model_;
+  const bool repulsion_on = m.debye_length > 0 && m.repulsion_amplitude > 0;
+  for (const Pair& p : pairs) {
+    const double ai = a[p.i], aj = a[p.j];
+    if (p.contact != kNoContact) {
+      const double abar = 0.5 * (ai + aj);
+      const Vec3 fn = normal_spring_on_i(m.kn, abar, p.xi, p.n);
+      const Vec3 ft = m.kt * abar * p.stretch;
+      B.block<3, 1>(6 * p.i, 0) += fn + ft;
+      B.block<3, 1>(6 * p.j, 0) -= fn + ft;
+      const Vec3 nft = p.n.cross(ft);
+      B.block<3, 1>(6 * p.i + 3, 0) += ai * nft;
+      B.block<3, 1>(6 * p.j + 3, 0) += aj * nft;
+    }
+    if (repulsion_on) {
+      const Vec3 f = repulsion_on_i(m.repulsion_amplitude, m.debye_length, ai, aj, p.r - ai - aj, p.n);
+      B.block<3, 1>(6 * p.i, 1) += f;
+      B.block<3, 1>(6 * p.j, 1) -= f;
+    }
+  }
+  for (size_t s = 0; s < res_pair_.size(); ++s) {
+    const Pair& p = pairs[res_pair_[s]];
+    if (p.contact == kNoContact) {
+      Vec6 fi, fj;
+      rfe_forces(res_coeff_[s], p.n, Ehat_, fi, fj);
+      B.block<6, 1>(6 * p.i, 2) += fi;
+      B.block<6, 1>(6 * p.j, 2) += fj;
+    } else {
+      const Vec3 f = dashpot_uinf_force(res_blocks_[s], p, particles.x[p.i], particles.x[p.j], particles.box.Lz);
+      B.block<3, 1>(6 * p.i, 3) += f;
+      B.block<3, 1>(6 * p.j, 3) -= f;
+      if (beta_t_ > 0) {
+        const Vec3 nf = p.n.cross(f);
+        B.block<3, 1>(6 * p.i + 3, 3) += a[p.i] * nf;
+        B.block<3, 1>(6 * p.j + 3, 3) += a[p.j] * nf;
+      }
+    }
+  }
+  seconds_ += seconds_since(t0);
+}
+
+}  // namespace lfdem::detail

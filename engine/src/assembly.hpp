@@ -1,0 +1,70 @@
+// Assembly of the force balance at one configuration (spec §3, §4.6, §6): the resistance matrix
+// R_FU (Stokes drag on the diagonal plus one lubrication or dashpot block set per resisting
+// pair) and the four right-hand sides (spring, repulsion, E-infinity flow at unit rate, dashpot
+// U-infinity at unit rate). Reads the particles and pairs, never writes them.
+//
+// Owns the matrix, its block pattern (the resisting pairs plus those within
+// solver.pattern_skin beyond the pair range, rebuilt only when a resisting pair falls outside
+// it), and the resisting slots of the latest assembly (pair index, pattern block, resistance
+// coefficients and 6x6 blocks), which the stress sums read. Not thread-safe; one per simulation.
+// Internal units: 6 pi eta0 = 1, lengths a_s, forces F_R*, velocities a_s/t0.
+#pragma once
+
+#include <Eigen/Dense>
+#include <utility>
+#include <vector>
+
+#include "lfdem/config.hpp"
+#include "pair_laws.hpp"
+#include "sim_state.hpp"
+#include "sym_matrix.hpp"
+
+namespace lfdem::detail {
+
+// Force on i of -R_dash . U_inf at unit rate (spec §4.6): the i force row applied to the affine
+// velocities of the pair, with the Lees-Edwards offset for j.
+Vec3 dashpot_uinf_force(const PairBlocks& b, const Pair& p, const Vec3& xi, const Vec3& xj,
+                        double Lz);
+
+class Assembly {
+ public:
+  explicit Assembly(const RunConfig& cfg);
+
+  // Assembles R_FU at the state. Returns true when the pattern changed (the solver must then
+  // redo its symbolic analysis).
+  bool assemble(const Particles& particles, const std::vector<Pair>& pairs);
+  // The right-hand sides at the state of the latest assemble(), one column per source:
+  // spring, repulsion, E-flow (unit rate), dashpot U-inf (unit rate). B is resized to 6N x 4
+  // (kept storage when it already has that size).
+  void build_rhs(const Particles& particles, const std::vector<Pair>& pairs,
+                 Eigen::MatrixXd& B);
+  // The next assemble() rebuilds the pattern (start of an output interval).
+  void invalidate_pattern() { pattern_valid_ = false; }
+
+  const SymBlockMatrix& matrix() const { return R_; }
+  // The resisting slots of the latest assemble(): pair index into the pair list, and that
+  // pair's resistance coefficients and blocks (dashpot for a contact, else lubrication).
+  const std::vector<int>& resisting_pairs() const { return res_pair_; }
+  const std::vector<PairResistance>& coefficients() const { return res_coeff_; }
+  const std::vector<PairBlocks>& blocks() const { return res_blocks_; }
+  // Wall time in assemble() and build_rhs() so far.
+  double seconds() const { return seconds_; }
+
+ private:
+  void rebuild_pattern(const Particles& particles, const std::vector<Pair>& pairs);
+
+  ModelParams model_;
+  double pattern_skin_ = 0;
+  double beta_n_ = 0, beta_t_ = 0;  // dashpot coefficients (spec §4.6)
+  Mat3 Ehat_;
+  SymBlockMatrix R_;
+  std::vector<std::pair<int, int>> pattern_;   // pairs with a block in R_
+  bool pattern_valid_ = false;
+  std::vector<int> res_pair_;                  // pair index of each resistance slot
+  std::vector<int> res_block_;                 // pattern_ index of each resistance slot
+  std::vector<PairResistance> res_coeff_;      // per resistance slot
+  std::vector<PairBlocks> res_blocks_;         // per resistance slot
+  double seconds_ = 0;
+};
+
+}  // namespace lfdem::detail

@@ -1,0 +1,64 @@
+// The force balance under stress or rate control (spec §6.2).
+#include "force_balance.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "phase_clock.hpp"
+#include "stress.hpp"
+
+namespace lfdem::detail {
+
+namespace {
+constexpr double kSixPi = 6 * M_PI;
+constexpr double kEta0 = 1 / kSixPi;  // solvent viscosity in internal units
+}  // namespace
+
+ForceBalance::ForceBalance(const RunConfig& cfg, std::unique_ptr<SymmetricSolver> solver)
+    : cfg_(cfg), assembly_(cfg), solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver)) {
+  if (cfg_.control.mode == ControlMode::Stress) sigma_ = cfg_.control.value / kSixPi;
+}
+
+void ForceBalance::reset() {
+  assembly_.invalidate_pattern();
+  solver_->reset();
+}
+
+Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
+  const Particles& particles = state.particles;
+  const bool changed = assembly_.assemble(particles, state.pairs);
+  std::string err;
+  if (!solver_->factor(assembly_.matrix(), changed, &err)) return Status::Error(err);
+  assembly_.build_rhs(particles, state.pairs, B_);
+  if (split) {
+    if (!solver_->solve(B_, sol.by_source, &err)) return Status::Error(err);
+    U0_ = sol.by_source.col(0) + sol.by_source.col(1);
+    U1_ = sol.by_source.col(2) + sol.by_source.col(3);
+  } else {
+    B2_.resize(6 * particles.n, 2);
+    B2_.col(0) = B_.col(0) + B_.col(1);
+    B2_.col(1) = B_.col(2) + B_.col(3);
+    if (!solver_->solve(B2_, X2_, &err)) return Status::Error(err);
+    U0_ = X2_.col(0);
+    U1_ = X2_.col(1);
+  }
+  const auto t0 = PhaseClock::now();
+  if (cfg_.control.mode == ControlMode::Stress) {
+    const StressBySource stress(cfg_.model, particles, state.pairs, assembly_);
+    const double V = particles.box.volume();
+    const Mat3 S0 = (stress.gu(U0_) + stress.dashpot(U0_, 0) + stress.springs() + stress.repulsion()) / V;
+    const Mat3 S1 = (stress.gu(U1_) + stress.dashpot(U1_, 1) + stress.me()) / V + 2 * kEta0 * unit_shear_rate_tensor();
+    const double s0 = 0.5 * (S0(0, 2) + S0(2, 0)), s1 = 0.5 * (S1(0, 2) + S1(2, 0));
+    sol.rate = s1 != 0 ? (sigma_ - s0) / s1 : 1.0;
+  } else {
+    sol.rate = cfg_.control.value;
+  }
+  sol.U = U0_ + sol.rate * U1_;
+  stress_seconds_ += seconds_since(t0);
+  if (!sol.U.allFinite() || !std::isfinite(sol.rate))
+    return Status::Error("non-finite velocities from the force balance at strain " +
+                         std::to_string(state.strain));
+  return Status::Ok();
+}
+
+}  // namespace lfdem::detail

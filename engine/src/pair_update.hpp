@@ -1,0 +1,33 @@
+// The pair list's upkeep (spec §2, §4, §7.2): the search that merges newly found pairs into the
+// list after each step, each pair's geometry, and the per-sub-step update of slip, tangential
+// stretch, contact on/off and Coulomb sliding. These read the particles and write only the
+// pairs handed to them; the integrator is their one caller in the step loop.
+//
+// Pure functions, thread-safe on distinct lists. Units: lengths a_s, velocities a_s/t0,
+// rates 1/t0, time t0.
+#pragma once
+
+#include <vector>
+
+#include "lfdem/config.hpp"
+#include "sim_state.hpp"
+
+namespace lfdem::detail {
+
+// Minimum-image vector, pair flag, distance, normal and reduced gap of p at the particles.
+void refresh_pair_geometry(const Particles& particles, Pair& p);
+
+// Replaces `pairs` by all pairs within their cutoff at the particles' positions, sorted by
+// (i, j): a pair already listed keeps its entry (contact state, stretch); a new one gets its
+// geometry, and a contact with Coulomb's limit applied if it overlaps.
+void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs);
+
+// Updates every pair after a move of duration dt with the total velocities vel/omega and shear
+// rate `rate` of that move: the stretch of each contact from its value at the start of the step,
+// the geometry, contact on/off and Coulomb's limit. Pairs beyond their cutoff leave the list.
+// Returns the largest slip speed of the contacts that remain.
+double update_pairs(const Particles& particles, const ModelParams& model,
+                    const std::vector<Vec3>& vel, const std::vector<Vec3>& omega, double rate,
+                    double dt, std::vector<Pair>& pairs);
+
+}  // namespace lfdem::detail

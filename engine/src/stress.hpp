@@ -1,0 +1,45 @@
+// The particle stress of spec §8 split by source: GU stresslets of lubricated pairs for a
+// velocity field, the dashpot, spring and repulsion dipoles, and the M:E stresslets. An observer
+// of the state and of the latest assembly's resisting slots: it reads them and writes nothing.
+// The force balance uses it for stress control's rate, the sample fill for the output row.
+//
+// A view: it holds references to the state and the assembly, which must outlive it and stay
+// unchanged while it is used; cheap to build, not thread-safe beyond what its referents allow.
+// Results are in internal units (6 pi eta0 = 1, forces F_R*, lengths a_s), summed over pairs
+// and not yet divided by the volume.
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "assembly.hpp"
+#include "lfdem/config.hpp"
+#include "sim_state.hpp"
+
+namespace lfdem::detail {
+
+class StressBySource {
+ public:
+  StressBySource(const ModelParams& model, const Particles& particles,
+                 const std::vector<Pair>& pairs, const Assembly& assembly)
+      : model_(model), particles_(particles), pairs_(pairs), assembly_(assembly) {}
+
+  // -G.U' - H.Omega' of the lubricated (non-contact) resisting pairs for velocities U (6N).
+  Mat3 gu(const Eigen::VectorXd& U) const;
+  // Dashpot dipoles of the contacts for velocities U; rate multiplies the affine (U-inf) term.
+  Mat3 dashpot(const Eigen::VectorXd& U, double rate) const;
+  // Normal and tangential spring dipoles of the contacts.
+  Mat3 springs() const;
+  // Repulsion dipoles of every listed pair (zero when repulsion is off).
+  Mat3 repulsion() const;
+  // M:E stresslets of the lubricated resisting pairs at unit rate.
+  Mat3 me() const;
+
+ private:
+  const ModelParams& model_;
+  const Particles& particles_;
+  const std::vector<Pair>& pairs_;
+  const Assembly& assembly_;
+};
+
+}  // namespace lfdem::detail
