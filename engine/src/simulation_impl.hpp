@@ -7,9 +7,6 @@
 // lengths a_s, forces F_R*, time t0); the Sample and EngineState carry their own.
 #pragma once
 
-#include <memory>
-#include <vector>
-
 #include "force_balance.hpp"
 #include "integrator.hpp"
 #include "lfdem/config.hpp"
@@ -36,19 +33,7 @@ class SimulationImpl {
   Simulation::LiveProgress live_progress() const { return integrator_.live(); }
   EngineProfile profile() const;
 
-  // Test hooks, kept until the tests construct the parts themselves.
-  const detail::SymBlockMatrix& assemble_for_test() {
-    test_assembly_ = std::make_unique<detail::Assembly>(cfg_);
-    test_assembly_->assemble(state_.particles, state_.pairs);
-    return test_assembly_->matrix();
-  }
-  void use_dense_solver() { balance_ = detail::ForceBalance(cfg_, detail::make_dense_solver()); }
-  int solver_analyses() const { return balance_.solver().analyses(); }
-  const detail::SolverCounters& solver_counters() const { return balance_.solver().counters(); }
-  const std::vector<detail::Pair>& pairs() const { return state_.pairs; }
-
  private:
-  std::unique_ptr<detail::Assembly> test_assembly_;
   RunConfig cfg_;
   detail::SimState state_;
   detail::ForceBalance balance_;

@@ -5,8 +5,10 @@
 
 #include <cmath>
 
+#include "assembled.hpp"
 #include "lfdem/configuration.hpp"
-#include "simulation_impl.hpp"
+#include "lfdem/simulation.hpp"
+#include "solver.hpp"
 
 namespace {
 
@@ -48,8 +50,8 @@ SymBlockMatrix perturbed(const SymBlockMatrix& m, double s) {
 }
 
 TEST(Solver, MultiplyMatchesTheDenseProduct) {
-  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
-  const SymBlockMatrix& m = sim.assemble_for_test();
+  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m = sys.matrix();
   for (int k = 1; k <= 5; ++k) {
     const Eigen::MatrixXd x = Eigen::MatrixXd::Random(m.dimension(), k);
     Eigen::MatrixXd y(m.dimension(), k);
@@ -60,8 +62,8 @@ TEST(Solver, MultiplyMatchesTheDenseProduct) {
 }
 
 TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
-  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
-  const SymBlockMatrix& m0 = sim.assemble_for_test();
+  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m0 = sys.matrix();
   const SymBlockMatrix m1 = perturbed(m0, 0.05);
   auto chol = lfdem::detail::make_cholmod_solver();
   std::string err;
@@ -85,8 +87,8 @@ TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
 // extrapolation of the last three solutions takes fewer iterations than starting from the last
 // one, and every solve still meets the residual bound.
 TEST(Solver, ExtrapolatedStartSavesIterationsOnASmoothSequence) {
-  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
-  const SymBlockMatrix& m0 = sim.assemble_for_test();
+  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m0 = sys.matrix();
   std::vector<SymBlockMatrix> seq;
   for (int t = 0; t < 8; ++t) seq.push_back(perturbed(m0, 0.01 * t));
   const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m0.dimension(), 2);
@@ -110,8 +112,8 @@ TEST(Solver, ExtrapolatedStartSavesIterationsOnASmoothSequence) {
 }
 
 TEST(Solver, TooManyIterationsRefactorAtOnceAndExactlyWhenBound) {
-  lfdem::SimulationImpl sim(stress_run(1), configuration(60, 0.55, 3));
-  const SymBlockMatrix& m0 = sim.assemble_for_test();
+  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const SymBlockMatrix& m0 = sys.matrix();
   const SymBlockMatrix m1 = perturbed(m0, 0.5);
   lfdem::SolverParams p;
   p.refactor_iterations = 1;
@@ -156,9 +158,9 @@ TEST(Solver, PatternSkinAddsExplicitZerosOnly) {
   lfdem::RunConfig with = stress_run(1), without = stress_run(1);
   without.solver.pattern_skin = 0;
   with.solver.pattern_skin = 0.3;
-  lfdem::SimulationImpl a(without, conf), b(with, conf);
-  const SymBlockMatrix& ma = a.assemble_for_test();
-  const SymBlockMatrix& mb = b.assemble_for_test();
+  const lfdem::test::Assembled a(without, conf), b(with, conf);
+  const SymBlockMatrix& ma = a.matrix();
+  const SymBlockMatrix& mb = b.matrix();
   EXPECT_GT(mb.row_indices().size(), ma.row_indices().size());
   EXPECT_EQ((ma.to_dense() - mb.to_dense()).norm(), 0.0);
 }
@@ -173,11 +175,11 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
     lfdem::RunConfig cfg = stress_run(1);
     cfg.solver.pattern_skin = k == 0 ? 0.0 : 0.3;
     cfg.target_strain = cfg.output.every_strain = 0.05;
-    lfdem::SimulationImpl sim(cfg, conf);
+    lfdem::Simulation sim(cfg, conf);
     lfdem::Sample s;
     ASSERT_TRUE(sim.advance(s).ok);
     ASSERT_GT(s.steps, 10);
-    analyses[k] = sim.solver_analyses();
+    analyses[k] = static_cast<int>(sim.profile().analyses);
     eta[k] = s.eta_r;
   }
   EXPECT_GT(analyses[0], 3);

@@ -3,10 +3,16 @@
 
 #include <cmath>
 
+#include "assembled.hpp"
+#include "force_balance.hpp"
+#include "integrator.hpp"
 #include "lfdem/configuration.hpp"
+#include "lfdem/simulation.hpp"
 #include "lubrication.hpp"
 #include "pair_laws.hpp"
-#include "simulation_impl.hpp"
+#include "sample_fill.hpp"
+#include "sim_state.hpp"
+#include "solver.hpp"
 #include "sym_matrix.hpp"
 
 namespace {
@@ -38,10 +44,11 @@ lfdem::RunConfig stress_run(double stress) {
 // transposed (i, j) block and the swapped diagonal blocks.
 TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
   const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 7);
-  lfdem::SimulationImpl sim(stress_run(1), conf);
-  ASSERT_GT(sim.pairs().size(), 40u);
+  const lfdem::test::Assembled sys(stress_run(1), conf);
+  const std::vector<lfdem::detail::Pair>& pairs = sys.state.pairs;
+  ASSERT_GT(pairs.size(), 40u);
   int checked = 0;
-  for (const lfdem::detail::Pair& p : sim.pairs()) {
+  for (const lfdem::detail::Pair& p : pairs) {
     if (!(p.xi > 0)) continue;
     const double ai = conf.radii[p.i], aj = conf.radii[p.j];
     const lfdem::detail::GapFactors g = lfdem::detail::lubrication_gap_factors(p.xi, 1e-3);
@@ -57,7 +64,7 @@ TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
     ++checked;
   }
   EXPECT_GT(checked, 20);
-  const lfdem::detail::SymBlockMatrix& M = sim.assemble_for_test();
+  const lfdem::detail::SymBlockMatrix& M = sys.matrix();
   const Eigen::MatrixXd R = M.to_dense();
   // The product the solver uses reads the stored triangle on its own path.
   const Eigen::VectorXd x = Eigen::VectorXd::Random(M.dimension());
@@ -69,8 +76,8 @@ TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
 }
 
 TEST(System, CholmodSolveMatchesDenseSolve) {
-  lfdem::SimulationImpl sim(stress_run(1), dense_configuration(60, 0.55, 1.4, 3));
-  const lfdem::detail::SymBlockMatrix& R = sim.assemble_for_test();
+  const lfdem::test::Assembled sys(stress_run(1), dense_configuration(60, 0.55, 1.4, 3));
+  const lfdem::detail::SymBlockMatrix& R = sys.matrix();
   auto chol = lfdem::detail::make_cholmod_solver();
   auto dense = lfdem::detail::make_dense_solver();
   std::string err;
@@ -86,12 +93,41 @@ TEST(System, CholmodSolveMatchesDenseSolve) {
   EXPECT_EQ(chol->analyses(), 1);
 }
 
+// One run wired from the parts with a given solver: the integrator steps the state to each
+// output strain, the force balance solves there split by source, and the sample is filled.
+class PartsRun {
+ public:
+  PartsRun(const lfdem::RunConfig& cfg, const lfdem::Configuration& conf,
+           std::unique_ptr<lfdem::detail::SymmetricSolver> solver)
+      : cfg_(cfg),
+        state_(lfdem::detail::state_from_configuration(cfg, conf)),
+        balance_(cfg, std::move(solver)),
+        integrator_(cfg, state_) {}
+  bool finished() const { return state_.strain >= cfg_.target_strain - 1e-12; }
+  lfdem::Status advance(lfdem::Sample& out) {
+    if (lfdem::Status s = integrator_.advance_to_output(state_, balance_, cfg_.target_strain); !s.ok)
+      return s;
+    lfdem::detail::Solution sol;
+    if (lfdem::Status s = balance_.solve(state_, true, sol); !s.ok) return s;
+    lfdem::detail::fill_sample(cfg_.model, state_, balance_.assembly(), sol,
+                               integrator_.mean_dt(state_), out);
+    integrator_.clear_mean_dt();
+    return lfdem::Status::Ok();
+  }
+
+ private:
+  lfdem::RunConfig cfg_;
+  lfdem::detail::SimState state_;
+  lfdem::detail::ForceBalance balance_;
+  lfdem::detail::Integrator integrator_;
+};
+
 TEST(System, CholmodAndDenseRunsGiveTheSameTimeSeries) {
   const lfdem::Configuration conf = dense_configuration(30, 0.5, 1.4, 11);
   lfdem::RunConfig cfg = stress_run(2);
   cfg.target_strain = 0.02;
-  lfdem::SimulationImpl a(cfg, conf), b(cfg, conf);
-  b.use_dense_solver();
+  PartsRun a(cfg, conf, lfdem::detail::make_cholmod_solver(cfg.solver));
+  PartsRun b(cfg, conf, lfdem::detail::make_dense_solver());
   lfdem::Sample sa, sb;
   while (!a.finished()) {
     ASSERT_TRUE(a.advance(sa).ok);
@@ -105,12 +141,12 @@ TEST(System, SymbolicAnalysisIsReusedWhileThePatternHolds) {
   lfdem::RunConfig cfg = stress_run(1);
   cfg.target_strain = 0.01;
   cfg.output.every_strain = 0.01;
-  lfdem::SimulationImpl sim(cfg, dense_configuration(60, 0.5, 1.4, 5));
+  lfdem::Simulation sim(cfg, dense_configuration(60, 0.5, 1.4, 5));
   lfdem::Sample s;
   ASSERT_TRUE(sim.advance(s).ok);
   ASSERT_GT(s.steps, 5);
   // Two solves per step plus the sample; far fewer analyses than factorisations.
-  EXPECT_LT(sim.solver_analyses(), s.steps);
+  EXPECT_LT(sim.profile().analyses, s.steps);
 }
 
 TEST(System, EmptyBoxHasSolventViscosity) {
@@ -121,7 +157,7 @@ TEST(System, EmptyBoxHasSolventViscosity) {
   for (auto mode : {lfdem::ControlMode::Stress, lfdem::ControlMode::Rate}) {
     lfdem::RunConfig cfg = stress_run(3);
     cfg.control.mode = mode;
-    lfdem::SimulationImpl sim(cfg, c);
+    lfdem::Simulation sim(cfg, c);
     lfdem::Sample s;
     ASSERT_TRUE(sim.sample_now(s).ok);
     EXPECT_NEAR(s.eta_r, 1.0, 1e-12);
@@ -132,7 +168,7 @@ TEST(System, EmptyBoxHasSolventViscosity) {
 }
 
 TEST(System, StressControlImposesTheStress) {
-  lfdem::SimulationImpl sim(stress_run(4), dense_configuration(60, 0.55, 1.4, 2));
+  lfdem::Simulation sim(stress_run(4), dense_configuration(60, 0.55, 1.4, 2));
   lfdem::Sample s;
   ASSERT_TRUE(sim.sample_now(s).ok);
   EXPECT_NEAR(s.shear_stress, 4.0, 1e-9);
@@ -147,7 +183,7 @@ TEST(System, EtaPartsComeFromTheirSources) {
   const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 2);
   lfdem::Sample s;
   {
-    lfdem::SimulationImpl sim(stress_run(4), conf);
+    lfdem::Simulation sim(stress_run(4), conf);
     ASSERT_TRUE(sim.sample_now(s).ok);
   }
   ASSERT_EQ(s.contacts_per_particle, 0.0);
@@ -158,7 +194,7 @@ TEST(System, EtaPartsComeFromTheirSources) {
   lfdem::RunConfig cfg = stress_run(4);
   cfg.control.mode = lfdem::ControlMode::Rate;
   cfg.model.repulsion_amplitude = 0;
-  lfdem::SimulationImpl sim(cfg, conf);
+  lfdem::Simulation sim(cfg, conf);
   ASSERT_TRUE(sim.sample_now(s).ok);
   EXPECT_EQ(s.eta_repulsion, 0.0);
   EXPECT_EQ(s.eta_contact, 0.0);
@@ -175,7 +211,7 @@ TEST(System, RateControlIsLinearInTheRateWithoutStaticForces) {
     lfdem::RunConfig cfg = stress_run(1);
     cfg.control = {lfdem::ControlMode::Rate, rate};
     cfg.model.debye_length = 0;
-    lfdem::SimulationImpl sim(cfg, conf);
+    lfdem::Simulation sim(cfg, conf);
     lfdem::Sample s;
     ASSERT_TRUE(sim.sample_now(s).ok);
     EXPECT_NEAR(s.shear_rate, rate, 1e-15);
