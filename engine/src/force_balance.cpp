@@ -15,8 +15,11 @@ constexpr double kEta0 = 1 / kSixPi;  // solvent viscosity in internal units
 }  // namespace
 
 ForceBalance::ForceBalance(const RunConfig& cfg, std::unique_ptr<SymmetricSolver> solver)
-    : cfg_(cfg), assembly_(cfg), solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver)) {
-  if (cfg_.control.mode == ControlMode::Stress) sigma_ = cfg_.control.value / kSixPi;
+    : model_(cfg.model),
+      control_(cfg.control),
+      assembly_(cfg),
+      solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver)) {
+  if (control_.mode == ControlMode::Stress) sigma_ = control_.value / kSixPi;
 }
 
 void ForceBalance::reset() {
@@ -43,15 +46,15 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
     U1_ = X2_.col(1);
   }
   const auto t0 = PhaseClock::now();
-  if (cfg_.control.mode == ControlMode::Stress) {
-    const StressBySource stress(cfg_.model, particles, state.pairs, assembly_);
+  if (control_.mode == ControlMode::Stress) {
+    const StressBySource stress(model_, particles, state.pairs, assembly_);
     const double V = particles.box.volume();
     const Mat3 S0 = (stress.gu(U0_) + stress.dashpot(U0_, 0) + stress.springs() + stress.repulsion()) / V;
     const Mat3 S1 = (stress.gu(U1_) + stress.dashpot(U1_, 1) + stress.me()) / V + 2 * kEta0 * unit_shear_rate_tensor();
     const double s0 = 0.5 * (S0(0, 2) + S0(2, 0)), s1 = 0.5 * (S1(0, 2) + S1(2, 0));
     sol.rate = s1 != 0 ? (sigma_ - s0) / s1 : 1.0;
   } else {
-    sol.rate = cfg_.control.value;
+    sol.rate = control_.value;
   }
   sol.U = U0_ + sol.rate * U1_;
   stress_seconds_ += seconds_since(t0);

@@ -48,7 +48,8 @@ class ForceBalance {
   double stress_seconds() const { return stress_seconds_; }
 
  private:
-  RunConfig cfg_;
+  ModelParams model_;
+  ControlParams control_;
   double sigma_ = 0;  // imposed shear stress, internal units
   Assembly assembly_;
   std::unique_ptr<SymmetricSolver> solver_;
