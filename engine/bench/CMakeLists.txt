@@ -7,3 +7,6 @@ endforeach()
 # The flow curve's means and errors come from the project's one steady-state estimator.
 target_link_libraries(lfdem_flow_curve PRIVATE lfdem_analysis)
 target_link_libraries(lfdem_steady PRIVATE lfdem_analysis)
+# The orderings benchmark analyses the engine's own assembled matrix with CHOLMOD directly.
+target_include_directories(lfdem_orderings PRIVATE ${LFDEM_SOURCE_DIR}/engine/src)
+target_link_libraries(lfdem_orderings PRIVATE lfdem_cholmod)
