@@ -5,6 +5,10 @@ target_include_directories(lfdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_engine PUBLIC Eigen3::Eigen PRIVATE lfdem_cholmod)
 target_compile_options(lfdem_engine PRIVATE -Wall -Wextra)
+# The single-precision factor's kernels vectorise their reductions with `omp simd` (no OpenMP
+# runtime involved).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/float_factor.cpp PROPERTIES
+                            COMPILE_OPTIONS -fopenmp-simd)
 set_target_properties(lfdem_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Statistics and fits over series, shared by the commands and the daemon.

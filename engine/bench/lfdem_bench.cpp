@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
                  "cost rule for refactoring: factorisation over CG flop rate (0: off)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--float-preconditioner", solver.float_preconditioner,
+                 "precondition CG with a single-precision copy of the factor (0: CHOLMOD's)")
+      ->capture_default_str();
   app.add_option("--extrapolate", solver.extrapolate_guess,
                  "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
       ->capture_default_str();

@@ -2,7 +2,8 @@
 // generated paper-like configuration (phi = 0.57, delta = 3, zeta = 0.5, seed 1) analysed by
 // CHOLMOD's default strategy (AMD, then METIS if AMD's factor is dense), AMD alone, METIS alone
 // (the solver's choice) and NESDIS; prints the analysis time, the factor's entries and flops,
-// and the numeric factorisation and one-column solve times (best of several, one core).
+// and the numeric factorisation and one-column solve times (best of several, one core), and the
+// time of one two-column solve with the solver's single-precision copy of the factor.
 // Usage: lfdem_orderings [--particles 200,500,1000,2000] [--repeats 5]
 #include <cholmod.h>
 
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "assembly.hpp"
+#include "float_factor.hpp"
 #include "lfdem/configuration.hpp"
 #include "sim_state.hpp"
 
@@ -65,10 +67,25 @@ void measure(const lfdem::detail::SymBlockMatrix& m, const Ordering& o, int repe
     cholmod_solve2(CHOLMOD_A, L, b, nullptr, &X, nullptr, &Y, &E, &c);
     solve = std::min(solve, seconds_since(t0));
   }
+  double float2 = 0;
+  lfdem::detail::FloatFactor f;
+  if (f.load_structure(*L)) {
+    f.load_values(*L);
+    std::vector<double> b0(n, 1.0), b1(n, -1.0), x0(n), x1(n);
+    const double* bb[2] = {b0.data(), b1.data()};
+    double* xx[2] = {x0.data(), x1.data()};
+    float2 = 1e30;
+    for (int r = 0; r < 4 * repeats; ++r) {
+      const auto t0 = Clock::now();
+      f.solve(2, bb, xx);
+      float2 = std::min(float2, seconds_since(t0));
+    }
+  }
   const char* chosen_name = chosen == CHOLMOD_AMD ? "amd" : chosen == CHOLMOD_METIS ? "metis"
                             : chosen == CHOLMOD_NESDIS ? "nesdis" : "other";
-  std::printf("%8d %-8s %-7s %10.2f %10.3f %10.3g %10.2f %10.3f\n", N, o.name, chosen_name,
-              1e3 * analyse, lnz / 1e6, flops, 1e3 * factor, 1e3 * solve);
+  std::printf("%8d %-8s %-7s %10.2f %10.3f %10.3g %10.2f %10.3f %10.3f\n", N, o.name,
+              chosen_name, 1e3 * analyse, lnz / 1e6, flops, 1e3 * factor, 1e3 * solve,
+              1e3 * float2);
   cholmod_free_dense(&X, &c);
   cholmod_free_dense(&Y, &c);
   cholmod_free_dense(&E, &c);
@@ -94,8 +111,8 @@ int main(int argc, char** argv) {
                                 {"amd", 1, CHOLMOD_AMD},
                                 {"metis", 1, CHOLMOD_METIS},
                                 {"nesdis", 1, CHOLMOD_NESDIS}};
-  std::printf("%8s %-8s %-7s %10s %10s %10s %10s %10s\n", "N", "asked", "used", "analyse_ms",
-              "lnz_M", "flops", "factor_ms", "solve1_ms");
+  std::printf("%8s %-8s %-7s %10s %10s %10s %10s %10s %10s\n", "N", "asked", "used",
+              "analyse_ms", "lnz_M", "flops", "factor_ms", "solve1_ms", "float2_ms");
   for (int N : sizes) {
     lfdem::GenerateParams g;
     g.particles = N;

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <vector>
 
+#include "float_factor.hpp"
 #include "solver.hpp"
 
 namespace lfdem::detail {
@@ -257,22 +258,41 @@ class CholmodSolver final : public SymmetricSolver {
     else X = h->x[0] + (h->x[1] - h->x[2]);
   }
 
-  // Z = M^-1 R for the active columns.
+  // Z = M^-1 R for the active columns: with the single-precision copy two columns a pass, else
+  // with CHOLMOD's double factor one column at a time.
   void precondition() {
-    for (int c : active_) apply_factor(R_.col(c).data(), Z_.col(c).data());
+    if (!float_.ready()) {
+      for (int c : active_) apply_factor(R_.col(c).data(), Z_.col(c).data());
+      return;
+    }
+    for (size_t a = 0; a < active_.size(); a += 2) {
+      const int k = active_.size() - a >= 2 ? 2 : 1;
+      const double* b[2] = {R_.col(active_[a]).data(), R_.col(active_[a + k - 1]).data()};
+      double* x[2] = {Z_.col(active_[a]).data(), Z_.col(active_[a + k - 1]).data()};
+      float_.solve(k, b, x);
+    }
   }
 
   bool analyze() {
     if (L_) cholmod_free_factor(&L_, &common_);
     L_ = cholmod_analyze(A_, &common_);
     ++counters_.analyses;
+    float_structure_stale_ = true;
+    float_structure_ok_ = false;
     age_.factor_flops = common_.fl;  // of the ordering cholmod_analyze chose
     age_.factor_entries = common_.lnz;
     return L_ != nullptr;
   }
   bool factorize() {
-    const int ok = cholmod_factorize(A_, L_, &common_);
-    return ok && common_.status == CHOLMOD_OK && L_->minor == L_->n;
+    const int ok = cholmod_factorize(A_, L_, &common_) && common_.status == CHOLMOD_OK &&
+                   L_->minor == L_->n;
+    if (ok && params_.float_preconditioner) {
+      // The structure is that of the analysis; it is copied after its first factorisation.
+      if (float_structure_stale_) float_structure_ok_ = float_.load_structure(*L_);
+      float_structure_stale_ = false;
+      if (float_structure_ok_) float_.load_values(*L_);
+    }
+    return ok;
   }
   void release() {
     if (L_) cholmod_free_factor(&L_, &common_);
@@ -288,6 +308,8 @@ class CholmodSolver final : public SymmetricSolver {
   cholmod_sparse* A_ = nullptr;  // CHOLMOD's copy of the matrix of the last factorisation
   cholmod_factor* L_ = nullptr;
   Work work_;
+  FloatFactor float_;  // single-precision copy of L_ for the preconditioner
+  bool float_structure_stale_ = true, float_structure_ok_ = false;
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
   bool lagging_ = false;  // L_ factors an earlier matrix than *m_
   bool stale_ = false;    // the next factor() refactors

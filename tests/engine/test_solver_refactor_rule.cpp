@@ -9,52 +9,14 @@
 #include <random>
 #include <vector>
 
+#include "chain_matrix.hpp"
 #include "solver.hpp"
 #include "sym_matrix.hpp"
 
 namespace {
 
 using lfdem::detail::SymBlockMatrix;
-using Mat6 = SymBlockMatrix::Mat6;
-
-// A particle chain with second and seventh neighbours, every pair block a random coupling and
-// every diagonal block dominant, so the matrix is symmetric positive definite.
-struct Chain {
-  int particles = 120;
-  std::vector<std::pair<int, int>> pairs;
-  std::vector<Mat6> blocks;
-  Chain() {
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int i = 0; i < particles; ++i)
-      for (int d : {1, 2, 7})
-        if (i + d < particles) pairs.emplace_back(i, i + d);
-    std::sort(pairs.begin(), pairs.end());
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      Mat6 b;
-      for (int r = 0; r < 6; ++r)
-        for (int c = 0; c < 6; ++c) b(r, c) = u(rng);
-      blocks.push_back(b);
-    }
-  }
-  // The matrix at "time" t: pair couplings scaled by 1 + t * (k mod 5) / 4, so the matrices
-  // drift apart as t grows, not just by a common factor.
-  SymBlockMatrix at(double t) const {
-    SymBlockMatrix m;
-    m.set_pattern(particles, pairs);
-    m.set_zero();
-    std::vector<double> row_sum(particles, 0);
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const double s = 1 + t * static_cast<double>(k % 5) / 4;
-      m.add_pair_block(static_cast<int>(k), s * blocks[k]);
-      const double a = s * blocks[k].cwiseAbs().sum();
-      row_sum[pairs[k].first] += a;
-      row_sum[pairs[k].second] += a;
-    }
-    for (int i = 0; i < particles; ++i) m.add_diagonal(i, (1 + row_sum[i]) * Mat6::Identity());
-    return m;
-  }
-};
+using lfdem::test::Chain;
 
 double relative_residual(const SymBlockMatrix& m, const Eigen::MatrixXd& B, const Eigen::MatrixXd& X) {
   Eigen::MatrixXd AX(B.rows(), B.cols());

@@ -57,9 +57,10 @@ struct SolverParams {
   // dense kernels of the factorisation run that many times faster per flop than the memory-bound
   // triangular solves. The next factor() refactors once the latest solves need at least as many
   // iterations as the mean cost per solve since the last factorisation, itself included (the
-  // interval that minimises the mean when iterations grow as the factor ages). 2.3 was measured
-  // with OpenBLAS on the 2-core AMD EPYC test machines at N = 1000 (engine/README.md).
-  double factor_speed_ratio = 2.3;
+  // interval that minimises the mean when iterations grow as the factor ages). 1.4 is the ratio
+  // lfdem_orderings measures at N = 1000 with the single-precision preconditioner (OpenBLAS,
+  // the 2-core AMD EPYC test machines; engine/README.md).
+  double factor_speed_ratio = 1.4;
   int max_cg_iterations = 30;   // past this the solve refactors at once and solves directly
   // Reduced gap beyond model.lub_max_gap whose pairs stay in the matrix pattern (as explicit
   // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
@@ -68,6 +69,10 @@ struct SolverParams {
   // Start CG from X_{k-1} + X_{k-2} - X_{k-3} (the last solutions of the same width) instead of
   // X_{k-1}.
   bool extrapolate_guess = true;
+  // Precondition CG with a single-precision copy of the factor, two columns per pass over it
+  // (CHOLMOD's double factor, one column at a time, otherwise). The acceptance bound is the same
+  // (cg_tolerance on the true residual in double); direct solves keep the double factor.
+  bool float_preconditioner = true;
 };
 
 struct OutputParams {

@@ -1,0 +1,89 @@
+// The single-precision supernodal factor (float_factor.hpp) against CHOLMOD's own double solve
+// with the same factor: a layout or permutation slip would be off by O(1), single precision is
+// off by about 1e-7; one and two columns per pass give the same columns; a simplicial factor
+// is refused.
+#include <gtest/gtest.h>
+
+#include <cholmod.h>
+
+#include <cstring>
+#include <random>
+
+#include "chain_matrix.hpp"
+#include "float_factor.hpp"
+
+namespace {
+
+struct Cholmod {
+  cholmod_common c;
+  cholmod_sparse* A = nullptr;
+  cholmod_factor* L = nullptr;
+  Cholmod(const lfdem::detail::SymBlockMatrix& m, int supernodal) {
+    cholmod_start(&c);
+    c.print = 0;
+    c.supernodal = supernodal;
+    const size_t n = m.dimension(), nz = m.row_indices().size();
+    A = cholmod_allocate_sparse(n, n, nz, 1, 1, -1, CHOLMOD_REAL, &c);
+    std::memcpy(A->p, m.column_pointers().data(), sizeof(int) * (n + 1));
+    std::memcpy(A->i, m.row_indices().data(), sizeof(int) * nz);
+    std::memcpy(A->x, m.values().data(), sizeof(double) * nz);
+    L = cholmod_analyze(A, &c);
+    cholmod_factorize(A, L, &c);
+  }
+  ~Cholmod() {
+    cholmod_free_factor(&L, &c);
+    cholmod_free_sparse(&A, &c);
+    cholmod_finish(&c);
+  }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) {
+    cholmod_dense bd{static_cast<size_t>(b.size()), 1, static_cast<size_t>(b.size()),
+                     static_cast<size_t>(b.size()), const_cast<double*>(b.data()), nullptr,
+                     CHOLMOD_REAL, CHOLMOD_DOUBLE};
+    cholmod_dense* x = cholmod_solve(CHOLMOD_A, L, &bd, &c);
+    Eigen::VectorXd out = Eigen::Map<Eigen::VectorXd>(static_cast<double*>(x->x), b.size());
+    cholmod_free_dense(&x, &c);
+    return out;
+  }
+};
+
+TEST(FloatFactor, SolvesLikeTheDoubleFactorToSinglePrecision) {
+  const lfdem::test::Chain chain;
+  const auto m = chain.at(0.3);
+  Cholmod chol(m, CHOLMOD_SUPERNODAL);
+  ASSERT_TRUE(chol.L->is_super);
+  lfdem::detail::FloatFactor f;
+  ASSERT_TRUE(f.load_structure(*chol.L));
+  f.load_values(*chol.L);
+  ASSERT_TRUE(f.ready());
+
+  const int n = m.dimension();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd B(n, 2);
+  for (Eigen::Index k = 0; k < B.size(); ++k) B.data()[k] = u(rng);
+  Eigen::MatrixXd X2(n, 2), X1(n, 2);
+  const double* b2[2] = {B.col(0).data(), B.col(1).data()};
+  double* x2[2] = {X2.col(0).data(), X2.col(1).data()};
+  f.solve(2, b2, x2);
+  for (int q = 0; q < 2; ++q) {
+    const double* b1[1] = {B.col(q).data()};
+    double* x1[1] = {X1.col(q).data()};
+    f.solve(1, b1, x1);
+  }
+  for (int q = 0; q < 2; ++q) {
+    const Eigen::VectorXd ref = chol.solve(B.col(q));
+    const double err = (X2.col(q) - ref).norm() / ref.norm();
+    EXPECT_LT(err, 1e-5) << "column " << q;
+    EXPECT_LT((X1.col(q) - X2.col(q)).norm(), 1e-14 * ref.norm()) << "column " << q;
+  }
+}
+
+TEST(FloatFactor, RefusesASimplicialFactor) {
+  const lfdem::test::Chain chain;
+  Cholmod chol(chain.at(0.0), CHOLMOD_SIMPLICIAL);
+  lfdem::detail::FloatFactor f;
+  EXPECT_FALSE(f.load_structure(*chol.L));
+  EXPECT_FALSE(f.ready());
+}
+
+}  // namespace
