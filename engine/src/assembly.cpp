@@ -24,12 +24,14 @@ Assembly::Assembly(const RunConfig& cfg)
 }
 
 void Assembly::rebuild_pattern(const Particles& particles, const std::vector<Pair>& pairs) {
-  std::vector<std::pair<int, int>> resisting;
+  std::vector<std::pair<int, int>>& resisting = resisting_;
+  resisting.clear();
   for (const int k : res_pair_) resisting.emplace_back(pairs[k].i, pairs[k].j);
   pattern_.clear();
   if (pattern_skin_ > 0) {
     // Union of the resisting pairs and the pairs within the skin, both sorted.
-    const auto near = find_pairs(particles.x, particles.a, particles.box, model_.lub_max_gap + pattern_skin_);
+    const auto& near =
+        near_search_.find(particles.x, particles.a, particles.box, model_.lub_max_gap + pattern_skin_);
     size_t q = 0;
     for (const auto& f : near) {
       const std::pair<int, int> ij(f.i, f.j);
@@ -39,7 +41,7 @@ void Assembly::rebuild_pattern(const Particles& particles, const std::vector<Pai
     }
     for (; q < resisting.size(); ++q) pattern_.push_back(resisting[q]);
   } else {
-    pattern_ = std::move(resisting);
+    pattern_ = resisting;
   }
   R_.set_pattern(particles.n, pattern_);
   pattern_valid_ = true;

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "geometry.hpp"
 #include "lfdem/config.hpp"
 #include "pair_laws.hpp"
 #include "sim_state.hpp"
@@ -59,6 +60,8 @@ class Assembly {
   Mat3 Ehat_;
   SymBlockMatrix R_;
   std::vector<std::pair<int, int>> pattern_;   // pairs with a block in R_
+  std::vector<std::pair<int, int>> resisting_;  // rebuild_pattern's workspace
+  PairSearch near_search_;                      // the search of the skin's pairs
   bool pattern_valid_ = false;
   std::vector<int> res_pair_;                  // pair index of each resistance slot
   std::vector<int> res_block_;                 // pattern_ index of each resistance slot

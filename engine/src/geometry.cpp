@@ -13,8 +13,16 @@ int wrap_index(int k, int n) { return ((k % n) + n) % n; }
 
 std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<double>& a,
                                   const Box& box, double lub_max_gap) {
+  PairSearch search;
+  return search.find(x, a, box, lub_max_gap);
+}
+
+const std::vector<FoundPair>& PairSearch::find(const std::vector<Vec3>& x,
+                                               const std::vector<double>& a, const Box& box,
+                                               double lub_max_gap) {
   const int N = static_cast<int>(x.size());
-  std::vector<FoundPair> out;
+  std::vector<FoundPair>& out = out_;
+  out.clear();
   if (N < 2) return out;
   const double amin = *std::min_element(a.begin(), a.end());
   const double amax = *std::max_element(a.begin(), a.end());
@@ -28,7 +36,12 @@ std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<
   auto cell_of = [&](int cx, int cy, int cz) { return (cz * ny + cy) * nx + cx; };
 
   // Counting sort of particles into cells.
-  std::vector<int> cell(N), start(ncell + 1, 0), members(N);
+  std::vector<int>& cell = cell_;
+  std::vector<int>& start = start_;
+  std::vector<int>& members = members_;
+  cell.resize(N);
+  members.resize(N);
+  start.assign(ncell + 1, 0);
   for (int p = 0; p < N; ++p) {
     const int cx = std::min(nx - 1, static_cast<int>(x[p].x() / wx));
     const int cy = std::min(ny - 1, static_cast<int>(x[p].y() / wy));
@@ -37,17 +50,15 @@ std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<
     ++start[cell[p] + 1];
   }
   for (int c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int p = 0; p < N; ++p) members[fill[cell[p]]++] = p;
-  }
+  fill_.assign(start.begin(), start.end() - 1);
+  for (int p = 0; p < N; ++p) members[fill_[cell[p]]++] = p;
 
   // A run of at most n consecutive cell indices visits distinct cells, so no duplicates arise.
   auto span = [](double lo, double hi, double w, int n, int* k0, int* k1) {
     *k0 = static_cast<int>(std::floor(lo / w));
     *k1 = std::min(static_cast<int>(std::floor(hi / w)), *k0 + n - 1);
   };
-  std::vector<int> found;
+  std::vector<int>& found = found_;
   for (int i = 0; i < N; ++i) {
     const double reach = pair_cutoff(a[i], amax, lub_max_gap);
     found.clear();

@@ -70,7 +70,20 @@ struct FoundPair {
 
 // All pairs (i < j) with minimum-image distance below pair_cutoff, sorted by (i, j). Uses a
 // cell list whose edge is at least the largest cutoff; cells across z are searched at the
-// Lees-Edwards-shifted x position.
+// Lees-Edwards-shifted x position. A PairSearch keeps its cell lists and result between calls,
+// so a search in the step loop allocates only when the system outgrows them; not thread-safe.
+class PairSearch {
+ public:
+  // The result stays valid until the next find().
+  const std::vector<FoundPair>& find(const std::vector<Vec3>& x, const std::vector<double>& a,
+                                     const Box& box, double lub_max_gap);
+
+ private:
+  std::vector<int> cell_, start_, members_, fill_, found_;
+  std::vector<FoundPair> out_;
+};
+
+// The same, with a search of its own (for tests and one-off callers).
 std::vector<FoundPair> find_pairs(const std::vector<Vec3>& x, const std::vector<double>& a,
                                   const Box& box, double lub_max_gap);
 

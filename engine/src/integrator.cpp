@@ -107,7 +107,7 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
     pair_seconds_ += seconds_since(t0);
   }
   const auto t1 = PhaseClock::now();
-  search_pairs(P, model_, state.pairs);
+  search_pairs(P, model_, state.pairs, search_);
   pair_seconds_ += seconds_since(t1);
   state.rate = g;
   state.dt = dt;

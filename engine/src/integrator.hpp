@@ -18,6 +18,7 @@
 #include "force_balance.hpp"
 #include "lfdem/config.hpp"
 #include "lfdem/simulation.hpp"
+#include "pair_update.hpp"
 #include "sim_state.hpp"
 
 namespace lfdem::detail {
@@ -58,6 +59,7 @@ class Integrator {
   std::atomic<double> live_strain_{0};
   std::atomic<std::uint64_t> live_steps_{0};
   double pair_seconds_ = 0;
+  PairSearchWork search_;  // the pair search's cell lists and merge buffer
   // Workspaces of step(): predictor and corrector solutions, their total velocities, the
   // predictor's velocities corrected for boundary crossings, and the corrector's move.
   Solution pred_, corr_;

@@ -25,10 +25,12 @@ void apply_coulomb(Pair& p, const ModelParams& m, double ai, double aj) {
 
 }  // namespace
 
-void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs) {
+void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs,
+                  PairSearchWork& work) {
   const std::vector<double>& a = particles.a;
-  const auto found = find_pairs(particles.x, a, particles.box, model.lub_max_gap);
-  std::vector<Pair> merged;
+  const auto& found = work.search.find(particles.x, a, particles.box, model.lub_max_gap);
+  std::vector<Pair>& merged = work.merged;
+  merged.clear();
   merged.reserve(found.size());
   size_t k = 0;
   for (const auto& f : found) {

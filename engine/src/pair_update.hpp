@@ -3,12 +3,13 @@
 // stretch, contact on/off and Coulomb sliding. These read the particles and write only the
 // pairs handed to them; the integrator is their one caller in the step loop.
 //
-// Pure functions, thread-safe on distinct lists. Units: lengths a_s, velocities a_s/t0,
+// Functions of their arguments (the search's workspaces aside), thread-safe on distinct lists. Units: lengths a_s, velocities a_s/t0,
 // rates 1/t0, time t0.
 #pragma once
 
 #include <vector>
 
+#include "geometry.hpp"
 #include "lfdem/config.hpp"
 #include "sim_state.hpp"
 
@@ -17,10 +18,18 @@ namespace lfdem::detail {
 // Minimum-image vector, pair flag, distance, normal and reduced gap of p at the particles.
 void refresh_pair_geometry(const Particles& particles, Pair& p);
 
+// Workspaces of search_pairs, kept by its caller between steps so that the search and the merge
+// allocate only when the pair list outgrows them.
+struct PairSearchWork {
+  PairSearch search;
+  std::vector<Pair> merged;
+};
+
 // Replaces `pairs` by all pairs within their cutoff at the particles' positions, sorted by
 // (i, j): a pair already listed keeps its entry (contact state, stretch); a new one gets its
 // geometry, and a contact with Coulomb's limit applied if it overlaps.
-void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs);
+void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs,
+                  PairSearchWork& work);
 
 // Updates every pair after a move of duration dt with the total velocities vel/omega and shear
 // rate `rate` of that move: the stretch of each contact from its value at the start of the step,

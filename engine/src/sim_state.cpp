@@ -40,7 +40,8 @@ SimState state_from_configuration(const RunConfig& cfg, const Configuration& con
   init_derived(cfg, s);
   s.dt = cfg.integrator.fixed_dt > 0 ? cfg.integrator.fixed_dt : cfg.integrator.initial_dt;
   s.output_index = 1;  // the strain-0 row (sample_now) is row 0 of every run
-  search_pairs(p, cfg.model, s.pairs);
+  PairSearchWork work;
+  search_pairs(p, cfg.model, s.pairs, work);
   return s;
 }
 
