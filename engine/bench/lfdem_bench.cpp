@@ -65,12 +65,7 @@ int main(int argc, char** argv) {
               "steps/strain", "eta_r", "min_gap", "generate_s");
   std::vector<lfdem::EngineProfile> profiles;
   for (int n : sizes) {
-    lfdem::GenerateParams g;
-    g.particles = n;
-    g.phi = 0.57;
-    g.size_ratio = 3;
-    g.large_fraction = 0.5;
-    g.seed = 1;
+    const lfdem::GenerateParams g = paper_system(n);
     const auto g0 = std::chrono::steady_clock::now();
     const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
     const double gen = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();

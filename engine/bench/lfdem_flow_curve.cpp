@@ -52,11 +52,7 @@ constexpr int kNumQuantities = sizeof kQuantities / sizeof kQuantities[0];
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
-  lfdem::GenerateParams g;
-  g.particles = 200;
-  g.phi = 0.57;
-  g.size_ratio = 3;
-  g.large_fraction = 0.5;
+  lfdem::GenerateParams g = paper_system(200);
   double strain = 5, discard = 1;
   int threads = 2;
   std::vector<double> stresses = {0.1, 1, 10, 100};

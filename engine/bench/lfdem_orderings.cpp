@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "assembly.hpp"
+#include "command_line.hpp"
 #include "float_factor.hpp"
 #include "lfdem/configuration.hpp"
 #include "sim_state.hpp"
@@ -105,7 +106,7 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(2, 100000));
   app.add_option("--repeats", repeats, "timings are the best of this many")->check(CLI::Range(1, 100));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = parse_bench_args(app, argc, argv)) return *status;
 
   const Ordering orderings[] = {{"default", 0, 0},
                                 {"amd", 1, CHOLMOD_AMD},
@@ -114,12 +115,7 @@ int main(int argc, char** argv) {
   std::printf("%8s %-8s %-7s %10s %10s %10s %10s %10s %10s\n", "N", "asked", "used",
               "analyse_ms", "lnz_M", "flops", "factor_ms", "solve1_ms", "float2_ms");
   for (int N : sizes) {
-    lfdem::GenerateParams g;
-    g.particles = N;
-    g.phi = 0.57;
-    g.size_ratio = 3;
-    g.large_fraction = 0.5;
-    g.seed = 1;
+    const lfdem::GenerateParams g = paper_system(N);
     lfdem::RunConfig cfg;
     cfg.control = {lfdem::ControlMode::Stress, 10};
     const lfdem::detail::SimState state =
