@@ -11,9 +11,30 @@
 
 #include <cholmod.h>
 
+#include <cstddef>
+#include <new>
 #include <vector>
 
 namespace lfdem::detail {
+
+// Allocates on 64-byte boundaries. Vectorised sums may peel iterations up to an aligned
+// address; with malloc's 16-byte alignment their order, and the last bits of the result, could
+// then depend on where the heap put the arrays, and a run would not reproduce itself exactly.
+template <class T>
+struct Aligned64 {
+  using value_type = T;
+  Aligned64() = default;
+  template <class U>
+  Aligned64(const Aligned64<U>&) {}
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64)));
+  }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
+  template <class U>
+  bool operator==(const Aligned64<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const Aligned64<U>&) const { return false; }
+};
 
 class FloatFactor {
  public:
@@ -31,8 +52,8 @@ class FloatFactor {
   bool ready_ = false;
   int n_ = 0, nsuper_ = 0;
   std::vector<int> super_, pi_, px_, s_, perm_;
-  std::vector<float> values_;
-  std::vector<double> y_[2], t_[2];  // permuted solution, gather/scatter buffers
+  std::vector<float, Aligned64<float>> values_;
+  std::vector<double, Aligned64<double>> y_[2], t_[2];  // permuted solution, gather/scatter buffers
 };
 
 }  // namespace lfdem::detail

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cstring>
+#include <mutex>
 #include <vector>
 
 #include "float_factor.hpp"
@@ -275,7 +276,14 @@ class CholmodSolver final : public SymmetricSolver {
 
   bool analyze() {
     if (L_) cholmod_free_factor(&L_, &common_);
-    L_ = cholmod_analyze(A_, &common_);
+    {
+      // METIS draws from one process-wide random generator, reseeded at the start of each call:
+      // two simulations ordering at the same time would interleave its draws and get orderings
+      // (and so results, at rounding level) that depend on the timing. One analysis at a time.
+      static std::mutex metis;
+      const std::lock_guard<std::mutex> lock(metis);
+      L_ = cholmod_analyze(A_, &common_);
+    }
     ++counters_.analyses;
     float_structure_stale_ = true;
     float_structure_ok_ = false;
