@@ -277,9 +277,10 @@ class CholmodSolver final : public SymmetricSolver {
   bool analyze() {
     if (L_) cholmod_free_factor(&L_, &common_);
     {
-      // METIS draws from one process-wide random generator, reseeded at the start of each call:
-      // two simulations ordering at the same time would interleave its draws and get orderings
-      // (and so results, at rounding level) that depend on the timing. One analysis at a time.
+      // METIS (through CHOLMOD) keeps its random generator in process-wide state: simulations
+      // analysing at the same time in one daemon got orderings, and so results at rounding
+      // level, that depended on the timing (the kill -9 soak saw 1e-10 differences between two
+      // identical runs). Serialised, every analysis of a pattern gives the same ordering.
       static std::mutex metis;
       const std::lock_guard<std::mutex> lock(metis);
       L_ = cholmod_analyze(A_, &common_);
