@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -38,6 +39,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr const char* kOwner = "slurm";
+// How long a Slurm job must look ended before lfdemd acts on it (see follow()).
+constexpr double kRequeueGraceSeconds = 3.0;
 
 struct Tracked {
   std::string slurm_id;
@@ -271,8 +274,13 @@ void SlurmExecutor::follow(const store::Job& job) {
     return;
   }
   // A job Slurm is requeueing (scontrol requeue, preemption) shows FAILED or CANCELLED, or is
-  // missing, for a moment before it is PENDING again: act only when the next poll agrees.
-  if (++tracked.ended_polls < 2) return;
+  // missing, for a moment before it is PENDING again, and on a loaded controller that moment
+  // lasts seconds: act only when the polls have agreed for kRequeueGraceSeconds (and at least
+  // twice). Two polls at 0.5 s were once too few: the daemon resubmitted a job Slurm was
+  // requeueing (SlurmE2E.ScontrolRequeueResumesFromTheCheckpoint under CI load).
+  const int needed = std::max(
+      2, static_cast<int>(std::ceil(kRequeueGraceSeconds / std::max(o_.poll_seconds, 1e-3))));
+  if (++tracked.ended_polls < needed) return;
   const std::string what = "Slurm job " + sid;
   if (e && e->state == "CANCELLED")
     return end(ctx_.store->set_state(job.id, store::JobState::kCancelled, std::string(kOwner),
