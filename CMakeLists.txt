@@ -44,6 +44,11 @@ add_subdirectory(engine)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/store/CMakeLists.txt)
   add_subdirectory(store)
 endif()
+# The run driver (one run from spec to end, for lfdemd, `lfdem worker` and `lfdem run`) and the
+# lfdem command, which link the store: above store/, below its callers.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/driver/CMakeLists.txt)
+  add_subdirectory(driver)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
 endif()

@@ -86,7 +86,7 @@ add_library(lfdem_server_lib STATIC
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
-  PUBLIC lfdem_server_parse lfdem_store lfdem_spec lfdem_engine lfdem_analysis
+  PUBLIC lfdem_server_parse lfdem_driver lfdem_store lfdem_spec lfdem_engine lfdem_analysis
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11 OpenSSL::SSL)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")

@@ -76,15 +76,16 @@ int main(int argc, char** argv) {
     cfg.target_strain = strain;
     cfg.output.every_strain = 0.01;
     cfg.solver = solver;
-    lfdem::Simulation sim(cfg, conf);
+    auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+    lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
     sim.sample_now(s);
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     while (!sim.finished()) {
       const lfdem::Status st = sim.advance(s);
-      if (!st.ok) {
-        std::fprintf(stderr, "N=%d: %s\n", n, st.message.c_str());
+      if (!st.ok()) {
+        std::fprintf(stderr, "N=%d: %s\n", n, st.message().c_str());
         return 1;
       }
     }

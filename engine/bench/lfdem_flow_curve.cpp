@@ -93,15 +93,16 @@ int main(int argc, char** argv) {
       cfg.model.kn = lfdem::default_kn(cfg.control);
       cfg.model.kt = cfg.model.kn / 2;
       cfg.target_strain = strain;
-      lfdem::Simulation sim(cfg, conf);
+      auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+      lfdem::Simulation& sim = *sim_owned;
       lfdem::Sample s;
       const auto t0 = std::chrono::steady_clock::now();
       timespec c0;
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       while (!sim.finished()) {
         const lfdem::Status st = sim.advance(s);
-        if (!st.ok) {
-          p.error = st.message;
+        if (!st.ok()) {
+          p.error = st.message();
           break;
         }
         p.rows.push_back(s);

@@ -64,13 +64,16 @@ Check validate_model(const ModelParams& m) {
 }
 
 Check validate_control(const ControlParams& c) {
-  switch (c.mode) {
-    case ControlMode::Stress:
-      return require_positive("control.stress", c.value);
-    case ControlMode::Rate:
-      return require_positive("control.rate", c.value);
-  }
-  return error("control", "must be one of stress, rate");
+  const char* field = c.mode == ControlMode::Stress ? "control.stress"
+                      : c.mode == ControlMode::Rate ? "control.rate"
+                                                    : nullptr;
+  if (!field) return error("control", "must be one of stress, rate");
+  if (Check e = require_positive(field, c.value)) return e;
+  // The range where a run advances (config.hpp says why).
+  if (!(c.value >= kMinControlValue && c.value <= kMaxControlValue))
+    return error(field, "must be in [" + fmt(kMinControlValue) + ", " + fmt(kMaxControlValue) +
+                            "]: outside it a run cannot progress (got " + fmt(c.value) + ")");
+  return {};
 }
 
 Check validate_integrator(const IntegratorParams& p) {

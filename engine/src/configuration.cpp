@@ -31,7 +31,7 @@ SpeciesCounts species_counts(const GenerateParams& p) {
   return c;
 }
 
-Configuration generate_bidisperse(const GenerateParams& p) {
+Configuration generate_bidisperse(const GenerateParams& p, const StopRequest& stop) {
   if (const std::string e = validate(p); !e.empty()) throw std::invalid_argument(e);
   const SpeciesCounts counts = species_counts(p);
   const double side = counts.box_side;
@@ -54,7 +54,10 @@ Configuration generate_bidisperse(const GenerateParams& p) {
   detail::RelaxParams rp;
   std::vector<double> inflated(conf.radii);
   for (double& a : inflated) a *= rp.deflation;
-  const detail::RelaxResult res = detail::relax_overlaps(conf.positions, inflated, conf.box, rp);
+  const detail::RelaxResult res = detail::relax_overlaps(conf.positions, inflated, conf.box, rp, stop);
+  if (res.interrupted)
+    throw std::runtime_error("interrupted by a stop request after " + std::to_string(res.chunks) +
+                             " relaxation chunks");
   if (!res.converged) {
     std::ostringstream msg;
     msg << "overlap relaxation did not converge after " << res.chunks

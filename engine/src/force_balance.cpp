@@ -31,17 +31,17 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
   const Particles& particles = state.particles;
   const bool changed = assembly_.assemble(particles, state.pairs);
   std::string err;
-  if (!solver_->factor(assembly_.matrix(), changed, &err)) return Status::Error(err);
+  if (!solver_->factor(assembly_.matrix(), changed, &err)) return Error::numerical(err);
   assembly_.build_rhs(particles, state.pairs, B_);
   if (split) {
-    if (!solver_->solve(B_, sol.by_source, &err)) return Status::Error(err);
+    if (!solver_->solve(B_, sol.by_source, &err)) return Error::numerical(err);
     U0_ = sol.by_source.col(0) + sol.by_source.col(1);
     U1_ = sol.by_source.col(2) + sol.by_source.col(3);
   } else {
     B2_.resize(6 * particles.n, 2);
     B2_.col(0) = B_.col(0) + B_.col(1);
     B2_.col(1) = B_.col(2) + B_.col(3);
-    if (!solver_->solve(B2_, X2_, &err)) return Status::Error(err);
+    if (!solver_->solve(B2_, X2_, &err)) return Error::numerical(err);
     U0_ = X2_.col(0);
     U1_ = X2_.col(1);
   }
@@ -59,9 +59,9 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
   sol.U = U0_ + sol.rate * U1_;
   stress_seconds_ += seconds_since(t0);
   if (!sol.U.allFinite() || !std::isfinite(sol.rate))
-    return Status::Error("non-finite velocities from the force balance at strain " +
+    return Error::numerical("non-finite velocities from the force balance at strain " +
                          std::to_string(state.strain));
-  return Status::Ok();
+  return Status();
 }
 
 }  // namespace lfdem::detail

@@ -14,7 +14,7 @@
 
 #include "assembly.hpp"
 #include "lfdem/config.hpp"
-#include "lfdem/simulation.hpp"
+#include "lfdem/error.hpp"
 #include "sim_state.hpp"
 #include "solver.hpp"
 

@@ -38,7 +38,7 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
   Particles& P = state.particles;
   const int N = P.n;
   Box& box = P.box;
-  if (Status s = balance.solve(state, false, pred_); !s.ok) return s;
+  if (Status s = balance.solve(state, false, pred_); !s.ok()) return s;
   const double g = pred_.rate;
 
   // Time step (spec §7.3).
@@ -59,7 +59,7 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
     land = true;
   }
   if (!(dt > 0) || (!land && dt < 1e-14))
-    return Status::Error("time step collapsed (dt = " + std::to_string(dt) + ") at strain " +
+    return Error::numerical("time step collapsed (dt = " + std::to_string(dt) + ") at strain " +
                          std::to_string(state.strain));
 
   // Lees-Edwards advance, once per step, with the predictor rate.
@@ -91,7 +91,7 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
     auto t0 = PhaseClock::now();
     state.max_slip = update_pairs(P, model_, v0_, w0_, g, dt, state.pairs);
     pair_seconds_ += seconds_since(t0);
-    if (Status s = balance.solve(state, false, corr_); !s.ok) return s;
+    if (Status s = balance.solve(state, false, corr_); !s.ok()) return s;
     total_velocities(state, corr_, v1_, w1_);
     dv_.resize(N);
     vbar_.resize(N);
@@ -116,7 +116,7 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
   ++state.steps;
   live_strain_.store(state.strain);
   live_steps_.store(state.steps);
-  return Status::Ok();
+  return Status();
 }
 
 Status Integrator::advance_to_output(SimState& state, ForceBalance& balance, double target_strain) {
@@ -128,11 +128,13 @@ Status Integrator::advance_to_output(SimState& state, ForceBalance& balance, dou
   balance.reset();
   const std::uint64_t budget = 1'000'000;
   for (std::uint64_t n = 0; state.strain < target - 1e-12 * std::max(1.0, target); ++n) {
-    if (n >= budget) return Status::Error("no progress towards the next output strain");
-    if (Status s = step(state, balance, target_strain); !s.ok) return s;
+    if (n >= budget) return Error::numerical("no progress towards the next output strain");
+    if (stop_ && stop_())
+      return Error::interrupted("stop requested at strain " + std::to_string(state.strain));
+    if (Status s = step(state, balance, target_strain); !s.ok()) return s;
   }
   ++state.output_index;
-  return Status::Ok();
+  return Status();
 }
 
 }  // namespace lfdem::detail

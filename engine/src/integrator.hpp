@@ -17,7 +17,8 @@
 
 #include "force_balance.hpp"
 #include "lfdem/config.hpp"
-#include "lfdem/simulation.hpp"
+#include "lfdem/error.hpp"
+#include "lfdem/run_control.hpp"
 #include "pair_update.hpp"
 #include "sim_state.hpp"
 
@@ -32,7 +33,8 @@ class Integrator {
   // target_strain if that comes first.
   double next_output_strain(const SimState& state, double target_strain) const;
   // Steps the state to the next output strain and counts the row. Errors: the force balance's,
-  // a collapsed time step, no progress in a million steps.
+  // a collapsed time step, no progress in a million steps; kInterrupted when
+  // the stop request answered true.
   Status advance_to_output(SimState& state, ForceBalance& balance, double target_strain);
   // The mean time step since the output interval began, or the latest one if none was taken.
   double mean_dt(const SimState& state) const { return dt_count_ > 0 ? dt_sum_ / dt_count_ : state.dt; }
@@ -41,7 +43,9 @@ class Integrator {
     dt_sum_ = 0;
     dt_count_ = 0;
   }
-  Simulation::LiveProgress live() const { return {live_strain_.load(), live_steps_.load()}; }
+  LiveProgress live() const { return {live_strain_.load(), live_steps_.load()}; }
+  // Polled before every step of advance_to_output (see run_control.hpp).
+  void set_stop_request(StopRequest stop) { stop_ = std::move(stop); }
   // Wall time in pair updates and searches so far.
   double pair_seconds() const { return pair_seconds_; }
 
@@ -59,6 +63,7 @@ class Integrator {
   std::atomic<double> live_strain_{0};
   std::atomic<std::uint64_t> live_steps_{0};
   double pair_seconds_ = 0;
+  StopRequest stop_;
   PairSearchWork search_;  // the pair search's cell lists and merge buffer
   // Workspaces of step(): predictor and corrector solutions, their total velocities, the
   // predictor's velocities corrected for boundary crossings, and the corrector's move.

@@ -126,7 +126,8 @@ class Relaxer {
 }  // namespace
 
 RelaxResult relax_overlaps(std::vector<Vec3>& positions, const std::vector<double>& radii,
-                           const Vec3& box, const RelaxParams& params) {
+                           const Vec3& box, const RelaxParams& params,
+                           const StopRequest& stop) {
   RelaxResult res;
   const int np = static_cast<int>(positions.size());
   if (np == 0) {
@@ -149,6 +150,10 @@ RelaxResult relax_overlaps(std::vector<Vec3>& positions, const std::vector<doubl
       return res;
     }
     if (res.chunks >= params.max_chunks) return res;
+    if (stop && stop()) {
+      res.interrupted = true;
+      return res;
+    }
     res.steps += relaxer.run_chunk(params.chunk_time);
     ++res.chunks;
   }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "lfdem/run_control.hpp"
 #include "relax_cell_grid.hpp"
 
 namespace lfdem::detail {
@@ -26,11 +27,14 @@ struct RelaxResult {
   double contacts_per_particle = 0;  // pairs with r < a_i + a_j, per particle
   std::int64_t steps = 0;
   int chunks = 0;
+  bool interrupted = false;  // the stop request answered true between two chunks
 };
 
 // Moves positions (wrapped in [0, L)) under overdamped Euler dynamics: linear springs of
 // stiffness kn on overlapping pairs and a Stokes drag a_i per particle, no flow, no shift.
+// `stop` is polled before every chunk (bounded work each: chunk_time / its step).
 RelaxResult relax_overlaps(std::vector<Vec3>& positions, const std::vector<double>& radii,
-                           const Vec3& box, const RelaxParams& params);
+                           const Vec3& box, const RelaxParams& params,
+                           const StopRequest& stop = {});
 
 }  // namespace lfdem::detail

@@ -31,7 +31,7 @@ SimulationImpl::SimulationImpl(const RunConfig& cfg, const EngineState& st)
 Status SimulationImpl::sample_now(Sample& out) {
   const auto t0 = detail::PhaseClock::now();
   Status s = balance_.solve(state_, true, sample_);
-  if (s.ok) {
+  if (s.ok()) {
     const auto t1 = detail::PhaseClock::now();
     detail::fill_sample(cfg_.model, state_, balance_.assembly(), sample_,
                         integrator_.mean_dt(state_), out);
@@ -42,11 +42,11 @@ Status SimulationImpl::sample_now(Sample& out) {
 }
 
 Status SimulationImpl::advance(Sample& out) {
-  if (finished()) return Status::Error("the run has already reached its target strain");
+  if (finished()) return Error::numerical("the run has already reached its target strain");
   const auto t0 = detail::PhaseClock::now();
   const Status stepped = integrator_.advance_to_output(state_, balance_, cfg_.target_strain);
   t_total_ += detail::seconds_since(t0);
-  if (!stepped.ok) return stepped;
+  if (!stepped.ok()) return stepped;
   Status s = sample_now(out);
   integrator_.clear_mean_dt();
   return s;
@@ -71,10 +71,38 @@ EngineProfile SimulationImpl::profile() const {
 
 // ---- public face ----
 
-Simulation::Simulation(const RunConfig& cfg, const Configuration& conf)
-    : impl_(std::make_unique<SimulationImpl>(cfg, conf)) {}
-Simulation::Simulation(const RunConfig& cfg, const EngineState& state)
-    : impl_(std::make_unique<SimulationImpl>(cfg, state)) {}
+namespace {
+
+// The parts below the face still throw std::invalid_argument on a bad config or state (their
+// constructors have no other way out); the factory is the one place that becomes an Error.
+template <class Source>
+Result<std::unique_ptr<Simulation>> build(const RunConfig& cfg, const Source& source,
+                                          std::unique_ptr<Simulation> (*wrap)(std::unique_ptr<SimulationImpl>)) {
+  if (std::optional<FieldError> e = check(cfg)) return Error::invalid(e->field, e->reason);
+  try {
+    return wrap(std::make_unique<SimulationImpl>(cfg, source));
+  } catch (const std::invalid_argument& e) {
+    return Error::invalid({}, e.what());
+  } catch (const std::exception& e) {
+    return Error::internal(e.what());
+  }
+}
+
+}  // namespace
+
+Simulation::Simulation(std::unique_ptr<SimulationImpl> impl) : impl_(std::move(impl)) {}
+
+Result<std::unique_ptr<Simulation>> Simulation::create(const RunConfig& cfg, const Configuration& conf) {
+  return build(cfg, conf, [](std::unique_ptr<SimulationImpl> impl) {
+    return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
+  });
+}
+Result<std::unique_ptr<Simulation>> Simulation::create(const RunConfig& cfg, const EngineState& state) {
+  return build(cfg, state, [](std::unique_ptr<SimulationImpl> impl) {
+    return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
+  });
+}
+void Simulation::set_stop_request(StopRequest stop) { impl_->set_stop_request(std::move(stop)); }
 Simulation::~Simulation() = default;
 Status Simulation::sample_now(Sample& out) { return impl_->sample_now(out); }
 Status Simulation::advance(Sample& out) { return impl_->advance(out); }

@@ -30,7 +30,8 @@ class SimulationImpl {
   const RunConfig& config() const { return cfg_; }
   void set_target_strain(double s) { cfg_.target_strain = s; }
   EngineState export_state() const { return detail::export_state(state_); }
-  Simulation::LiveProgress live_progress() const { return integrator_.live(); }
+  LiveProgress live_progress() const { return integrator_.live(); }
+  void set_stop_request(StopRequest stop) { integrator_.set_stop_request(std::move(stop)); }
   EngineProfile profile() const;
 
  private:

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <set>
 
+#include "lfdem/driver/staged_parent.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/spec_bridge.hpp"
 #include "lfdem/store/checkpoint.hpp"
@@ -107,6 +108,22 @@ Outcome<ParentState> load_parent_state(store::JobStore& store, store::Env& env,
   out.file = record->file;
   out.state = std::move(data->state);
   return out;
+}
+
+std::string stage_parent_for_worker(store::JobStore& store, store::Env& env,
+                                    const std::string& data_dir, const store::Job& job,
+                                    const std::string& code_version) {
+  if (!job.checkpoints.empty()) return {};  // it resumes from its own
+  auto spec = parse_stored_spec(job.spec);
+  if (!spec.ok()) return spec.problem().detail;
+  const ConfigurationSource& src = spec->configuration;
+  if (src.kind != ConfigurationSource::Kind::FromJob) return {};
+  auto parent = load_parent_state(store, env, data_dir, src.from_job, src.from_strain,
+                                  /*require_completed=*/false);
+  if (!parent.ok()) return parent.problem().detail;
+  Status s = driver::stage_parent_state(env, store::job_dir(data_dir, job.id), parent->state,
+                                        job.spec, code_version);
+  return s.ok() ? std::string() : s.message();
 }
 
 }  // namespace lfdem::server

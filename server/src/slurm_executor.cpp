@@ -29,6 +29,7 @@
 #include <thread>
 
 #include "lfdem/server/executor.hpp"
+#include "lfdem/server/from_job.hpp"
 #include "lfdem/server/slurm_commands.hpp"
 #include "lfdem/store/checkpoint.hpp"
 #include "lfdem/store/layout.hpp"
@@ -346,6 +347,16 @@ bool SlurmExecutor::submit(const store::Job& job) {
                                                 "' worker --job-dir '" + dir + "'\n");
   std::string error;
   std::string sid;
+  if (s.ok()) {
+    // A from_job run's worker cannot read jobs.db: its parent's state goes into its directory.
+    const std::string why =
+        stage_parent_for_worker(*ctx_.store, *ctx_.env, data_dir_, job, ctx_.code_version);
+    if (!why.empty()) {
+      log("job " + job.id + ": failed: " + why);
+      (void)ctx_.store->fail(job.id, kOwner, why);
+      return false;
+    }
+  }
   if (!s.ok()) {
     error = "cannot write the job's files for sbatch: " + s.to_string();
   } else {

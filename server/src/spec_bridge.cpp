@@ -84,25 +84,23 @@ Outcome<std::string> pin_from_strain(const std::string& spec_text, double strain
 }
 
 Outcome<RunPlan> plan_run(const std::string& spec_text) {
-  auto parsed = parse_run_spec_text(spec_text, daemon_options());
-  if (!parsed.ok()) return spec_problem(parsed.error);
+  auto parsed = parse_stored_spec(spec_text);
+  if (!parsed.ok()) return parsed.problem();
   RunPlan plan;
-  plan.config = parsed.value->run;
-  plan.checkpoint_every_strain = parsed.value->checkpoint_every_strain;
-  plan.discard_strain = parsed.value->discard_strain;
-  plan.stop = parsed.value->stop_rule();
-  plan.configuration = parsed.value->configuration;
+  plan.config = parsed->run;
+  plan.checkpoint_every_strain = parsed->checkpoint_every_strain;
+  plan.discard_strain = parsed->discard_strain;
+  plan.stop = parsed->stop_rule();
+  plan.configuration = parsed->configuration;
   if (!(plan.checkpoint_every_strain > 0))
     plan.checkpoint_every_strain = std::numeric_limits<double>::infinity();
   return plan;
 }
 
-Outcome<Configuration> initial_configuration(const std::string& spec_text) {
+Outcome<RunSpec> parse_stored_spec(const std::string& spec_text) {
   auto parsed = parse_run_spec_text(spec_text, daemon_options());
   if (!parsed.ok()) return spec_problem(parsed.error);
-  auto conf = build_configuration(*parsed.value);
-  if (!conf.ok()) return spec_problem(conf.error);
-  return *conf.value;
+  return std::move(*parsed.value);
 }
 
 Outcome<ParticleSource> particle_source(const std::string& spec_text) {

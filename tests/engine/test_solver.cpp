@@ -176,9 +176,10 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
     lfdem::RunConfig cfg = stress_run(1);
     cfg.solver.pattern_skin = k == 0 ? 0.0 : 0.3;
     cfg.target_strain = cfg.output.every_strain = 0.05;
-    lfdem::Simulation sim(cfg, conf);
+    auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+    lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
-    ASSERT_TRUE(sim.advance(s).ok);
+    ASSERT_TRUE(sim.advance(s).ok());
     ASSERT_GT(s.steps, 10);
     analyses[k] = static_cast<int>(sim.profile().analyses);
     eta[k] = s.eta_r;

@@ -105,14 +105,14 @@ class PartsRun {
         integrator_(cfg, state_) {}
   bool finished() const { return state_.strain >= cfg_.target_strain - 1e-12; }
   lfdem::Status advance(lfdem::Sample& out) {
-    if (lfdem::Status s = integrator_.advance_to_output(state_, balance_, cfg_.target_strain); !s.ok)
+    if (lfdem::Status s = integrator_.advance_to_output(state_, balance_, cfg_.target_strain); !s.ok())
       return s;
     lfdem::detail::Solution sol;
-    if (lfdem::Status s = balance_.solve(state_, true, sol); !s.ok) return s;
+    if (lfdem::Status s = balance_.solve(state_, true, sol); !s.ok()) return s;
     lfdem::detail::fill_sample(cfg_.model, state_, balance_.assembly(), sol,
                                integrator_.mean_dt(state_), out);
     integrator_.clear_mean_dt();
-    return lfdem::Status::Ok();
+    return lfdem::Status();
   }
 
  private:
@@ -130,8 +130,8 @@ TEST(System, CholmodAndDenseRunsGiveTheSameTimeSeries) {
   PartsRun b(cfg, conf, lfdem::detail::make_dense_solver());
   lfdem::Sample sa, sb;
   while (!a.finished()) {
-    ASSERT_TRUE(a.advance(sa).ok);
-    ASSERT_TRUE(b.advance(sb).ok);
+    ASSERT_TRUE(a.advance(sa).ok());
+    ASSERT_TRUE(b.advance(sb).ok());
     EXPECT_NEAR(sa.eta_r, sb.eta_r, 1e-8 * std::abs(sb.eta_r));
     EXPECT_NEAR(sa.N2, sb.N2, 1e-7 * std::abs(sb.eta_r));
   }
@@ -141,9 +141,10 @@ TEST(System, SymbolicAnalysisIsReusedWhileThePatternHolds) {
   lfdem::RunConfig cfg = stress_run(1);
   cfg.target_strain = 0.01;
   cfg.output.every_strain = 0.01;
-  lfdem::Simulation sim(cfg, dense_configuration(60, 0.5, 1.4, 5));
+  auto sim_owned = lfdem::Simulation::create(cfg, dense_configuration(60, 0.5, 1.4, 5)).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
-  ASSERT_TRUE(sim.advance(s).ok);
+  ASSERT_TRUE(sim.advance(s).ok());
   ASSERT_GT(s.steps, 5);
   // Two solves per step plus the sample; far fewer analyses than factorisations.
   EXPECT_LT(sim.profile().analyses, s.steps);
@@ -157,9 +158,10 @@ TEST(System, EmptyBoxHasSolventViscosity) {
   for (auto mode : {lfdem::ControlMode::Stress, lfdem::ControlMode::Rate}) {
     lfdem::RunConfig cfg = stress_run(3);
     cfg.control.mode = mode;
-    lfdem::Simulation sim(cfg, c);
+    auto sim_owned = lfdem::Simulation::create(cfg, c).value();
+    lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
-    ASSERT_TRUE(sim.sample_now(s).ok);
+    ASSERT_TRUE(sim.sample_now(s).ok());
     EXPECT_NEAR(s.eta_r, 1.0, 1e-12);
     EXPECT_NEAR(s.N1, 0.0, 1e-12);
     EXPECT_NEAR(s.pressure, 0.0, 1e-12);
@@ -168,9 +170,10 @@ TEST(System, EmptyBoxHasSolventViscosity) {
 }
 
 TEST(System, StressControlImposesTheStress) {
-  lfdem::Simulation sim(stress_run(4), dense_configuration(60, 0.55, 1.4, 2));
+  auto sim_owned = lfdem::Simulation::create(stress_run(4), dense_configuration(60, 0.55, 1.4, 2)).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
-  ASSERT_TRUE(sim.sample_now(s).ok);
+  ASSERT_TRUE(sim.sample_now(s).ok());
   EXPECT_NEAR(s.shear_stress, 4.0, 1e-9);
   EXPECT_NEAR(s.eta_r * s.shear_rate, 4.0, 1e-9);  // eta_r = (sigma/sigma0)/(rate/rate0)
   EXPECT_GT(s.eta_r, 1.0);
@@ -183,8 +186,9 @@ TEST(System, EtaPartsComeFromTheirSources) {
   const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 2);
   lfdem::Sample s;
   {
-    lfdem::Simulation sim(stress_run(4), conf);
-    ASSERT_TRUE(sim.sample_now(s).ok);
+    auto sim_owned = lfdem::Simulation::create(stress_run(4), conf).value();
+    lfdem::Simulation& sim = *sim_owned;
+    ASSERT_TRUE(sim.sample_now(s).ok());
   }
   ASSERT_EQ(s.contacts_per_particle, 0.0);
   EXPECT_EQ(s.eta_contact, 0.0);
@@ -194,8 +198,9 @@ TEST(System, EtaPartsComeFromTheirSources) {
   lfdem::RunConfig cfg = stress_run(4);
   cfg.control.mode = lfdem::ControlMode::Rate;
   cfg.model.repulsion_amplitude = 0;
-  lfdem::Simulation sim(cfg, conf);
-  ASSERT_TRUE(sim.sample_now(s).ok);
+  auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+  lfdem::Simulation& sim = *sim_owned;
+  ASSERT_TRUE(sim.sample_now(s).ok());
   EXPECT_EQ(s.eta_repulsion, 0.0);
   EXPECT_EQ(s.eta_contact, 0.0);
   EXPECT_NEAR(s.eta_hydro, s.eta_r, 1e-12 * s.eta_r);
@@ -211,9 +216,10 @@ TEST(System, RateControlIsLinearInTheRateWithoutStaticForces) {
     lfdem::RunConfig cfg = stress_run(1);
     cfg.control = {lfdem::ControlMode::Rate, rate};
     cfg.model.debye_length = 0;
-    lfdem::Simulation sim(cfg, conf);
+    auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+    lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
-    ASSERT_TRUE(sim.sample_now(s).ok);
+    ASSERT_TRUE(sim.sample_now(s).ok());
     EXPECT_NEAR(s.shear_rate, rate, 1e-15);
     EXPECT_NEAR(s.eta_repulsion, 0, 1e-12);
     eta[k++] = s.eta_r;

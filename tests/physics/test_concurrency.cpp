@@ -15,14 +15,15 @@ std::vector<lfdem::Sample> run(const lfdem::Configuration& conf, double stress) 
   cfg.control = {lfdem::ControlMode::Stress, stress};
   cfg.target_strain = 0.01;
   cfg.output.every_strain = 0.002;
-  lfdem::Simulation sim(cfg, conf);
+  auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+  lfdem::Simulation& sim = *sim_owned;
   std::vector<lfdem::Sample> rows;
   lfdem::Sample s;
   while (!sim.finished()) {
     // A failed step fails the test: two runs failing at the same step would otherwise agree.
     const lfdem::Status st = sim.advance(s);
-    if (!st.ok) {
-      ADD_FAILURE() << "stress " << stress << ": at strain " << sim.strain() << ": " << st.message;
+    if (!st.ok()) {
+      ADD_FAILURE() << "stress " << stress << ": at strain " << sim.strain() << ": " << st.message();
       break;
     }
     rows.push_back(s);

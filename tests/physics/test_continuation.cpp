@@ -40,10 +40,11 @@ TEST(Continuation, RestoredRunMatchesUninterruptedRun) {
   const lfdem::Configuration conf = frictional_configuration();
   std::vector<lfdem::Sample> straight;
   {
-    lfdem::Simulation sim(run(0.2), conf);
+    auto sim_owned = lfdem::Simulation::create(run(0.2), conf).value();
+    lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
     while (!sim.finished()) {
-      ASSERT_TRUE(sim.advance(s).ok);
+      ASSERT_TRUE(sim.advance(s).ok());
       straight.push_back(s);
     }
   }
@@ -55,21 +56,23 @@ TEST(Continuation, RestoredRunMatchesUninterruptedRun) {
   std::vector<lfdem::Sample> split;
   lfdem::EngineState state;
   {
-    lfdem::Simulation first(run(0.1), conf);
+    auto first_owned = lfdem::Simulation::create(run(0.1), conf).value();
+    lfdem::Simulation& first = *first_owned;
     lfdem::Sample s;
     while (!first.finished()) {
-      ASSERT_TRUE(first.advance(s).ok);
+      ASSERT_TRUE(first.advance(s).ok());
       split.push_back(s);
     }
     state = first.export_state();
   }
   // The strain-0 row plus ten output rows lie at or before the exported strain.
   EXPECT_EQ(state.output_index, 11u);
-  lfdem::Simulation second(run(0.2), state);
+  auto second_owned = lfdem::Simulation::create(run(0.2), state).value();
+  lfdem::Simulation& second = *second_owned;
   EXPECT_NEAR(second.strain(), 0.1, 1e-12);
   lfdem::Sample s;
   while (!second.finished()) {
-    ASSERT_TRUE(second.advance(s).ok);
+    ASSERT_TRUE(second.advance(s).ok());
     split.push_back(s);
   }
   ASSERT_EQ(split.size(), straight.size());
@@ -77,13 +80,14 @@ TEST(Continuation, RestoredRunMatchesUninterruptedRun) {
 }
 
 TEST(Continuation, RejectsInconsistentState) {
-  lfdem::Simulation sim(run(0.01), frictional_configuration());
+  auto sim_owned = lfdem::Simulation::create(run(0.01), frictional_configuration()).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::EngineState st = sim.export_state();
   st.positions.pop_back();
-  EXPECT_THROW(lfdem::Simulation(run(0.02), st), std::invalid_argument);
+  EXPECT_FALSE(lfdem::Simulation::create(run(0.02), st).ok());
   st = sim.export_state();
   st.version = 99;
-  EXPECT_THROW(lfdem::Simulation(run(0.02), st), std::invalid_argument);
+  EXPECT_FALSE(lfdem::Simulation::create(run(0.02), st).ok());
 }
 
 }  // namespace

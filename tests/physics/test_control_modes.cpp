@@ -23,15 +23,17 @@ TEST(ControlModes, RateControlAtTheFoundRateGivesTheImposedStress) {
   const lfdem::Configuration conf = configuration();
   lfdem::RunConfig stress;
   stress.control = {lfdem::ControlMode::Stress, 3.0};
-  lfdem::Simulation a(stress, conf);
+  auto a_owned = lfdem::Simulation::create(stress, conf).value();
+  lfdem::Simulation& a = *a_owned;
   lfdem::Sample sa;
-  ASSERT_TRUE(a.sample_now(sa).ok);
+  ASSERT_TRUE(a.sample_now(sa).ok());
 
   lfdem::RunConfig rate = stress;
   rate.control = {lfdem::ControlMode::Rate, sa.shear_rate};
-  lfdem::Simulation b(rate, conf);
+  auto b_owned = lfdem::Simulation::create(rate, conf).value();
+  lfdem::Simulation& b = *b_owned;
   lfdem::Sample sb;
-  ASSERT_TRUE(b.sample_now(sb).ok);
+  ASSERT_TRUE(b.sample_now(sb).ok());
   EXPECT_NEAR(sb.shear_stress, 3.0, 1e-9);
   EXPECT_NEAR(sb.eta_r, sa.eta_r, 1e-9 * sa.eta_r);
   EXPECT_NEAR(sb.N2, sa.N2, 1e-9 * sa.eta_r);
@@ -47,9 +49,10 @@ TEST(ControlModes, EulerAndPredictorCorrectorAgreeOnAShortRun) {
     cfg.control = {lfdem::ControlMode::Stress, 3.0};
     cfg.integrator.scheme = scheme;
     cfg.target_strain = 0.02;
-    lfdem::Simulation sim(cfg, conf);
+    auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
+    lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
-    while (!sim.finished()) ASSERT_TRUE(sim.advance(s).ok);
+    while (!sim.finished()) ASSERT_TRUE(sim.advance(s).ok());
     EXPECT_NEAR(s.strain, 0.02, 1e-12);
     eta[k++] = s.eta_r;
   }
@@ -62,10 +65,11 @@ TEST(ControlModes, FixedTimeStepLandsOnTheOutputStrains) {
   cfg.integrator.fixed_dt = 3e-4;
   cfg.target_strain = 0.005;
   cfg.output.every_strain = 0.001;
-  lfdem::Simulation sim(cfg, configuration());
+  auto sim_owned = lfdem::Simulation::create(cfg, configuration()).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
   for (int k = 1; k <= 5; ++k) {
-    ASSERT_TRUE(sim.advance(s).ok);
+    ASSERT_TRUE(sim.advance(s).ok());
     EXPECT_NEAR(s.strain, 0.001 * k, 1e-12);
     EXPECT_NEAR(s.time, 0.001 * k, 1e-12);  // rate 1: time equals strain
   }

@@ -28,15 +28,16 @@ Trajectory run(const lfdem::SolverParams& solver) {
   cfg.target_strain = 0.05;
   cfg.output.every_strain = 0.01;
   cfg.solver = solver;
-  lfdem::Simulation sim(cfg, lfdem::generate_bidisperse(g));
+  auto sim_owned = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(g)).value();
+  lfdem::Simulation& sim = *sim_owned;
   Trajectory t;
   t.rows.resize(1);
-  EXPECT_TRUE(sim.sample_now(t.rows[0]).ok);
+  EXPECT_TRUE(sim.sample_now(t.rows[0]).ok());
   while (!sim.finished()) {
     lfdem::Sample s;
     const lfdem::Status st = sim.advance(s);
-    EXPECT_TRUE(st.ok) << st.message;
-    if (!st.ok) break;
+    EXPECT_TRUE(st.ok()) << st.message();
+    if (!st.ok()) break;
     t.rows.push_back(s);
   }
   t.end = sim.export_state();

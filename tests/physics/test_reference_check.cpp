@@ -47,14 +47,14 @@ TEST(ReferenceCheck, Stress5MatchesTheReferenceCode) {
   const auto conf = lfdem::build_configuration(*spec.value);
   ASSERT_TRUE(conf.ok()) << conf.error.message();
   ASSERT_EQ(conf.value->size(), 200);
-  lfdem::Simulation sim(spec.value->run, *conf.value);
-
+  auto sim_owned = lfdem::Simulation::create(spec.value->run, *conf.value).value();
+  lfdem::Simulation& sim = *sim_owned;
   std::vector<lfdem::Sample> rows(1);
-  ASSERT_TRUE(sim.sample_now(rows[0]).ok);
+  ASSERT_TRUE(sim.sample_now(rows[0]).ok());
   while (!sim.finished()) {
     lfdem::Sample s;
     const lfdem::Status st = sim.advance(s);
-    ASSERT_TRUE(st.ok) << st.message;
+    ASSERT_TRUE(st.ok()) << st.message();
     rows.push_back(s);
   }
   ASSERT_EQ(rows.size(), ref.size());

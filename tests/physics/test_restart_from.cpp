@@ -34,9 +34,10 @@ bool same(double a, double b) { return std::abs(a - b) <= 1e-10 * std::max(1.0, 
 
 TEST(RestartFrom, StartsFromTheStateWithCountersAtZero) {
   const lfdem::Configuration conf = configuration();
-  lfdem::Simulation parent(run(20.0, 0.1, 4), conf);
+  auto parent_owned = lfdem::Simulation::create(run(20.0, 0.1, 4), conf).value();
+  lfdem::Simulation& parent = *parent_owned;
   lfdem::Sample last;
-  while (!parent.finished()) ASSERT_TRUE(parent.advance(last).ok);
+  while (!parent.finished()) ASSERT_TRUE(parent.advance(last).ok());
   ASSERT_GT(last.contacts_per_particle, 0) << "the case must carry contacts across";
   ASSERT_GT(last.msd_y_small, 0);
   const lfdem::EngineState end = parent.export_state();
@@ -54,13 +55,15 @@ TEST(RestartFrom, StartsFromTheStateWithCountersAtZero) {
   EXPECT_EQ(start.output_index, 1u);
   for (double d : start.displacement) ASSERT_EQ(d, 0.0);
   // The generator is the one a fresh run with seed 9 starts with.
-  lfdem::Simulation fresh(run(20.0, 0.1, 9), conf);
+  auto fresh_owned = lfdem::Simulation::create(run(20.0, 0.1, 9), conf).value();
+  lfdem::Simulation& fresh = *fresh_owned;
   EXPECT_EQ(start.rng_state, fresh.export_state().rng_state);
 
   // Same control: the strain-0 row repeats the parent's last row's state and stress.
-  lfdem::Simulation child(run(20.0, 0.05, 9), start);
+  auto child_owned = lfdem::Simulation::create(run(20.0, 0.05, 9), start).value();
+  lfdem::Simulation& child = *child_owned;
   lfdem::Sample first;
-  ASSERT_TRUE(child.sample_now(first).ok);
+  ASSERT_TRUE(child.sample_now(first).ok());
   EXPECT_EQ(first.strain, 0.0);
   EXPECT_EQ(first.time, 0.0);
   EXPECT_EQ(first.steps, 0.0);
@@ -77,7 +80,7 @@ TEST(RestartFrom, StartsFromTheStateWithCountersAtZero) {
   lfdem::Sample s;
   int rows = 0;
   while (!child.finished()) {
-    ASSERT_TRUE(child.advance(s).ok);
+    ASSERT_TRUE(child.advance(s).ok());
     ++rows;
   }
   EXPECT_EQ(rows, 5);

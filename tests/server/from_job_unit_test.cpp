@@ -25,7 +25,8 @@ EngineState state_of(const json& spec) {
   EXPECT_TRUE(parsed.ok()) << parsed.error.message();
   auto conf = build_configuration(*parsed.value);
   EXPECT_TRUE(conf.ok()) << conf.error.message();
-  Simulation sim(parsed.value->run, *conf.value);
+  auto sim_owned = Simulation::create(parsed.value->run, *conf.value).value();
+  Simulation& sim = *sim_owned;
   return sim.export_state();
 }
 

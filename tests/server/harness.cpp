@@ -200,21 +200,22 @@ std::vector<std::vector<double>> run_engine_directly(const json& spec) {
     ADD_FAILURE() << "reference run: configuration: " << conf.error.message();
     return rows;
   }
-  Simulation sim(parsed.value->run, *conf.value);
+  auto sim_owned = Simulation::create(parsed.value->run, *conf.value).value();
+  Simulation& sim = *sim_owned;
   auto add = [&](const Sample& s) {
     std::vector<double> r;
     for (const auto& c : sample_columns()) r.push_back(s.*(c.member));
     rows.push_back(std::move(r));
   };
   Sample s;
-  if (const lfdem::Status st = sim.sample_now(s); !st.ok) {
-    ADD_FAILURE() << "reference run: at strain 0: " << st.message;
+  if (const lfdem::Status st = sim.sample_now(s); !st.ok()) {
+    ADD_FAILURE() << "reference run: at strain 0: " << st.message();
     return rows;
   }
   add(s);
   while (!sim.finished()) {
-    if (const lfdem::Status st = sim.advance(s); !st.ok) {
-      ADD_FAILURE() << "reference run: at strain " << sim.strain() << ": " << st.message;
+    if (const lfdem::Status st = sim.advance(s); !st.ok()) {
+      ADD_FAILURE() << "reference run: at strain " << sim.strain() << ": " << st.message();
       return rows;
     }
     add(s);

@@ -117,6 +117,15 @@ constexpr double kMaxCheckpointsPerRun = 1e5;    // strain / output.checkpoint_e
 // output strains, and below a step that would cross many output points at once.
 constexpr double kMinFixedDt = 1e-10;
 constexpr double kMaxFixedDt = 1.0;
+// control.stress (sigma/sigma0) and control.rate (gamma_dot/gamma0_dot): the range where a run
+// advances. The time step is held near disp_max of non-affine motion, which the repulsion keeps
+// going whatever the flow, so the strain per step falls in proportion to the control value:
+// measured at rate 1e-4 (N = 60, phi 0.5), 2e-5 of strain a step, 500 steps an output interval
+// of 0.01. At 1e-8 the same interval takes some 5e6 steps, past the engine's budget of 1e6: the
+// run spins at strain 0 for hours, then fails. Above kMaxControlValue the default stiffness
+// (kn = 500 S) and the forces it gives come within a few decades of overflow.
+constexpr double kMinControlValue = 1e-4;
+constexpr double kMaxControlValue = 1e8;
 // Generated particle counts: at least 2, at most what the memory of this machine holds at
 // about kBytesPerParticle each (pairs, matrix blocks and factor), and never above 10^6.
 // Measured: `lfdem run` of N = 4000, phi 0.55, delta 1.4 peaks at 370 MiB resident

@@ -9,29 +9,24 @@
 #include <string>
 
 #include "lfdem/config.hpp"
+#include "lfdem/error.hpp"
 #include "lfdem/profile.hpp"
 #include "lfdem/configuration.hpp"
+#include "lfdem/run_control.hpp"
 #include "lfdem/sample.hpp"
 #include "lfdem/state.hpp"
 
 namespace lfdem {
 
-// Result of advancing: ok, or a numerical failure (factorisation failure, time step collapse).
-struct Status {
-  bool ok = true;
-  std::string message;
-  static Status Ok() { return {}; }
-  static Status Error(std::string m) { return {false, std::move(m)}; }
-};
-
 class SimulationImpl;
 
 class Simulation {
  public:
-  // Throws std::invalid_argument (message naming the field) if cfg or conf is invalid.
-  Simulation(const RunConfig& cfg, const Configuration& conf);
-  // Continue from an exported state. Throws std::invalid_argument if the state is inconsistent.
-  Simulation(const RunConfig& cfg, const EngineState& state);
+  // A simulation of cfg from conf. Errors: kInvalidArgument naming the field of cfg that
+  // breaks a rule (validate), or why conf cannot be used.
+  static Result<std::unique_ptr<Simulation>> create(const RunConfig& cfg, const Configuration& conf);
+  // Continue from an exported state; kInvalidArgument when the state is inconsistent.
+  static Result<std::unique_ptr<Simulation>> create(const RunConfig& cfg, const EngineState& state);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
@@ -51,16 +46,17 @@ class Simulation {
 
   // Strain and step count as of the last completed step. Unlike everything else here, this may
   // be read from another thread while advance() runs (for progress reports between rows).
-  struct LiveProgress {
-    double strain = 0;
-    std::uint64_t steps = 0;
-  };
+  using LiveProgress = lfdem::LiveProgress;
   LiveProgress live_progress() const;
+  // Polled once per step by advance(), which returns an Error of code kInterrupted when it
+  // answers true (the state is then between output points: do not export it).
+  void set_stop_request(StopRequest stop);
 
   // Wall time by phase and solver work since construction (benchmarks).
   EngineProfile profile() const;
 
  private:
+  explicit Simulation(std::unique_ptr<SimulationImpl> impl);
   std::unique_ptr<SimulationImpl> impl_;
 };
 

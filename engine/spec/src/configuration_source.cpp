@@ -124,6 +124,7 @@ void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpe
   // Read and check now, so that a spec that parses is a spec that can run.
   const SpecResult<Configuration> c = build_configuration(spec);
   if (!c.ok()) throw SpecFailure{c.error};
+  src.loaded = std::make_shared<const Configuration>(std::move(*c.value));
 }
 
 json configuration_canonical(const ConfigurationSource& src) {
@@ -156,7 +157,7 @@ json configuration_canonical(const ConfigurationSource& src) {
 
 namespace lfdem {
 
-SpecResult<Configuration> build_configuration(const RunSpec& spec) {
+SpecResult<Configuration> build_configuration(const RunSpec& spec, const StopRequest& stop) {
   using Kind = ConfigurationSource::Kind;
   SpecResult<Configuration> r;
   const ConfigurationSource& src = spec.configuration;
@@ -172,9 +173,13 @@ SpecResult<Configuration> build_configuration(const RunSpec& spec) {
   }
   // The path is the caller's own input; what follows it is a line number and a reason only.
   const std::string where = src.kind == Kind::File ? src.file + ": " : std::string();
+  if (src.loaded) {
+    r.value = *src.loaded;
+    return r;
+  }
   try {
     if (src.kind == Kind::Generate) {
-      r.value = generate_bidisperse(src.generate);
+      r.value = generate_bidisperse(src.generate, stop);
       return r;
     }
     Configuration c;

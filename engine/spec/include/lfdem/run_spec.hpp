@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -65,6 +66,9 @@ struct ConfigurationSource {
   // submission, so the stored spec names one immutable state).
   std::string from_job;
   std::optional<double> from_strain;
+  // When kind is File or Inline: the configuration as the parser read and checked it, so that
+  // build_configuration does not read (or parse) it a second time. Shared: RunSpec copies stay cheap.
+  std::shared_ptr<const Configuration> loaded;
 };
 
 struct RunSpec {
@@ -114,7 +118,9 @@ SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseO
 // bounded_file.hpp) or from the inline text. Errors name "configuration.generate",
 // "configuration.file" or "configuration.inline"; a from_job source is an error naming
 // "configuration.from_job" (only the daemon can read another job's state).
-SpecResult<Configuration> build_configuration(const RunSpec& spec);
+// `stop` is polled during a generator's relaxation (run_control.hpp); when it answers true the
+// result is an error naming "configuration.generate".
+SpecResult<Configuration> build_configuration(const RunSpec& spec, const StopRequest& stop = {});
 
 // The particle radii (a_s, in particle order) of the configuration a generate or file source
 // describes, without relaxing a generated one: what a state restored for this spec must hold.

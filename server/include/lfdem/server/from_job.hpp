@@ -41,6 +41,14 @@ Outcome<ParentState> load_parent_state(store::JobStore& store, store::Env& env,
                                        const std::string& data_dir, const std::string& parent_id,
                                        std::optional<double> from_strain, bool require_completed);
 
+// For a worker that cannot read jobs.db (the slurm executor's `lfdem worker`): when `job` is a
+// from_job run without a checkpoint of its own, checks its parent's pinned state as above and
+// stages it in the job's directory (lfdem/driver/staged_parent.hpp). Empty when done or not
+// needed, else why the job cannot run (to be recorded as its failure).
+std::string stage_parent_for_worker(store::JobStore& store, store::Env& env,
+                                    const std::string& data_dir, const store::Job& job,
+                                    const std::string& code_version);
+
 // Empty when `state` holds exactly `radii` (count, then each radius to 1e-12 relative), else
 // why not, e.g. "holds 30 particles where its spec describes 60".
 std::string radii_mismatch(const EngineState& state, const std::vector<double>& radii);

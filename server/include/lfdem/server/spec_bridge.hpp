@@ -65,9 +65,9 @@ struct RunPlan {
 // Parses a stored spec (no configuration is built).
 Outcome<RunPlan> plan_run(const std::string& spec_text);
 
-// Builds the initial configuration (generated or read from file) of a stored spec; a from_job
-// spec is a problem on configuration.from_job (its state comes from from_job.hpp).
-Outcome<Configuration> initial_configuration(const std::string& spec_text);
+// Parses a stored spec once, for a worker: the typed value the run driver takes (a file or inline
+// configuration read and checked here, not again).
+Outcome<RunSpec> parse_stored_spec(const std::string& spec_text);
 
 // Where a stored spec's particles come from: the radii its generate or file source gives, or
 // the parent job whose radii it inherits (configuration.from_job).

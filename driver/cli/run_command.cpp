@@ -1,0 +1,105 @@
+// lfdem run SPEC.json --out DIR: one simulation in the foreground, through the run driver
+// (lfdem/driver/run_driver.hpp) with a host that keeps nothing: no job record, no checkpoints,
+// timeseries.csv as the series of record, progress on stderr.
+//
+// Everything that can reject the spec (parsing, the configuration, the engine's own checks)
+// happens before DIR is touched, so a rejected spec leaves no output behind; a from_job spec is
+// one of those (only lfdemd can read another job's state).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "lfdem/driver/run_driver.hpp"
+#include "progress_printer.hpp"
+
+namespace lfdem::cli {
+namespace {
+
+class ForegroundHost final : public driver::RunHost {
+ public:
+  ProgressPrinter* printer = nullptr;
+  Result<store::CheckpointSearch> find_checkpoint() override { return store::CheckpointSearch{}; }
+  Result<EngineState> parent_state(const ConfigurationSource& src) override {
+    return Error::invalid("configuration.from_job", "names a job of the daemon (" + src.from_job +
+                                                        "); only lfdemd, which holds the job store, "
+                                                        "can start from its state");
+  }
+  Status record_checkpoint(const store::CheckpointWritten&) override { return {}; }
+  void progress(const driver::RunProgress& p, bool) override {
+    if (printer && p.eta_r) printer->post(p.strain, *p.eta_r);
+  }
+  driver::StopKind stop_requested() override { return driver::StopKind::kNone; }
+  void log(const std::string& m) override { std::fprintf(stderr, "%s\n", m.c_str()); }
+};
+
+int error_exit(const Error& e, int code) {
+  if (e.field.empty()) std::fprintf(stderr, "error: %s\n", e.reason.c_str());
+  else std::fprintf(stderr, "error: %s: %s\n", e.field.c_str(), e.reason.c_str());
+  return code;
+}
+
+}  // namespace
+
+int run_command(const std::vector<std::string>& args) {
+  std::string spec_file, out_dir;
+  CLI::App app("Run the simulation described by the JSON run spec in the foreground. Writes\n"
+               "DIR/spec.json (the spec with every default filled in) and DIR/timeseries.csv\n"
+               "(one row per output point, from strain 0). Exit status: 0 success, 1 the run\n"
+               "failed, 2 bad usage or a rejected spec.",
+               "lfdem run");
+  app.add_option("SPEC.json", spec_file, "the run spec (JSON)")->required();
+  app.add_option("-o,--out", out_dir, "the output directory DIR (created)")->required();
+  if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
+  const SpecResult<RunSpec> parsed = load_run_spec_file(spec_file);
+  if (!parsed.ok()) return error_exit(Error::invalid(parsed.error.field, parsed.error.reason), kExitUsage);
+  const RunSpec& spec = *parsed.value;
+  if (spec.configuration.kind == ConfigurationSource::Kind::Generate)
+    std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n",
+                 spec.configuration.generate.particles, spec.configuration.generate.phi,
+                 spec.configuration.generate.size_ratio,
+                 static_cast<unsigned long long>(spec.configuration.generate.seed));
+  ForegroundHost host;
+  driver::RunDriver run(spec, host, {});
+  if (Status s = run.prepare(); !s.ok())
+    return error_exit(s.error(), s.error().code == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailed);
+
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) return error_exit(Error::io("cannot create " + out_dir + ": " + ec.message()), kExitFailed);
+  const std::string spec_path = (fs::path(out_dir) / "spec.json").string();
+  std::ofstream(spec_path) << spec.canonical.dump(2) << '\n';
+  const std::string csv_path = (fs::path(out_dir) / "timeseries.csv").string();
+  std::ofstream csv(csv_path);
+  if (!csv) return error_exit(Error::io("cannot write " + csv_path), kExitFailed);
+  run.add_writer(driver::make_csv_writer(csv, csv_path));
+  std::fprintf(stderr, "running to strain %.6g", spec.strain);
+  if (spec.until)
+    std::fprintf(stderr, ", then until the relative error of eta_r is <= %.3g (at most strain %.6g)",
+                 spec.until->rel_error, spec.until->max_strain);
+  std::fprintf(stderr, " (spec %s), writing %s\n", spec_hash(spec).c_str(), csv_path.c_str());
+
+  ProgressPrinter printer([&run] { return run.live_progress(); }, spec.run.target_strain);
+  host.printer = &printer;
+  std::thread reporter([&printer] { printer.report_until_done(std::chrono::seconds(2)); });
+  const driver::RunOutcome out = run.run();
+  printer.finish();
+  reporter.join();
+  printer.print_final();
+  if (out.end != driver::RunEnd::kCompleted) return error_exit(out.error, kExitFailed);
+  if (spec.until) {
+    const analysis::SteadyEstimate e = run.stop_tracker().estimate();
+    std::fprintf(stderr,
+                 "stopped: %s at strain %.6g (eta_r %.6g +- %.3g, relative error %.3g, plateau %s; "
+                 "until.rel_error %.3g)\n",
+                 analysis::stop_decision_name(out.decision), out.strain, e.mean, e.std_error,
+                 e.relative_error(), e.plateau ? "yes" : "no", spec.until->rel_error);
+  }
+  return kExitOk;
+}
+
+}  // namespace lfdem::cli
