@@ -1,120 +1,80 @@
 // Validation of the typed run configuration and generator parameters.
 //
-// Every rule names the field's path in the run spec (issue 2) and gives a FieldError value, so
-// that the JSON layer and the lfdem command can report "model.kn must be >= 0" without knowing
-// which struct member the rule came from. Comparisons are written as !(x > 0) rather than
-// x <= 0 so that NaN fails every rule instead of slipping through. The limits are in config.hpp.
+// The rules and field names are the rows of lfdem/spec_keys.def (check_key gives the message);
+// this file walks them in order and adds the rules that involve more than one key. Every error
+// names the field's spec path, so the JSON layer and the lfdem command can report
+// "model.kn must be >= 0 (got -1)" without knowing which struct member the rule came from.
+// The limits are in config.hpp.
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
-#include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "lfdem/config.hpp"
 #include "lfdem/configuration.hpp"
+#include "lfdem/spec_keys.hpp"
 
 namespace lfdem {
 namespace {
 
-using Check = std::optional<FieldError>;
+FieldError invalid(std::string field, std::string reason) { return {std::move(field), std::move(reason)}; }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
-Check error(const std::string& field, const std::string& reason) {
-  return FieldError{field, reason};
-}
-
-// Each check returns nothing on success; the first failure wins.
-Check require_positive(const std::string& field, double v) {
-  if (!(v > 0) || !std::isfinite(v)) return error(field, "must be > 0 (got " + fmt(v) + ")");
-  return {};
-}
-
-Check require_non_negative(const std::string& field, double v) {
-  if (!(v >= 0) || !std::isfinite(v)) return error(field, "must be >= 0 (got " + fmt(v) + ")");
-  return {};
-}
-
-Check validate_model(const ModelParams& m) {
-  for (const auto& [field, v] : {std::pair<const char*, double>{"model.friction", m.friction},
-                                 {"model.debye_length", m.debye_length},
-                                 {"model.repulsion_amplitude", m.repulsion_amplitude}})
-    if (Check e = require_non_negative(field, v)) return e;
-  if (m.lubrication != LubricationModel::None && m.lubrication != LubricationModel::Normal &&
-      m.lubrication != LubricationModel::Tangential)
-    return error("model.lubrication", "must be one of none, normal, tangential");
-  if (Check e = require_positive("model.lub_regularization", m.lub_regularization)) return e;
-  if (Check e = require_positive("model.lub_max_gap", m.lub_max_gap)) return e;
-  if (Check e = require_non_negative("model.kn", m.kn)) return e;
-  if (Check e = require_non_negative("model.kt", m.kt)) return e;
-  if (Check e = require_non_negative("model.contact_relaxation_time", m.contact_relaxation_time))
-    return e;
-  if (Check e = require_positive("model.drag", m.drag)) return e;
-  if (m.rotlet_stress != RotletStressCoefficient::YM &&
-      m.rotlet_stress != RotletStressCoefficient::YH)
-    return error("model.rotlet_stress", "must be one of YM, YH");
-  return {};
-}
-
-Check validate_control(const ControlParams& c) {
-  switch (c.mode) {
-    case ControlMode::Stress:
-      return require_positive("control.stress", c.value);
-    case ControlMode::Rate:
-      return require_positive("control.rate", c.value);
+// A member as the number its rule reads (an enum as its index).
+template <class T>
+double as_number(const T& v) {
+  if constexpr (std::is_enum_v<T>) {
+    return static_cast<double>(static_cast<int>(v));
+  } else {
+    return static_cast<double>(v);
   }
-  return error("control", "must be one of stress, rate");
 }
 
-Check validate_integrator(const IntegratorParams& p) {
-  if (p.scheme != IntegrationScheme::PredictorCorrector && p.scheme != IntegrationScheme::Euler)
-    return error("integrator.scheme", "must be one of predictor_corrector, euler");
-  if (Check e = require_positive("integrator.disp_max", p.disp_max)) return e;
-  if (Check e = require_non_negative("integrator.fixed_dt", p.fixed_dt)) return e;
-  // 0 selects the adaptive step; a fixed one must be a step the engine can take.
-  if (p.fixed_dt > 0 && !(p.fixed_dt >= kMinFixedDt && p.fixed_dt <= kMaxFixedDt))
-    return error("integrator.fixed_dt", "must be in [" + fmt(kMinFixedDt) + ", " +
-                                            fmt(kMaxFixedDt) + "] (got " + fmt(p.fixed_dt) + ")");
-  if (Check e = require_positive("integrator.initial_dt", p.initial_dt)) return e;
-  return {};
+// Getters parallel to key_table(): the Run and Engine rows read a RunConfig, the Generate rows
+// a GenerateParams; the others (the spec library's) are null here.
+using RunGetter = double (*)(const RunConfig&);
+using GenerateGetter = double (*)(const GenerateParams&);
+#define LFDEM_RUN_GET_Run(member) +[](const RunConfig& c) { return as_number(c.member); }
+#define LFDEM_RUN_GET_Engine(member) LFDEM_RUN_GET_Run(member)
+#define LFDEM_RUN_GET_Generate(member) nullptr
+#define LFDEM_RUN_GET_Spec(member) nullptr
+#define LFDEM_RUN_GET_Until(member) nullptr
+#define LFDEM_RUN_GET_Source(member) nullptr
+#define LFDEM_GEN_GET_Generate(member) +[](const GenerateParams& g) { return as_number(g.member); }
+#define LFDEM_GEN_GET_Run(member) nullptr
+#define LFDEM_GEN_GET_Engine(member) nullptr
+#define LFDEM_GEN_GET_Spec(member) nullptr
+#define LFDEM_GEN_GET_Until(member) nullptr
+#define LFDEM_GEN_GET_Source(member) nullptr
+const RunGetter kRunGetters[] = {
+#define LFDEM_SPEC_KEY(owner, path, member, ...) LFDEM_RUN_GET_##owner(member),
+#include "lfdem/spec_keys.def"
+#undef LFDEM_SPEC_KEY
+};
+const GenerateGetter kGenerateGetters[] = {
+#define LFDEM_SPEC_KEY(owner, path, member, ...) LFDEM_GEN_GET_##owner(member),
+#include "lfdem/spec_keys.def"
+#undef LFDEM_SPEC_KEY
+};
+
+bool in_section(const char* path, const std::string& section) {
+  const std::string p = path;
+  return p == section || p.rfind(section + ".", 0) == 0;
 }
 
-Check validate_solver(const SolverParams& p) {
-  // The documented accuracy contract: a reused-factor solve is never looser than 1e-10.
-  if (!(p.cg_tolerance > 0 && p.cg_tolerance <= 1e-10))
-    return error("solver.cg_tolerance", "must be in (0, 1e-10] (got " + fmt(p.cg_tolerance) + ")");
-  if (p.refactor_iterations < 1)
-    return error("solver.refactor_iterations",
-                 "must be >= 1 (got " + std::to_string(p.refactor_iterations) + ")");
-  if (p.max_cg_iterations < p.refactor_iterations)
-    return error("solver.max_cg_iterations", "must be >= solver.refactor_iterations (got " +
-                                                 std::to_string(p.max_cg_iterations) + ")");
-  if (Check e = require_non_negative("solver.factor_speed_ratio", p.factor_speed_ratio)) return e;
-  return require_non_negative("solver.pattern_skin", p.pattern_skin);
-}
-
-// The length of the run and its output interval: a run must end, and write a bounded number
-// of rows whose strains the engine can tell apart.
-Check validate_length(const RunConfig& cfg) {
-  if (Check e = require_positive("strain", cfg.target_strain)) return e;
-  if (!(cfg.target_strain <= kMaxStrain))
-    return error("strain", "must be <= " + fmt(kMaxStrain) + " (got " + fmt(cfg.target_strain) + ")");
-  const double every = cfg.output.every_strain;
-  if (Check e = require_positive("output.every_strain", every)) return e;
-  const double least = std::max(kMinOutputInterval, cfg.target_strain / kMaxRowsPerRun);
-  if (!(every >= least))
-    return error("output.every_strain",
-                 "must be >= " + fmt(least) + ": at least " + fmt(kMinOutputInterval) +
-                     ", and a run of strain " + fmt(cfg.target_strain) + " writes at most " +
-                     fmt(kMaxRowsPerRun) + " rows (got " + fmt(every) + ")");
-  return {};
+// The rows of one section of a RunConfig, in table order. Of control's rows only the imposed
+// one applies; integrator.fixed_dt = 0 is RunConfig's adaptive step.
+Check check_section(const RunConfig& cfg, const std::string& section) {
+  const std::vector<KeyInfo>& rows = key_table();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (kRunGetters[i] == nullptr || !in_section(rows[i].path, section)) continue;
+    if (section == "control" && rows[i].path != "control." + std::string(enum_name(cfg.control.mode)))
+      continue;
+    if (rows[i].path == std::string("integrator.fixed_dt") && cfg.integrator.fixed_dt == 0) continue;
+    if (Check e = check_key(rows[i], kRunGetters[i](cfg))) return e;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -128,61 +88,92 @@ long long max_particles() {
   return fits < kMaxParticlesCeiling ? static_cast<long long>(fits) : kMaxParticlesCeiling;
 }
 
-std::optional<FieldError> check_particle_count(const std::string& field, long long n) {
+Check check_particle_count(const std::string& field, long long n) {
   const long long most = max_particles();
-  if (n >= 2 && n <= most) return {};
+  if (n >= 2 && n <= most) return std::nullopt;
   std::string why = "must be in [2, " + std::to_string(most) + "] (got " + std::to_string(n) + ")";
   if (most < kMaxParticlesCeiling)
     why += ": " + std::to_string(most) + " particles of about " +
            std::to_string(kBytesPerParticle / 1024) + " KiB each fill this machine's memory";
-  return FieldError{field, why};
+  return invalid(field, why);
 }
 
-std::optional<FieldError> check(const RunConfig& cfg) {
-  if (Check e = validate_model(cfg.model)) return e;
-  if (Check e = validate_control(cfg.control)) return e;
-  if (Check e = validate_integrator(cfg.integrator)) return e;
-  if (Check e = validate_solver(cfg.solver)) return e;
-  return validate_length(cfg);
+Check check(const RunConfig& cfg) {
+  for (const char* section : {"model", "control", "integrator", "solver"}) {
+    if (std::string(section) == "control" && std::string(enum_name(cfg.control.mode)) == "?")
+      return invalid("control", "must be one of " + enum_names<ControlMode>().joined());
+    if (Check e = check_section(cfg, section)) return e;
+  }
+  const SolverParams& p = cfg.solver;
+  if (p.max_cg_iterations < p.refactor_iterations)
+    return invalid("solver.max_cg_iterations", "must be >= solver.refactor_iterations (got " +
+                                                   std::to_string(p.max_cg_iterations) + ")");
+  // The length of the run and its output interval: a run must end, and write a bounded number
+  // of rows whose strains the engine can tell apart.
+  if (Check e = check_section(cfg, "strain")) return e;
+  if (Check e = check_section(cfg, "output")) return e;
+  const double every = cfg.output.every_strain;
+  const double least = std::max(kMinOutputInterval, cfg.target_strain / kMaxRowsPerRun);
+  if (!(every >= least))
+    return invalid("output.every_strain",
+                   "must be >= " + format_number(least) + ": at least " +
+                       format_number(kMinOutputInterval) + ", and a run of strain " +
+                       format_number(cfg.target_strain) + " writes at most " +
+                       format_number(kMaxRowsPerRun) + " rows (got " + format_number(every) + ")");
+  return std::nullopt;
 }
 
-std::optional<FieldError> check(const GenerateParams& p) {
-  const std::string g = "configuration.generate.";
-  // The upper bound keeps a mistyped count from allocating more than the machine holds.
-  if (Check e = check_particle_count(g + "particles", p.particles)) return e;
-  // 0.74 is the densest packing of equal spheres; the generator could never relax above it.
-  if (!(p.phi > 0 && p.phi < 0.74)) return error(g + "phi", "must be in (0, 0.74) (got " + fmt(p.phi) + ")");
-  if (!(p.size_ratio >= 1) || !std::isfinite(p.size_ratio))
-    return error(g + "size_ratio", "must be >= 1 (got " + fmt(p.size_ratio) + ")");
-  if (!(p.large_fraction >= 0 && p.large_fraction <= 1))
-    return error(g + "large_fraction", "must be in [0, 1] (got " + fmt(p.large_fraction) + ")");
+Check check(const GenerateParams& p) {
+  const std::vector<KeyInfo>& rows = key_table();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (kGenerateGetters[i] == nullptr) continue;
+    // The particles rule reads the count itself (as given, before any narrowing).
+    const Check e = rows[i].rule.integer ? rows[i].rule.integer(rows[i].path, p.particles)
+                                         : check_key(rows[i], kGenerateGetters[i](p));
+    if (e) return e;
+  }
   // The minimum-image convention only finds every contact if no particle can touch its own
   // image, i.e. when the box is wider than two of the largest diameters.
   const SpeciesCounts counts = species_counts(p);
   const double largest_radius = counts.large > 0 ? p.size_ratio : 1.0;
   if (!(counts.box_side > 4 * largest_radius))
-    return error(g + "particles", "is too small for this phi and size_ratio: the box side " +
-                                      fmt(counts.box_side) + " must exceed two largest diameters (" +
-                                      fmt(4 * largest_radius) + ")");
-  return {};
+    return invalid("configuration.generate.particles",
+                   "is too small for this phi and size_ratio: the box side " +
+                       format_number(counts.box_side) + " must exceed two largest diameters (" +
+                       format_number(4 * largest_radius) + ")");
+  return std::nullopt;
 }
 
 std::string validate(const RunConfig& cfg) {
-  const auto e = check(cfg);
+  const Check e = check(cfg);
   return e ? e->message() : std::string();
 }
 
 std::string validate(const GenerateParams& p) {
-  const auto e = check(p);
+  const Check e = check(p);
   return e ? e->message() : std::string();
 }
 
+// Overlaps grow as sigma/kn: the validation runs (validation/) measured a largest overlap of
+// about 9 sigma/kn of the pair's mean radius, so 500 sigma keeps it near 2 %. Under rate
+// control eta_r ~ 100 turns the rate into a stress.
+constexpr double kKnFloor = 2000;
+constexpr double kKnPerStress = 500;
+constexpr double kStressPerRate = 100;
+constexpr double kKtOverKn = 0.5;
+
 double default_kn(const ControlParams& control) {
-  // Stress scale of the run; under rate control eta_r ~ 100 turns the rate into a stress.
-  const double s = control.mode == ControlMode::Stress ? control.value : 100 * control.value;
-  // Overlaps grow as sigma/kn: the validation runs (validation/) measured a largest overlap of
-  // about 9 sigma/kn of the pair's mean radius, so 500 sigma keeps it near 2 %.
-  return std::max(2000.0, 500 * s);
+  const double s = control.mode == ControlMode::Stress ? control.value : kStressPerRate * control.value;
+  return std::max(kKnFloor, kKnPerStress * s);
 }
+
+double default_kt(double kn) { return kKtOverKn * kn; }
+
+std::string default_kn_rule() {
+  return "max(" + format_number(kKnFloor) + ", " + format_number(kKnPerStress) +
+         " S), S = control.stress, or " + format_number(kStressPerRate) + " control.rate";
+}
+
+std::string default_kt_rule() { return format_number(kKtOverKn) + " kn"; }
 
 }  // namespace lfdem

@@ -11,12 +11,51 @@
 
 namespace lfdem {
 
-enum class LubricationModel { None, Normal, Tangential };
-enum class IntegrationScheme { PredictorCorrector, Euler };
-enum class ControlMode { Stress, Rate };
+// The enums of the run spec with their spec names, written once: X(enumerator, "name"). The
+// enum, its name list (enum_names) and so the parser, the canonical form, the messages and the
+// documents all expand these; the enumerators' order is the names' order.
+#define LFDEM_LUBRICATION_MODELS(X) X(None, "none") X(Normal, "normal") X(Tangential, "tangential")
+#define LFDEM_INTEGRATION_SCHEMES(X) X(PredictorCorrector, "predictor_corrector") X(Euler, "euler")
+// The spec keys control.stress and control.rate.
+#define LFDEM_CONTROL_MODES(X) X(Stress, "stress") X(Rate, "rate")
 // Coefficient used for the Omega' term of the GU stresslet (spec §8 DISAGREE):
 // Y^M gives parity with the reference code, Y^H follows Jeffrey.
-enum class RotletStressCoefficient { YM, YH };
+#define LFDEM_ROTLET_COEFFICIENTS(X) X(YM, "YM") X(YH, "YH")
+
+#define LFDEM_ENUMERATOR_(e, name) e,
+#define LFDEM_ENUM_NAME_(e, name) name,
+enum class LubricationModel { LFDEM_LUBRICATION_MODELS(LFDEM_ENUMERATOR_) };
+enum class IntegrationScheme { LFDEM_INTEGRATION_SCHEMES(LFDEM_ENUMERATOR_) };
+enum class ControlMode { LFDEM_CONTROL_MODES(LFDEM_ENUMERATOR_) };
+enum class RotletStressCoefficient { LFDEM_ROTLET_COEFFICIENTS(LFDEM_ENUMERATOR_) };
+
+// The spec names of an enum, in enumerator order: names[static_cast<int>(e)] names e.
+struct NameList {
+  const char* const* names = nullptr;
+  int count = 0;
+  // "none, normal, tangential"
+  std::string joined(const char* quote = "") const;
+};
+template <class E>
+NameList enum_names();
+#define LFDEM_ENUM_NAMES_(E, LIST)                                        \
+  template <>                                                             \
+  inline NameList enum_names<E>() {                                       \
+    static constexpr const char* kNames[] = {LIST(LFDEM_ENUM_NAME_)};     \
+    return {kNames, static_cast<int>(sizeof kNames / sizeof kNames[0])};  \
+  }
+LFDEM_ENUM_NAMES_(LubricationModel, LFDEM_LUBRICATION_MODELS)
+LFDEM_ENUM_NAMES_(IntegrationScheme, LFDEM_INTEGRATION_SCHEMES)
+LFDEM_ENUM_NAMES_(ControlMode, LFDEM_CONTROL_MODES)
+LFDEM_ENUM_NAMES_(RotletStressCoefficient, LFDEM_ROTLET_COEFFICIENTS)
+#undef LFDEM_ENUM_NAMES_
+// The spec name of e ("?" for a value outside the enum).
+template <class E>
+const char* enum_name(E e) {
+  const NameList l = enum_names<E>();
+  const int i = static_cast<int>(e);
+  return i >= 0 && i < l.count ? l.names[i] : "?";
+}
 
 struct ModelParams {
   double friction = 1.0;            // Coulomb coefficient mu (static = dynamic), >= 0
@@ -106,6 +145,7 @@ struct FieldError {
   std::string reason;
   std::string message() const { return field + " " + reason; }
 };
+using Check = std::optional<FieldError>;  // nothing when valid
 
 // The ranges a run can meet, written once (each rule below and the spec parser use these).
 // Limits of one run: its strain, and the rows and checkpoints it may write.
@@ -125,17 +165,22 @@ constexpr long long kMaxParticlesCeiling = 1000000;
 constexpr long long kBytesPerParticle = 96 * 1024;
 long long max_particles();  // min(kMaxParticlesCeiling, physical memory / kBytesPerParticle)
 // The particles rule on the count as given (not yet narrowed to int).
-std::optional<FieldError> check_particle_count(const std::string& field, long long n);
+Check check_particle_count(const std::string& field, long long n);
 
-// Nothing when valid, otherwise the first rule that fails, naming its spec field.
-std::optional<FieldError> check(const RunConfig& cfg);
-std::optional<FieldError> check(const GenerateParams& p);
+// Nothing when valid, otherwise the first rule that fails, naming its field (the dotted spec
+// path of lfdem/spec_keys.def, e.g. "model.kn must be >= 0 (got -1)").
+Check check(const RunConfig& cfg);
+Check check(const GenerateParams& p);
 // The same as text: empty when valid, otherwise check(...)->message().
 std::string validate(const RunConfig& cfg);
 std::string validate(const GenerateParams& p);
 
-// Default stiffness rule (README): kn = max(2000, 500 S) where S is the imposed
-// sigma/sigma0, or 100*gamma_dot/gamma0_dot under rate control; kt = kn/2.
+// The defaults of model.kn and model.kt when the spec leaves them out, and their rule as text
+// for the documents (the README, the OpenAPI schema, lfdem run --help): kn = max(2000, 500 S)
+// where S is the imposed sigma/sigma0, or 100*gamma_dot/gamma0_dot under rate control; kt = kn/2.
 double default_kn(const ControlParams& control);
+double default_kt(double kn);
+std::string default_kn_rule();
+std::string default_kt_rule();
 
 }  // namespace lfdem

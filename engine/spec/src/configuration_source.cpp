@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "json_fields.hpp"
+#include "spec_rows.hpp"
 #include "lfdem/bounded_file.hpp"
 
 namespace lfdem::spec_detail {
@@ -18,7 +19,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // configuration.from_job: the id as the daemon spells its job ids (the routes' pattern).
-void parse_from_job(const Fields& conf, ConfigurationSource& src) {
+void parse_from_job(const Fields& conf, RunSpec& spec) {
+  ConfigurationSource& src = spec.configuration;
   src.kind = ConfigurationSource::Kind::FromJob;
   const json& id = conf.at("from_job");
   if (!id.is_string() || id.get<std::string>().empty())
@@ -32,29 +34,16 @@ void parse_from_job(const Fields& conf, ConfigurationSource& src) {
     fail(conf.field("from_job"), "must be a job id of at most 100 letters, digits, '_', '.' or "
                                  "'-' (got " + id.dump() + ")");
   src.from_job = text;
-  if (conf.has("from_strain")) {
-    const double s = *conf.number("from_strain");
-    if (!(s >= 0) || !std::isfinite(s))
-      fail(conf.field("from_strain"), "must be a finite strain >= 0 (got " + json(s).dump() + ")");
-    src.from_strain = s;
-  }
+  read_row(conf, spec_row("configuration.from_strain"), spec);
 }
 
-void parse_generate(const Fields& conf, ConfigurationSource& src) {
-  src.kind = ConfigurationSource::Kind::Generate;
-  const Fields g(conf.at("generate"), "configuration.generate",
-                 {"particles", "phi", "size_ratio", "large_fraction", "seed"});
-  GenerateParams& p = src.generate;
-  if (!g.has("particles")) fail(g.field("particles"), "is required");
-  // The count as given, before it is narrowed to int, so the message quotes it exactly.
-  const std::int64_t n = *g.integer("particles");
-  if (const auto e = check_particle_count(g.field("particles"), n)) throw SpecFailure{*e};
-  p.particles = static_cast<int>(n);
-  p.phi = g.required_number("phi");
-  p.size_ratio = g.number_or("size_ratio", p.size_ratio);
-  p.large_fraction = g.number_or("large_fraction", p.large_fraction);
-  p.seed = g.unsigned_integer("seed").value_or(p.seed);
-  if (const auto e = check(p)) throw SpecFailure{*e};
+void parse_generate(const Fields& conf, RunSpec& spec) {
+  spec.configuration.kind = ConfigurationSource::Kind::Generate;
+  const Fields g(conf.at("generate"), "configuration.generate", section_keys("configuration.generate"));
+  for (const SpecRow& row : spec_rows()) {
+    if (row.section() == g.path()) read_row(g, row, spec);
+  }
+  if (const Check e = check(spec.configuration.generate)) throw SpecFailure{*e};
 }
 
 bool inside(const fs::path& path, const fs::path& root) {
@@ -97,8 +86,7 @@ std::string resolve_file(const json& file, const SpecParseOptions& opts) {
 
 void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec) {
   if (!top.has("configuration")) fail("configuration", "is required");
-  const Fields conf(top.at("configuration"), "configuration",
-                    {"generate", "file", "inline", "from_job", "from_strain"});
+  const Fields conf(top.at("configuration"), "configuration", section_keys("configuration"));
   const int sources =
       conf.has("generate") + conf.has("file") + conf.has("inline") + conf.has("from_job");
   if (sources != 1)
@@ -106,8 +94,8 @@ void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpe
   if (conf.has("from_strain") && !conf.has("from_job"))
     fail(conf.field("from_strain"), "is only allowed with configuration.from_job");
   ConfigurationSource& src = spec.configuration;
-  if (conf.has("from_job")) return parse_from_job(conf, src);
-  if (conf.has("generate")) return parse_generate(conf, src);
+  if (conf.has("from_job")) return parse_from_job(conf, spec);
+  if (conf.has("generate")) return parse_generate(conf, spec);
   if (conf.has("inline")) {
     const json& text = conf.at("inline");
     if (!text.is_string() || text.get<std::string>().empty())
@@ -124,32 +112,6 @@ void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpe
   // Read and check now, so that a spec that parses is a spec that can run.
   const SpecResult<Configuration> c = build_configuration(spec);
   if (!c.ok()) throw SpecFailure{c.error};
-}
-
-json configuration_canonical(const ConfigurationSource& src) {
-  json doc;
-  switch (src.kind) {
-    case ConfigurationSource::Kind::Generate: {
-      const GenerateParams& g = src.generate;
-      doc["generate"] = {{"particles", g.particles},
-                         {"phi", g.phi},
-                         {"size_ratio", g.size_ratio},
-                         {"large_fraction", g.large_fraction},
-                         {"seed", g.seed}};
-      break;
-    }
-    case ConfigurationSource::Kind::File:
-      doc["file"] = src.file;
-      break;
-    case ConfigurationSource::Kind::Inline:
-      doc["inline"] = src.inline_text;
-      break;
-    case ConfigurationSource::Kind::FromJob:
-      doc["from_job"] = src.from_job;
-      if (src.from_strain) doc["from_strain"] = *src.from_strain;
-      break;
-  }
-  return doc;
 }
 
 }  // namespace lfdem::spec_detail

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstdint>
-#include <initializer_list>
 #include <optional>
 #include <string>
 #include <utility>
@@ -99,18 +98,14 @@ class Fields {
                          (x.is_number() ? x.dump() : type_name(x)) + ")");
   }
 
-  // A string from a fixed set, mapped to its enum value.
-  template <class E>
-  std::optional<E> choice(const std::string& key,
-                          std::initializer_list<std::pair<const char*, E>> options) const {
+  // A string from an enum's spec names (config.hpp), as its index.
+  std::optional<int> choice(const std::string& key, NameList names) const {
     if (!has(key)) return std::nullopt;
     const nlohmann::json& x = at(key);
-    std::string list;
-    for (const auto& o : options) list += std::string(list.empty() ? "" : ", ") + '"' + o.first + '"';
-    if (!x.is_string())
-      fail(field(key), "must be one of " + list + " (got " + type_name(x) + ")");
-    for (const auto& o : options) {
-      if (x.get<std::string>() == o.first) return o.second;
+    const std::string list = names.joined("\"");
+    if (!x.is_string()) fail(field(key), "must be one of " + list + " (got " + type_name(x) + ")");
+    for (int i = 0; i < names.count; ++i) {
+      if (x.get<std::string>() == names.names[i]) return i;
     }
     fail(field(key), "must be one of " + list + " (got " + x.dump() + ")");
   }
@@ -121,8 +116,8 @@ class Fields {
 };
 
 // The spec's "configuration" (configuration_source.cpp): parses and checks the source into
-// spec.configuration, building the configuration once so that a spec that parses can run.
+// spec.configuration, building the configuration once so that a spec that parses can run. Its
+// canonical form is written with the other sections' (run_spec.cpp).
 void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec);
-nlohmann::json configuration_canonical(const ConfigurationSource& src);
 
 }  // namespace lfdem::spec_detail

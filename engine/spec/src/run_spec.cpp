@@ -1,6 +1,7 @@
-// Run spec JSON -> RunSpec. The range rules themselves live in the engine's validate(); this
-// file owns the document's shape (keys, types, either/or choices), the defaults that depend on
-// other fields (kn from the control, kt from kn, the seed), and the canonical form.
+// Run spec JSON -> RunSpec. The keys, their types, defaults and rules are the rows of
+// lfdem/spec_keys.def (spec_rows.cpp binds them to RunSpec); the engine's check() applies the
+// rules of RunConfig's keys. This file owns the order of the sections, the either/or choices
+// and the rules across keys, and the canonical form.
 #include "lfdem/run_spec.hpp"
 
 #include <algorithm>
@@ -11,39 +12,28 @@
 #include <filesystem>
 
 #include "json_fields.hpp"
+#include "spec_rows.hpp"
 #include "lfdem/bounded_file.hpp"
 
 namespace lfdem {
 
 using nlohmann::json;
+using spec_detail::at_path;
 using spec_detail::fail;
 using spec_detail::Fields;
+using spec_detail::read_row;
+using spec_detail::section_keys;
+using spec_detail::spec_row;
+using spec_detail::spec_rows;
 using spec_detail::SpecFailure;
-
-namespace {
-
-constexpr std::initializer_list<std::pair<const char*, LubricationModel>> kLubrication = {
-    {"none", LubricationModel::None},
-    {"normal", LubricationModel::Normal},
-    {"tangential", LubricationModel::Tangential}};
-constexpr std::initializer_list<std::pair<const char*, RotletStressCoefficient>> kRotlet = {
-    {"YM", RotletStressCoefficient::YM}, {"YH", RotletStressCoefficient::YH}};
-constexpr std::initializer_list<std::pair<const char*, IntegrationScheme>> kScheme = {
-    {"predictor_corrector", IntegrationScheme::PredictorCorrector},
-    {"euler", IntegrationScheme::Euler}};
-
-template <class E>
-std::string name_of(std::initializer_list<std::pair<const char*, E>> options, E value) {
-  for (const auto& o : options) {
-    if (o.second == value) return o.first;
-  }
-  return "?";
-}
+using spec_detail::SpecRow;
 
 // The engine's rules give a FieldError; inside the parser it travels as a SpecFailure.
-void require(const std::optional<FieldError>& e) {
+static void require(const Check& e) {
   if (e) throw SpecFailure{*e};
 }
+
+namespace {
 
 const json& empty_object() {
   static const json empty = json::object();
@@ -54,130 +44,59 @@ const json& member_or_empty(const Fields& f, const std::string& key) {
   return f.has(key) ? f.at(key) : empty_object();
 }
 
+// A section's object with the keys the table gives it.
+Fields section(const Fields& top, const std::string& name) {
+  return Fields(member_or_empty(top, name), name, section_keys(name));
+}
+
+// Every row of a section, read in table order (model, output, analysis).
+void read_section(const Fields& f, RunSpec& spec) {
+  for (const SpecRow& row : spec_rows()) {
+    if (row.info->in_spec() && row.section() == f.path()) read_row(f, row, spec);
+  }
+}
+
+// control: exactly one of its keys, each naming a ControlMode.
 void parse_control(const Fields& top, RunSpec& spec) {
   if (!top.has("control")) fail("control", "is required");
-  const Fields c(top.at("control"), "control", {"stress", "rate"});
-  if (c.has("stress") == c.has("rate")) fail("control", "must give exactly one of stress or rate");
-  ControlParams& ctl = spec.run.control;
-  ctl.mode = c.has("stress") ? ControlMode::Stress : ControlMode::Rate;
-  ctl.value = *c.number(c.has("stress") ? "stress" : "rate");
-}
-
-// The model keys, written once: parse_model reads them, canonical_of writes them, in this order.
-// A key is a number (a member of ModelParams) or one of the two choices; kn and kt have
-// defaults that depend on the control and on kn (README rule), so kn comes before kt.
-enum class ModelChoice { None, Lubrication, Rotlet };
-struct ModelKey {
-  const char* name;
-  double ModelParams::*number;
-  ModelChoice choice;
-  double (*fallback)(const ModelParams&, const ControlParams&);  // nullptr: ModelParams' default
-};
-const std::vector<ModelKey>& model_keys() {
-  static const std::vector<ModelKey> keys = {
-      {"friction", &ModelParams::friction, ModelChoice::None, nullptr},
-      {"debye_length", &ModelParams::debye_length, ModelChoice::None, nullptr},
-      {"lubrication", nullptr, ModelChoice::Lubrication, nullptr},
-      {"lub_regularization", &ModelParams::lub_regularization, ModelChoice::None, nullptr},
-      {"lub_max_gap", &ModelParams::lub_max_gap, ModelChoice::None, nullptr},
-      {"kn", &ModelParams::kn, ModelChoice::None,
-       [](const ModelParams&, const ControlParams& c) { return default_kn(c); }},
-      {"kt", &ModelParams::kt, ModelChoice::None,
-       [](const ModelParams& m, const ControlParams&) { return m.kn / 2; }},
-      {"contact_relaxation_time", &ModelParams::contact_relaxation_time, ModelChoice::None, nullptr},
-      {"drag", &ModelParams::drag, ModelChoice::None, nullptr},
-      {"rotlet_stress", nullptr, ModelChoice::Rotlet, nullptr},
-  };
-  return keys;
-}
-
-void parse_model(const Fields& top, RunSpec& spec) {
-  std::vector<std::string> known;
-  for (const ModelKey& k : model_keys()) known.push_back(k.name);
-  const Fields m(member_or_empty(top, "model"), "model", known);
-  ModelParams& p = spec.run.model;
-  for (const ModelKey& k : model_keys()) {
-    switch (k.choice) {
-      case ModelChoice::Lubrication:
-        p.lubrication = m.choice(k.name, kLubrication).value_or(p.lubrication);
-        break;
-      case ModelChoice::Rotlet:
-        p.rotlet_stress = m.choice(k.name, kRotlet).value_or(p.rotlet_stress);
-        break;
-      case ModelChoice::None: {
-        const double fallback = k.fallback ? k.fallback(p, spec.run.control) : p.*k.number;
-        p.*k.number = m.number_or(k.name, fallback);
-        break;
-      }
-    }
+  const Fields c(top.at("control"), "control", section_keys("control"));
+  const NameList modes = enum_names<ControlMode>();
+  int given = 0;
+  for (int i = 0; i < modes.count; ++i) {
+    if (!c.has(modes.names[i])) continue;
+    ++given;
+    spec.run.control.mode = static_cast<ControlMode>(i);
   }
-}
-
-json model_canonical(const ModelParams& p) {
-  json doc = json::object();
-  for (const ModelKey& k : model_keys()) {
-    switch (k.choice) {
-      case ModelChoice::Lubrication:
-        doc[k.name] = name_of(kLubrication, p.lubrication);
-        break;
-      case ModelChoice::Rotlet:
-        doc[k.name] = name_of(kRotlet, p.rotlet_stress);
-        break;
-      case ModelChoice::None:
-        doc[k.name] = p.*k.number;
-        break;
-    }
+  if (given != 1) {
+    std::string list;
+    for (int i = 0; i < modes.count; ++i) list += (i ? " or " : "") + std::string(modes.names[i]);
+    fail("control", "must give exactly one of " + list);
   }
-  return doc;
+  read_row(c, spec_row(std::string("control.") + enum_name(spec.run.control.mode)), spec);
 }
 
 void parse_integrator(const Fields& top, RunSpec& spec) {
-  const Fields in(member_or_empty(top, "integrator"), "integrator",
-                  {"scheme", "disp_max", "fixed_dt"});
-  IntegratorParams& p = spec.run.integrator;
-  p.scheme = in.choice("scheme", kScheme).value_or(p.scheme);
+  const Fields in = section(top, "integrator");
+  read_row(in, spec_row("integrator.scheme"), spec);
   if (in.has("disp_max") && in.has("fixed_dt"))
     fail("integrator", "must give at most one of disp_max or fixed_dt");
-  p.disp_max = in.number_or("disp_max", p.disp_max);
-  if (in.has("fixed_dt")) {
-    p.fixed_dt = *in.number("fixed_dt");
-    // 0 means "adaptive" inside RunConfig; in the spec, asking for a fixed step of 0 is a mistake.
-    if (!(p.fixed_dt > 0)) fail(in.field("fixed_dt"), "must be > 0");
-  }
-}
-
-void parse_output_and_analysis(const Fields& top, RunSpec& spec) {
-  const Fields out(member_or_empty(top, "output"), "output",
-                   {"every_strain", "checkpoint_every_strain"});
-  spec.run.output.every_strain = out.number_or("every_strain", spec.run.output.every_strain);
-  spec.checkpoint_every_strain = out.number_or("checkpoint_every_strain", spec.checkpoint_every_strain);
-  if (!(spec.checkpoint_every_strain > 0) || !std::isfinite(spec.checkpoint_every_strain))
-    fail(out.field("checkpoint_every_strain"), "must be > 0");
-  const Fields an(member_or_empty(top, "analysis"), "analysis", {"discard_strain"});
-  spec.discard_strain = an.number_or("discard_strain", spec.discard_strain);
-  if (!(spec.discard_strain >= 0) || !std::isfinite(spec.discard_strain))
-    fail(an.field("discard_strain"), "must be >= 0");
+  read_row(in, spec_row("integrator.disp_max"), spec);
+  read_row(in, spec_row("integrator.fixed_dt"), spec);
+  // 0 means "adaptive" inside RunConfig; in the spec, asking for a fixed step of 0 is a mistake.
+  if (in.has("fixed_dt") && !(spec.run.integrator.fixed_dt > 0))
+    fail(in.field("fixed_dt"), "must be > 0");
 }
 
 // "until": both keys required; the engine then runs to max_strain at most.
 void parse_until(const Fields& top, RunSpec& spec) {
   if (!top.has("until")) return;
-  const Fields u(top.at("until"), "until", {"rel_error", "max_strain"});
-  analysis::Until until;
-  until.rel_error = u.required_number("rel_error");
-  if (!(until.rel_error > 0 && until.rel_error < 1))
-    fail(u.field("rel_error"), "must be in (0, 1) (got " + json(until.rel_error).dump() + ")");
-  until.max_strain = u.required_number("max_strain");
-  if (!std::isfinite(until.max_strain))
-    fail(u.field("max_strain"), "must be finite");
-  if (!(until.max_strain <= kMaxStrain))
-    fail(u.field("max_strain"), "must be <= " + json(kMaxStrain).dump() + " (got " +
-                                    json(until.max_strain).dump() + ")");
-  if (!(until.max_strain >= spec.strain))
+  const Fields u(top.at("until"), "until", section_keys("until"));
+  spec.until.emplace();
+  read_section(u, spec);
+  if (!(spec.until->max_strain >= spec.strain))
     fail(u.field("max_strain"), "must be >= strain (" + json(spec.strain).dump() + "; got " +
-                                    json(until.max_strain).dump() + ")");
-  spec.until = until;
-  spec.run.target_strain = until.max_strain;
+                                    json(spec.until->max_strain).dump() + ")");
+  spec.run.target_strain = spec.until->max_strain;
 }
 
 // Checkpoints are whole engine states: a run writes at most kMaxCheckpointsPerRun of them.
@@ -191,27 +110,33 @@ void check_checkpoint_count(const RunSpec& spec) {
              json(spec.checkpoint_every_strain).dump() + ")");
 }
 
+// Whether the canonical form holds a row: the chosen one of each choice, until's keys when
+// until was given, fixed_dt or disp_max, never an engine row.
+bool written(const SpecRow& row, const RunSpec& spec) {
+  using Kind = ConfigurationSource::Kind;
+  const std::string p = row.path();
+  const KeyOwner owner = row.info->owner;
+  const Kind kind = spec.configuration.kind;
+  if (!row.info->in_spec()) return false;
+  if (owner == KeyOwner::kUntil) return spec.until.has_value();
+  if (owner == KeyOwner::kGenerate) return kind == Kind::Generate;
+  if (p == "configuration.file") return kind == Kind::File;
+  if (p == "configuration.inline") return kind == Kind::Inline;
+  if (p == "configuration.from_job") return kind == Kind::FromJob;
+  if (p == "configuration.from_strain") return kind == Kind::FromJob && spec.configuration.from_strain;
+  if (row.section() == "control") return p == std::string("control.") + enum_name(spec.run.control.mode);
+  if (p == "integrator.fixed_dt") return spec.run.integrator.fixed_dt > 0;
+  if (p == "integrator.disp_max") return !(spec.run.integrator.fixed_dt > 0);
+  return true;
+}
+
 json canonical_of(const RunSpec& spec) {
-  const RunConfig& r = spec.run;
-  json doc;
-  doc["configuration"] = spec_detail::configuration_canonical(spec.configuration);
-  doc["control"][r.control.mode == ControlMode::Stress ? "stress" : "rate"] = r.control.value;
-  doc["strain"] = spec.strain;
-  // Absent rather than null without until, so that fixed-strain specs keep their hashes.
-  if (spec.until)
-    doc["until"] = {{"rel_error", spec.until->rel_error}, {"max_strain", spec.until->max_strain}};
-  doc["seed"] = r.seed;
-  doc["model"] = model_canonical(r.model);
-  json& integ = doc["integrator"];
-  integ["scheme"] = name_of(kScheme, r.integrator.scheme);
-  if (r.integrator.fixed_dt > 0) {
-    integ["fixed_dt"] = r.integrator.fixed_dt;
-  } else {
-    integ["disp_max"] = r.integrator.disp_max;
+  json doc = json::object();
+  for (const SpecRow& row : spec_rows()) {
+    if (!written(row, spec)) continue;
+    // "strain" is the spec's own length; the row's member is the engine's target.
+    at_path(doc, row.path()) = row.path() == "strain" ? json(spec.strain) : row.get(spec);
   }
-  doc["output"] = {{"every_strain", r.output.every_strain},
-                   {"checkpoint_every_strain", spec.checkpoint_every_strain}};
-  doc["analysis"] = {{"discard_strain", spec.discard_strain}};
   return doc;
 }
 
@@ -220,28 +145,29 @@ json canonical_of(const RunSpec& spec) {
 SpecResult<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts) {
   SpecResult<RunSpec> result;
   try {
-    std::vector<std::string> known = {"configuration", "control",  "strain", "until", "model",
-                                      "integrator",    "output",   "analysis", "seed"};
+    std::vector<std::string> known = section_keys("");
     known.insert(known.end(), opts.extra_top_level_keys.begin(), opts.extra_top_level_keys.end());
     if (!doc.is_object()) fail("spec", "must be a JSON object (got " + spec_detail::type_name(doc) + ")");
     const Fields top(doc, "", known);
     RunSpec spec;
     // Control first: the default stiffness depends on it.
     parse_control(top, spec);
-    if (!top.has("strain")) fail("strain", "is required");
-    spec.strain = *top.number("strain");
-    spec.run.target_strain = spec.strain;
-    parse_model(top, spec);
+    read_row(top, spec_row("strain"), spec);
+    spec.strain = spec.run.target_strain;
+    read_section(section(top, "model"), spec);
     parse_integrator(top, spec);
-    parse_output_and_analysis(top, spec);
+    read_section(section(top, "output"), spec);
+    read_section(section(top, "analysis"), spec);
     require(check(spec.run));
     parse_until(top, spec);
     // An until run goes to max_strain: its rows and checkpoints are counted to there.
     require(check(spec.run));
     check_checkpoint_count(spec);
     parse_configuration(top, opts, spec);
+    // The seed's derived default (spec_keys.def): the generator's seed, else 1.
     const bool generated = spec.configuration.kind == ConfigurationSource::Kind::Generate;
-    spec.run.seed = top.unsigned_integer("seed").value_or(generated ? spec.configuration.generate.seed : 1);
+    spec.run.seed = generated ? spec.configuration.generate.seed : 1;
+    read_row(top, spec_row("seed"), spec);
     spec.canonical = canonical_of(spec);
     result.value = std::move(spec);
   } catch (const SpecFailure& f) {
