@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
   std::printf("# flow curve: N=%d phi=%g delta=%g zeta=%g seed=%llu, strain %g, averages over strain >= %g\n",
               g.particles, g.phi, g.size_ratio, g.large_fraction,
               static_cast<unsigned long long>(g.seed), strain, discard);
-  std::printf("# kn = default_kn (max(2000, 500 sigma/sigma0)), kt = kn/2; other model parameters at their defaults\n");
+  std::printf("# kn = %s, kt = %s; other model parameters at their defaults\n",
+              lfdem::default_kn_rule().c_str(), lfdem::default_kt_rule().c_str());
   std::printf("# se: blocking standard error (lfdem_analysis); drift: quantities whose window drifts, '-' none, '?' too short\n");
   std::printf("%10s %10s %9s %10s %9s %10s %9s %10s %9s %10s %9s %10s %12s %12s  %s\n", "sigma/s0", "eta_r",
               "se", "N1", "se", "N2", "se", "pressure", "se", "contacts", "rate", "min_gap", "wall_s/strain",

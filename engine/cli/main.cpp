@@ -17,7 +17,7 @@ const char* kUsage =
     "  lfdem generate --particles N --phi PHI [--size-ratio D] [--large-fraction Z]\n"
     "                 [--seed S] -o CONF.dat\n"
     "      Write a random bidisperse configuration without overlaps, in the reference code's\n"
-    "      text format (defaults: size ratio 3, large fraction 0.5, seed 1).\n"
+    "      text format (the flags' defaults: lfdem generate --help).\n"
     "  lfdem fit-jamming FILE.csv\n"
     "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
     "      eta_r columns of a CSV file with a header line (other columns are ignored).\n"

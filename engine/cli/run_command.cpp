@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "lfdem/analysis/stop_rule.hpp"
 #include "lfdem/run_spec.hpp"
+#include "lfdem/spec_docs.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/timeseries_csv.hpp"
 
@@ -141,6 +142,7 @@ int run_command(const std::vector<std::string>& args) {
                "lfdem run");
   app.add_option("SPEC.json", spec_file, "the run spec (JSON)")->required();
   app.add_option("-o,--out", out_dir, "the output directory DIR (created)")->required();
+  app.footer(spec_summary());
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
   const SpecResult<RunSpec> parsed = load_run_spec_file(spec_file);
   if (!parsed.ok()) return spec_error(parsed.error);

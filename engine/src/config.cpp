@@ -154,14 +154,6 @@ std::string validate(const GenerateParams& p) {
   return e ? e->message() : std::string();
 }
 
-// Overlaps grow as sigma/kn: the validation runs (validation/) measured a largest overlap of
-// about 9 sigma/kn of the pair's mean radius, so 500 sigma keeps it near 2 %. Under rate
-// control eta_r ~ 100 turns the rate into a stress.
-constexpr double kKnFloor = 2000;
-constexpr double kKnPerStress = 500;
-constexpr double kStressPerRate = 100;
-constexpr double kKtOverKn = 0.5;
-
 double default_kn(const ControlParams& control) {
   const double s = control.mode == ControlMode::Stress ? control.value : kStressPerRate * control.value;
   return std::max(kKnFloor, kKnPerStress * s);

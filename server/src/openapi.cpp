@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "lfdem/server/routes.hpp"
+#include "lfdem/spec_docs.hpp"
 #include "lfdem/store/job_store.hpp"
 #include "openapi_paths.hpp"
 #include "routes_table.hpp"
@@ -90,22 +91,13 @@ json schemas() {
   s["JobPage"] = {{"type", "object"},
                   {"properties", {{"jobs", {{"type", "array"}, {"items", ref("Job")}}},
                                   {"next_cursor", nstr}}}};
-  s["RunSpec"] = {
-      {"type", "object"},
-      {"description",
-       "The run spec of `lfdem run` (configuration, control, strain, seed, model, integrator, "
-       "output incl. checkpoint_every_strain, analysis.discard_strain, optional until "
-       "{rel_error, max_strain}) plus optional name and priority. configuration is one of "
-       "generate, file (absolute) or from_job (a completed job's id; the daemon adds "
-       "from_strain, the parent checkpoint's strain)."},
-      {"required", {"configuration", "control"}},
-      {"properties", {{"name", str}, {"priority", {{"type", "integer"}}},
-                      {"configuration", {{"type", "object"}}}, {"control", {{"type", "object"}}},
-                      {"strain", num},
-                      {"until", {{"type", "object"},
-                                 {"required", {"rel_error", "max_strain"}},
-                                 {"properties", {{"rel_error", num}, {"max_strain", num}}}}}}},
-      {"additionalProperties", true}};
+  // The run spec's schema is generated from its one table (lfdem/spec_docs.hpp); a submitted
+  // body may add the daemon's own top-level keys.
+  s["RunSpec"] = run_spec_schema();
+  s["RunSpec"]["properties"]["name"] = {{"type", "string"},
+                                        {"description", "a label for the job (submit only)"}};
+  s["RunSpec"]["properties"]["priority"] = {
+      {"type", "integer"}, {"description", "higher runs first (submit only)"}};
   s["Timeseries"] = {{"type", "object"},
                      {"properties", {{"columns", {{"type", "array"}, {"items", str}}},
                                      {"rows", {{"type", "array"},

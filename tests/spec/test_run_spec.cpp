@@ -227,6 +227,30 @@ TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
   }
 }
 
+// configuration.file is the spec's own path made absolute and lexically normal: symbolic links
+// on the way are kept, not resolved, so the path is compared as written and the file by
+// identity (a symlinked ../shared once failed a comparison against weakly_canonical).
+void expect_names(const std::string& parsed, const fs::path& spec_file, const std::string& relative,
+                  const fs::path& file) {
+  EXPECT_EQ(fs::path(parsed), (fs::absolute(spec_file).parent_path() / relative).lexically_normal());
+  EXPECT_TRUE(fs::equivalent(parsed, file)) << parsed << " is not " << file;
+}
+
+TEST_F(SpecFiles, SymlinkedDirectoryIsKeptInThePath) {
+  fs::create_directories(dir_ / "real");
+  fs::create_directories(dir_ / "clone/tests");
+  write(dir_ / "real/conf.dat",
+        "# np1 np2 vf lx ly lz vf1 vf2 disp\n# 2 0 0.01 10 10 10 0.01 0 0\n1 1 1 1\n5 5 5 1\n");
+  fs::create_directory_symlink(dir_ / "real", dir_ / "shared");
+  json d = minimal();
+  d["configuration"] = {{"file", "../../shared/conf.dat"}};
+  write(dir_ / "clone/tests/spec.json", d.dump());
+  const SpecResult<RunSpec> r = load_run_spec_file((dir_ / "clone/tests/spec.json").string());
+  ASSERT_TRUE(r.ok()) << r.error.message();
+  expect_names(r.value->configuration.file, dir_ / "clone/tests/spec.json", "../../shared/conf.dat",
+               dir_ / "shared/conf.dat");
+}
+
 TEST(RunSpec, ReferenceRegressionSpecParses) {
   const fs::path spec = fs::path(LFDEM_SOURCE_DIR) / "tests/data/lfdem_check_stress5.json";
   const fs::path conf =
@@ -235,7 +259,8 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   const SpecResult<RunSpec> r = load_run_spec_file(spec.string());
   ASSERT_TRUE(r.ok()) << r.error.message();
   const RunSpec& s = *r.value;
-  EXPECT_EQ(fs::path(s.configuration.file), fs::weakly_canonical(conf));
+  const json written = json::parse(std::ifstream(spec));
+  expect_names(s.configuration.file, spec, written["configuration"]["file"].get<std::string>(), conf);
   EXPECT_DOUBLE_EQ(s.run.control.value, 5);
   EXPECT_DOUBLE_EQ(s.run.model.kn, 5000);
   EXPECT_DOUBLE_EQ(s.run.model.kt, 2500);

@@ -57,6 +57,15 @@ const char* enum_name(E e) {
   return i >= 0 && i < l.count ? l.names[i] : "?";
 }
 
+// The default stiffness rule's constants (default_kn, default_kt below). Overlaps grow as
+// sigma/kn: the validation runs (validation/) measured a largest overlap of about 9 sigma/kn of
+// the pair's mean radius, so 500 sigma keeps it near 2 %. Under rate control eta_r ~ 100 turns
+// the rate into a stress.
+constexpr double kKnFloor = 2000;
+constexpr double kKnPerStress = 500;
+constexpr double kStressPerRate = 100;
+constexpr double kKtOverKn = 0.5;
+
 struct ModelParams {
   double friction = 1.0;            // Coulomb coefficient mu (static = dynamic), >= 0
   double debye_length = 0.05;       // repulsion decay length lambda_D in a_s; 0 switches repulsion off
@@ -64,8 +73,8 @@ struct ModelParams {
   LubricationModel lubrication = LubricationModel::Tangential;
   double lub_regularization = 1e-3;  // epsilon: L = 1/(xi + epsilon)
   double lub_max_gap = 0.5;          // reduced cut-off gap g of the pair range
-  double kn = 2000;                  // normal stiffness, F_R*/a_s
-  double kt = 1000;                  // tangential stiffness, F_R*/a_s
+  double kn = kKnFloor;              // normal stiffness, F_R*/a_s (the spec: default_kn)
+  double kt = kKtOverKn * kKnFloor;  // tangential stiffness, F_R*/a_s (the spec: default_kt)
   double contact_relaxation_time = 1e-3;  // tau_n in t0; dashpot beta_n = 4 kn tau_n
   double drag = 1.0;                 // single-particle drag coefficient sd (1 = Stokes)
   RotletStressCoefficient rotlet_stress = RotletStressCoefficient::YM;
@@ -176,8 +185,8 @@ std::string validate(const RunConfig& cfg);
 std::string validate(const GenerateParams& p);
 
 // The defaults of model.kn and model.kt when the spec leaves them out, and their rule as text
-// for the documents (the README, the OpenAPI schema, lfdem run --help): kn = max(2000, 500 S)
-// where S is the imposed sigma/sigma0, or 100*gamma_dot/gamma0_dot under rate control; kt = kn/2.
+// for the documents (the README, the OpenAPI schema, lfdem run --help), built from the same
+// constants (config.cpp) so that the rule is written once.
 double default_kn(const ControlParams& control);
 double default_kt(double kn);
 std::string default_kn_rule();
