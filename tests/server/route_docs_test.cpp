@@ -9,7 +9,11 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "lfdem/server/route_table.hpp"
+#include "lfdem/server/routes.hpp"
+#include "lfdem/spec_docs.hpp"
 
 namespace {
 
@@ -66,3 +70,14 @@ TEST(RouteDocs, CellParserReadsTheReadmeForms) {
 }
 
 }  // namespace
+
+// The fact "spec keys and defaults": the served RunSpec schema is the one lfdem_spec generates
+// from spec_keys.def, with only the daemon's own submit keys added.
+TEST(RouteDocs, TheServedRunSpecSchemaIsTheTables) {
+  nlohmann::json served = nlohmann::json::parse(lfdem::server::openapi_document("test"))["components"]["schemas"]["RunSpec"];
+  for (const char* daemon_key : {"name", "priority"}) {
+    ASSERT_TRUE(served["properties"].contains(daemon_key)) << daemon_key;
+    served["properties"].erase(daemon_key);
+  }
+  EXPECT_EQ(served, lfdem::run_spec_schema());
+}
