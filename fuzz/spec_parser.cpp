@@ -1,5 +1,5 @@
 // libFuzzer target: the run spec parser (engine/spec parse_run_spec_text) on arbitrary text.
-// A parse either returns a spec or a SpecError naming a field; anything else (a crash, an
+// A parse either returns a spec or a Error naming a field; anything else (a crash, an
 // escaping exception, a sanitizer report, a hang) is a defect.
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +14,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opts.extra_top_level_keys = {"name", "priority"};
   auto r = lfdem::parse_run_spec_text(text, opts);
   // Every error says why (the field may be "" when the bad key is the empty key).
-  if (!r.ok() && r.error.reason.empty()) __builtin_trap();
+  if (!r.ok() && r.error().reason.empty()) __builtin_trap();
   return 0;
 }

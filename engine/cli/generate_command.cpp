@@ -14,7 +14,7 @@
 namespace lfdem::cli {
 namespace {
 
-// validate() names spec fields; on this command line the user typed flags.
+// check() names spec fields; on this command line the user typed flags.
 const std::map<std::string, std::string> kFlagOfField = {
     {"configuration.generate.particles", "--particles"},
     {"configuration.generate.phi", "--phi"},
@@ -36,7 +36,7 @@ int generate_command(const std::vector<std::string>& args) {
   CLI::App app("Write a random bidisperse configuration without overlaps, in the reference code's\n"
                "text format. Exit status: 0 success, 1 the write failed, 2 bad usage.",
                "lfdem generate");
-  // Ranges that validate() checks are left to it, so one message names the flag and the rule.
+  // Ranges that check() checks are left to it, so one message names the flag and the rule.
   app.add_option("--particles", p.particles, "number of particles N")
       ->required()
       ->check(CLI::Range(2, 1000000000));
@@ -52,9 +52,10 @@ int generate_command(const std::vector<std::string>& args) {
       ->check(non_negative_integer());
   app.add_option("-o,--out", out, "the configuration file CONF.dat")->required();
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
-  if (const auto e = check(p)) {
-    const auto flag = kFlagOfField.find(e->field);
-    return usage_error((flag != kFlagOfField.end() ? flag->second : e->field) + ": " + e->reason);
+  if (const Status st = check(p); !st.ok()) {
+    const Error& e = st.error();
+    const auto flag = kFlagOfField.find(e.field);
+    return usage_error((flag != kFlagOfField.end() ? flag->second : e.field) + ": " + e.reason);
   }
 
   Configuration c;

@@ -90,7 +90,7 @@ class ProgressBoard {
   bool done_ = false;
 };
 
-int spec_error(const SpecError& e) {
+int spec_error(const Error& e) {
   std::fprintf(stderr, "error: %s: %s\n", e.field.c_str(), e.reason.c_str());
   return kExitUsage;
 }
@@ -144,21 +144,21 @@ int run_command(const std::vector<std::string>& args) {
   app.add_option("-o,--out", out_dir, "the output directory DIR (created)")->required();
   app.footer(spec_summary());
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
-  const SpecResult<RunSpec> parsed = load_run_spec_file(spec_file);
-  if (!parsed.ok()) return spec_error(parsed.error);
-  const RunSpec& spec = *parsed.value;
+  const Result<RunSpec> parsed = load_run_spec_file(spec_file);
+  if (!parsed.ok()) return spec_error(parsed.error());
+  const RunSpec& spec = *parsed;
 
   if (spec.configuration.kind == ConfigurationSource::Kind::Generate)
     std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n",
                  spec.configuration.generate.particles, spec.configuration.generate.phi,
                  spec.configuration.generate.size_ratio,
                  static_cast<unsigned long long>(spec.configuration.generate.seed));
-  const SpecResult<Configuration> conf = build_configuration(spec);
-  if (!conf.ok()) return spec_error(conf.error);
+  const Result<Configuration> conf = build_configuration(spec);
+  if (!conf.ok()) return spec_error(conf.error());
 
   std::unique_ptr<Simulation> sim;
   try {
-    sim = std::make_unique<Simulation>(spec.run, *conf.value);
+    sim = std::make_unique<Simulation>(spec.run, *conf);
   } catch (const std::invalid_argument& e) {
     // The engine's messages start with the field path, like the spec's.
     std::fprintf(stderr, "error: %s\n", e.what());

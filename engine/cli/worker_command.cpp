@@ -112,11 +112,11 @@ std::string Worker::prepare() {
   SpecParseOptions opts;
   opts.extra_top_level_keys = {"name", "priority"};
   auto parsed = parse_run_spec_text(spec_, opts);
-  if (!parsed.ok()) return "spec.json: " + parsed.error.field + ": " + parsed.error.reason;
-  config_ = parsed.value->run;
-  every_ = parsed.value->checkpoint_every_strain > 0 ? parsed.value->checkpoint_every_strain
+  if (!parsed.ok()) return "spec.json: " + parsed.error().field + ": " + parsed.error().reason;
+  config_ = parsed->run;
+  every_ = parsed->checkpoint_every_strain > 0 ? parsed->checkpoint_every_strain
                                                       : std::numeric_limits<double>::infinity();
-  stop_ = std::make_unique<analysis::StopTracker>(parsed.value->stop_rule());
+  stop_ = std::make_unique<analysis::StopTracker>(parsed->stop_rule());
   if (auto prev = store::read_worker_status(*env_, dir_); prev.ok())
     base_wall_ = prev->wall_seconds;
 
@@ -155,12 +155,12 @@ std::string Worker::prepare() {
       }
       std::fprintf(stderr, "lfdem worker: resumed from %s\n", found.record->file.c_str());
     } else {
-      if (parsed.value->configuration.kind == ConfigurationSource::Kind::FromJob)
+      if (parsed->configuration.kind == ConfigurationSource::Kind::FromJob)
         return "configuration.from_job: lfdem worker cannot read the parent job (no checkpoint "
                "of this job to start from)";
-      auto conf = build_configuration(*parsed.value);
-      if (!conf.ok()) return conf.error.field + ": " + conf.error.reason;
-      sim_ = std::make_unique<Simulation>(config_, *conf.value);
+      auto conf = build_configuration(*parsed);
+      if (!conf.ok()) return conf.error().field + ": " + conf.error().reason;
+      sim_ = std::make_unique<Simulation>(config_, *conf);
       if (store::Status t = results_->truncate_rows(0); !t.ok())
         return "cannot reset the results: " + t.to_string();
       Sample s;

@@ -32,7 +32,7 @@ SpeciesCounts species_counts(const GenerateParams& p) {
 }
 
 Configuration generate_bidisperse(const GenerateParams& p) {
-  if (const std::string e = validate(p); !e.empty()) throw std::invalid_argument(e);
+  if (const auto st = check(p); !st.ok()) throw std::invalid_argument(st.message());
   const SpeciesCounts counts = species_counts(p);
   const double side = counts.box_side;
   Configuration conf;

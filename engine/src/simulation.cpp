@@ -10,7 +10,7 @@ namespace lfdem {
 namespace {
 
 const RunConfig& checked(const RunConfig& cfg) {
-  if (auto e = validate(cfg); !e.empty()) throw std::invalid_argument(e);
+  if (const auto st = check(cfg); !st.ok()) throw std::invalid_argument(st.message());
   return cfg;
 }
 

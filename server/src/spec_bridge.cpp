@@ -1,5 +1,6 @@
 // Submitted bodies and stored specs through lfdem_spec. Every spec error arrives as the
-// library's FieldError value and becomes a Problem here, at the server's edge, in one place.
+// engine's lfdem::Error value and becomes a Problem here, at the server's edge, in one place
+// (spec_problem).
 #include "lfdem/server/spec_bridge.hpp"
 
 #include <filesystem>
@@ -30,7 +31,9 @@ SpecParseOptions daemon_options() {
 void set_configuration_root(const std::string& dir) { configuration_root_storage() = dir; }
 const std::string& configuration_root() { return configuration_root_storage(); }
 
-Problem spec_problem(const FieldError& e) {
+Problem spec_problem(const Error& e) {
+  // A spec's errors are its own (kInvalidArgument); any other code is a fault of the daemon.
+  if (e.code != ErrorCode::kInvalidArgument) return Problem::internal(e.message());
   return Problem::bad_request(e.message(), e.field.empty() ? "spec" : e.field);
 }
 
@@ -61,10 +64,10 @@ Outcome<Submission> check_submission(const json& body) {
           "configuration.file");
   }
   auto parsed = parse_run_spec(body, daemon_options());
-  if (!parsed.ok()) return spec_problem(parsed.error);
-  sub.spec_text = parsed.value->canonical.dump();
-  sub.target_strain = parsed.value->run.target_strain;
-  const ConfigurationSource& src = parsed.value->configuration;
+  if (!parsed.ok()) return spec_problem(parsed.error());
+  sub.spec_text = parsed->canonical.dump();
+  sub.target_strain = parsed->run.target_strain;
+  const ConfigurationSource& src = parsed->configuration;
   if (src.kind == ConfigurationSource::Kind::FromJob) {
     sub.from_job = src.from_job;
     sub.from_strain = src.from_strain;
@@ -79,19 +82,19 @@ Outcome<std::string> pin_from_strain(const std::string& spec_text, double strain
     return Problem::internal("pin_from_strain: not a stored spec");
   doc["configuration"]["from_strain"] = strain;
   auto parsed = parse_run_spec(doc, daemon_options());
-  if (!parsed.ok()) return spec_problem(parsed.error);
-  return parsed.value->canonical.dump();
+  if (!parsed.ok()) return spec_problem(parsed.error());
+  return parsed->canonical.dump();
 }
 
 Outcome<RunPlan> plan_run(const std::string& spec_text) {
   auto parsed = parse_run_spec_text(spec_text, daemon_options());
-  if (!parsed.ok()) return spec_problem(parsed.error);
+  if (!parsed.ok()) return spec_problem(parsed.error());
   RunPlan plan;
-  plan.config = parsed.value->run;
-  plan.checkpoint_every_strain = parsed.value->checkpoint_every_strain;
-  plan.discard_strain = parsed.value->discard_strain;
-  plan.stop = parsed.value->stop_rule();
-  plan.configuration = parsed.value->configuration;
+  plan.config = parsed->run;
+  plan.checkpoint_every_strain = parsed->checkpoint_every_strain;
+  plan.discard_strain = parsed->discard_strain;
+  plan.stop = parsed->stop_rule();
+  plan.configuration = parsed->configuration;
   if (!(plan.checkpoint_every_strain > 0))
     plan.checkpoint_every_strain = std::numeric_limits<double>::infinity();
   return plan;
@@ -99,23 +102,23 @@ Outcome<RunPlan> plan_run(const std::string& spec_text) {
 
 Outcome<Configuration> initial_configuration(const std::string& spec_text) {
   auto parsed = parse_run_spec_text(spec_text, daemon_options());
-  if (!parsed.ok()) return spec_problem(parsed.error);
-  auto conf = build_configuration(*parsed.value);
-  if (!conf.ok()) return spec_problem(conf.error);
-  return *conf.value;
+  if (!parsed.ok()) return spec_problem(parsed.error());
+  auto conf = build_configuration(*parsed);
+  if (!conf.ok()) return spec_problem(conf.error());
+  return *conf;
 }
 
 Outcome<ParticleSource> particle_source(const std::string& spec_text) {
   auto parsed = parse_run_spec_text(spec_text, daemon_options());
-  if (!parsed.ok()) return spec_problem(parsed.error);
+  if (!parsed.ok()) return spec_problem(parsed.error());
   ParticleSource src;
-  if (parsed.value->configuration.kind == ConfigurationSource::Kind::FromJob) {
-    src.from_job = parsed.value->configuration.from_job;
+  if (parsed->configuration.kind == ConfigurationSource::Kind::FromJob) {
+    src.from_job = parsed->configuration.from_job;
     return src;
   }
-  auto radii = configuration_radii(*parsed.value);
-  if (!radii.ok()) return spec_problem(radii.error);
-  src.radii = std::move(*radii.value);
+  auto radii = configuration_radii(*parsed);
+  if (!radii.ok()) return spec_problem(radii.error());
+  src.radii = std::move(*radii);
   return src;
 }
 

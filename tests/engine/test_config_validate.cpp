@@ -1,4 +1,4 @@
-// validate(RunConfig), validate(GenerateParams) and default_kn: each rule names its field.
+// check(RunConfig), check(GenerateParams) and default_kn: each rule names its field.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,16 +13,16 @@ namespace {
 
 // The message must start with the field path followed by a space.
 void expect_rejected(const RunConfig& cfg, const std::string& field) {
-  const std::string e = validate(cfg);
+  const std::string e = check(cfg).message();
   EXPECT_EQ(e.rfind(field + " ", 0), 0u) << "expected '" << field << " ...', got '" << e << "'";
 }
 
 void expect_rejected(const GenerateParams& p, const std::string& field) {
-  const std::string e = validate(p);
+  const std::string e = check(p).message();
   EXPECT_EQ(e.rfind(field + " ", 0), 0u) << "expected '" << field << " ...', got '" << e << "'";
 }
 
-TEST(ValidateRunConfig, DefaultsAreValid) { EXPECT_EQ(validate(RunConfig{}), ""); }
+TEST(ValidateRunConfig, DefaultsAreValid) { EXPECT_TRUE(check(RunConfig{}).ok()); }
 
 TEST(ValidateRunConfig, EachRuleNamesItsField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -69,12 +69,12 @@ TEST(ValidateRunConfig, BoundaryValuesAccepted) {
   cfg.model.kt = 0;
   cfg.model.contact_relaxation_time = 0;
   cfg.integrator.fixed_dt = 1e-4;
-  EXPECT_EQ(validate(cfg), "");
+  EXPECT_TRUE(check(cfg).ok());
 }
 
 TEST(ValidateGenerate, EachRuleNamesItsField) {
   GenerateParams p;
-  EXPECT_EQ(validate(p), "");
+  EXPECT_TRUE(check(p).ok());
   p.particles = 1;
   expect_rejected(p, "configuration.generate.particles");
   p = {};
@@ -95,7 +95,7 @@ TEST(ValidateGenerate, EachRuleNamesItsField) {
   p.particles = 2;
   p.size_ratio = 4;
   expect_rejected(p, "configuration.generate.particles");
-  EXPECT_NE(validate(p).find("box side"), std::string::npos);
+  EXPECT_NE(check(p).message().find("box side"), std::string::npos);
 }
 
 TEST(DefaultKn, ScalesWithStressAboveFour) {

@@ -43,11 +43,11 @@ TEST(ReferenceCheck, Stress5MatchesTheReferenceCode) {
   ASSERT_EQ(ref.size(), 11u);
 
   const auto spec = lfdem::load_run_spec_file(std::string(LFDEM_SOURCE_DIR) + "/tests/data/lfdem_check_stress5.json");
-  ASSERT_TRUE(spec.ok()) << spec.error.message();
-  const auto conf = lfdem::build_configuration(*spec.value);
-  ASSERT_TRUE(conf.ok()) << conf.error.message();
-  ASSERT_EQ(conf.value->size(), 200);
-  lfdem::Simulation sim(spec.value->run, *conf.value);
+  ASSERT_TRUE(spec.ok()) << spec.error().message();
+  const auto conf = lfdem::build_configuration(*spec);
+  ASSERT_TRUE(conf.ok()) << conf.error().message();
+  ASSERT_EQ(conf->size(), 200);
+  lfdem::Simulation sim(spec->run, *conf);
 
   std::vector<lfdem::Sample> rows(1);
   ASSERT_TRUE(sim.sample_now(rows[0]).ok);

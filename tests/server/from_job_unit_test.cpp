@@ -22,10 +22,10 @@ using lfdem::testing::TempDir;
 // The exported state of a spec's configuration at strain 0.
 EngineState state_of(const json& spec) {
   auto parsed = parse_run_spec(spec);
-  EXPECT_TRUE(parsed.ok()) << parsed.error.message();
-  auto conf = build_configuration(*parsed.value);
-  EXPECT_TRUE(conf.ok()) << conf.error.message();
-  Simulation sim(parsed.value->run, *conf.value);
+  EXPECT_TRUE(parsed.ok()) << parsed.error().message();
+  auto conf = build_configuration(*parsed);
+  EXPECT_TRUE(conf.ok()) << conf.error().message();
+  Simulation sim(parsed->run, *conf);
   return sim.export_state();
 }
 

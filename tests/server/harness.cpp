@@ -192,15 +192,15 @@ std::vector<std::vector<double>> run_engine_directly(const json& spec) {
   // compared with whatever the daemon wrote and could agree with a daemon failing the same way.
   auto parsed = parse_run_spec(spec, opts);
   if (!parsed.ok()) {
-    ADD_FAILURE() << "reference run: spec rejected: " << parsed.error.message();
+    ADD_FAILURE() << "reference run: spec rejected: " << parsed.error().message();
     return rows;
   }
-  auto conf = build_configuration(*parsed.value);
+  auto conf = build_configuration(*parsed);
   if (!conf.ok()) {
-    ADD_FAILURE() << "reference run: configuration: " << conf.error.message();
+    ADD_FAILURE() << "reference run: configuration: " << conf.error().message();
     return rows;
   }
-  Simulation sim(parsed.value->run, *conf.value);
+  Simulation sim(parsed->run, *conf);
   auto add = [&](const Sample& s) {
     std::vector<double> r;
     for (const auto& c : sample_columns()) r.push_back(s.*(c.member));

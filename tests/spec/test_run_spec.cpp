@@ -22,9 +22,9 @@ namespace fs = std::filesystem;
 using spec_test::minimal;
 
 RunSpec parse_ok(const json& doc, const SpecParseOptions& opts = {}) {
-  const SpecResult<RunSpec> r = parse_run_spec(doc, opts);
-  EXPECT_TRUE(r.ok()) << r.error.message();
-  return r.ok() ? *r.value : RunSpec{};
+  const Result<RunSpec> r = parse_run_spec(doc, opts);
+  EXPECT_TRUE(r.ok()) << r.error().message();
+  return r.ok() ? *r : RunSpec{};
 }
 
 TEST(RunSpec, DefaultsFilledIn) {
@@ -101,9 +101,9 @@ TEST(RunSpec, CanonicalIsAFixedPointAndHashIsStable) {
 TEST(RunSpec, ExtraKeysOnlyWhenAllowed) {
   json d = minimal();
   d["priority"] = 3;
-  const SpecResult<RunSpec> r = parse_run_spec(d);
+  const Result<RunSpec> r = parse_run_spec(d);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error.field, "priority");
+  EXPECT_EQ(r.error().field, "priority");
   SpecParseOptions opts;
   opts.extra_top_level_keys = {"priority"};
   EXPECT_TRUE(parse_run_spec(d, opts).ok());
@@ -171,18 +171,18 @@ TEST(RunSpec, EveryRejectionNamesTheField) {
   for (const Rejection& c : cases) {
     json d = minimal();
     c.spoil(d);
-    const SpecResult<RunSpec> r = parse_run_spec(d);
+    const Result<RunSpec> r = parse_run_spec(d);
     ASSERT_FALSE(r.ok()) << "accepted: " << d.dump();
-    EXPECT_EQ(r.error.field, c.field) << r.error.message() << "\n  for " << d.dump();
-    EXPECT_EQ(r.error.message().rfind(c.field + " ", 0), 0u) << r.error.message();
-    EXPECT_FALSE(r.error.reason.empty());
+    EXPECT_EQ(r.error().field, c.field) << r.error().message() << "\n  for " << d.dump();
+    EXPECT_EQ(r.error().message().rfind(c.field + " ", 0), 0u) << r.error().message();
+    EXPECT_FALSE(r.error().reason.empty());
   }
 }
 
 TEST(RunSpec, InvalidJsonText) {
-  const SpecResult<RunSpec> r = parse_run_spec_text("{\"strain\": ");
+  const Result<RunSpec> r = parse_run_spec_text("{\"strain\": ");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error.field, "spec");
+  EXPECT_EQ(r.error().field, "spec");
 }
 
 class SpecFiles : public ::testing::Test {
@@ -202,13 +202,13 @@ TEST_F(SpecFiles, RelativeFileResolvesAgainstTheSpecDirectory) {
   json d = minimal();
   d["configuration"] = {{"file", "confs/ok.dat"}};
   write(dir_ / "spec.json", d.dump());
-  const SpecResult<RunSpec> r = load_run_spec_file((dir_ / "spec.json").string());
-  ASSERT_TRUE(r.ok()) << r.error.message();
-  EXPECT_EQ(r.value->configuration.file, (dir_ / "confs/ok.dat").lexically_normal().string());
-  EXPECT_EQ(r.value->run.seed, 1u);
-  const SpecResult<Configuration> c = build_configuration(*r.value);
-  ASSERT_TRUE(c.ok()) << c.error.message();
-  EXPECT_EQ(c.value->size(), 2);
+  const Result<RunSpec> r = load_run_spec_file((dir_ / "spec.json").string());
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->configuration.file, (dir_ / "confs/ok.dat").lexically_normal().string());
+  EXPECT_EQ(r->run.seed, 1u);
+  const Result<Configuration> c = build_configuration(*r);
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  EXPECT_EQ(c->size(), 2);
 }
 
 TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
@@ -220,10 +220,10 @@ TEST_F(SpecFiles, BadConfigurationFilesAreRejectedAtParseTime) {
     d["configuration"] = {{"file", name}};
     SpecParseOptions opts;
     opts.base_dir = dir_.string();
-    const SpecResult<RunSpec> r = parse_run_spec(d, opts);
+    const Result<RunSpec> r = parse_run_spec(d, opts);
     ASSERT_FALSE(r.ok()) << name;
-    EXPECT_EQ(r.error.field, "configuration.file") << r.error.message();
-    EXPECT_NE(r.error.message().find(name), std::string::npos) << r.error.message();
+    EXPECT_EQ(r.error().field, "configuration.file") << r.error().message();
+    EXPECT_NE(r.error().message().find(name), std::string::npos) << r.error().message();
   }
 }
 
@@ -245,9 +245,9 @@ TEST_F(SpecFiles, SymlinkedDirectoryIsKeptInThePath) {
   json d = minimal();
   d["configuration"] = {{"file", "../../shared/conf.dat"}};
   write(dir_ / "clone/tests/spec.json", d.dump());
-  const SpecResult<RunSpec> r = load_run_spec_file((dir_ / "clone/tests/spec.json").string());
-  ASSERT_TRUE(r.ok()) << r.error.message();
-  expect_names(r.value->configuration.file, dir_ / "clone/tests/spec.json", "../../shared/conf.dat",
+  const Result<RunSpec> r = load_run_spec_file((dir_ / "clone/tests/spec.json").string());
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  expect_names(r->configuration.file, dir_ / "clone/tests/spec.json", "../../shared/conf.dat",
                dir_ / "shared/conf.dat");
 }
 
@@ -256,9 +256,9 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   const fs::path conf =
       lfdem::testing::shared_dir() / "reference/lfdem-check/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
   LFDEM_REQUIRE_SHARED_FILE(conf);
-  const SpecResult<RunSpec> r = load_run_spec_file(spec.string());
-  ASSERT_TRUE(r.ok()) << r.error.message();
-  const RunSpec& s = *r.value;
+  const Result<RunSpec> r = load_run_spec_file(spec.string());
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  const RunSpec& s = *r;
   const json written = json::parse(std::ifstream(spec));
   expect_names(s.configuration.file, spec, written["configuration"]["file"].get<std::string>(), conf);
   EXPECT_DOUBLE_EQ(s.run.control.value, 5);
@@ -269,18 +269,18 @@ TEST(RunSpec, ReferenceRegressionSpecParses) {
   EXPECT_DOUBLE_EQ(s.run.model.drag, 1e-8);
   EXPECT_DOUBLE_EQ(s.run.target_strain, 0.01);
   EXPECT_DOUBLE_EQ(s.run.output.every_strain, 0.001);
-  const SpecResult<Configuration> c = build_configuration(s);
-  ASSERT_TRUE(c.ok()) << c.error.message();
-  EXPECT_EQ(c.value->size(), 200);
+  const Result<Configuration> c = build_configuration(s);
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  EXPECT_EQ(c->size(), 200);
 }
 
 // The spec's generate block must reach the generator field by field: the configuration built
 // from minimal() (30 particles, phi 0.4, size ratio 1.4, large fraction 0.5, seed 9) is checked
 // against those numbers as written here, not against the parsed spec.
 TEST(RunSpec, GeneratedConfigurationFollowsTheSpec) {
-  const SpecResult<Configuration> c = build_configuration(parse_ok(minimal()));
-  ASSERT_TRUE(c.ok()) << c.error.message();
-  const Configuration& conf = *c.value;
+  const Result<Configuration> c = build_configuration(parse_ok(minimal()));
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  const Configuration& conf = *c;
   ASSERT_EQ(conf.size(), 30);
   EXPECT_EQ(check_configuration(conf), "");
   const double small = *std::min_element(conf.radii.begin(), conf.radii.end());
@@ -297,11 +297,11 @@ TEST(RunSpec, GeneratedConfigurationFollowsTheSpec) {
   // The seed is honoured: the same seed repeats the configuration, another one changes it.
   json other = minimal();
   other["configuration"]["generate"]["seed"] = 10;
-  const SpecResult<Configuration> again = build_configuration(parse_ok(minimal()));
-  const SpecResult<Configuration> moved = build_configuration(parse_ok(other));
+  const Result<Configuration> again = build_configuration(parse_ok(minimal()));
+  const Result<Configuration> moved = build_configuration(parse_ok(other));
   ASSERT_TRUE(again.ok() && moved.ok());
-  EXPECT_EQ(again.value->positions, conf.positions);
-  EXPECT_NE(moved.value->positions, conf.positions);
+  EXPECT_EQ(again->positions, conf.positions);
+  EXPECT_NE(moved->positions, conf.positions);
 }
 
 }  // namespace

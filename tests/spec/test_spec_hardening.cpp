@@ -33,10 +33,10 @@ std::string configuration_text() {
   return out.str();
 }
 
-SpecError error_of(const json& d, const SpecParseOptions& opts = {}) {
-  const SpecResult<RunSpec> r = parse_run_spec(d, opts);
+Error error_of(const json& d, const SpecParseOptions& opts = {}) {
+  const Result<RunSpec> r = parse_run_spec(d, opts);
   EXPECT_FALSE(r.ok()) << d.dump().substr(0, 200);
-  return r.error;
+  return r.error();
 }
 
 class SpecFiles : public ::testing::Test {
@@ -60,7 +60,7 @@ class SpecFiles : public ::testing::Test {
 TEST_F(SpecFiles, DevZeroAndFifosAreRefusedWithoutBeingRead) {
   EXPECT_EQ(error_of(with_file("/dev/zero")).reason.find("is not a regular file"), 0u);
   ASSERT_EQ(mkfifo((dir_ / "fifo").c_str(), 0600), 0);
-  const SpecError e = error_of(with_file((dir_ / "fifo").string()));
+  const Error e = error_of(with_file((dir_ / "fifo").string()));
   EXPECT_EQ(e.field, "configuration.file");
   EXPECT_NE(e.reason.find("is not a regular file"), std::string::npos) << e.message();
 }
@@ -70,13 +70,13 @@ TEST_F(SpecFiles, MessagesGiveTheLineAndReasonButNeverTheContent) {
   std::ofstream(dir_ / "b.dat") << "# np1 np2 vf lx ly lz vf1 vf2 disp\n# 1 1 0.1 10 10 10 0.05 0.05 0\n"
                                 << "1 1 1 1\nSECRET=abc123 2 2 1\n";
   for (const char* name : {"a.dat", "b.dat"}) {
-    const SpecError e = error_of(with_file((dir_ / name).string()));
+    const Error e = error_of(with_file((dir_ / name).string()));
     EXPECT_EQ(e.message().find("abc123"), std::string::npos) << e.message();
     EXPECT_NE(e.reason.find("line "), std::string::npos) << e.message();
   }
   json d = minimal();
   d["configuration"] = {{"inline", "# SECRET=abc123\n"}};
-  const SpecError e = error_of(d);
+  const Error e = error_of(d);
   EXPECT_EQ(e.field, "configuration.inline");
   EXPECT_EQ(e.message().find("abc123"), std::string::npos) << e.message();
   EXPECT_NE(e.reason.find("line 1"), std::string::npos) << e.message();
@@ -88,7 +88,7 @@ TEST_F(SpecFiles, RestrictedFilesNeedARootAndStayInsideIt) {
   fs::create_symlink(dir_ / "outside.dat", dir_ / "root" / "link.dat");
   SpecParseOptions none;
   none.restrict_files = true;
-  const SpecError no_root = error_of(with_file((dir_ / "root" / "good.dat").string()), none);
+  const Error no_root = error_of(with_file((dir_ / "root" / "good.dat").string()), none);
   EXPECT_EQ(no_root.field, "configuration.file");
   EXPECT_NE(no_root.reason.find("--config-root"), std::string::npos);
   EXPECT_EQ(error_of(with_file("/nonexistent"), none).message(), no_root.message());
@@ -96,7 +96,7 @@ TEST_F(SpecFiles, RestrictedFilesNeedARootAndStayInsideIt) {
   SpecParseOptions rooted = none;
   rooted.file_root = (dir_ / "root").string();
   EXPECT_TRUE(parse_run_spec(with_file((dir_ / "root" / "good.dat").string()), rooted).ok());
-  const SpecError outside = error_of(with_file((dir_ / "outside.dat").string()), rooted);
+  const Error outside = error_of(with_file((dir_ / "outside.dat").string()), rooted);
   for (const std::string p : {(dir_ / "root" / "link.dat").string(), std::string("/etc/shadow"),
                               (dir_ / "root" / ".." / "outside.dat").string(),
                               (dir_ / "missing.dat").string(), std::string("/dev/zero")})
@@ -108,7 +108,7 @@ TEST_F(SpecFiles, RestrictedFilesNeedARootAndStayInsideIt) {
 TEST_F(SpecFiles, AFileLargerThanTheBoundIsRefused) {
   { std::ofstream big(dir_ / "big.dat"); }
   fs::resize_file(dir_ / "big.dat", kMaxConfigurationBytes + 1);
-  const SpecError e = error_of(with_file((dir_ / "big.dat").string()));
+  const Error e = error_of(with_file((dir_ / "big.dat").string()));
   EXPECT_NE(e.reason.find("is larger than"), std::string::npos) << e.message();
   const BoundedRead small = read_bounded_regular_file((dir_ / "big.dat").string(), 10);
   EXPECT_FALSE(small.ok);
@@ -119,16 +119,16 @@ TEST(SpecInline, ParsesRoundTripsAndHashesByContent) {
   const std::string text = configuration_text();
   json d = minimal();
   d["configuration"] = {{"inline", text}};
-  const SpecResult<RunSpec> r = parse_run_spec(d);
-  ASSERT_TRUE(r.ok()) << r.error.message();
-  EXPECT_EQ(r.value->configuration.kind, ConfigurationSource::Kind::Inline);
-  EXPECT_EQ(r.value->canonical["configuration"]["inline"], text);
-  const SpecResult<RunSpec> again = parse_run_spec(r.value->canonical);
+  const Result<RunSpec> r = parse_run_spec(d);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->configuration.kind, ConfigurationSource::Kind::Inline);
+  EXPECT_EQ(r->canonical["configuration"]["inline"], text);
+  const Result<RunSpec> again = parse_run_spec(r->canonical);
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(spec_hash(*again.value), spec_hash(*r.value));
-  const SpecResult<Configuration> c = build_configuration(*r.value);
+  EXPECT_EQ(spec_hash(*again), spec_hash(*r));
+  const Result<Configuration> c = build_configuration(*r);
   ASSERT_TRUE(c.ok());
-  EXPECT_EQ(c.value->size(), 30);
+  EXPECT_EQ(c->size(), 30);
   d["configuration"]["inline"] = text + "\n";  // the same particles, other bytes
   EXPECT_TRUE(parse_run_spec(d).ok());
   d["configuration"] = {{"inline", text}, {"generate", minimal()["configuration"]["generate"]}};
@@ -157,14 +157,14 @@ TEST(SpecRanges, RunsThatCouldNeverFinishAreRefused) {
   for (const Case& c : cases) {
     json d = minimal();
     c.edit(d);
-    const SpecError e = error_of(d);
+    const Error e = error_of(d);
     EXPECT_EQ(e.field, c.field) << e.message() << " for " << d.dump();
   }
   // The limits themselves are accepted.
   json d = minimal();
   d["strain"] = kMaxStrain;
   d["output"] = {{"every_strain", kMaxStrain / kMaxRowsPerRun}, {"checkpoint_every_strain", 1}};
-  EXPECT_TRUE(parse_run_spec(d).ok()) << parse_run_spec(d).error.message();
+  EXPECT_TRUE(parse_run_spec(d).ok()) << parse_run_spec(d).error().message();
   d = minimal();
   d["integrator"] = {{"fixed_dt", kMinFixedDt}};
   EXPECT_TRUE(parse_run_spec(d).ok());
@@ -173,7 +173,7 @@ TEST(SpecRanges, RunsThatCouldNeverFinishAreRefused) {
 TEST(SpecRanges, TheParticleLimitIsTheRealOneAndTheCountIsQuotedExactly) {
   json d = minimal();
   d["configuration"]["generate"]["particles"] = 1099511627776LL;  // 2^40
-  const SpecError e = error_of(d);
+  const Error e = error_of(d);
   EXPECT_EQ(e.field, "configuration.generate.particles");
   EXPECT_NE(e.reason.find("(got 1099511627776)"), std::string::npos) << e.message();
   EXPECT_NE(e.reason.find("[2, " + std::to_string(max_particles()) + "]"), std::string::npos);
@@ -184,33 +184,33 @@ TEST(SpecRanges, TheParticleLimitIsTheRealOneAndTheCountIsQuotedExactly) {
 }
 
 TEST(SpecErrors, ValidationErrorsKeepFieldAndReasonApart) {
-  // A field whose reason holds spaces and dots, and a validate() message for the same rule:
+  // A field whose reason holds spaces and dots, and check()'s message for the same rule:
   // the value is passed on, not rebuilt by splitting text.
   json d = minimal();
   d["model"] = {{"lub_regularization", -1}};
-  const SpecError e = error_of(d);
+  const Error e = error_of(d);
   EXPECT_EQ(e.field, "model.lub_regularization");
   EXPECT_EQ(e.reason, "must be > 0 (got -1)");
   RunConfig cfg;
   cfg.model.lub_regularization = -1;
-  ASSERT_TRUE(check(cfg).has_value());
-  EXPECT_EQ(check(cfg)->field, e.field);
-  EXPECT_EQ(validate(cfg), e.message());
+  ASSERT_FALSE(check(cfg).ok());
+  EXPECT_EQ(check(cfg).error().field, e.field);
+  EXPECT_EQ(check(cfg).message(), e.message());
 }
 
 TEST(SpecDefaults, TheSpecDefaultsAreTheNamedConstants) {
-  const SpecResult<RunSpec> r = parse_run_spec(minimal());
+  const Result<RunSpec> r = parse_run_spec(minimal());
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(r.value->canonical["output"]["checkpoint_every_strain"], kDefaultCheckpointEveryStrain);
-  EXPECT_EQ(r.value->canonical["analysis"]["discard_strain"], kDefaultDiscardStrain);
+  EXPECT_EQ(r->canonical["output"]["checkpoint_every_strain"], kDefaultCheckpointEveryStrain);
+  EXPECT_EQ(r->canonical["analysis"]["discard_strain"], kDefaultDiscardStrain);
 }
 
 TEST(SpecModelKeys, EveryModelKeyIsReadAndWrittenBack) {
   // Each key of the canonical model block, changed, parses back to the same canonical value:
   // the reader and the writer share one key list.
-  const SpecResult<RunSpec> base = parse_run_spec(minimal());
+  const Result<RunSpec> base = parse_run_spec(minimal());
   ASSERT_TRUE(base.ok());
-  const json model = base.value->canonical["model"];
+  const json model = base->canonical["model"];
   EXPECT_EQ(model.size(), 10u);
   for (const auto& item : model.items()) {
     json d = minimal();
@@ -219,14 +219,14 @@ TEST(SpecModelKeys, EveryModelKeyIsReadAndWrittenBack) {
     else if (item.key() == "lubrication") v = "normal";
     else v = "YH";
     d["model"] = {{item.key(), v}};
-    const SpecResult<RunSpec> r = parse_run_spec(d);
-    ASSERT_TRUE(r.ok()) << item.key() << ": " << r.error.message();
-    EXPECT_EQ(r.value->canonical["model"][item.key()], v) << item.key();
-    EXPECT_NE(spec_hash(*r.value), spec_hash(*base.value)) << item.key();
+    const Result<RunSpec> r = parse_run_spec(d);
+    ASSERT_TRUE(r.ok()) << item.key() << ": " << r.error().message();
+    EXPECT_EQ(r->canonical["model"][item.key()], v) << item.key();
+    EXPECT_NE(spec_hash(*r), spec_hash(*base)) << item.key();
   }
   json d = minimal();
   d["model"] = {{"stiffness", 1}};
-  const SpecError e = error_of(d);
+  const Error e = error_of(d);
   EXPECT_EQ(e.field, "model.stiffness");
   for (const auto& item : model.items())
     EXPECT_NE(e.reason.find(item.key()), std::string::npos) << item.key();

@@ -24,9 +24,9 @@ json minimal() {
 }
 
 RunSpec parse_ok(const json& doc) {
-  const SpecResult<RunSpec> r = parse_run_spec(doc);
-  EXPECT_TRUE(r.ok()) << r.error.message();
-  return r.ok() ? *r.value : RunSpec{};
+  const Result<RunSpec> r = parse_run_spec(doc);
+  EXPECT_TRUE(r.ok()) << r.error().message();
+  return r.ok() ? *r : RunSpec{};
 }
 
 TEST(RunSpecUntil, AbsentLeavesAFixedStrainRunAndItsHash) {
@@ -90,11 +90,11 @@ TEST(RunSpecFromJob, ParsedAndCanonical) {
 TEST(RunSpecFromJob, BuildConfigurationRefusesItNamingTheField) {
   json d = minimal();
   d["configuration"] = {{"from_job", "j-000004"}};
-  const SpecResult<Configuration> c = build_configuration(parse_ok(d));
+  const Result<Configuration> c = build_configuration(parse_ok(d));
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.error.field, "configuration.from_job");
-  EXPECT_NE(c.error.reason.find("lfdemd"), std::string::npos) << c.error.reason;
-  EXPECT_NE(c.error.reason.find("j-000004"), std::string::npos) << c.error.reason;
+  EXPECT_EQ(c.error().field, "configuration.from_job");
+  EXPECT_NE(c.error().reason.find("lfdemd"), std::string::npos) << c.error().reason;
+  EXPECT_NE(c.error().reason.find("j-000004"), std::string::npos) << c.error().reason;
 }
 
 TEST(RunSpecFromJob, ConfigurationRadiiAreTheGeneratorsWithoutRelaxing) {
@@ -102,15 +102,15 @@ TEST(RunSpecFromJob, ConfigurationRadiiAreTheGeneratorsWithoutRelaxing) {
     json d = minimal();
     d["configuration"]["generate"]["large_fraction"] = zeta;
     const RunSpec s = parse_ok(d);
-    const SpecResult<std::vector<double>> radii = configuration_radii(s);
-    ASSERT_TRUE(radii.ok()) << radii.error.message();
-    EXPECT_EQ(*radii.value, generate_bidisperse(s.configuration.generate).radii) << "zeta " << zeta;
+    const Result<std::vector<double>> radii = configuration_radii(s);
+    ASSERT_TRUE(radii.ok()) << radii.error().message();
+    EXPECT_EQ(*radii, generate_bidisperse(s.configuration.generate).radii) << "zeta " << zeta;
   }
   json d = minimal();
   d["configuration"] = {{"from_job", "j-000004"}};
-  const SpecResult<std::vector<double>> none = configuration_radii(parse_ok(d));
+  const Result<std::vector<double>> none = configuration_radii(parse_ok(d));
   ASSERT_FALSE(none.ok());
-  EXPECT_EQ(none.error.field, "configuration.from_job");
+  EXPECT_EQ(none.error().field, "configuration.from_job");
 }
 
 struct Rejection {
@@ -145,12 +145,12 @@ TEST(RunSpecRunsFeatures, EveryRejectionNamesTheFieldAndWhy) {
   for (const Rejection& c : cases) {
     json d = minimal();
     c.spoil(d);
-    const SpecResult<RunSpec> r = parse_run_spec(d);
+    const Result<RunSpec> r = parse_run_spec(d);
     ASSERT_FALSE(r.ok()) << "accepted: " << d.dump();
-    EXPECT_EQ(r.error.field, c.field) << r.error.message() << "\n  for " << d.dump();
-    EXPECT_EQ(r.error.message().rfind(c.field + " ", 0), 0u) << r.error.message();
-    EXPECT_NE(r.error.reason.find(c.says), std::string::npos)
-        << "'" << r.error.reason << "' does not say '" << c.says << "'";
+    EXPECT_EQ(r.error().field, c.field) << r.error().message() << "\n  for " << d.dump();
+    EXPECT_EQ(r.error().message().rfind(c.field + " ", 0), 0u) << r.error().message();
+    EXPECT_NE(r.error().reason.find(c.says), std::string::npos)
+        << "'" << r.error().reason << "' does not say '" << c.says << "'";
   }
 }
 

@@ -6,8 +6,9 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <string>
+
+#include "lfdem/error.hpp"
 
 namespace lfdem {
 
@@ -146,16 +147,6 @@ struct GenerateParams {
   std::uint64_t seed = 1;
 };
 
-// The one error value of validation, from the engine's rules through the run spec to the
-// daemon's HTTP edge (where it becomes a Problem with "field" and "detail"): the offending
-// field's dotted spec path and the reason, e.g. {"model.kn", "must be >= 0 (got -1)"}.
-struct FieldError {
-  std::string field;
-  std::string reason;
-  std::string message() const { return field + " " + reason; }
-};
-using Check = std::optional<FieldError>;  // nothing when valid
-
 // The ranges a run can meet, written once (each rule below and the spec parser use these).
 // Limits of one run: its strain, and the rows and checkpoints it may write.
 constexpr double kMaxStrain = 1e5;               // strain and until.max_strain
@@ -174,15 +165,14 @@ constexpr long long kMaxParticlesCeiling = 1000000;
 constexpr long long kBytesPerParticle = 96 * 1024;
 long long max_particles();  // min(kMaxParticlesCeiling, physical memory / kBytesPerParticle)
 // The particles rule on the count as given (not yet narrowed to int).
-Check check_particle_count(const std::string& field, long long n);
+Status check_particle_count(const std::string& field, long long n);
 
-// Nothing when valid, otherwise the first rule that fails, naming its field (the dotted spec
-// path of lfdem/spec_keys.def, e.g. "model.kn must be >= 0 (got -1)").
-Check check(const RunConfig& cfg);
-Check check(const GenerateParams& p);
-// The same as text: empty when valid, otherwise check(...)->message().
-std::string validate(const RunConfig& cfg);
-std::string validate(const GenerateParams& p);
+// Validation, the one value from the engine's rules through the run spec to the daemon's HTTP
+// edge (where spec_bridge turns it into a Problem with "field" and "detail"): ok, or the first
+// rule that fails as an invalid-argument Error naming its field, the dotted spec path of
+// lfdem/spec_keys.def: {kInvalidArgument, "model.kn", "must be >= 0 (got -1)"}.
+Status check(const RunConfig& cfg);
+Status check(const GenerateParams& p);
 
 // The defaults of model.kn and model.kt when the spec leaves them out, and their rule as text
 // for the documents (the README, the OpenAPI schema, lfdem run --help), built from the same

@@ -43,7 +43,7 @@ void parse_generate(const Fields& conf, RunSpec& spec) {
   for (const SpecRow& row : spec_rows()) {
     if (row.section() == g.path()) read_row(g, row, spec);
   }
-  if (const Check e = check(spec.configuration.generate)) throw SpecFailure{*e};
+  if (const Status st = check(spec.configuration.generate); !st.ok()) throw SpecFailure{st.error()};
 }
 
 bool inside(const fs::path& path, const fs::path& root) {
@@ -110,60 +110,46 @@ void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpe
     src.file = resolve_file(conf.at("file"), opts);
   }
   // Read and check now, so that a spec that parses is a spec that can run.
-  const SpecResult<Configuration> c = build_configuration(spec);
-  if (!c.ok()) throw SpecFailure{c.error};
+  const Result<Configuration> c = build_configuration(spec);
+  if (!c.ok()) throw SpecFailure{c.error()};
 }
 
 }  // namespace lfdem::spec_detail
 
 namespace lfdem {
 
-SpecResult<Configuration> build_configuration(const RunSpec& spec) {
+Result<Configuration> build_configuration(const RunSpec& spec) {
   using Kind = ConfigurationSource::Kind;
-  SpecResult<Configuration> r;
   const ConfigurationSource& src = spec.configuration;
   const std::string field = src.kind == Kind::Generate ? "configuration.generate"
                             : src.kind == Kind::File   ? "configuration.file"
                             : src.kind == Kind::Inline ? "configuration.inline"
                                                        : "configuration.from_job";
-  auto set_error = [&](const std::string& reason) { r.error = {field, reason}; };
-  if (src.kind == Kind::FromJob) {
-    set_error("names a job of the daemon (" + src.from_job +
-              "); only lfdemd, which holds the job store, can start from its final state");
-    return r;
-  }
+  auto error = [&](const std::string& reason) { return Error::invalid(field, reason); };
+  if (src.kind == Kind::FromJob)
+    return error("names a job of the daemon (" + src.from_job +
+                 "); only lfdemd, which holds the job store, can start from its final state");
   // The path is the caller's own input; what follows it is a line number and a reason only.
   const std::string where = src.kind == Kind::File ? src.file + ": " : std::string();
   try {
-    if (src.kind == Kind::Generate) {
-      r.value = generate_bidisperse(src.generate);
-      return r;
-    }
+    if (src.kind == Kind::Generate) return generate_bidisperse(src.generate);
     Configuration c;
     if (src.kind == Kind::File) {
       const BoundedRead file = read_bounded_regular_file(src.file, kMaxConfigurationBytes);
-      if (!file.ok) {
-        set_error(file.reason + ": " + src.file);
-        return r;
-      }
+      if (!file.ok) return error(file.reason + ": " + src.file);
       c = read_text_configuration_string(file.content);
     } else {
       c = read_text_configuration_string(src.inline_text);
     }
-    if (const std::string e = check_configuration(c); !e.empty()) {
-      set_error("is not usable: " + where + e);
-      return r;
-    }
-    r.value = std::move(c);
+    if (const std::string e = check_configuration(c); !e.empty()) return error("is not usable: " + where + e);
+    return c;
   } catch (const std::exception& e) {
-    set_error(src.kind == Kind::Generate ? std::string("failed: ") + e.what()
-                                         : "cannot be read: " + where + e.what());
+    return error(src.kind == Kind::Generate ? std::string("failed: ") + e.what()
+                                            : "cannot be read: " + where + e.what());
   }
-  return r;
 }
 
-SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
-  SpecResult<std::vector<double>> r;
+Result<std::vector<double>> configuration_radii(const RunSpec& spec) {
   const ConfigurationSource& src = spec.configuration;
   if (src.kind == ConfigurationSource::Kind::Generate) {
     // generate_bidisperse's layout: the small particles (radius 1) first, then the large ones.
@@ -171,16 +157,11 @@ SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
     const SpeciesCounts counts = species_counts(g);
     std::vector<double> radii(static_cast<std::size_t>(g.particles), g.size_ratio);
     std::fill(radii.begin(), radii.begin() + counts.small, 1.0);
-    r.value = std::move(radii);
-    return r;
+    return radii;
   }
-  const SpecResult<Configuration> c = build_configuration(spec);
-  if (!c.ok()) {
-    r.error = c.error;
-    return r;
-  }
-  r.value = c.value->radii;
-  return r;
+  Result<Configuration> c = build_configuration(spec);
+  if (!c.ok()) return c.error();
+  return std::move(c->radii);
 }
 
 }  // namespace lfdem

@@ -1,7 +1,7 @@
 // Strict, path-aware access to one JSON object of the run spec. Private to lfdem_spec.
 //
-// Inside the library a bad field throws SpecFailure, which parse_run_spec turns into a
-// SpecError value at the boundary; this keeps each field's parsing to one line.
+// Inside the library a bad field throws SpecFailure, which parse_run_spec turns into an Error
+// value at the boundary (its one conversion); this keeps each field's parsing to one line.
 #pragma once
 
 #include <cstdint>
@@ -17,11 +17,11 @@
 namespace lfdem::spec_detail {
 
 struct SpecFailure {
-  SpecError error;
+  Error error;
 };
 
 [[noreturn]] inline void fail(const std::string& field, const std::string& reason) {
-  throw SpecFailure{SpecError{field, reason}};
+  throw SpecFailure{Error::invalid(field, reason)};
 }
 
 inline std::string join(const std::string& path, const std::string& key) {

@@ -28,9 +28,9 @@ using spec_detail::spec_rows;
 using spec_detail::SpecFailure;
 using spec_detail::SpecRow;
 
-// The engine's rules give a FieldError; inside the parser it travels as a SpecFailure.
-static void require(const Check& e) {
-  if (e) throw SpecFailure{*e};
+// The engine's rules give a Status; inside the parser its Error travels as a SpecFailure.
+static void require(const Status& st) {
+  if (!st.ok()) throw SpecFailure{st.error()};
 }
 
 namespace {
@@ -142,8 +142,7 @@ json canonical_of(const RunSpec& spec) {
 
 }  // namespace
 
-SpecResult<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts) {
-  SpecResult<RunSpec> result;
+Result<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts) {
   try {
     std::vector<std::string> known = section_keys("");
     known.insert(known.end(), opts.extra_top_level_keys.begin(), opts.extra_top_level_keys.end());
@@ -169,33 +168,26 @@ SpecResult<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts
     spec.run.seed = generated ? spec.configuration.generate.seed : 1;
     read_row(top, spec_row("seed"), spec);
     spec.canonical = canonical_of(spec);
-    result.value = std::move(spec);
+    return spec;
   } catch (const SpecFailure& f) {
-    result.error = f.error;
+    return f.error;
   }
-  return result;
 }
 
-SpecResult<RunSpec> parse_run_spec_text(const std::string& text, const SpecParseOptions& opts) {
+Result<RunSpec> parse_run_spec_text(const std::string& text, const SpecParseOptions& opts) {
   json doc;
   try {
     doc = json::parse(text);
   } catch (const json::exception& e) {
-    SpecResult<RunSpec> r;
-    r.error = {"spec", std::string("is not valid JSON: ") + e.what()};
-    return r;
+    return Error::invalid("spec", std::string("is not valid JSON: ") + e.what());
   }
   return parse_run_spec(doc, opts);
 }
 
-SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts) {
+Result<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts) {
   // A spec holds at most an inline configuration and a little JSON around it.
   const BoundedRead file = read_bounded_regular_file(path, kMaxConfigurationBytes + (1u << 20));
-  if (!file.ok) {
-    SpecResult<RunSpec> r;
-    r.error = {"spec", "file " + file.reason + ": " + path};
-    return r;
-  }
+  if (!file.ok) return Error::invalid("spec", "file " + file.reason + ": " + path);
   SpecParseOptions o = opts;
   o.base_dir = std::filesystem::absolute(path).parent_path().string();
   return parse_run_spec_text(file.content, o);

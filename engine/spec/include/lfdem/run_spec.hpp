@@ -17,9 +17,9 @@
 // SpecParseOptions may restrict to one directory (lfdemd's --config-root).
 //
 // Errors are values: parsing never throws (a malformed document, an unknown key, a wrong type, an
-// out-of-range value, an unreadable or unusable configuration file all come back as SpecError,
-// the engine's FieldError {field, reason}; nothing of a configuration file's content is ever
-// quoted in it).
+// out-of-range value, an unreadable or unusable configuration file all come back as the
+// engine's Error (error.hpp), of code kInvalidArgument with the field's dotted path, "spec" for
+// the document itself; nothing of a configuration file's content is ever quoted in it).
 // All functions are thread-safe (no shared state).
 #pragma once
 
@@ -37,22 +37,10 @@
 
 namespace lfdem {
 
-// field: dotted spec path, e.g. "model.kn"; "spec" for the document itself. reason: e.g.
-// "must be >= 0 (got -1)". message(): the two together.
-using SpecError = FieldError;
-
 // The defaults of the spec's own keys (not RunConfig's), written once: RunSpec, the daemon's
 // RunPlan and its documents take them from here.
 constexpr double kDefaultCheckpointEveryStrain = 1.0;  // output.checkpoint_every_strain
 constexpr double kDefaultDiscardStrain = 5.0;          // analysis.discard_strain
-
-// A value or the error that prevented it.
-template <class T>
-struct SpecResult {
-  std::optional<T> value;
-  SpecError error;  // meaningful only when !ok()
-  bool ok() const { return value.has_value(); }
-};
 
 struct ConfigurationSource {
   enum class Kind { Generate, File, Inline, FromJob };
@@ -101,26 +89,26 @@ struct SpecParseOptions {
 
 // Parses and validates a spec document. A configuration file is read and checked
 // (check_configuration) here, so a spec that parses can be run.
-SpecResult<RunSpec> parse_run_spec(const nlohmann::json& doc, const SpecParseOptions& opts = {});
+Result<RunSpec> parse_run_spec(const nlohmann::json& doc, const SpecParseOptions& opts = {});
 // The same from JSON text; a syntax error is reported with field "spec".
-SpecResult<RunSpec> parse_run_spec_text(const std::string& text,
+Result<RunSpec> parse_run_spec_text(const std::string& text,
                                         const SpecParseOptions& opts = {});
 // Reads a spec file; base_dir is the file's own directory, so relative paths inside it resolve
 // relative to the spec file. opts.base_dir is ignored.
-SpecResult<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts = {});
+Result<RunSpec> load_run_spec_file(const std::string& path, const SpecParseOptions& opts = {});
 
 // The initial configuration of a run: generated (deterministic in the generate seed; may take
 // seconds for large N), read from the file (a regular file of at most kMaxConfigurationBytes,
 // bounded_file.hpp) or from the inline text. Errors name "configuration.generate",
 // "configuration.file" or "configuration.inline"; a from_job source is an error naming
 // "configuration.from_job" (only the daemon can read another job's state).
-SpecResult<Configuration> build_configuration(const RunSpec& spec);
+Result<Configuration> build_configuration(const RunSpec& spec);
 
 // The particle radii (a_s, in particle order) of the configuration a generate or file source
 // describes, without relaxing a generated one: what a state restored for this spec must hold.
 // A from_job source has no radii of its own (they are its parent's): an error naming
 // "configuration.from_job".
-SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec);
+Result<std::vector<double>> configuration_radii(const RunSpec& spec);
 
 // A stable identifier of the physics asked for: FNV-1a 64 of canonical.dump(), as 16 lowercase
 // hex digits. Equal specs (after defaults) give equal hashes, whatever their key order or the

@@ -24,9 +24,10 @@ namespace lfdem::server {
 void set_configuration_root(const std::string& dir);
 const std::string& configuration_root();
 
-// The one conversion of a spec error ({field, reason}) into a 400 problem: detail is
-// field + " " + reason, field the field.
-Problem spec_problem(const FieldError& e);
+// The one conversion of the engine's Error into a Problem at the HTTP edge: an invalid argument
+// (every spec error) is a 400 whose detail is field + " " + reason and whose field is the
+// field ("spec" when none); any other code is a 500.
+Problem spec_problem(const Error& e);
 
 struct Submission {
   std::string spec_text;  // the run spec as stored (name and priority removed), compact JSON
