@@ -14,6 +14,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "lfdem/driver/run_driver.hpp"
+#include "lfdem/spec_docs.hpp"
 #include "progress_printer.hpp"
 
 namespace lfdem::cli {
@@ -53,10 +54,11 @@ int run_command(const std::vector<std::string>& args) {
                "lfdem run");
   app.add_option("SPEC.json", spec_file, "the run spec (JSON)")->required();
   app.add_option("-o,--out", out_dir, "the output directory DIR (created)")->required();
+  app.footer(spec_summary());
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
-  const SpecResult<RunSpec> parsed = load_run_spec_file(spec_file);
-  if (!parsed.ok()) return error_exit(Error::invalid(parsed.error.field, parsed.error.reason), kExitUsage);
-  const RunSpec& spec = *parsed.value;
+  const Result<RunSpec> parsed = load_run_spec_file(spec_file);
+  if (!parsed.ok()) return error_exit(parsed.error(), kExitUsage);
+  const RunSpec& spec = *parsed;
   if (spec.configuration.kind == ConfigurationSource::Kind::Generate)
     std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n",
                  spec.configuration.generate.particles, spec.configuration.generate.phi,

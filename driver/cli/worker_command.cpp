@@ -109,11 +109,11 @@ int run_job_dir(const std::string& dir) {
   if (!text.ok()) return fail("cannot read the spec: " + text.status().to_string());
   SpecParseOptions opts;
   opts.extra_top_level_keys = {"name", "priority"};
-  const SpecResult<RunSpec> spec = parse_run_spec_text(*text, opts);
-  if (!spec.ok()) return fail("spec.json: " + spec.error.field + ": " + spec.error.reason);
+  const Result<RunSpec> spec = parse_run_spec_text(*text, opts);
+  if (!spec.ok()) return fail("spec.json: " + spec.error().field + ": " + spec.error().reason);
   driver::RunOptions o{env, dir, *text, LFDEM_VERSION};
   if (auto prev = store::read_worker_status(*env, dir); prev.ok()) o.previous_wall_seconds = prev->wall_seconds;
-  driver::RunDriver run(*spec.value, host, o);
+  driver::RunDriver run(*spec, host, o);
   if (Status s = run.prepare(); !s.ok()) return fail(s.message());
   std::string note;
   auto results = driver::open_results_writer(env, dir, *text, &note);

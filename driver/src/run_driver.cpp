@@ -79,13 +79,13 @@ Status RunDriver::prepare() {
     if (!parent.ok()) return parent.error();
     made = Simulation::create(cfg, restart_from(*parent, cfg.seed));
   } else {
-    SpecResult<Configuration> conf = build_configuration(spec_, stop);
+    Result<Configuration> conf = build_configuration(spec_, stop);
     if (!conf.ok()) {
       if (interrupted_by_ != StopKind::kNone)
         return Error::interrupted("stopped while generating the configuration");
-      return Error::invalid(conf.error.field, conf.error.reason);
+      return conf.error();
     }
-    made = Simulation::create(cfg, *conf.value);
+    made = Simulation::create(cfg, *conf);
   }
   if (!made.ok()) return made.error();
   sim_ = std::move(made).value();

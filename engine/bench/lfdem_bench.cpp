@@ -79,7 +79,10 @@ int main(int argc, char** argv) {
     auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
     lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;
-    sim.sample_now(s);
+    if (const lfdem::Status st0 = sim.sample_now(s); !st0.ok()) {
+      std::fprintf(stderr, "lfdem_bench: %s\n", st0.message().c_str());
+      return 1;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     while (!sim.finished()) {

@@ -10,7 +10,7 @@ namespace lfdem {
 namespace {
 
 const RunConfig& checked(const RunConfig& cfg) {
-  if (auto e = validate(cfg); !e.empty()) throw std::invalid_argument(e);
+  if (const auto st = check(cfg); !st.ok()) throw std::invalid_argument(st.message());
   return cfg;
 }
 
@@ -78,7 +78,7 @@ namespace {
 template <class Source>
 Result<std::unique_ptr<Simulation>> build(const RunConfig& cfg, const Source& source,
                                           std::unique_ptr<Simulation> (*wrap)(std::unique_ptr<SimulationImpl>)) {
-  if (std::optional<FieldError> e = check(cfg)) return Error::invalid(e->field, e->reason);
+  if (Status st = check(cfg); !st.ok()) return st.error();
   try {
     return wrap(std::make_unique<SimulationImpl>(cfg, source));
   } catch (const std::invalid_argument& e) {

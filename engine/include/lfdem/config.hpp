@@ -6,17 +6,66 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <string>
+
+#include "lfdem/error.hpp"
 
 namespace lfdem {
 
-enum class LubricationModel { None, Normal, Tangential };
-enum class IntegrationScheme { PredictorCorrector, Euler };
-enum class ControlMode { Stress, Rate };
+// The enums of the run spec with their spec names, written once: X(enumerator, "name"). The
+// enum, its name list (enum_names) and so the parser, the canonical form, the messages and the
+// documents all expand these; the enumerators' order is the names' order.
+#define LFDEM_LUBRICATION_MODELS(X) X(None, "none") X(Normal, "normal") X(Tangential, "tangential")
+#define LFDEM_INTEGRATION_SCHEMES(X) X(PredictorCorrector, "predictor_corrector") X(Euler, "euler")
+// The spec keys control.stress and control.rate.
+#define LFDEM_CONTROL_MODES(X) X(Stress, "stress") X(Rate, "rate")
 // Coefficient used for the Omega' term of the GU stresslet (spec §8 DISAGREE):
 // Y^M gives parity with the reference code, Y^H follows Jeffrey.
-enum class RotletStressCoefficient { YM, YH };
+#define LFDEM_ROTLET_COEFFICIENTS(X) X(YM, "YM") X(YH, "YH")
+
+#define LFDEM_ENUMERATOR_(e, name) e,
+#define LFDEM_ENUM_NAME_(e, name) name,
+enum class LubricationModel { LFDEM_LUBRICATION_MODELS(LFDEM_ENUMERATOR_) };
+enum class IntegrationScheme { LFDEM_INTEGRATION_SCHEMES(LFDEM_ENUMERATOR_) };
+enum class ControlMode { LFDEM_CONTROL_MODES(LFDEM_ENUMERATOR_) };
+enum class RotletStressCoefficient { LFDEM_ROTLET_COEFFICIENTS(LFDEM_ENUMERATOR_) };
+
+// The spec names of an enum, in enumerator order: names[static_cast<int>(e)] names e.
+struct NameList {
+  const char* const* names = nullptr;
+  int count = 0;
+  // "none, normal, tangential"
+  std::string joined(const char* quote = "") const;
+};
+template <class E>
+NameList enum_names();
+#define LFDEM_ENUM_NAMES_(E, LIST)                                        \
+  template <>                                                             \
+  inline NameList enum_names<E>() {                                       \
+    static constexpr const char* kNames[] = {LIST(LFDEM_ENUM_NAME_)};     \
+    return {kNames, static_cast<int>(sizeof kNames / sizeof kNames[0])};  \
+  }
+LFDEM_ENUM_NAMES_(LubricationModel, LFDEM_LUBRICATION_MODELS)
+LFDEM_ENUM_NAMES_(IntegrationScheme, LFDEM_INTEGRATION_SCHEMES)
+LFDEM_ENUM_NAMES_(ControlMode, LFDEM_CONTROL_MODES)
+LFDEM_ENUM_NAMES_(RotletStressCoefficient, LFDEM_ROTLET_COEFFICIENTS)
+#undef LFDEM_ENUM_NAMES_
+// The spec name of e ("?" for a value outside the enum).
+template <class E>
+const char* enum_name(E e) {
+  const NameList l = enum_names<E>();
+  const int i = static_cast<int>(e);
+  return i >= 0 && i < l.count ? l.names[i] : "?";
+}
+
+// The default stiffness rule's constants (default_kn, default_kt below). Overlaps grow as
+// sigma/kn: the validation runs (validation/) measured a largest overlap of about 9 sigma/kn of
+// the pair's mean radius, so 500 sigma keeps it near 2 %. Under rate control eta_r ~ 100 turns
+// the rate into a stress.
+constexpr double kKnFloor = 2000;
+constexpr double kKnPerStress = 500;
+constexpr double kStressPerRate = 100;
+constexpr double kKtOverKn = 0.5;
 
 struct ModelParams {
   double friction = 1.0;            // Coulomb coefficient mu (static = dynamic), >= 0
@@ -25,8 +74,8 @@ struct ModelParams {
   LubricationModel lubrication = LubricationModel::Tangential;
   double lub_regularization = 1e-3;  // epsilon: L = 1/(xi + epsilon)
   double lub_max_gap = 0.5;          // reduced cut-off gap g of the pair range
-  double kn = 2000;                  // normal stiffness, F_R*/a_s
-  double kt = 1000;                  // tangential stiffness, F_R*/a_s
+  double kn = kKnFloor;              // normal stiffness, F_R*/a_s (the spec: default_kn)
+  double kt = kKtOverKn * kKnFloor;  // tangential stiffness, F_R*/a_s (the spec: default_kt)
   double contact_relaxation_time = 1e-3;  // tau_n in t0; dashpot beta_n = 4 kn tau_n
   double drag = 1.0;                 // single-particle drag coefficient sd (1 = Stokes)
   RotletStressCoefficient rotlet_stress = RotletStressCoefficient::YM;
@@ -98,15 +147,6 @@ struct GenerateParams {
   std::uint64_t seed = 1;
 };
 
-// The one error value of validation, from the engine's rules through the run spec to the
-// daemon's HTTP edge (where it becomes a Problem with "field" and "detail"): the offending
-// field's dotted spec path and the reason, e.g. {"model.kn", "must be >= 0 (got -1)"}.
-struct FieldError {
-  std::string field;
-  std::string reason;
-  std::string message() const { return field + " " + reason; }
-};
-
 // The ranges a run can meet, written once (each rule below and the spec parser use these).
 // Limits of one run: its strain, and the rows and checkpoints it may write.
 constexpr double kMaxStrain = 1e5;               // strain and until.max_strain
@@ -134,17 +174,21 @@ constexpr long long kMaxParticlesCeiling = 1000000;
 constexpr long long kBytesPerParticle = 96 * 1024;
 long long max_particles();  // min(kMaxParticlesCeiling, physical memory / kBytesPerParticle)
 // The particles rule on the count as given (not yet narrowed to int).
-std::optional<FieldError> check_particle_count(const std::string& field, long long n);
+Status check_particle_count(const std::string& field, long long n);
 
-// Nothing when valid, otherwise the first rule that fails, naming its spec field.
-std::optional<FieldError> check(const RunConfig& cfg);
-std::optional<FieldError> check(const GenerateParams& p);
-// The same as text: empty when valid, otherwise check(...)->message().
-std::string validate(const RunConfig& cfg);
-std::string validate(const GenerateParams& p);
+// Validation, the one value from the engine's rules through the run spec to the daemon's HTTP
+// edge (where spec_bridge turns it into a Problem with "field" and "detail"): ok, or the first
+// rule that fails as an invalid-argument Error naming its field, the dotted spec path of
+// lfdem/spec_keys.def: {kInvalidArgument, "model.kn", "must be >= 0 (got -1)"}.
+Status check(const RunConfig& cfg);
+Status check(const GenerateParams& p);
 
-// Default stiffness rule (README): kn = max(2000, 500 S) where S is the imposed
-// sigma/sigma0, or 100*gamma_dot/gamma0_dot under rate control; kt = kn/2.
+// The defaults of model.kn and model.kt when the spec leaves them out, and their rule as text
+// for the documents (the README, the OpenAPI schema, lfdem run --help), built from the same
+// constants (config.cpp) so that the rule is written once.
 double default_kn(const ControlParams& control);
+double default_kt(double kn);
+std::string default_kn_rule();
+std::string default_kt_rule();
 
 }  // namespace lfdem

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "json_fields.hpp"
+#include "spec_rows.hpp"
 #include "lfdem/bounded_file.hpp"
 
 namespace lfdem::spec_detail {
@@ -18,7 +19,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // configuration.from_job: the id as the daemon spells its job ids (the routes' pattern).
-void parse_from_job(const Fields& conf, ConfigurationSource& src) {
+void parse_from_job(const Fields& conf, RunSpec& spec) {
+  ConfigurationSource& src = spec.configuration;
   src.kind = ConfigurationSource::Kind::FromJob;
   const json& id = conf.at("from_job");
   if (!id.is_string() || id.get<std::string>().empty())
@@ -32,29 +34,16 @@ void parse_from_job(const Fields& conf, ConfigurationSource& src) {
     fail(conf.field("from_job"), "must be a job id of at most 100 letters, digits, '_', '.' or "
                                  "'-' (got " + id.dump() + ")");
   src.from_job = text;
-  if (conf.has("from_strain")) {
-    const double s = *conf.number("from_strain");
-    if (!(s >= 0) || !std::isfinite(s))
-      fail(conf.field("from_strain"), "must be a finite strain >= 0 (got " + json(s).dump() + ")");
-    src.from_strain = s;
-  }
+  read_row(conf, spec_row("configuration.from_strain"), spec);
 }
 
-void parse_generate(const Fields& conf, ConfigurationSource& src) {
-  src.kind = ConfigurationSource::Kind::Generate;
-  const Fields g(conf.at("generate"), "configuration.generate",
-                 {"particles", "phi", "size_ratio", "large_fraction", "seed"});
-  GenerateParams& p = src.generate;
-  if (!g.has("particles")) fail(g.field("particles"), "is required");
-  // The count as given, before it is narrowed to int, so the message quotes it exactly.
-  const std::int64_t n = *g.integer("particles");
-  if (const auto e = check_particle_count(g.field("particles"), n)) throw SpecFailure{*e};
-  p.particles = static_cast<int>(n);
-  p.phi = g.required_number("phi");
-  p.size_ratio = g.number_or("size_ratio", p.size_ratio);
-  p.large_fraction = g.number_or("large_fraction", p.large_fraction);
-  p.seed = g.unsigned_integer("seed").value_or(p.seed);
-  if (const auto e = check(p)) throw SpecFailure{*e};
+void parse_generate(const Fields& conf, RunSpec& spec) {
+  spec.configuration.kind = ConfigurationSource::Kind::Generate;
+  const Fields g(conf.at("generate"), "configuration.generate", section_keys("configuration.generate"));
+  for (const SpecRow& row : spec_rows()) {
+    if (row.section() == g.path()) read_row(g, row, spec);
+  }
+  if (const Status st = check(spec.configuration.generate); !st.ok()) throw SpecFailure{st.error()};
 }
 
 bool inside(const fs::path& path, const fs::path& root) {
@@ -97,8 +86,7 @@ std::string resolve_file(const json& file, const SpecParseOptions& opts) {
 
 void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpec& spec) {
   if (!top.has("configuration")) fail("configuration", "is required");
-  const Fields conf(top.at("configuration"), "configuration",
-                    {"generate", "file", "inline", "from_job", "from_strain"});
+  const Fields conf(top.at("configuration"), "configuration", section_keys("configuration"));
   const int sources =
       conf.has("generate") + conf.has("file") + conf.has("inline") + conf.has("from_job");
   if (sources != 1)
@@ -106,8 +94,8 @@ void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpe
   if (conf.has("from_strain") && !conf.has("from_job"))
     fail(conf.field("from_strain"), "is only allowed with configuration.from_job");
   ConfigurationSource& src = spec.configuration;
-  if (conf.has("from_job")) return parse_from_job(conf, src);
-  if (conf.has("generate")) return parse_generate(conf, src);
+  if (conf.has("from_job")) return parse_from_job(conf, spec);
+  if (conf.has("generate")) return parse_generate(conf, spec);
   if (conf.has("inline")) {
     const json& text = conf.at("inline");
     if (!text.is_string() || text.get<std::string>().empty())
@@ -122,91 +110,48 @@ void parse_configuration(const Fields& top, const SpecParseOptions& opts, RunSpe
     src.file = resolve_file(conf.at("file"), opts);
   }
   // Read and check now, so that a spec that parses is a spec that can run.
-  const SpecResult<Configuration> c = build_configuration(spec);
-  if (!c.ok()) throw SpecFailure{c.error};
-  src.loaded = std::make_shared<const Configuration>(std::move(*c.value));
-}
-
-json configuration_canonical(const ConfigurationSource& src) {
-  json doc;
-  switch (src.kind) {
-    case ConfigurationSource::Kind::Generate: {
-      const GenerateParams& g = src.generate;
-      doc["generate"] = {{"particles", g.particles},
-                         {"phi", g.phi},
-                         {"size_ratio", g.size_ratio},
-                         {"large_fraction", g.large_fraction},
-                         {"seed", g.seed}};
-      break;
-    }
-    case ConfigurationSource::Kind::File:
-      doc["file"] = src.file;
-      break;
-    case ConfigurationSource::Kind::Inline:
-      doc["inline"] = src.inline_text;
-      break;
-    case ConfigurationSource::Kind::FromJob:
-      doc["from_job"] = src.from_job;
-      if (src.from_strain) doc["from_strain"] = *src.from_strain;
-      break;
-  }
-  return doc;
+  const Result<Configuration> c = build_configuration(spec);
+  if (!c.ok()) throw SpecFailure{c.error()};
+  src.loaded = std::make_shared<const Configuration>(std::move(*c));
 }
 
 }  // namespace lfdem::spec_detail
 
 namespace lfdem {
 
-SpecResult<Configuration> build_configuration(const RunSpec& spec, const StopRequest& stop) {
+Result<Configuration> build_configuration(const RunSpec& spec, const StopRequest& stop) {
   using Kind = ConfigurationSource::Kind;
-  SpecResult<Configuration> r;
   const ConfigurationSource& src = spec.configuration;
   const std::string field = src.kind == Kind::Generate ? "configuration.generate"
                             : src.kind == Kind::File   ? "configuration.file"
                             : src.kind == Kind::Inline ? "configuration.inline"
                                                        : "configuration.from_job";
-  auto set_error = [&](const std::string& reason) { r.error = {field, reason}; };
-  if (src.kind == Kind::FromJob) {
-    set_error("names a job of the daemon (" + src.from_job +
-              "); only lfdemd, which holds the job store, can start from its final state");
-    return r;
-  }
+  auto error = [&](const std::string& reason) { return Error::invalid(field, reason); };
+  if (src.kind == Kind::FromJob)
+    return error("names a job of the daemon (" + src.from_job +
+                 "); only lfdemd, which holds the job store, can start from its final state");
   // The path is the caller's own input; what follows it is a line number and a reason only.
   const std::string where = src.kind == Kind::File ? src.file + ": " : std::string();
-  if (src.loaded) {
-    r.value = *src.loaded;
-    return r;
-  }
+  if (src.loaded) return *src.loaded;
   try {
-    if (src.kind == Kind::Generate) {
-      r.value = generate_bidisperse(src.generate, stop);
-      return r;
-    }
+    if (src.kind == Kind::Generate) return generate_bidisperse(src.generate, stop);
     Configuration c;
     if (src.kind == Kind::File) {
       const BoundedRead file = read_bounded_regular_file(src.file, kMaxConfigurationBytes);
-      if (!file.ok) {
-        set_error(file.reason + ": " + src.file);
-        return r;
-      }
+      if (!file.ok) return error(file.reason + ": " + src.file);
       c = read_text_configuration_string(file.content);
     } else {
       c = read_text_configuration_string(src.inline_text);
     }
-    if (const std::string e = check_configuration(c); !e.empty()) {
-      set_error("is not usable: " + where + e);
-      return r;
-    }
-    r.value = std::move(c);
+    if (const std::string e = check_configuration(c); !e.empty()) return error("is not usable: " + where + e);
+    return c;
   } catch (const std::exception& e) {
-    set_error(src.kind == Kind::Generate ? std::string("failed: ") + e.what()
-                                         : "cannot be read: " + where + e.what());
+    return error(src.kind == Kind::Generate ? std::string("failed: ") + e.what()
+                                            : "cannot be read: " + where + e.what());
   }
-  return r;
 }
 
-SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
-  SpecResult<std::vector<double>> r;
+Result<std::vector<double>> configuration_radii(const RunSpec& spec) {
   const ConfigurationSource& src = spec.configuration;
   if (src.kind == ConfigurationSource::Kind::Generate) {
     // generate_bidisperse's layout: the small particles (radius 1) first, then the large ones.
@@ -214,16 +159,11 @@ SpecResult<std::vector<double>> configuration_radii(const RunSpec& spec) {
     const SpeciesCounts counts = species_counts(g);
     std::vector<double> radii(static_cast<std::size_t>(g.particles), g.size_ratio);
     std::fill(radii.begin(), radii.begin() + counts.small, 1.0);
-    r.value = std::move(radii);
-    return r;
+    return radii;
   }
-  const SpecResult<Configuration> c = build_configuration(spec);
-  if (!c.ok()) {
-    r.error = c.error;
-    return r;
-  }
-  r.value = c.value->radii;
-  return r;
+  Result<Configuration> c = build_configuration(spec);
+  if (!c.ok()) return c.error();
+  return std::move(c->radii);
 }
 
 }  // namespace lfdem
