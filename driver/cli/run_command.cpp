@@ -1,10 +1,6 @@
-// lfdem run SPEC.json --out DIR: one simulation in the foreground, through the run driver
-// (lfdem/driver/run_driver.hpp) with a host that keeps nothing: no job record, no checkpoints,
-// timeseries.csv as the series of record, progress on stderr.
-//
-// Everything that can reject the spec (parsing, the configuration, the engine's own checks)
-// happens before DIR is touched, so a rejected spec leaves no output behind; a from_job spec is
-// one of those (only lfdemd can read another job's state).
+// lfdem run SPEC.json --out DIR: one run in the foreground through the run driver, its host keeping
+// no job record and no checkpoints (timeseries.csv is the series of record). Whatever can reject
+// the spec (parse, configuration, engine checks, from_job: lfdemd's) comes before DIR is touched.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -37,8 +33,7 @@ class ForegroundHost final : public driver::RunHost {
 };
 
 int error_exit(const Error& e, int code) {
-  if (e.field.empty()) std::fprintf(stderr, "error: %s\n", e.reason.c_str());
-  else std::fprintf(stderr, "error: %s: %s\n", e.field.c_str(), e.reason.c_str());
+  std::fprintf(stderr, "error: %s%s%s\n", e.field.c_str(), e.field.empty() ? "" : ": ", e.reason.c_str());
   return code;
 }
 
@@ -57,22 +52,21 @@ int run_command(const std::vector<std::string>& args) {
   const SpecResult<RunSpec> parsed = load_run_spec_file(spec_file);
   if (!parsed.ok()) return error_exit(Error::invalid(parsed.error.field, parsed.error.reason), kExitUsage);
   const RunSpec& spec = *parsed.value;
+  const GenerateParams& g = spec.configuration.generate;
   if (spec.configuration.kind == ConfigurationSource::Kind::Generate)
-    std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n",
-                 spec.configuration.generate.particles, spec.configuration.generate.phi,
-                 spec.configuration.generate.size_ratio,
-                 static_cast<unsigned long long>(spec.configuration.generate.seed));
+    std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n", g.particles,
+                 g.phi, g.size_ratio, static_cast<unsigned long long>(g.seed));
   ForegroundHost host;
   driver::RunDriver run(spec, host, {});
   if (Status s = run.prepare(); !s.ok())
     return error_exit(s.error(), s.error().code == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailed);
-
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return error_exit(Error::io("cannot create " + out_dir + ": " + ec.message()), kExitFailed);
   const std::string spec_path = (fs::path(out_dir) / "spec.json").string();
-  std::ofstream(spec_path) << spec.canonical.dump(2) << '\n';
+  if (!(std::ofstream(spec_path) << spec.canonical.dump(2) << '\n'))
+    return error_exit(Error::io("cannot write " + spec_path), kExitFailed);
   const std::string csv_path = (fs::path(out_dir) / "timeseries.csv").string();
   std::ofstream csv(csv_path);
   if (!csv) return error_exit(Error::io("cannot write " + csv_path), kExitFailed);

@@ -12,18 +12,15 @@
 // it) and exit kExitCheckpointed. The signals are taken by a thread in sigwait (no handler).
 #include <pthread.h>
 #include <signal.h>
-#include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <thread>
 
 #include "args.hpp"
 #include "commands.hpp"
 #include "lfdem/driver/run_driver.hpp"
-#include "lfdem/driver/staged_parent.hpp"
+#include "job_dir_host.hpp"
 #include "lfdem/store/worker_files.hpp"
 
 namespace lfdem::cli {
@@ -45,61 +42,9 @@ void watch_signals() {
   }).detach();
 }
 
-class JobDirHost final : public driver::RunHost {
- public:
-  JobDirHost(std::shared_ptr<store::Env> env, std::string dir) : env_(std::move(env)), dir_(std::move(dir)) {}
-  Result<store::CheckpointSearch> find_checkpoint() override {
-    auto found = store::load_latest_good_checkpoint_in_dir(*env_, dir_);
-    if (!found.ok()) return Error::io("cannot list the checkpoints: " + found.status().to_string());
-    return std::move(found).value();
-  }
-  Result<EngineState> parent_state(const ConfigurationSource&) override {
-    return driver::read_staged_parent_state(*env_, dir_);
-  }
-  Status record_checkpoint(const store::CheckpointWritten&) override { return {}; }  // the file is the record
-  void progress(const driver::RunProgress& p, bool force) override {
-    const auto now = std::chrono::steady_clock::now();
-    last_ = p;
-    if (!force && now - written_ < std::chrono::seconds(1)) return;
-    written_ = now;
-    status("running", "");
-  }
-  driver::StopKind stop_requested() override {
-    return g_signal.load() ? driver::StopKind::kShutdown : driver::StopKind::kNone;
-  }
-  void log(const std::string& m) override { std::fprintf(stderr, "lfdem worker: %s\n", m.c_str()); }
-  void status(const std::string& state, const std::string& reason) {
-    store::WorkerStatus st;
-    st.state = state;
-    st.reason = reason;
-    st.strain = last_.strain;
-    st.target_strain = last_.target_strain;
-    st.eta_r = last_.eta_r;
-    st.wall_seconds = last_.wall_seconds;
-    st.steps_per_second = last_.steps_per_second;
-    st.rows = last_.rows;
-    st.checkpoint = last_.checkpoint;
-    const char* sid = std::getenv("SLURM_JOB_ID");
-    st.slurm_job_id = sid ? sid : "";
-    const char* restarts = std::getenv("SLURM_RESTART_COUNT");
-    st.restart_count = restarts ? std::atoi(restarts) : 0;
-    st.pid = static_cast<long>(getpid());
-    char host[256] = "";
-    gethostname(host, sizeof host - 1);
-    st.host = host;
-    if (store::Status s = store::write_worker_status(*env_, dir_, st); !s.ok()) log("status: " + s.to_string());
-  }
-  driver::RunProgress last_;
-
- private:
-  std::shared_ptr<store::Env> env_;
-  std::string dir_;
-  std::chrono::steady_clock::time_point written_{};
-};
-
 int run_job_dir(const std::string& dir) {
   auto env = store::make_posix_env();
-  JobDirHost host(env, dir);
+  JobDirHost host(env, dir, [] { return g_signal.load() != 0; });
   auto fail = [&](const std::string& why) {
     host.log("failed: " + why);
     host.status("failed", why);

@@ -7,6 +7,8 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstdio>
+#include <thread>
 
 #include "harness.hpp"
 
@@ -49,11 +51,14 @@ TEST(StuckRunsE2E, SigtermEndsTheDaemonWithinTheBound) {
   std::printf("lfdemd exited %.2f s after SIGTERM with a job at strain 0\n", took);
   EXPECT_EQ(rc, 0) << d.log();
   EXPECT_LT(took, std::chrono::duration<double>(kBound).count()) << d.log();
-  // The job went back to the queue (a restart resumes it).
-  DaemonProcess again(dir.file("data"), {"--workers", "0"});
+  // The job went back to the queue (released, not failed): a restart runs it again.
+  EXPECT_EQ(d.log().find("release on shutdown"), std::string::npos) << d.log();
+  DaemonProcess again(dir.file("data"), {"--workers", "1"});
   ASSERT_TRUE(again.start()) << again.log();
   Http http2(again.port());
-  EXPECT_EQ(http2.get("/v1/jobs/" + id).json()["state"], "queued") << again.log();
+  const json after = wait_running(http2, id);
+  EXPECT_EQ(after["state"], "running") << again.log();
+  EXPECT_EQ(after["attempts"], 2) << after.dump();
 }
 
 TEST(StuckRunsE2E, CancelFreesTheWorkerForTheNextJob) {

@@ -334,3 +334,47 @@ TEST(SlurmE2E, StartupErrorsAreOneClearLine) {
 
 }  // namespace
 }  // namespace lfdem::testing
+
+namespace lfdem::testing {
+namespace {
+
+// configuration.from_job through Slurm: lfdemd stages each parent's pinned checkpoint in the
+// child's directory (lfdem/driver/staged_parent.hpp) and `lfdem worker` starts from it, so a
+// chain of three (a stress ramp) gives the local executor's series exactly. Before the one run
+// driver, the worker refused every from_job run.
+TEST(SlurmE2E, AFromJobChainGivesTheLocalExecutorsSeries) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  TempDir dir;
+  DaemonProcess slurm(dir.file("slurm"), slurm_flags());
+  ASSERT_TRUE(slurm.start()) << slurm.log();
+  DaemonProcess local(dir.file("local"));
+  ASSERT_TRUE(local.start()) << local.log();
+  Http hs(slurm.port()), hl(local.port());
+  std::string ps = submit(hs, small_spec(0.1, 0.05)), pl = submit(hl, small_spec(0.1, 0.05));
+  for (double stress : {2.0, 4.0}) {
+    ASSERT_EQ(wait_for_job(hs, ps, is_terminal, 120s, 200ms)["state"], "completed") << slurm.log();
+    ASSERT_EQ(wait_for_job(hl, pl, is_terminal, 120s, 200ms)["state"], "completed") << local.log();
+    json child = small_spec(0.05, 0.05);
+    child["configuration"] = {{"from_job", ps}};
+    child["control"] = {{"stress", stress}};
+    const std::string cs = submit(hs, child);
+    child["configuration"] = {{"from_job", pl}};
+    const std::string cl = submit(hl, child);
+    ASSERT_FALSE(cs.empty());
+    ASSERT_FALSE(cl.empty());
+    ps = cs;
+    pl = cl;
+  }
+  json ds = wait_for_job(hs, ps, is_terminal, 120s, 200ms);
+  ASSERT_EQ(ds["state"], "completed") << ds.dump() << slurm.log();
+  ASSERT_EQ(wait_for_job(hl, pl, is_terminal, 120s, 200ms)["state"], "completed") << local.log();
+  EXPECT_EQ(ds["executor"], "slurm");
+  const auto rs = rows_of(hs.get("/v1/jobs/" + ps + "/timeseries").json());
+  const auto rl = rows_of(hl.get("/v1/jobs/" + pl + "/timeseries").json());
+  ASSERT_EQ(rs.size(), 6u);
+  EXPECT_EQ(max_relative_difference(rs, rl), 0.0);
+}
+
+}  // namespace
+}  // namespace lfdem::testing

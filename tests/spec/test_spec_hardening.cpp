@@ -153,6 +153,11 @@ TEST(SpecRanges, RunsThatCouldNeverFinishAreRefused) {
                      d["output"] = {{"every_strain", 1e-3}}; }, "output.every_strain"},
       {[](json& d) { d["output"] = {{"checkpoint_every_strain", 1e-9}}; },
        "output.checkpoint_every_strain"},
+      // Controls where the strain per step is too small to reach an output point (issue 14).
+      {[](json& d) { d["control"] = {{"rate", 1e-8}}; }, "control.rate"},
+      {[](json& d) { d["control"] = {{"rate", 1e-300}}; }, "control.rate"},
+      {[](json& d) { d["control"] = {{"stress", 1e-8}}; }, "control.stress"},
+      {[](json& d) { d["control"] = {{"stress", 1e300}}; }, "control.stress"},
   };
   for (const Case& c : cases) {
     json d = minimal();
@@ -168,6 +173,14 @@ TEST(SpecRanges, RunsThatCouldNeverFinishAreRefused) {
   d = minimal();
   d["integrator"] = {{"fixed_dt", kMinFixedDt}};
   EXPECT_TRUE(parse_run_spec(d).ok());
+  for (const double v : {kMinControlValue, kMaxControlValue}) {
+    d = minimal();
+    d["control"] = {{"rate", v}};
+    EXPECT_TRUE(parse_run_spec(d).ok()) << parse_run_spec(d).error.message();
+  }
+  d = minimal();
+  d["control"] = {{"rate", 1e-8}};
+  EXPECT_NE(error_of(d).reason.find("cannot progress"), std::string::npos) << error_of(d).reason;
 }
 
 TEST(SpecRanges, TheParticleLimitIsTheRealOneAndTheCountIsQuotedExactly) {
