@@ -3,8 +3,9 @@
 // Each stream holds one request thread for its lifetime, so the number of streams is capped
 // (RouteConfig::max_watchers, below the size of the request pool): a watcher beyond the cap
 // gets 503 with Retry-After instead of a thread, and ordinary requests always find one free.
-// A stream ends with an "end" event when the job reaches a state that will not change by
-// itself (completed, failed, cancelled, paused), when the client goes away, or at shutdown.
+// A stream ends with an "end" event when the job reaches a state where a follower stops
+// (job_states.def: nothing happens without a user's action), when the client goes away, or
+// at shutdown.
 #include <chrono>
 #include <memory>
 #include <thread>
@@ -12,6 +13,7 @@
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
+#include "lfdem/store/job_lifecycle.hpp"
 #include "route_helpers.hpp"
 
 namespace lfdem::server {
@@ -21,7 +23,8 @@ using nlohmann::json;
 namespace {
 
 bool stream_ends(const std::string& state) {
-  return state == "completed" || state == "failed" || state == "cancelled" || state == "paused";
+  auto s = store::parse_job_state(state);
+  return s && store::follower_stops(*s);
 }
 
 bool write_event(httplib::DataSink& sink, const char* event, const std::string& data) {

@@ -114,10 +114,8 @@ json JobService::job_document(const store::Job& job) const {
 }
 
 std::string JobService::metrics_text(int workers) const {
-  std::map<std::string, std::int64_t> by_state;
-  auto counts = store_.count_by_state();
-  if (counts.ok())
-    for (const auto& kv : counts.value()) by_state[store::job_state_name(kv.first)] = kv.second;
+  std::map<store::JobState, std::int64_t> by_state;
+  if (auto counts = store_.count_by_state(); counts.ok()) by_state = counts.value();
   return render_metrics(counters_, by_state, board_.total_steps_per_second(),
                         board_.running_count(), workers);
 }

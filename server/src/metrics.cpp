@@ -12,14 +12,22 @@ void family(std::ostringstream& o, const char* name, const char* type, const cha
 
 }  // namespace
 
-std::string render_metrics(const Counters& c, const std::map<std::string, std::int64_t>& by_state,
+std::string render_metrics(const Counters& c, const std::map<store::JobState, std::int64_t>& by_state,
                            double steps_per_second, int running_here, int workers) {
   std::ostringstream o;
+  auto count = [&](store::JobState s) {
+    auto it = by_state.find(s);
+    return it == by_state.end() ? std::int64_t{0} : it->second;
+  };
   family(o, "lfdem_jobs", "gauge", "Jobs in the store by state.");
-  for (const auto& kv : by_state) o << "lfdem_jobs{state=\"" << kv.first << "\"} " << kv.second << "\n";
-  auto queued = by_state.find("queued");
+  for (store::JobState s : store::all_job_states())
+    o << "lfdem_jobs{state=\"" << store::job_state_name(s) << "\"} " << count(s) << "\n";
+  // Waiting for a worker: the jobs a worker's claim takes (job_states.def).
+  std::int64_t waiting = 0;
+  for (const store::JobTransition& t : store::job_transitions())
+    if (t.action == store::JobAction::kClaim) waiting += count(t.from);
   family(o, "lfdem_queue_length", "gauge", "Jobs waiting for a worker.");
-  o << "lfdem_queue_length " << (queued == by_state.end() ? 0 : queued->second) << "\n";
+  o << "lfdem_queue_length " << waiting << "\n";
   family(o, "lfdem_steps_per_second", "gauge",
          "Integration steps per second summed over the jobs running in this process.");
   o << "lfdem_steps_per_second " << steps_per_second << "\n";

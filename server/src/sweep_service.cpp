@@ -2,6 +2,7 @@
 #include "lfdem/server/sweep_service.hpp"
 
 #include <map>
+#include <optional>
 #include <set>
 
 #include "sweep_body.hpp"
@@ -15,24 +16,36 @@ namespace {
 
 ordered_json ordered(const json& j) { return ordered_json::parse(j.dump()); }
 
-// Which transitions an action makes, from which job states.
+// Whether the action (a user's, by name) has a transition from state s: job_states.def.
 bool action_applies(const std::string& action, store::JobState s) {
-  using S = store::JobState;
-  if (action == "cancel") return s == S::kQueued || s == S::kRunning || s == S::kPaused;
-  if (action == "pause") return s == S::kQueued || s == S::kRunning;
-  if (action == "resume") return s == S::kPaused;
-  if (action == "retry") return s == S::kFailed;
-  return false;
+  auto a = store::parse_job_action(action);
+  return a && store::transition_target(*a, s).has_value();
 }
 
 // The sweep's state from its points' job states: running if any runs, else queued if any
 // waits, else paused if any is paused; once all are closed: failed if any failed, else
 // cancelled if any was cancelled, else completed. "unknown" only when no job could be read.
+// Every state of the table is ranked (a new one fails to compile until it is placed here).
+int sweep_rank(store::JobState s) {
+  switch (s) {
+    case store::JobState::kRunning: return 0;
+    case store::JobState::kQueued: return 1;
+    case store::JobState::kPaused: return 2;
+    case store::JobState::kFailed: return 3;
+    case store::JobState::kCancelled: return 4;
+    case store::JobState::kCompleted: return 5;
+  }
+  return 6;
+}
+
 std::string derived_state(const std::map<std::string, int>& counts) {
-  auto has = [&](const char* s) { return counts.count(s) && counts.at(s) > 0; };
-  for (const char* s : {"running", "queued", "paused", "failed", "cancelled", "completed"})
-    if (has(s)) return s;
-  return "unknown";
+  std::optional<store::JobState> best;
+  for (store::JobState s : store::all_job_states()) {
+    auto n = counts.find(store::job_state_name(s));
+    if (n == counts.end() || n->second == 0) continue;
+    if (!best || sweep_rank(s) < sweep_rank(*best)) best = s;
+  }
+  return best ? store::job_state_name(*best) : "unknown";
 }
 
 }  // namespace
@@ -100,10 +113,12 @@ Outcome<ordered_json> SweepService::act(const std::string& id, const std::string
       continue;
     }
     Outcome<json> out = Problem::internal("unknown action " + action);
-    if (action == "cancel") out = jobs_.cancel(p.job_id);
-    if (action == "pause") out = jobs_.pause(p.job_id);
-    if (action == "resume") out = jobs_.resume(p.job_id);
-    if (action == "retry") {
+    using A = store::JobAction;
+    const A a = *store::parse_job_action(action);  // action_applies held
+    if (a == A::kCancel) out = jobs_.cancel(p.job_id);
+    if (a == A::kPause) out = jobs_.pause(p.job_id);
+    if (a == A::kResume) out = jobs_.resume(p.job_id);
+    if (a == A::kRetry) {
       auto r = store_.retry(p.job_id);
       if (r.ok()) {
         board_.notify_work();

@@ -128,10 +128,12 @@ Result<std::string> canonical_spec(const std::string& spec) {
 Result<std::string> insert_job(sqlite3* db, Env& env, const std::string& data_dir,
                                const NewJob& nj, const std::string& canonical,
                                const std::string& now) {
-  sql::Stmt ins(db,
-                "INSERT INTO jobs (id, name, priority, state, spec, spec_hash, idempotency_key, "
-                "target_strain, created_at, updated_at) "
-                "VALUES ('', ?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?7)");
+  // A new job starts queued: the state claim takes jobs from.
+  const std::string q = "INSERT INTO jobs (id, name, priority, state, spec, spec_hash, "
+                        "idempotency_key, target_strain, created_at, updated_at) "
+                        "VALUES ('', ?1, ?2, " + job_state_sql(JobState::kQueued) +
+                        ", ?3, ?4, ?5, ?6, ?7, ?7)";
+  sql::Stmt ins(db, q.c_str());
   ins.bind(1, nj.name).bind(2, nj.priority).bind(3, nj.spec).bind(4, fnv1a64_hex(canonical));
   ins.bind(5, nj.idempotency_key).bind(6, nj.target_strain).bind(7, now);
   if (Status s = ins.run(); !s.ok()) return s;
@@ -316,19 +318,23 @@ Result<std::optional<Job>> JobStore::claim_next(const std::string& worker,
   sqlite3* db = lease->get();
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
-  sql::Stmt pick(db,
-                 "SELECT id FROM jobs WHERE state = 'queued' ORDER BY priority DESC, seq LIMIT 1");
+  // The claim's source and target states are the table's (job_states.def).
+  const JobState from = JobState::kQueued;
+  const std::string to = job_state_sql(*transition_target(JobAction::kClaim, from));
+  const std::string pick_q = "SELECT id FROM jobs WHERE state = " + job_state_sql(from) +
+                             " ORDER BY priority DESC, seq LIMIT 1";
+  sql::Stmt pick(db, pick_q.c_str());
   Result<bool> row = pick.step();
   if (!row.ok()) return row.status();
   if (!*row) return std::optional<Job>();
   const std::string id = pick.text(0);
   const std::string now = format_utc(env_->now());
-  sql::Stmt up(db,
-               "UPDATE jobs SET state = 'running', owner = ?1, attempts = attempts + 1, "
-               "started_at = COALESCE(started_at, ?2), updated_at = ?2, "
-               "strain = COALESCE((SELECT MAX(strain) FROM checkpoints WHERE job_id = ?3), 0), "
-               "executor = ?4, slurm_job_id = NULL "
-               "WHERE id = ?3 AND state = 'queued'");
+  const std::string up_q =
+      "UPDATE jobs SET state = " + to + ", owner = ?1, attempts = attempts + 1, "
+      "started_at = COALESCE(started_at, ?2), updated_at = ?2, "
+      "strain = COALESCE((SELECT MAX(strain) FROM checkpoints WHERE job_id = ?3), 0), "
+      "executor = ?4, slurm_job_id = NULL WHERE id = ?3 AND state = " + job_state_sql(from);
+  sql::Stmt up(db, up_q.c_str());
   if (Status s = up.bind(1, worker).bind(2, now).bind(3, id).bind(4, executor).run(); !s.ok())
     return s;
   auto job = load_job(db, id);
@@ -344,10 +350,11 @@ Status JobStore::update_progress(const std::string& id, const std::string& worke
   sqlite3* db = lease->get();
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
-  sql::Stmt up(db,
-               "UPDATE jobs SET strain = ?1, eta_r = ?2, wall_seconds = ?3, "
-               "steps_per_second = ?4, updated_at = ?5 "
-               "WHERE id = ?6 AND state = 'running' AND owner = ?7");
+  // Only the owner of a running job (the state a worker's actions start from) reports.
+  const std::string q = "UPDATE jobs SET strain = ?1, eta_r = ?2, wall_seconds = ?3, "
+                        "steps_per_second = ?4, updated_at = ?5 WHERE id = ?6 AND state = " +
+                        job_state_sql(JobState::kRunning) + " AND owner = ?7";
+  sql::Stmt up(db, q.c_str());
   up.bind(1, p.strain).bind(2, p.eta_r).bind(3, p.wall_seconds).bind(4, p.steps_per_second);
   up.bind(5, format_utc(env_->now())).bind(6, id).bind(7, worker);
   if (Status s = up.run(); !s.ok()) return s;
@@ -366,9 +373,10 @@ Status JobStore::set_slurm_job_id(const std::string& id, const std::string& work
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Stmt up(db,
-               "UPDATE jobs SET slurm_job_id = ?1, error = NULL, updated_at = ?2 "
-               "WHERE id = ?3 AND state = 'running' AND owner = ?4");
+  const std::string q = "UPDATE jobs SET slurm_job_id = ?1, error = NULL, updated_at = ?2 "
+                        "WHERE id = ?3 AND state = " + job_state_sql(JobState::kRunning) +
+                        " AND owner = ?4";
+  sql::Stmt up(db, q.c_str());
   up.bind(1, slurm_job_id).bind(2, format_utc(env_->now())).bind(3, id).bind(4, worker);
   if (Status s = up.run(); !s.ok()) return s;
   if (sqlite3_changes(db) == 0)

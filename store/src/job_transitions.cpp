@@ -1,10 +1,5 @@
-// JobStore: the state machine, checkpoints and orphan recovery.
-//
-//   queued    -> running (claim_next only), paused, cancelled
-//   running   -> paused, cancelled, completed, failed, queued (release / requeue_orphans)
-//   paused    -> queued (resume), cancelled
-//   completed -> queued (extend only, with a new target strain)
-//   failed, cancelled: final
+// JobStore: the state machine, checkpoints and orphan recovery. Which action leads from which
+// state to which is job_states.def's table; every check and state literal below derives from it.
 #include <nlohmann/json.hpp>
 
 #include "job_store_internal.hpp"
@@ -13,76 +8,39 @@
 namespace lfdem::store {
 namespace {
 
-bool allowed(JobState from, JobState to) {
-  using S = JobState;
-  switch (from) {
-    case S::kQueued: return to == S::kPaused || to == S::kCancelled;
-    case S::kRunning:
-      return to == S::kPaused || to == S::kCancelled || to == S::kCompleted ||
-             to == S::kFailed || to == S::kQueued;
-    case S::kPaused: return to == S::kQueued || to == S::kCancelled;
-    case S::kCompleted:
-    case S::kFailed:
-    case S::kCancelled: return false;
-  }
-  return false;
-}
-
 Status not_allowed(const Job& job, JobState to) {
   return Status::conflict("job " + job.id + " is " + job_state_name(job.state) + ", cannot become " +
                           job_state_name(to));
 }
 
-}  // namespace
-
-const char* job_state_name(JobState s) {
-  switch (s) {
-#define LFDEM_JOB_STATE(e, name, closed) \
-  case JobState::e: return name;
-#include "lfdem/store/job_states.def"
-  }
-  return "unknown";
-}
-
-std::optional<JobState> parse_job_state(std::string_view name) {
-  for (JobState s : all_job_states())
-    if (name == job_state_name(s)) return s;
-  return std::nullopt;
-}
-
-const std::vector<JobState>& all_job_states() {
-  static const std::vector<JobState> kAll = {
-#define LFDEM_JOB_STATE(e, name, closed) JobState::e,
-#include "lfdem/store/job_states.def"
-  };
-  return kAll;
-}
-
-std::vector<std::string> job_state_names() {
-  std::vector<std::string> out;
-  for (JobState s : all_job_states()) out.emplace_back(job_state_name(s));
-  return out;
-}
-
-std::string job_state_list() {
+// "a paused job", "a queued, running or paused job": the source states of an action.
+std::string sources_of(JobAction a) {
+  std::vector<std::string> from;
+  for (const JobTransition& t : job_transitions())
+    if (t.action == a) from.emplace_back(job_state_name(t.from));
   std::string out;
-  for (JobState s : all_job_states()) out += (out.empty() ? "" : ", ") + std::string(job_state_name(s));
-  return out;
+  for (std::size_t i = 0; i < from.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == from.size() ? " or " : ", ") + from[i];
+  return "a " + out + " job";
 }
 
-bool is_closed(JobState s) {
-  switch (s) {
-#define LFDEM_JOB_STATE(e, name, closed) \
-  case JobState::e: return closed;
-#include "lfdem/store/job_states.def"
-  }
-  return false;
+Status not_applicable(const Job& job, JobAction a) {
+  return Status::conflict("job " + job.id + " is " + job_state_name(job.state) + ", only " +
+                          sources_of(a) + " can " + job_action_name(a));
 }
+
+}  // namespace
 
 Result<Job> JobStore::set_state(const std::string& id, JobState to,
                                 const std::optional<std::string>& worker,
                                 const std::optional<std::string>& error) {
-  return change_state(id, to, worker, error, std::nullopt);
+  return change_state(id, std::nullopt, to, worker, error);
+}
+
+Result<Job> JobStore::apply(const std::string& id, JobAction action,
+                            const std::optional<std::string>& worker,
+                            const std::optional<std::string>& error) {
+  return change_state(id, action, std::nullopt, worker, error);
 }
 
 Result<Job> JobStore::update_job(const std::string& id,
@@ -101,22 +59,29 @@ Result<Job> JobStore::update_job(const std::string& id,
   return after;
 }
 
-Result<Job> JobStore::change_state(const std::string& id, JobState to,
+Result<Job> JobStore::change_state(const std::string& id, std::optional<JobAction> action,
+                                   std::optional<JobState> wanted,
                                    const std::optional<std::string>& worker,
-                                   const std::optional<std::string>& error,
-                                   std::optional<JobState> only_from) {
+                                   const std::optional<std::string>& error) {
   return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
-    if (!allowed(job.state, to) || (only_from && job.state != *only_from))
-      return not_allowed(job, to);
+    JobState to = job.state;
+    if (action) {
+      auto target = transition_target(*action, job.state);
+      if (!target) return not_applicable(job, *action);
+      to = *target;
+    } else {
+      to = *wanted;
+      if (!plain_transition_allowed(job.state, to)) return not_allowed(job, to);
+    }
     if (worker && (job.state != JobState::kRunning || job.owner != worker))
       return Status::conflict("job " + id + " is not running under " + *worker);
     const std::string now = format_utc(env_->now());
     // The WHERE repeats the state read above: the update applies to that state or not at all.
-    sql::Stmt up(db,
-                 "UPDATE jobs SET state = ?1, updated_at = ?2, owner = NULL, "
-                 "finished_at = CASE WHEN ?1 IN ('completed','failed','cancelled') THEN ?2 "
-                 "ELSE finished_at END, error = COALESCE(?3, error) "
-                 "WHERE id = ?4 AND state = ?5");
+    const std::string q = "UPDATE jobs SET state = ?1, updated_at = ?2, owner = NULL, "
+                          "finished_at = CASE WHEN ?1 IN " + job_state_sql_list(is_closed) +
+                          " THEN ?2 ELSE finished_at END, error = COALESCE(?3, error) "
+                          "WHERE id = ?4 AND state = ?5";
+    sql::Stmt up(db, q.c_str());
     up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, error).bind(4, id);
     up.bind(5, std::string(job_state_name(job.state)));
     if (Status s = up.run(); !s.ok()) return s;
@@ -126,32 +91,29 @@ Result<Job> JobStore::change_state(const std::string& id, JobState to,
   });
 }
 
-Result<Job> JobStore::cancel(const std::string& id) { return set_state(id, JobState::kCancelled); }
-Result<Job> JobStore::pause(const std::string& id) { return set_state(id, JobState::kPaused); }
-// paused -> queued only: running -> queued is a worker's release, not a user's resume.
-Result<Job> JobStore::resume(const std::string& id) {
-  return change_state(id, JobState::kQueued, std::nullopt, std::nullopt, JobState::kPaused);
-}
+Result<Job> JobStore::cancel(const std::string& id) { return apply(id, JobAction::kCancel); }
+Result<Job> JobStore::pause(const std::string& id) { return apply(id, JobAction::kPause); }
+// Only from paused: running -> queued is a worker's release, not a user's resume.
+Result<Job> JobStore::resume(const std::string& id) { return apply(id, JobAction::kResume); }
 Result<Job> JobStore::complete(const std::string& id, const std::string& worker) {
-  return set_state(id, JobState::kCompleted, worker);
+  return apply(id, JobAction::kComplete, worker);
 }
 Result<Job> JobStore::fail(const std::string& id, const std::string& worker,
                            const std::string& error) {
-  return set_state(id, JobState::kFailed, worker, error);
+  return apply(id, JobAction::kFail, worker, error);
 }
 Result<Job> JobStore::release(const std::string& id, const std::string& worker) {
-  return set_state(id, JobState::kQueued, worker);
+  return apply(id, JobAction::kRelease, worker);
 }
 Result<Job> JobStore::release_with_error(const std::string& id, const std::string& worker,
                                          const std::string& error) {
-  return set_state(id, JobState::kQueued, worker, error);
+  return apply(id, JobAction::kRelease, worker, error);
 }
 
 Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
   return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
-    if (job.state != JobState::kCompleted)
-      return Status::conflict("job " + id + " is " + job_state_name(job.state) +
-                              ", only a completed job can be extended");
+    const auto to = transition_target(JobAction::kExtend, job.state);
+    if (!to) return not_applicable(job, JobAction::kExtend);
     if (!(new_target_strain > job.progress.strain))
       return Status::invalid("strain: must exceed the strain reached, " +
                              std::to_string(job.progress.strain));
@@ -161,11 +123,12 @@ Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
     spec["strain"] = new_target_strain;
     const std::string text = spec.dump();
     sql::Stmt up(db,
-                 "UPDATE jobs SET state = 'queued', spec = ?1, spec_hash = ?2, "
+                 "UPDATE jobs SET state = ?6, spec = ?1, spec_hash = ?2, "
                  "target_strain = ?3, finished_at = NULL, updated_at = ?4 "
-                 "WHERE id = ?5 AND state = 'completed'");
+                 "WHERE id = ?5 AND state = ?7");
     up.bind(1, text).bind(2, fnv1a64_hex(text)).bind(3, new_target_strain);
     up.bind(4, format_utc(env_->now())).bind(5, id);
+    up.bind(6, std::string(job_state_name(*to))).bind(7, std::string(job_state_name(job.state)));
     return up.run();
   });
 }
@@ -210,9 +173,12 @@ Result<std::vector<std::string>> JobStore::requeue_orphans(const std::string& ke
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
   std::vector<std::string> ids;
-  sql::Stmt q(db,
-              "SELECT id FROM jobs WHERE state = 'running' AND COALESCE(owner, '') != ?1 "
-              "ORDER BY seq");
+  // Every state the system's requeue leads from (running), to where it leads (queued).
+  auto from = [](JobState s) { return transition_target(JobAction::kRequeue, s).has_value(); };
+  const JobState to = *transition_target(JobAction::kRequeue, JobState::kRunning);
+  const std::string pick = "SELECT id FROM jobs WHERE state IN " + job_state_sql_list(from) +
+                           " AND COALESCE(owner, '') != ?1 ORDER BY seq";
+  sql::Stmt q(db, pick.c_str());
   q.bind(1, keep_owner);
   for (;;) {
     Result<bool> row = q.step();
@@ -220,9 +186,10 @@ Result<std::vector<std::string>> JobStore::requeue_orphans(const std::string& ke
     if (!*row) break;
     ids.push_back(q.text(0));
   }
-  sql::Stmt up(db,
-               "UPDATE jobs SET state = 'queued', owner = NULL, updated_at = ?1 "
-               "WHERE state = 'running' AND COALESCE(owner, '') != ?2");
+  const std::string change = "UPDATE jobs SET state = " + job_state_sql(to) +
+                             ", owner = NULL, updated_at = ?1 WHERE state IN " +
+                             job_state_sql_list(from) + " AND COALESCE(owner, '') != ?2";
+  sql::Stmt up(db, change.c_str());
   if (Status s = up.bind(1, format_utc(env_->now())).bind(2, keep_owner).run(); !s.ok())
     return s;
   if (Status s = tx.commit(); !s.ok()) return s;

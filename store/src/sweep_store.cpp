@@ -60,12 +60,15 @@ Result<Sweep> load_sweep(sqlite3* db, const std::string& id) {
   return w;
 }
 
-// The reusable job of that hash on `db`: newest completed, else newest queued/running/paused.
+// The reusable job of that hash on `db`: newest completed, else the newest that is not closed
+// (queued/running/paused). A job closed without its result (failed, cancelled) is never reused.
 Result<std::optional<std::string>> reusable_job(sqlite3* db, const std::string& hash) {
-  sql::Stmt s(db,
-              "SELECT id FROM jobs WHERE spec_hash = ?1 AND state IN "
-              "('completed','queued','running','paused') "
-              "ORDER BY (state = 'completed') DESC, seq DESC LIMIT 1");
+  const std::string done = job_state_sql(JobState::kCompleted);
+  const std::string q =
+      "SELECT id FROM jobs WHERE spec_hash = ?1 AND state IN " +
+      job_state_sql_list([](JobState st) { return !is_closed(st) || st == JobState::kCompleted; }) +
+      " ORDER BY (state = " + done + ") DESC, seq DESC LIMIT 1";
+  sql::Stmt s(db, q.c_str());
   s.bind(1, hash);
   Result<bool> row = s.step();
   if (!row.ok()) return row.status();
@@ -132,13 +135,15 @@ Result<std::optional<Job>> JobStore::find_job_by_spec_hash(const std::string& sp
 
 Result<Job> JobStore::retry(const std::string& id) {
   return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
-    if (job.state != JobState::kFailed)
+    const auto to = transition_target(JobAction::kRetry, job.state);
+    if (!to)
       return Status::conflict("job " + id + " is " + job_state_name(job.state) +
                               ", only a failed job can be retried");
     sql::Stmt up(db,
-                 "UPDATE jobs SET state = 'queued', error = NULL, owner = NULL, "
-                 "finished_at = NULL, updated_at = ?1 WHERE id = ?2 AND state = 'failed'");
-    return up.bind(1, format_utc(env_->now())).bind(2, id).run();
+                 "UPDATE jobs SET state = ?3, error = NULL, owner = NULL, "
+                 "finished_at = NULL, updated_at = ?1 WHERE id = ?2 AND state = ?4");
+    up.bind(1, format_utc(env_->now())).bind(2, id).bind(3, std::string(job_state_name(*to)));
+    return up.bind(4, std::string(job_state_name(job.state))).run();
   });
 }
 

@@ -122,7 +122,7 @@ TEST(ResultQuantities, EveryQuantityIsAColumnAndItsEstimateHasTheContractKeys) {
 TEST(Metrics, PrometheusText) {
   Counters c;
   c.checkpoints_written = 3;
-  std::string text = render_metrics(c, {{"queued", 2}, {"running", 1}}, 123.5, 1, 2);
+  std::string text = render_metrics(c, {{store::JobState::kQueued, 2}, {store::JobState::kRunning, 1}}, 123.5, 1, 2);
   EXPECT_NE(text.find("lfdem_jobs{state=\"queued\"} 2"), std::string::npos);
   EXPECT_NE(text.find("lfdem_queue_length 2"), std::string::npos);
   EXPECT_NE(text.find("lfdem_steps_per_second 123.5"), std::string::npos);

@@ -7,6 +7,8 @@
 #include <map>
 #include <string>
 
+#include "lfdem/store/job_lifecycle.hpp"
+
 namespace lfdem::server {
 
 struct Counters {
@@ -23,8 +25,9 @@ struct Counters {
   std::atomic<std::uint64_t> watchers_refused{0};
 };
 
-// Prometheus text exposition (version 0.0.4) of the counters and the given gauges.
-std::string render_metrics(const Counters& c, const std::map<std::string, std::int64_t>& by_state,
+// Prometheus text exposition (version 0.0.4) of the counters and the given gauges. lfdem_jobs
+// has one line per state of job_states.def, 0 for a state missing from by_state.
+std::string render_metrics(const Counters& c, const std::map<store::JobState, std::int64_t>& by_state,
                            double steps_per_second, int running_here, int workers);
 
 }  // namespace lfdem::server

@@ -22,29 +22,13 @@
 #include <vector>
 
 #include "lfdem/store/env.hpp"
+#include "lfdem/store/job_lifecycle.hpp"
 #include "lfdem/store/status.hpp"
 #include "lfdem/store/sweep_records.hpp"
 
 struct sqlite3;
 
-struct sqlite3;
-
 namespace lfdem::store {
-
-// The states are listed once, in job_states.def; everything below derives from it.
-enum class JobState {
-#define LFDEM_JOB_STATE(e, name, closed) e,
-#include "lfdem/store/job_states.def"
-};
-
-const char* job_state_name(JobState s);  // "queued", "running", ...
-std::optional<JobState> parse_job_state(std::string_view name);
-const std::vector<JobState>& all_job_states();  // in job_states.def order
-// "queued, running, paused, completed, failed, cancelled" (for messages and documents).
-std::string job_state_list();
-std::vector<std::string> job_state_names();  // the names, in order (the OpenAPI enum)
-// completed, failed, cancelled: a worker's late update never changes them.
-bool is_closed(JobState s);
 
 struct Progress {
   double strain = 0;              // strain reached (after a resume: the checkpoint's strain)
@@ -167,8 +151,14 @@ class JobStore {
   // top-level "strain" member to `new_target_strain` (kInvalidArgument unless it exceeds the
   // strain reached).
   Result<Job> extend(const std::string& id, double new_target_strain);
-  // The general form the above use: `to` must be reachable from the current state (table in
-  // store/README.md); `worker`, when given, must own the job. Prefer the named methods.
+  // The named methods above are `apply` of their action (job_states.def): the action's
+  // transition from the current state, kConflict when it has none there; `worker`, when
+  // given, must own the job.
+  Result<Job> apply(const std::string& id, JobAction action,
+                    const std::optional<std::string>& worker = std::nullopt,
+                    const std::optional<std::string>& error = std::nullopt);
+  // The general form: `to` must be reachable from the current state by a plain action of
+  // job_states.def; `worker`, when given, must own the job. Prefer the named methods.
   Result<Job> set_state(const std::string& id, JobState to,
                         const std::optional<std::string>& worker = std::nullopt,
                         const std::optional<std::string>& error = std::nullopt);
@@ -218,11 +208,12 @@ class JobStore {
  private:
   class Pool;
   JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool, std::string data_dir);
-  // set_state, optionally restricted to one source state.
-  Result<Job> change_state(const std::string& id, JobState to,
+  // With an action: the table's transition of that action from the current state (kConflict
+  // when it does not apply). Without: a plain transition to `wanted` (set_state).
+  Result<Job> change_state(const std::string& id, std::optional<JobAction> action,
+                           std::optional<JobState> wanted,
                            const std::optional<std::string>& worker,
-                           const std::optional<std::string>& error,
-                           std::optional<JobState> only_from);
+                           const std::optional<std::string>& error);
 
   // One write transaction on job `id`: loads it, runs `change` on it (a Status that is not ok
   // rolls everything back and is returned), reloads it and commits. Returns the job as changed.
