@@ -6,12 +6,15 @@ add_library(lfdemctl_lib STATIC
   src/api.cpp
   src/args.cpp
   src/commands.cpp
+  src/contract.cpp
   src/format.cpp
   src/inline_configuration.cpp
   src/sweep_commands.cpp)
 target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# Only for lfdem/store/job_states.def (the job-state table, data only); nothing store/ is linked.
-target_include_directories(lfdemctl_lib PRIVATE ${LFDEM_SOURCE_DIR}/store/include)
+# The API contract, generated at build time from lfdemd's tables (server/CMakeLists.txt): the
+# client compiles against that data and links nothing of the server, the store or the engine.
+add_dependencies(lfdemctl_lib lfdem_contract)
+target_include_directories(lfdemctl_lib PUBLIC ${LFDEM_CONTRACT_DIR})
 target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                           Threads::Threads)
 target_link_libraries(lfdemctl_lib PRIVATE CLI11::CLI11)

@@ -21,6 +21,10 @@ if(NOT LFDEM_CHARTJS)
 endif()
 set(LFDEM_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
 set(LFDEM_WEB_FILES index.html style.css lfdem.js jobs.js sweeps.js)
+# The pages' scripts in load order (index.html gets its script tags from this list): lfdem.js
+# first, so that its error hook sees a failure in any later script; Chart.js before the pages.
+set(LFDEM_WEB_SCRIPTS lfdem.js chart.js jobs.js sweeps.js)
+string(REPLACE ";" "|" LFDEM_WEB_SCRIPTS_ARG "${LFDEM_WEB_SCRIPTS}")
 set(LFDEM_WEB_ASSETS "chart.js=${LFDEM_CHARTJS}")
 set(LFDEM_WEB_DEPENDS ${LFDEM_CHARTJS} ${LFDEM_WEB_DIR}/embed.cmake)
 foreach(f ${LFDEM_WEB_FILES})
@@ -32,7 +36,7 @@ string(REPLACE ";" "|" LFDEM_WEB_ASSETS_ARG "${LFDEM_WEB_ASSETS}")
 add_custom_command(
   OUTPUT ${LFDEM_WEB_ASSETS_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${LFDEM_WEB_ASSETS_CPP} "-DASSETS=${LFDEM_WEB_ASSETS_ARG}"
-          -P ${LFDEM_WEB_DIR}/embed.cmake
+          "-DSCRIPTS=${LFDEM_WEB_SCRIPTS_ARG}" -P ${LFDEM_WEB_DIR}/embed.cmake
   DEPENDS ${LFDEM_WEB_DEPENDS}
   COMMENT "Embedding the dashboard into lfdemd"
   VERBATIM)
@@ -57,6 +61,7 @@ add_library(lfdem_server_lib STATIC
   src/connection_guard.cpp
   src/connection_pool.cpp
   src/connection_stream.cpp
+  src/contract.cpp
   src/control_board.cpp
   src/daemon.cpp
   src/event_route.cpp
@@ -101,3 +106,20 @@ add_executable(lfdemd_loadtest tools/loadtest.cpp)
 target_link_libraries(lfdemd_loadtest PRIVATE PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                               Threads::Threads)
 target_compile_options(lfdemd_loadtest PRIVATE -Wall -Wextra)
+
+# The API contract (include/lfdem/server/contract.hpp) written at build time for the clients:
+# contract.json, and lfdem_contract.hpp that lfdemctl compiles against (client/CMakeLists.txt).
+add_executable(lfdemd_contract tools/contract_gen.cpp)
+target_link_libraries(lfdemd_contract PRIVATE lfdem_server_lib)
+target_compile_options(lfdemd_contract PRIVATE -Wall -Wextra)
+set(LFDEM_CONTRACT_DIR ${CMAKE_BINARY_DIR}/generated/contract CACHE INTERNAL "")
+add_custom_command(
+  OUTPUT ${LFDEM_CONTRACT_DIR}/contract.json ${LFDEM_CONTRACT_DIR}/lfdem_contract.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${LFDEM_CONTRACT_DIR}
+  COMMAND lfdemd_contract ${LFDEM_CONTRACT_DIR}/contract.json
+          ${LFDEM_CONTRACT_DIR}/lfdem_contract.hpp
+  DEPENDS lfdemd_contract
+  COMMENT "Writing lfdemd's API contract for its clients"
+  VERBATIM)
+add_custom_target(lfdem_contract DEPENDS ${LFDEM_CONTRACT_DIR}/contract.json
+                                         ${LFDEM_CONTRACT_DIR}/lfdem_contract.hpp)

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "contract.hpp"
 #include "format.hpp"
 #include "inline_configuration.hpp"
 #include "sweep_commands.hpp"
@@ -33,7 +34,7 @@ int fail(Ctx& c, const ApiResponse& r) {
   return r.transport_error.empty() ? kExitServer : kExitUnreachable;
 }
 
-std::string job_path(const std::string& id) { return "/v1/jobs/" + url_encode(id); }
+namespace route = contract::route;
 
 // Prints a JSON response body as-is (--json) or through a formatter.
 int print_doc(Ctx& c, const ApiResponse& r, const std::function<std::string(const json&)>& human) {
@@ -52,19 +53,17 @@ int print_doc(Ctx& c, const ApiResponse& r, const std::function<std::string(cons
 
 int wait_for_end(Ctx& c, const std::string& id, json& job) {
   for (;;) {
-    ApiResponse r = c.api.get(job_path(id));
+    ApiResponse r = c.api.get(route_path(route::getJob, id));
     if (!r.ok()) return fail(c, r);
     job = json::parse(r.body, nullptr, false);
-    if (is_terminal_state(state_of(job))) return kExitOk;
+    if (follower_stops(state_of(job))) return kExitOk;
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
 }
 
-// 0 for a run that completed (or was paused by someone and can be resumed), 1 otherwise.
-int exit_for_state(const json& job) {
-  const std::string s = state_of(job);
-  return s == "completed" || s == "paused" ? kExitOk : kExitServer;
-}
+// 0 for a run that stopped well (completed, or paused by someone and can be resumed: the
+// contract's stop_ok), 1 otherwise.
+int exit_for_state(const json& job) { return stopped_ok(state_of(job)) ? kExitOk : kExitServer; }
 
 int cmd_submit(Ctx& c) {
   json spec;
@@ -85,7 +84,7 @@ int cmd_submit(Ctx& c) {
   std::vector<std::pair<std::string, std::string>> headers;
   if (c.inv.has("--idempotency-key"))
     headers.emplace_back("Idempotency-Key", c.inv.get("--idempotency-key"));
-  ApiResponse r = c.api.post("/v1/jobs", spec.dump(), headers);
+  ApiResponse r = c.api.post(route::submitJob, spec.dump(), headers);
   if (!r.ok()) return fail(c, r);
   json job = json::parse(r.body, nullptr, false);
   if (!job.is_object()) {
@@ -111,7 +110,7 @@ int cmd_list(Ctx& c) {
   json all = json::array();
   std::string cursor;
   for (;;) {
-    std::string q = "/v1/jobs?limit=" + url_encode(c.inv.get("--limit", "100"));
+    std::string q = std::string(route::listJobs) + "?limit=" + url_encode(c.inv.get("--limit", "100"));
     if (c.inv.has("--state")) q += "&state=" + url_encode(c.inv.get("--state"));
     if (!cursor.empty()) q += "&cursor=" + url_encode(cursor);
     ApiResponse r = c.api.get(q);
@@ -150,7 +149,7 @@ int cmd_watch(Ctx& c) {
   };
   bool use_sse = !c.inv.flags.count("--poll");
   if (use_sse) {
-    ApiResponse r = c.api.events(job_path(id) + "/events", [&](const std::string& ev,
+    ApiResponse r = c.api.events(route_path(route::getJobEvents, id), [&](const std::string& ev,
                                                               const std::string& data) {
       json job = json::parse(data, nullptr, false);
       if (ev == "progress" && job.is_object()) show(job);
@@ -162,16 +161,16 @@ int cmd_watch(Ctx& c) {
     else if (!r.ok())
       return fail(c, r);
   }
-  while (!use_sse && !is_terminal_state(state_of(last))) {
-    ApiResponse r = c.api.get(job_path(id));
+  while (!use_sse && !follower_stops(state_of(last))) {
+    ApiResponse r = c.api.get(route_path(route::getJob, id));
     if (!r.ok()) return fail(c, r);
     show(json::parse(r.body, nullptr, false));
-    if (!is_terminal_state(state_of(last)))
+    if (!follower_stops(state_of(last)))
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   if (tty) c.out << "\n";
-  if (!last.is_object() || !is_terminal_state(state_of(last))) {
-    ApiResponse r = c.api.get(job_path(id));
+  if (!last.is_object() || !follower_stops(state_of(last))) {
+    ApiResponse r = c.api.get(route_path(route::getJob, id));
     if (!r.ok()) return fail(c, r);
     last = json::parse(r.body, nullptr, false);
   }
@@ -179,7 +178,7 @@ int cmd_watch(Ctx& c) {
 }
 
 int cmd_timeseries(Ctx& c) {
-  std::string q = job_path(c.inv.positional[0]) + "/timeseries?format=";
+  std::string q = route_path(route::getJobTimeseries, c.inv.positional[0]) + "?format=";
   const bool csv = c.inv.has("--csv");
   q += csv ? "csv" : "json";
   if (c.inv.has("--columns")) q += "&columns=" + url_encode(c.inv.get("--columns"));
@@ -201,8 +200,8 @@ int cmd_timeseries(Ctx& c) {
   return kExitOk;
 }
 
-int cmd_action(Ctx& c, const std::string& action, const json& body) {
-  ApiResponse r = c.api.post(job_path(c.inv.positional[0]) + "/" + action, body.dump());
+int cmd_action(Ctx& c, const std::string& action, const char* path, const json& body) {
+  ApiResponse r = c.api.post(route_path(path, c.inv.positional[0]), body.dump());
   return print_doc(c, r, [&](const json& job) {
     return action + ": job " + id_string(job.value("id", json())) + " is now " +
            state_of(job) + "\n";
@@ -220,7 +219,7 @@ int cmd_download(Ctx& c) {
       c.err << "error: cannot write " << tmp << "\n";
       return kExitUsage;
     }
-    r = c.api.download(job_path(c.inv.positional[0]) + "/files/" + url_encode(name), f);
+    r = c.api.download(route_path(route::getJobFile, c.inv.positional[0], name), f);
   }
   std::error_code ec;
   if (!r.ok()) {
@@ -250,13 +249,16 @@ int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::o
   const std::string& cmd = inv.command;
   if (cmd == "submit") return cmd_submit(c);
   if (cmd == "list") return cmd_list(c);
-  if (cmd == "status") return print_doc(c, api.get(job_path(inv.positional[0])), format_job);
+  if (cmd == "status")
+    return print_doc(c, api.get(route_path(route::getJob, inv.positional[0])), format_job);
   if (cmd == "watch") return cmd_watch(c);
   if (cmd == "timeseries") return cmd_timeseries(c);
   if (cmd == "result")
-    return print_doc(c, api.get(job_path(inv.positional[0]) + "/result"), format_result);
-  if (cmd == "cancel" || cmd == "pause" || cmd == "resume")
-    return cmd_action(c, cmd, json::object());
+    return print_doc(c, api.get(route_path(route::getJobResult, inv.positional[0])),
+                     format_result);
+  if (cmd == "cancel") return cmd_action(c, cmd, route::cancelJob, json::object());
+  if (cmd == "pause") return cmd_action(c, cmd, route::pauseJob, json::object());
+  if (cmd == "resume") return cmd_action(c, cmd, route::resumeJob, json::object());
   if (cmd == "extend") {
     double s = 0;
     try {
@@ -265,7 +267,7 @@ int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::o
       err << "error: --strain needs a number\n";
       return kExitUsage;
     }
-    return cmd_action(c, "extend", json{{"strain", s}});
+    return cmd_action(c, "extend", route::extendJob, json{{"strain", s}});
   }
   if (cmd == "download") return cmd_download(c);
   if (cmd.rfind("sweep ", 0) == 0) return run_sweep_command(inv, api, out, err);

@@ -44,14 +44,6 @@ std::string id_string(const json& id) {
 
 std::string state_of(const json& job) { return str(job, "state"); }
 
-bool is_terminal_state(const std::string& s) {
-  // The server's state list (a data-only header: the client links no store code).
-#define LFDEM_JOB_STATE(e, name, closed) \
-  if (s == name) return closed;
-#include "lfdem/store/job_states.def"
-  return false;
-}
-
 std::string format_duration(double s) {
   if (std::isnan(s) || s < 0) return "-";
   long t = std::lround(s);

@@ -11,7 +11,6 @@ namespace lfdemctl {
 // The job id as it appears in URLs, whether the server sends a number or a string.
 std::string id_string(const nlohmann::json& id);
 
-bool is_terminal_state(const std::string& state);
 // The "state" member of a job document; empty for anything else (null, not an object).
 std::string state_of(const nlohmann::json& job);
 

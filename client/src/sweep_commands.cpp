@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "contract.hpp"
 #include "format.hpp"
 #include "inline_configuration.hpp"
 
@@ -28,7 +29,7 @@ struct Ctx {
   std::ostream& err;
 };
 
-std::string sweep_path(const std::string& id) { return "/v1/sweeps/" + url_encode(id); }
+namespace route = contract::route;
 
 int fail(Ctx& c, const ApiResponse& r) {
   c.err << describe_failure(r) << "\n";
@@ -63,18 +64,21 @@ std::string values_text(const json& values) {
   return s;
 }
 
-bool all_closed(const json& sweep) {
+std::string point_state(const json& p) {
+  return p.value("state", json()).is_string() ? p["state"].get<std::string>() : std::string();
+}
+
+// Every point's job is where a follower stops (the contract's job states).
+bool all_stopped(const json& sweep) {
   for (const auto& p : sweep.value("points", json::array()))
-    if (!is_terminal_state(p.value("state", json()).is_string() ? p["state"].get<std::string>()
-                                                                : std::string()))
-      return false;
+    if (!follower_stops(point_state(p))) return false;
   return true;
 }
 
-// 0 when every point completed; 1 when one failed or was cancelled.
+// 0 when every point stopped well (completed, or paused); 1 when one failed or was cancelled.
 int exit_for_sweep(const json& sweep) {
   for (const auto& p : sweep.value("points", json::array()))
-    if (p.value("state", json()) != "completed") return kExitServer;
+    if (!stopped_ok(point_state(p))) return kExitServer;
   return kExitOk;
 }
 
@@ -153,7 +157,7 @@ int cmd_submit(Ctx& c) {
     headers.emplace_back("Idempotency-Key", c.inv.get("--idempotency-key"));
   ordered_json doc;
   int rc = kExitOk;
-  if (!parse_reply(c, c.api.post("/v1/sweeps", body.dump(), headers), doc, rc)) return rc;
+  if (!parse_reply(c, c.api.post(route::createSweep, body.dump(), headers), doc, rc)) return rc;
   if (c.inv.json) {
     c.out << doc.dump(2) << "\n";
     return kExitOk;
@@ -166,7 +170,7 @@ int cmd_submit(Ctx& c) {
 }
 
 int cmd_table(Ctx& c) {
-  const std::string base = sweep_path(c.inv.positional[0]) + "/table?format=";
+  const std::string base = route_path(route::getSweepTable, c.inv.positional[0]) + "?format=";
   if (!c.inv.has("--csv")) {
     ordered_json doc;
     int rc = kExitOk;
@@ -195,7 +199,8 @@ int cmd_watch(Ctx& c) {
   for (;;) {
     ordered_json doc;
     int rc = kExitOk;
-    if (!parse_reply(c, c.api.get(sweep_path(c.inv.positional[0])), doc, rc)) return rc;
+    if (!parse_reply(c, c.api.get(route_path(route::getSweep, c.inv.positional[0])), doc, rc))
+      return rc;
     const json sweep = doc;
     for (const auto& p : doc["points"]) {
       const std::string line = c.inv.json ? p.dump() : sweep_point_line(p);
@@ -204,7 +209,7 @@ int cmd_watch(Ctx& c) {
       shown[index] = line;
       c.out << line << "\n" << std::flush;
     }
-    if (all_closed(sweep)) {
+    if (all_stopped(sweep)) {
       if (!c.inv.json) c.out << "sweep " << doc.value("id", "") << " " << doc.value("state", "") << "\n";
       return exit_for_sweep(sweep);
     }
@@ -212,11 +217,10 @@ int cmd_watch(Ctx& c) {
   }
 }
 
-int cmd_action(Ctx& c, const std::string& action) {
+int cmd_action(Ctx& c, const std::string& action, const char* path) {
   ordered_json doc;
   int rc = kExitOk;
-  if (!parse_reply(c, c.api.post(sweep_path(c.inv.positional[0]) + "/" + action, "{}"), doc, rc))
-    return rc;
+  if (!parse_reply(c, c.api.post(route_path(path, c.inv.positional[0]), "{}"), doc, rc)) return rc;
   if (c.inv.json) {
     c.out << doc.dump(2) << "\n";
     return kExitOk;
@@ -244,8 +248,9 @@ int cmd_add(Ctx& c) {
   }
   ordered_json doc;
   int rc = kExitOk;
-  if (!parse_reply(c, c.api.post(sweep_path(c.inv.positional[0]) + "/points", body.dump()), doc,
-                   rc))
+  if (!parse_reply(c, c.api.post(route_path(route::addSweepPoints, c.inv.positional[0]),
+                                 body.dump()),
+                   doc, rc))
     return rc;
   if (c.inv.json)
     c.out << doc.dump(2) << "\n";
@@ -290,22 +295,25 @@ int run_sweep_command(const Invocation& inv, ApiClient& api, std::ostream& out,
   if (sub == "list") {
     ordered_json doc;
     int rc = kExitOk;
-    if (!parse_reply(c, api.get("/v1/sweeps"), doc, rc)) return rc;
+    if (!parse_reply(c, api.get(route::listSweeps), doc, rc)) return rc;
     out << (inv.json ? doc.dump(2) + "\n" : format_sweep_list(doc["sweeps"]));
     return kExitOk;
   }
   if (sub == "status") {
     ordered_json doc;
     int rc = kExitOk;
-    if (!parse_reply(c, api.get(sweep_path(inv.positional[0])), doc, rc)) return rc;
+    if (!parse_reply(c, api.get(route_path(route::getSweep, inv.positional[0])), doc, rc))
+      return rc;
     out << (inv.json ? doc.dump(2) + "\n" : format_sweep(doc));
     return kExitOk;
   }
   if (sub == "table") return cmd_table(c);
   if (sub == "watch") return cmd_watch(c);
   if (sub == "add") return cmd_add(c);
-  if (sub == "cancel" || sub == "pause" || sub == "resume" || sub == "retry")
-    return cmd_action(c, sub);
+  if (sub == "cancel") return cmd_action(c, sub, route::cancelSweep);
+  if (sub == "pause") return cmd_action(c, sub, route::pauseSweep);
+  if (sub == "resume") return cmd_action(c, sub, route::resumeSweep);
+  if (sub == "retry") return cmd_action(c, sub, route::retrySweep);
   err << "error: unknown command " << inv.command << "\n";
   return kExitUsage;
 }

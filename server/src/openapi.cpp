@@ -128,6 +128,15 @@ json schemas() {
                                  {"quantities", {{"type", "object"},
                                                  {"additionalProperties", ref("Estimate")}}},
                                  {"links", {{"type", "object"}}}}}};
+  json objects{{"type", "array"}, {"items", {{"type", "object"}}}};
+  s["Contract"] = {{"type", "object"},
+                   {"description", "What clients read instead of copying: the routes, the job "
+                                   "states with their transitions and whether a follower stops "
+                                   "there, the time-series columns and the run spec's keys"},
+                   {"required", {"routes", "job_states", "columns", "spec_keys"}},
+                   {"properties", {{"routes", objects}, {"job_states", objects},
+                                   {"columns", objects},
+                                   {"spec_keys", {{"type", "array"}, {"items", str}}}}}};
   s["Extend"] = {{"type", "object"}, {"required", {"strain"}}, {"properties", {{"strain", num}}}};
   return s;
 }
@@ -192,6 +201,8 @@ json operation_details() {
                                   {"parameters", json::array({param("name", "path", json{{"type", "string"}}, "e.g. lfdem.js, chart.js, style.css")})},
                                   {"responses", {{"200", {{"description", "The file"}}},
                                                  {"404", problem_response("No such file")}}}}}};
+  paths["/v1/contract"] = {{"get", {{"summary", "The API contract"},
+                                    {"responses", {{"200", json_response("The contract", "Contract")}}}}}};
   paths["/v1/openapi.json"] = {{"get", {{"summary", "This document"},
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}}}};
   sweep_openapi_paths(paths);

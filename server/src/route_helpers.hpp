@@ -51,6 +51,8 @@ void install_job_routes(Router& http, JobService& service);
 // GET /v1/jobs/{id}/events (server-sent events).
 void install_event_route(Router& http, JobService& service, ControlBoard& board,
                          Counters& counters, const RouteConfig& cfg);
+// GET /v1/contract (contract.cpp).
+void install_contract_route(Router& http);
 // GET / and GET /ui/{name}: the embedded dashboard (web_routes.cpp).
 void install_web_routes(Router& http);
 

@@ -95,6 +95,7 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
   install_event_route(router, service, board, counters, cfg);
   install_sweep_routes(router, service, board, counters, cfg);
   install_web_routes(router);
+  install_contract_route(router);
   install_analysis_routes(router, service, cfg);
   install_job_routes(router, service);
   router.finish();  // every row of route_table() has its handler

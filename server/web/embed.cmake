@@ -1,11 +1,19 @@
 # Writes a C++ source that holds the dashboard's files as byte arrays, so lfdemd serves them
 # with no run-time path. Run by CMake in script mode (cmake -P) at build time:
-#   -DOUT=web_assets.cpp -DASSETS="name1=path1|name2=path2|..."
+#   -DOUT=web_assets.cpp -DASSETS="name1=path1|name2=path2|..." -DSCRIPTS="a.js|b.js|..."
 # Each name is the URL name under /ui/ (index.html is also served at /). The table it writes
-# is the one list of assets; server/src/web_routes.cpp looks names up in it.
-if(NOT OUT OR NOT ASSETS)
-  message(FATAL_ERROR "embed.cmake needs OUT and ASSETS")
+# is the one list of assets; server/src/web_routes.cpp looks names up in it. SCRIPTS is the
+# pages' script load order: index.html's "<!-- lfdem:scripts -->" line becomes one script tag
+# each, so the page never repeats the list.
+if(NOT OUT OR NOT ASSETS OR NOT SCRIPTS)
+  message(FATAL_ERROR "embed.cmake needs OUT, ASSETS and SCRIPTS")
 endif()
+string(REPLACE "|" ";" SCRIPTS "${SCRIPTS}")
+set(script_tags "")
+foreach(s IN LISTS SCRIPTS)
+  string(APPEND script_tags "<script src=\"/ui/${s}\"></script>\n")
+endforeach()
+set(scripts_marker "<!-- lfdem:scripts -->\n")
 
 string(REPLACE "|" ";" ASSETS "${ASSETS}")
 # CMake's regular expressions have no {n}: spell out sixteen bytes for the line breaks.
@@ -20,6 +28,16 @@ foreach(pair IN LISTS ASSETS)
   string(SUBSTRING "${pair}" ${from} -1 path)
   if(NOT EXISTS "${path}")
     message(FATAL_ERROR "dashboard asset ${name}: ${path} does not exist")
+  endif()
+  if(name STREQUAL "index.html")
+    file(READ "${path}" page)
+    string(FIND "${page}" "${scripts_marker}" at)
+    if(at EQUAL -1)
+      message(FATAL_ERROR "${path} has no ${scripts_marker} line for the script tags")
+    endif()
+    string(REPLACE "${scripts_marker}" "${script_tags}" page "${page}")
+    set(path "${OUT}.index.html")
+    file(WRITE "${path}" "${page}")
   endif()
   file(READ "${path}" hex HEX)
   string(LENGTH "${hex}" hex_len)

@@ -8,7 +8,7 @@
 "use strict";
 
 (() => {
-  const { api, el, num, bar, panel, chart, color, every, ready, pages, TERMINAL } = lfdem;
+  const { api, el, num, bar, panel, chart, color, every, ready, pages, route, stops, column } = lfdem;
 
   function jobRow(job) {
     const p = job.progress || {};
@@ -40,9 +40,9 @@
     const jobsBox = el("div");
     view.append(sweepsBox, el("h1", { text: "Jobs" }), jobsBox);
     async function refresh() {
-      const page = await api.get("/v1/jobs?limit=200");
+      const page = await api.get(route("listJobs") + "?limit=200");
       let sweeps = null;
-      try { sweeps = (await api.get("/v1/sweeps")).sweeps; } catch (e) { if (e.status !== 404) throw e; }
+      try { sweeps = (await api.get(route("listSweeps"))).sweeps; } catch (e) { if (e.status !== 404) throw e; }
       const head = ["id", "name", "state", "progress", "strain", "η_r", "left", "error"];
       jobsBox.replaceChildren(page.jobs.length === 0 ? el("p", { text: "No jobs yet." }) :
         el("table", { id: "jobs" }, el("tr", {}, head.map((h) => el("th", { text: h }))),
@@ -54,7 +54,7 @@
              el("tr", {}, ["id", "name", "state", "points", "progress"].map((h) => el("th", { text: h }))),
              sweeps.map(sweepRow)));
       }
-      return page.jobs.some((j) => !TERMINAL.has(j.state));
+      return page.jobs.some((j) => !stops(j.state));
     }
     let live = await refresh();
     ready();
@@ -62,9 +62,11 @@
   };
 
   // --- one job ---------------------------------------------------------------------------
-  const SERIES = ["eta_r", "N1", "N2", "msd_y_small", "msd_z_small", "msd_y_large", "msd_z_large"];
+  // The columns drawn, checked against the contract's when a job page opens.
   const MSD = [["msd_y_small", "y, small"], ["msd_z_small", "z, small"],
                ["msd_y_large", "y, large"], ["msd_z_large", "z, large"]];
+  const series = () => [column("eta_r"), column("N1"), column("N2"), column("msd_y_small"),
+                        column("msd_z_small"), column("msd_y_large"), column("msd_z_large")];
 
   function line(label, i, dash) {
     return { label, data: [], borderColor: color(i), backgroundColor: color(i),
@@ -90,7 +92,7 @@
 
   function actions(id, after) {
     const act = (what) => el("button", { text: what, onclick: async () => {
-      try { await api.post("/v1/jobs/" + encodeURIComponent(id) + "/" + what); after(); }
+      try { await api.post(route(what + "Job", { id })); after(); }
       catch (e) { alert(e.message); }
     } });
     return el("div", { class: "actions" }, act("pause"), act("resume"), act("cancel"));
@@ -108,7 +110,8 @@
   }
 
   pages.job = async (view, id) => {
-    const path = "/v1/jobs/" + encodeURIComponent(id);
+    const path = route("getJob", { id });
+    const SERIES = series();
     let job = await api.get(path);
     const title = el("h1", { text: "Job " + id + (job.name ? " — " + job.name : "") });
     const meta = el("div");
@@ -128,9 +131,10 @@
 
     let last = -Infinity;
     async function pullRows() {
-      const q = "/timeseries?columns=" + SERIES.join(",") +
+      const q = "?columns=" + SERIES.join(",") +
                 (Number.isFinite(last) ? "&from_strain=" + last : "");
-      const rows = api.records(await api.get(path + q)).filter((r) => r.strain > last);
+      const rows = api.records(await api.get(route("getJobTimeseries", { id }) + q))
+                      .filter((r) => r.strain > last);
       for (const r of rows) {
         const at = (k) => ({ x: r.strain, y: r[k] });
         etaChart.data.datasets[0].data.push(at("eta_r"));
@@ -143,10 +147,10 @@
       eta.note.textContent = etaChart.data.datasets[0].data.length + " rows";
     }
     async function pullResult() {
-      try { resultBox.replaceChildren(resultTable(await api.get(path + "/result"))); }
+      try { resultBox.replaceChildren(resultTable(await api.get(route("getJobResult", { id })))); }
       catch (e) { resultBox.replaceChildren(el("p", { class: "note", text: e.message })); }
       // The steady-window MSD slopes (GET /msd): zero in y is the paper's sign of layering.
-      const m = await api.get(path + "/msd");
+      const m = await api.get(route("getJobMsd", { id }));
       const slope = (sp, ax) => {
         const e = ((m.slopes || {})[sp] || {})[ax] || {};
         return num(e.slope, 3) + (e.std_error == null ? "" : " ± " + num(e.std_error, 2));
@@ -160,8 +164,8 @@
       job = await api.get(path);
       meta.replaceChildren(header(job));
       await pullRows();
-      if (TERMINAL.has(job.state) && !done) { done = true; await pullResult(); }
-      else if (!TERMINAL.has(job.state)) done = false;
+      if (stops(job.state) && !done) { done = true; await pullResult(); }
+      else if (!stops(job.state)) done = false;
     }
     await poll();
     if (!done) await pullResult();

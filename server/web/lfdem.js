@@ -9,6 +9,10 @@
 //   localStorage (the token box in the header): with --token-file every route needs it.
 // - A tiny hash router: #/ (jobs and sweeps), #/jobs/ID, #/sweeps/ID. Timers and charts
 //   belong to the current view and are dropped when it changes.
+// - The API contract (GET /v1/contract, the one path written here) is read before the first
+//   view: routes by operationId, where a follower stops, the time-series columns and the spec
+//   keys come from the daemon's own tables. A name the contract does not know is an error
+//   (recorded like any other), so a page that drifted from the daemon fails its browser test.
 "use strict";
 
 const lfdem = (() => {
@@ -85,7 +89,30 @@ const lfdem = (() => {
     const pct = Math.round(100 * Math.min(1, Math.max(0, fraction || 0)));
     return el("div", { class: "bar", title: pct + " %" }, el("span", { style: "width:" + pct + "%" }));
   }
-  const TERMINAL = new Set(["completed", "failed", "cancelled", "paused"]);
+  // --- the contract ------------------------------------------------------------------------
+  const CONTRACT_PATH = "/v1/contract";
+  let contract = null;
+  async function loadContract() {
+    if (!contract) contract = await api.get(CONTRACT_PATH);
+    return contract;
+  }
+  function known(list, name, what) {
+    if (!list.includes(name)) throw new Error("the daemon's contract has no " + what + " " + name);
+    return name;
+  }
+  // route("getJob", {id: "j-000001"}) gives the job's path, its {id} filled in and encoded.
+  function route(operationId, params = {}) {
+    const r = contract.routes.find((x) => x.operation_id === operationId);
+    if (!r) throw new Error("the daemon's contract has no route " + operationId);
+    return r.path.replace(/\{(\w+)\}/g, (_, k) => encodeURIComponent(params[k]));
+  }
+  // A follower stops here: nothing happens to the job without a user's action.
+  function stops(state) {
+    const s = contract.job_states.find((x) => x.name === state);
+    return Boolean(s && s.follower_stops);
+  }
+  const column = (name) => known(contract.columns.map((c) => c.name), name, "time-series column");
+  const specKey = (path) => known(contract.spec_keys, path, "spec key");
 
   // --- charts -------------------------------------------------------------------------------
   const palette = ["#2f6fde", "#d9480f", "#2b8a3e", "#862e9c", "#e67700", "#0b7285", "#c2255c",
@@ -193,7 +220,7 @@ const lfdem = (() => {
   }
 
   const pages = {};
-  function route() {
+  function show() {
     timers.forEach(clearInterval);
     timers = [];
     charts.forEach((c) => c.destroy());
@@ -207,19 +234,23 @@ const lfdem = (() => {
     if (kind === "jobs" && id) page = "job";
     else if (kind === "sweeps" && id) page = "sweep";
     body.dataset.page = page;
-    Promise.resolve(pages[page](view, decodeURIComponent(id || ""))).catch((e) => fail(view, e));
+    loadContract().then(() => {
+      document.getElementById("api-link").href = route("getOpenApi");
+      return pages[page](view, decodeURIComponent(id || ""));
+    }).catch((e) => fail(view, e));
   }
 
   function start() {
     const box = document.getElementById("token");
     box.value = localStorage.getItem(TOKEN_KEY) || "";
     // A new token redraws the view: the collapse plot's fit is a POST and may have been refused.
-    box.addEventListener("change", () => { localStorage.setItem(TOKEN_KEY, box.value.trim()); route(); });
+    box.addEventListener("change", () => { localStorage.setItem(TOKEN_KEY, box.value.trim()); show(); });
     document.getElementById("token-form").addEventListener("submit", (e) => e.preventDefault());
     if (typeof Chart === "undefined") return record("Chart.js did not load");
-    window.addEventListener("hashchange", route);
-    route();
+    window.addEventListener("hashchange", show);
+    show();
   }
 
-  return { api, el, num, bar, color, panel, chart, every, ready, fail, pages, start, TERMINAL };
+  return { api, el, num, bar, color, panel, chart, every, ready, fail, pages, start, route, stops,
+           column, specKey };
 })();

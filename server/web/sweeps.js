@@ -10,12 +10,19 @@
 "use strict";
 
 (() => {
-  const { api, el, num, bar, panel, chart, color, every, ready, pages, TERMINAL } = lfdem;
-  const STRESS = "control.stress";
-  const PHI = "configuration.generate.phi";
-  const SHORT = { "control.stress": "σ/σ0", "control.rate": "γ̇/γ̇0", [PHI]: "φ",
-                  "configuration.generate.size_ratio": "δ",
-                  "configuration.generate.large_fraction": "ζ", "model.friction": "μ" };
+  const { api, el, num, bar, panel, chart, color, every, ready, pages, route, stops, specKey } =
+    lfdem;
+  // Spec keys by their dotted path, each checked against the contract's spec_keys when a sweep
+  // page opens (the contract is not read yet when this file loads).
+  let STRESS, PHI, SHORT;
+  function keys() {
+    STRESS = specKey("control.stress");
+    PHI = specKey("configuration.generate.phi");
+    SHORT = { [STRESS]: "σ/σ0", [specKey("control.rate")]: "γ̇/γ̇0", [PHI]: "φ",
+              [specKey("configuration.generate.size_ratio")]: "δ",
+              [specKey("configuration.generate.large_fraction")]: "ζ",
+              [specKey("model.friction")]: "μ" };
+  }
   const short = (axis) => SHORT[axis] || axis.split(".").pop();
 
   // Rows grouped into curves: {label, points: [{x, y, yerr, rows}]} sorted by x.
@@ -71,7 +78,7 @@
       const points = [...byPhi.entries()].map(([phi, etas]) =>
         [phi, etas.reduce((a, b) => a + b, 0) / etas.length]);
       try {
-        const fit = await api.post("/v1/analysis/jamming-fit", { points });
+        const fit = await api.post(route("fitJamming"), { points });
         if (Number.isFinite(fit.phi_j)) fits.push({ stress: s, fit });
       } catch (e) {
         fits.push({ stress: s, error: e.message });
@@ -125,7 +132,8 @@
   }
 
   pages.sweep = async (view, id) => {
-    const path = "/v1/sweeps/" + encodeURIComponent(id);
+    keys();
+    const path = route("getSweep", { id });
     const title = el("h1", { text: "Sweep " + id });
     const meta = el("div", { class: "meta" });
     const flow = panel("chart-flow", "Flow curves: η_r against σ/σ0");
@@ -145,7 +153,7 @@
     let fitted = false;
     async function refresh() {
       const sweep = await api.get(path);
-      const rows = api.records(await api.get(path + "/table?format=json"));
+      const rows = api.records(await api.get(route("getSweepTable", { id }) + "?format=json"));
       const axes = Object.keys(sweep.axes || {});
       title.textContent = "Sweep " + id + (sweep.name ? " — " + sweep.name : "");
       meta.replaceChildren(bar(sweep.progress && sweep.progress.fraction), " ",
@@ -154,7 +162,7 @@
       charts.flow.data.datasets = datasets(curves(rows, axes, "eta_r"));
       charts.rate.data.datasets = datasets(curves(rows, axes, "shear_rate"));
       charts.n2.data.datasets = datasets(curves(rows, axes, "N2"));
-      const finished = rows.every((r) => TERMINAL.has(r.state));
+      const finished = rows.every((r) => stops(r.state));
       if (!axes.includes(STRESS)) flow.note.textContent = "this sweep has no control.stress axis";
       if (!axes.includes(PHI)) {
         collapse.note.textContent = "the collapse needs a " + PHI + " axis";

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -148,6 +150,50 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   ASSERT_EQ(ctl({"cancel", other}, out, err), 0) << err;
   EXPECT_NE(out.find("cancelled"), std::string::npos);
   EXPECT_EQ(ctl({"watch", other}, out, err), 1);  // ended, but not completed
+}
+
+// A job paused mid-run waits for a user's resume: submit --wait and watch --poll stop there and
+// report it (exit 0, state paused), as the SSE watch always did (issue 15: they polled it for
+// ever). Each lfdemctl runs under timeout(1) so that the old behaviour fails instead of hanging.
+TEST_F(LfdemctlE2E, SubmitWaitAndWatchPollReturnOnAJobPausedMidRun) {
+  const json spec = small_spec(3.0, 1.0, 60, 44);
+  const std::string file = write_spec("long.json", spec);
+  auto ctl_bounded = [this](std::vector<std::string> args, std::string& out, std::string& err) {
+    args.insert(args.begin(), {"/usr/bin/timeout", "60", lfdemctl_path(), "--server", daemon_->url()});
+    return run_capture(args, out, err);
+  };
+  std::string wait_out, wait_err;
+  auto waiting = std::async(std::launch::async, [&] {
+    return ctl_bounded({"--json", "submit", file, "--wait"}, wait_out, wait_err);
+  });
+  Http http(daemon_->port());
+  json page;
+  for (int i = 0; i < 600; ++i) {
+    page = http.get("/v1/jobs").json();
+    if (page.is_object() && !page["jobs"].empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_FALSE(page["jobs"].empty()) << "the submit never reached the daemon: " << wait_err;
+  const std::string id = page["jobs"][0]["id"];
+  json started = wait_for_job(
+      http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.02; },
+      std::chrono::seconds(30), std::chrono::milliseconds(10));
+  ASSERT_EQ(started["state"], "running") << started.dump();
+  ASSERT_EQ(http.post("/v1/jobs/" + id + "/pause", "").status, 200);
+
+  const int rc = waiting.get();
+  EXPECT_EQ(rc, 0) << "submit --wait on a paused job (124: still polling after 60 s)\n" << wait_err;
+  const json waited = json::parse(wait_out, nullptr, false);
+  ASSERT_TRUE(waited.is_object()) << wait_out;
+  EXPECT_EQ(waited.value("state", ""), "paused") << wait_out;
+
+  std::string out, err;
+  EXPECT_EQ(ctl_bounded({"watch", id, "--poll"}, out, err), 0)
+      << "watch --poll on a paused job (124: still polling after 60 s)\n" << err;
+  EXPECT_NE(out.find("paused"), std::string::npos) << out;
+  EXPECT_EQ(ctl_bounded({"watch", id}, out, err), 0) << err;  // over SSE, as before
+  EXPECT_NE(out.find("paused"), std::string::npos) << out;
+  EXPECT_EQ(http.get("/v1/jobs/" + id).json()["state"], "paused");
 }
 
 TEST(LfdemctlTokenE2E, SendsTheBearerTokenFromItsFile) {

@@ -44,7 +44,7 @@ endforeach()
 target_link_libraries(server_e2e_routes_tests PRIVATE lfdem_server_lib)
 
 # The route lists outside the code (server/README.md) against route_table().
-add_executable(server_route_docs_tests route_docs_test.cpp)
+add_executable(server_route_docs_tests route_docs_test.cpp contract_test.cpp)
 target_link_libraries(server_route_docs_tests PRIVATE lfdem_server_lib GTest::gtest_main)
 target_compile_definitions(server_route_docs_tests PRIVATE LFDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(server_route_docs_tests DISCOVERY_TIMEOUT 30)
