@@ -46,7 +46,7 @@ json reply(const std::string& why, const json& schema) {
 
 }  // namespace
 
-void analysis_openapi_paths(json& paths) {
+void analysis_openapi_operations(json& ops) {
   const json num{{"type", "number"}};
   const json nnum{{"type", "number"}, {"nullable", true}};
   const json nums{{"type", "array"}, {"items", nnum}};
@@ -65,14 +65,14 @@ void analysis_openapi_paths(json& paths) {
                                 {"properties", {{"small", yz_values}, {"large", yz_values}}}}},
                    {"slopes", {{"type", "object"},
                                {"properties", {{"small", yz_slopes}, {"large", yz_slopes}}}}}}}};
-  paths["/v1/jobs/{id}/msd"] = {{"get", {
+  ops["getJobMsd"] = {
       {"summary", "Per-species y and z mean-square displacement (a_s^2) against strain, and the "
                   "slope over the steady window with its error"},
       {"parameters", json::array({json{{"name", "id"}, {"in", "path"}, {"required", true},
                                        {"schema", {{"type", "string"}}},
                                        {"description", "Job id"}}})},
       {"responses", {{"200", reply("MSD curves and slopes", msd)},
-                     {"404", problem_ref("No such job")}}}}}};
+                     {"404", problem_ref("No such job")}}}};
 
   const json fit_body{{"type", "object"},
                       {"description", "either {points} or {sweep, stress_min, stress_max}"},
@@ -88,14 +88,14 @@ void analysis_openapi_paths(json& paths) {
                  {"properties", {{"phi_j", num}, {"std_error", nnum}, {"rss", nnum},
                                  {"residuals", nums}, {"points", {{"type", "array"}, {"items", pair}}},
                                  {"law", {{"type", "string"}}}}}};
-  paths["/v1/analysis/jamming-fit"] = {{"post", {
+  ops["fitJamming"] = {
       {"summary", "Fit phi_J in eta_r = (1 - phi/phi_J)^-2 by least squares on eta_r"},
       {"security", json::array({json{{"bearer", json::array()}}})},
       {"requestBody", {{"required", true},
                        {"content", {{"application/json", {{"schema", fit_body}}}}}}},
       {"responses", {{"200", reply("phi_J, its standard error and the residuals", fit)},
                      {"400", problem_ref("Invalid points; `field` names the entry, e.g. points[3][1]")},
-                     {"401", problem_ref("Missing or invalid bearer token")}}}}}};
+                     {"401", problem_ref("Missing or invalid bearer token")}}}};
 }
 
 }  // namespace lfdem::server

@@ -27,9 +27,8 @@ json problem_response(const std::string& why) {
   return json{{"description", why}, {"content", content("application/problem+json", ref("Problem"))}};
 }
 
-json json_response(const std::string& why, const std::string& schema) {
-  return json{{"description", why}, {"content", content("application/json", ref(schema))}};
-}
+// A success response whose JSON schema is the route row's response_schema.
+json described(const std::string& why) { return json{{"description", why}}; }
 
 json param(const std::string& name, const std::string& in, const json& schema,
            const std::string& description, bool required = false) {
@@ -49,16 +48,12 @@ json errors(json responses, bool mutating) {
   return responses;
 }
 
-json action(const std::string& summary, bool with_body) {
-  json op{{"summary", summary},
-          {"parameters", json::array({id_param()})},
-          {"security", json::array({json{{"bearer", json::array()}}})},
-          {"responses", errors(json{{"200", json_response("The job after the change", "Job")}},
-                               true)}};
-  if (with_body)
-    op["requestBody"] = json{{"required", true},
-                             {"content", content("application/json", ref("Extend"))}};
-  return op;
+// A job action; its body and response schemas are the route row's.
+json action(const std::string& summary) {
+  return json{{"summary", summary},
+              {"parameters", json::array({id_param()})},
+              {"security", json::array({json{{"bearer", json::array()}}})},
+              {"responses", errors(json{{"200", described("The job after the change")}}, true)}};
 }
 
 json schemas() {
@@ -141,78 +136,79 @@ json schemas() {
   return s;
 }
 
+// The details of each operation (parameters, bodies, responses) by operationId; the path,
+// method, tag, summary and access are the route table row's.
 json operation_details() {
-  json paths;
+  json ops;
   json submit{{"summary", "Submit a run"},
               {"parameters", json::array({param("Idempotency-Key", "header", json{{"type", "string"}},
                                                 "A retried submit with the same key returns the first job")})},
               {"security", json::array({json{{"bearer", json::array()}}})},
-              {"requestBody", {{"required", true}, {"content", content("application/json", ref("RunSpec"))}}},
-              {"responses", errors(json{{"202", json_response("Queued; Location names the job", "Job")},
-                                        {"200", json_response("Idempotent replay: the first job", "Job")},
+              {"responses", errors(json{{"202", described("Queued; Location names the job")},
+                                        {"200", described("Idempotent replay: the first job")},
                                         {"413", problem_response("Body too large")}},
                                    true)}};
   json list{{"summary", "List jobs"},
             {"parameters", json::array({param("state", "query", json{{"type", "string"}}, "Filter by state"),
                                         param("limit", "query", json{{"type", "integer"}, {"minimum", 1}, {"maximum", 1000}}, "Page size"),
                                         param("cursor", "query", json{{"type", "string"}}, "next_cursor of the previous page")})},
-            {"responses", errors(json{{"200", json_response("A page of jobs", "JobPage")}}, false)}};
-  paths["/v1/jobs"] = {{"post", submit}, {"get", list}};
-  paths["/v1/jobs/{id}"] = {{"get", {{"summary", "One job"}, {"parameters", json::array({id_param()})},
-                                     {"responses", errors(json{{"200", json_response("The job", "Job")}}, false)}}}};
+            {"responses", errors(json{{"200", described("A page of jobs")}}, false)}};
+  ops["submitJob"] = submit;
+  ops["listJobs"] = list;
+  ops["getJob"] = {{"summary", "One job"}, {"parameters", json::array({id_param()})},
+                                     {"responses", errors(json{{"200", described("The job")}}, false)}};
   json ts_ok{{"description", "Rows with strain first"},
-             {"content", {{"application/json", {{"schema", ref("Timeseries")}}},
-                          {"text/csv", {{"schema", {{"type", "string"}}}}}}}};
-  paths["/v1/jobs/{id}/timeseries"] = {{"get", {
+             {"content", {{"text/csv", {{"schema", {{"type", "string"}}}}}}}};
+  ops["getJobTimeseries"] = {
       {"summary", "The time series, while running and after"},
       {"parameters", json::array({id_param(),
                                   param("columns", "query", json{{"type", "string"}}, "Comma-separated column names"),
                                   param("from_strain", "query", json{{"type", "number"}}, "Rows with strain >= this"),
                                   param("format", "query", json{{"type", "string"}, {"enum", {"json", "csv"}}}, "json (default) or csv")})},
-      {"responses", errors(json{{"200", ts_ok}}, false)}}}};
-  paths["/v1/jobs/{id}/result"] = {{"get", {
+      {"responses", errors(json{{"200", ts_ok}}, false)}};
+  ops["getJobResult"] = {
       {"summary", "Steady-state means, blocking standard errors and drift flags over strain >= analysis.discard_strain"},
       {"parameters", json::array({id_param()})},
-      {"responses", errors(json{{"200", json_response("Estimates and file links", "Result")}}, false)}}}};
-  paths["/v1/jobs/{id}/files/{name}"] = {{"get", {
+      {"responses", errors(json{{"200", described("Estimates and file links")}}, false)}};
+  ops["getJobFile"] = {
       {"summary", "Download results.h5 or a checkpoint file of the job"},
       {"parameters", json::array({id_param(), param("name", "path", json{{"type", "string"}}, "results.h5 or ckpt-*.h5")})},
       {"responses", errors(json{{"200", {{"description", "The HDF5 file"},
-                                         {"content", {{"application/x-hdf5", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}}}}, false)}}}};
-  paths["/v1/jobs/{id}/cancel"] = {{"post", action("Cancel a queued, running or paused job", false)}};
-  paths["/v1/jobs/{id}/pause"] = {{"post", action("Checkpoint and stop a job; it keeps its place", false)}};
-  paths["/v1/jobs/{id}/resume"] = {{"post", action("Queue a paused job again", false)}};
-  paths["/v1/jobs/{id}/extend"] = {{"post", action("Continue a completed job to a larger total strain", true)}};
-  paths["/v1/jobs/{id}/events"] = {{"get", {
+                                         {"content", {{"application/x-hdf5", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}}}}, false)}};
+  ops["cancelJob"] = action("Cancel a queued, running or paused job");
+  ops["pauseJob"] = action("Checkpoint and stop a job; it keeps its place");
+  ops["resumeJob"] = action("Queue a paused job again");
+  ops["extendJob"] = action("Continue a completed job to a larger total strain");
+  ops["getJobEvents"] = {
       {"summary", "Server-sent events: `progress` with the job document, then `end`"},
       {"parameters", json::array({id_param()})},
       {"responses", errors(json{{"200", {{"description", "text/event-stream"},
                                          {"content", {{"text/event-stream", {{"schema", {{"type", "string"}}}}}}}}},
-                                {"503", problem_response("Too many open event streams")}}, false)}}}};
-  paths["/healthz"] = {{"get", {{"summary", "Liveness"},
-                                {"responses", {{"200", {{"description", "ok"}}}, {"503", {{"description", "stopping"}}}}}}}};
-  paths["/metrics"] = {{"get", {{"summary", "Prometheus metrics: jobs by state, steps/s, queue length"},
+                                {"503", problem_response("Too many open event streams")}}, false)}};
+  ops["getHealth"] = {{"summary", "Liveness"},
+                                {"responses", {{"200", {{"description", "ok"}}}, {"503", {{"description", "stopping"}}}}}};
+  ops["getMetrics"] = {{"summary", "Prometheus metrics: jobs by state, steps/s, queue length"},
                                 {"responses", {{"200", {{"description", "text/plain; version=0.0.4"},
-                                                        {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}}}}}}};
-  paths["/"] = {{"get", {{"summary", "The dashboard: jobs, a job's plots, a sweep's flow curves"},
+                                                        {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}}}}};
+  ops["getDashboard"] = {{"summary", "The dashboard: jobs, a job's plots, a sweep's flow curves"},
                           {"responses", {{"200", {{"description", "text/html"},
-                                                  {"content", {{"text/html", {{"schema", {{"type", "string"}}}}}}}}}}}}}};
-  paths["/ui/{name}"] = {{"get", {{"summary", "The dashboard's scripts, style sheet and Chart.js, embedded in lfdemd"},
+                                                  {"content", {{"text/html", {{"schema", {{"type", "string"}}}}}}}}}}}};
+  ops["getDashboardFile"] = {{"summary", "The dashboard's scripts, style sheet and Chart.js, embedded in lfdemd"},
                                   {"parameters", json::array({param("name", "path", json{{"type", "string"}}, "e.g. lfdem.js, chart.js, style.css")})},
                                   {"responses", {{"200", {{"description", "The file"}}},
-                                                 {"404", problem_response("No such file")}}}}}};
-  paths["/v1/contract"] = {{"get", {{"summary", "The API contract"},
-                                    {"responses", {{"200", json_response("The contract", "Contract")}}}}}};
-  paths["/v1/openapi.json"] = {{"get", {{"summary", "This document"},
-                                        {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}}}};
-  sweep_openapi_paths(paths);
-  analysis_openapi_paths(paths);
-  return paths;
+                                                 {"404", problem_response("No such file")}}}};
+  ops["getContract"] = {{"summary", "The API contract"},
+                                    {"responses", {{"200", described("The contract")}}}};
+  ops["getOpenApi"] = {{"summary", "This document"},
+                                        {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}};
+  sweep_openapi_operations(ops);
+  analysis_openapi_operations(ops);
+  return ops;
 }
 
 }  // namespace
 
-// The document: one operation per row of route_table(), in table order, with the row's
+// The document: one operation per row of route_table(), in table order, with the row's path,
 // operationId, tag, summary and security, and the details (parameters, bodies, responses) of
 // operation_details(). A row without details, or details without a row, is a bug caught here.
 std::string openapi_document(const std::string& version) {
@@ -221,9 +217,9 @@ std::string openapi_document(const std::string& version) {
   std::size_t described = 0;
   for (const RouteRow& row : route_table()) {
     const std::string method = row.method == std::string("GET") ? "get" : "post";
-    if (!details.contains(row.path) || !details[row.path].contains(method))
-      throw std::logic_error(std::string("openapi: no details for ") + row.method + " " + row.path);
-    json op = details[row.path][method];
+    if (!details.contains(row.operation_id))
+      throw std::logic_error(std::string("openapi: no details for ") + row.operation_id);
+    json op = details[row.operation_id];
     ++described;
     op["operationId"] = row.operation_id;
     op["tags"] = json::array({row.tag});
@@ -231,6 +227,22 @@ std::string openapi_document(const std::string& version) {
       op["description"] = op["summary"];
     op["summary"] = row.summary;
     json& responses = op["responses"];
+    if (row.request_schema) {
+      if (!row.json_body || op.contains("requestBody"))
+        throw std::logic_error(std::string("openapi: ") + row.operation_id +
+                               ": a request schema needs json_body and no second body");
+      op["requestBody"] = {{"required", true},
+                           {"content", content("application/json", ref(row.request_schema))}};
+    }
+    if (row.response_schema) {
+      for (auto& [code, r] : responses.items()) {
+        if (code.empty() || code[0] != '2') continue;
+        if (r.contains("content") && r["content"].contains("application/json"))
+          throw std::logic_error(std::string("openapi: ") + row.operation_id +
+                                 ": the response schema is the row's; say it once");
+        r["content"]["application/json"] = {{"schema", ref(row.response_schema)}};
+      }
+    }
     if (row.access == Access::kToken) {
       op["security"] = json::array({json{{"bearer", json::array()}}});
       responses["401"] = problem_response("Missing or invalid bearer token (when the daemon has one)");
@@ -245,9 +257,7 @@ std::string openapi_document(const std::string& version) {
     responses["405"] = problem_response("Another method than this path serves; Allow lists them");
     paths[row.path][method] = op;
   }
-  std::size_t detailed = 0;
-  for (const auto& entry : details.items()) detailed += entry.value().size();
-  if (detailed != described)
+  if (details.size() != described)
     throw std::logic_error("openapi: operation details for a route that is not in route_table()");
   json tags = json::array();
   for (const auto& [name, what] : {std::pair<const char*, const char*>{"jobs", "Runs: submit, follow, control, results"},

@@ -1,13 +1,16 @@
-// OpenAPI path entries contributed by route files other than openapi.cpp (private to
-// server/src). Each adds its routes' entries to the document's "paths" object; openapi.cpp calls
-// each once. Pure functions.
+// OpenAPI operation details contributed by route files other than openapi.cpp (private to
+// server/src). Each adds its routes' operations to an object keyed by operationId (the route
+// table's; the path and method are the row's, written there only); openapi.cpp calls each once
+// and places every operation under its row's path. Pure functions.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 namespace lfdem::server {
 
-// GET /v1/jobs/{id}/msd and POST /v1/analysis/jamming-fit (analysis_routes.cpp).
-void analysis_openapi_paths(nlohmann::json& paths);
+// getJobMsd and fitJamming (analysis_routes.cpp).
+void analysis_openapi_operations(nlohmann::json& ops);
+// The sweep routes (sweep_openapi.cpp).
+void sweep_openapi_operations(nlohmann::json& ops);
 
 }  // namespace lfdem::server

@@ -1,7 +1,8 @@
 // The route table of lfdemd: every (method, path) the daemon serves, written once. install_routes
 // registers exactly these rows (server/src/routes_table.hpp's Router refuses a handler without a
 // row and a row without a handler), openapi.cpp builds the document's paths and operations from
-// them, the request checks decide token and 405 from them, and the tests and server/README.md's
+// them (the per-operation details are keyed by operationId, never by path again), GET
+// /v1/contract lists them for the clients, the request checks decide token and 405 from them, and the tests and server/README.md's
 // route table are checked against them. The table is immutable: any thread may read it.
 #pragma once
 
@@ -24,6 +25,11 @@ struct RouteRow {
   const char* summary;       // one line for the document and the README
   Access access;
   bool json_body;            // takes an application/json request body
+  // OpenAPI component schemas (openapi.cpp's schemas()) of the JSON request body and of the
+  // JSON success responses; nullptr where the body is described inline or is not JSON. The
+  // document takes them from here only.
+  const char* request_schema = nullptr;
+  const char* response_schema = nullptr;
 };
 
 const std::vector<RouteRow>& route_table();

@@ -34,7 +34,5 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
 
 // The OpenAPI 3 document of every route (openapi.cpp).
 std::string openapi_document(const std::string& version);
-// Adds the /v1/sweeps paths to an OpenAPI "paths" object (sweep_openapi.cpp).
-void sweep_openapi_paths(nlohmann::json& paths);
 
 }  // namespace lfdem::server
