@@ -110,7 +110,8 @@ int cmd_list(Ctx& c) {
   json all = json::array();
   std::string cursor;
   for (;;) {
-    std::string q = std::string(route::listJobs) + "?limit=" + url_encode(c.inv.get("--limit", "100"));
+    std::string q =
+        std::string(route::listJobs) + "?limit=" + url_encode(c.inv.get("--limit", "100"));
     if (c.inv.has("--state")) q += "&state=" + url_encode(c.inv.get("--state"));
     if (!cursor.empty()) q += "&cursor=" + url_encode(cursor);
     ApiResponse r = c.api.get(q);

@@ -71,7 +71,8 @@ ordered_json job_states() {
 
 ordered_json columns() {
   ordered_json out = ordered_json::array();
-  for (const SampleColumn& c : sample_columns()) out.push_back({{"name", c.name}, {"unit", c.unit}});
+  for (const SampleColumn& c : sample_columns())
+    out.push_back({{"name", c.name}, {"unit", c.unit}});
   return out;
 }
 

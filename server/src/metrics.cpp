@@ -12,7 +12,8 @@ void family(std::ostringstream& o, const char* name, const char* type, const cha
 
 }  // namespace
 
-std::string render_metrics(const Counters& c, const std::map<store::JobState, std::int64_t>& by_state,
+std::string render_metrics(const Counters& c,
+                           const std::map<store::JobState, std::int64_t>& by_state,
                            double steps_per_second, int running_here, int workers) {
   std::ostringstream o;
   auto count = [&](store::JobState s) {

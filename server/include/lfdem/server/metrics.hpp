@@ -27,7 +27,8 @@ struct Counters {
 
 // Prometheus text exposition (version 0.0.4) of the counters and the given gauges. lfdem_jobs
 // has one line per state of job_states.def, 0 for a state missing from by_state.
-std::string render_metrics(const Counters& c, const std::map<store::JobState, std::int64_t>& by_state,
+std::string render_metrics(const Counters& c,
+                           const std::map<store::JobState, std::int64_t>& by_state,
                            double steps_per_second, int running_here, int workers);
 
 }  // namespace lfdem::server

@@ -2,8 +2,9 @@
 // registers exactly these rows (server/src/routes_table.hpp's Router refuses a handler without a
 // row and a row without a handler), openapi.cpp builds the document's paths and operations from
 // them (the per-operation details are keyed by operationId, never by path again), GET
-// /v1/contract lists them for the clients, the request checks decide token and 405 from them, and the tests and server/README.md's
-// route table are checked against them. The table is immutable: any thread may read it.
+// /v1/contract lists them for the clients, the request checks decide token and 405 from them,
+// and the tests and server/README.md's route table are checked against them. The table is
+// immutable: any thread may read it.
 #pragma once
 
 #include <string>
