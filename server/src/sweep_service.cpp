@@ -19,7 +19,8 @@ ordered_json ordered(const json& j) { return ordered_json::parse(j.dump()); }
 // Whether the action (a user's, by name) has a transition from state s: job_states.def.
 bool action_applies(const std::string& action, store::JobState s) {
   auto a = store::parse_job_action(action);
-  return a && store::transition_target(*a, s).has_value();
+  return a && store::job_action_actor(*a) == store::JobActor::kUser &&
+         store::transition_target(*a, s).has_value();
 }
 
 // The sweep's state from its points' job states: running if any runs, else queued if any
