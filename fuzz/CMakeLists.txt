@@ -2,7 +2,7 @@
 # The whole build then carries -fsanitize=fuzzer-no-link,address,undefined (top-level
 # CMakeLists.txt); each target here adds libFuzzer's main.
 foreach(target spec_parser configuration_text checkpoint_reader checkpoint_hdf5 results_log
-               worker_status slurm_output sweep_body)
+               worker_status slurm_output sweep_body http_request)
   add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
@@ -20,6 +20,11 @@ target_link_libraries(fuzz_slurm_output PRIVATE lfdem_server_parse)
 target_link_libraries(fuzz_sweep_body PRIVATE lfdem_server_parse)
 # sweep_body.hpp is internal to server/.
 target_include_directories(fuzz_sweep_body PRIVATE ${LFDEM_SOURCE_DIR}/server/src)
+# The whole request path of lfdemd: the server library, its internal headers and httplib.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LFDEM_FUZZ_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(fuzz_http_request PRIVATE lfdem_server_lib PkgConfig::LFDEM_FUZZ_HTTPLIB)
+target_include_directories(fuzz_http_request PRIVATE ${LFDEM_SOURCE_DIR}/server/src)
 add_executable(fuzz_make_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE lfdem_store)
 target_include_directories(fuzz_make_seeds PRIVATE ${LFDEM_SOURCE_DIR}/store/src)

@@ -4,7 +4,7 @@
 #   fuzz/run.sh smoke [SECONDS]         every smoke target for SECONDS each (default 40); CI runs this
 #   fuzz/run.sh seeds                   rewrite the generated seeds in fuzz/corpus/
 # TARGET: spec_parser | configuration_text | checkpoint_reader | results_log | worker_status |
-# slurm_output | sweep_body (the smoke), or
+# slurm_output | sweep_body | http_request (the smoke), or
 # checkpoint_hdf5 (HDF5 without the checkpoint header: a known libhdf5 out-of-memory, not smoked)
 # Builds in ${LFDEM_FUZZ_BUILD_DIR:-build-fuzz} (clang, LFDEM_BUILD_FUZZ=ON). New inputs go to
 # BUILD/corpus-work/TARGET; the committed corpus fuzz/corpus/TARGET is read, never written.
@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="${LFDEM_FUZZ_BUILD_DIR:-build-fuzz}"
 SMOKE_TARGETS="spec_parser configuration_text checkpoint_reader results_log"
-SMOKE_TARGETS="$SMOKE_TARGETS worker_status slurm_output sweep_body"
+SMOKE_TARGETS="$SMOKE_TARGETS worker_status slurm_output sweep_body http_request"
 TARGETS="$SMOKE_TARGETS checkpoint_hdf5"
 
 configure() {

@@ -1,6 +1,8 @@
 // What every accepted connection of lfdemd passes before and while httplib parses its
-// requests: a limit of connections per client address (--max-connections-per-client) and a
-// deadline for each request's header block (--header-timeout).
+// requests: a limit of connections per client address (--max-connections-per-client), a
+// deadline for each request's header block (--header-timeout), the framing check of each
+// request's head (connection_framing.hpp: bounds, Content-Length, Host), and the last catch of
+// anything a request throws.
 //
 // httplib 0.11 has no hook at accept (set_socket_options applies to the listening socket only)
 // and its per-connection loop, Server::process_and_close_socket, is a private virtual. So
@@ -13,6 +15,13 @@
 // unless --max-connections are all busy) and again from the end of each response; it stops
 // when the headers are parsed, so a long body upload or an event stream is bound only by
 // the per-read and per-write timeouts.
+//
+// A head that fails the framing check is answered with the verdict's status and the connection
+// is closed; so is one whose request httplib did not read exactly (a body left unread, a line
+// it refused): what follows could only be parsed as a request the client did not mean. An
+// exception escaping httplib's request handling (its error path and logger run outside its own
+// try) is logged and answered 500 if nothing of the answer went out yet, and closes the
+// connection; it never reaches the thread and std::terminate.
 //
 // ConnectionGuard is thread-safe: serve runs on every request thread at once.
 #pragma once
@@ -27,8 +36,14 @@
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
+#include <vector>
+
+#include "connection_framing.hpp"
+#include "lfdem/server/options.hpp"
 
 namespace lfdem::server {
+
+class ConnectionStream;
 
 // Open connections per client address (IPv4-mapped IPv6 counted as IPv4). Thread-safe.
 class ClientSlots {
@@ -57,9 +72,16 @@ using ServeRequest = std::function<bool(httplib::Stream&, bool close_connection,
                                         bool& connection_closed,
                                         const std::function<void(httplib::Request&)>& setup)>;
 
+struct GuardSettings {
+  int header_timeout_s = 10;      // --header-timeout
+  int max_per_client = 32;        // --max-connections-per-client
+  FramingRules framing;           // --max-body-bytes, the allowed hosts
+  std::function<void(const std::string&)> log;  // one line per escaped exception; may be empty
+};
+
 class ConnectionGuard {
  public:
-  ConnectionGuard(int header_timeout_s, int max_per_client);
+  explicit ConnectionGuard(GuardSettings settings);
 
   // Serves one accepted connection until it ends and closes it. `tls` null: plain HTTP.
   // `running` turns false when the server stops. Returns the last request's outcome.
@@ -68,23 +90,44 @@ class ConnectionGuard {
 
  private:
   void refuse(socket_t sock, bool tls);
+  // Answers a head that failed the framing check (the stream is closed after it).
+  void refuse_framing(ConnectionStream& strm, const FramingVerdict& v);
+  // An exception escaped the request: a log line, and a 500 unless part of an answer went out.
+  void escaped(ConnectionStream& strm, std::size_t written_before, const char* what);
+  void log(const std::string& line) const;
 
   const std::chrono::seconds header_timeout_;
+  const FramingRules framing_;
+  const std::function<void(const std::string&)> log_;
   ClientSlots slots_;
   std::string timeout_reply_;  // 408, sent when the deadline cuts a partial request
   std::string busy_reply_;     // 503 + Retry-After, to a connection past the address's limit
 };
+
+// The headers on every reply, httplib's and the guard's: no framing by other sites (the
+// dashboard's pause and cancel buttons must not be clickjacked), and a Content-Security-Policy
+// that lets a page load only the daemon's own files (the dashboard's scripts are under /ui/).
+const std::vector<std::pair<std::string, std::string>>& security_headers();
+
+// The guard's settings from the daemon's options.
+GuardSettings guard_settings(const ServerOptions& o, std::function<void(const std::string&)> log);
+// httplib's own settings from the daemon's options (body limit, timeouts, keep-alive).
+void configure_http(httplib::Server& http, const ServerOptions& o);
 
 // httplib's Server or SSLServer with its connections served by a ConnectionGuard.
 template <class Base>
 class GuardedServer final : public Base {
  public:
   template <class... Args>
-  GuardedServer(int header_timeout_s, int max_per_client, Args&&... args)
-      : Base(std::forward<Args>(args)...), guard_(header_timeout_s, max_per_client) {}
+  explicit GuardedServer(GuardSettings settings, Args&&... args)
+      : Base(std::forward<Args>(args)...), guard_(std::move(settings)) {}
 
   // The listening socket, to raise its backlog after bind.
   int listen_fd() const { return static_cast<int>(this->svr_sock_); }
+
+  // Serves one connected socket as an accepted connection would be, on the calling thread, and
+  // closes it (the fuzz target's way in; it needs the server bound, which is "running").
+  bool serve_socket(socket_t sock) { return process_and_close_socket(sock); }
 
  private:
   bool process_and_close_socket(socket_t sock) override {

@@ -2,15 +2,19 @@
 // connection to the queue for its whole life, including the time its client takes to send the
 // request headers, so with a fixed pool a few slow clients hold every thread and /healthz
 // stops answering. This pool starts with `base` threads and adds one whenever a connection
-// arrives and no thread is idle, up to `max`; beyond that connections wait in order.
-// Threads, once started, stay until shutdown. enqueue and shutdown are thread-safe.
+// arrives and no thread is idle, up to `max` (--max-connections); beyond that connections wait
+// in order. A thread beyond `base` that has been idle for `idle_exit` ends, and is joined by the
+// next enqueue or by shutdown, so a burst of clients leaves no threads behind.
+// enqueue and shutdown are thread-safe.
 #pragma once
 
 #include <httplib.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <list>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -19,7 +23,10 @@ namespace lfdem::server {
 
 class ConnectionPool final : public httplib::TaskQueue {
  public:
-  ConnectionPool(int base, int max);
+  // How long a thread beyond `base` waits for a connection before it ends.
+  static constexpr std::chrono::milliseconds kIdleExit{5000};
+
+  ConnectionPool(int base, int max, std::chrono::milliseconds idle_exit = kIdleExit);
   ~ConnectionPool() override;
   void enqueue(std::function<void()> fn) override;
   // Runs what is queued, then joins every thread.
@@ -29,11 +36,14 @@ class ConnectionPool final : public httplib::TaskQueue {
   void spawn_locked();
   void run();
 
+  const int base_;
   const int max_;
+  const std::chrono::milliseconds idle_exit_;
   std::mutex m_;
   std::condition_variable cv_;
   std::deque<std::function<void()>> queue_;
-  std::vector<std::thread> threads_;
+  std::list<std::thread> threads_;     // running
+  std::vector<std::thread> finished_;  // ended for idleness, not yet joined
   int idle_ = 0;
   bool stopping_ = false;
 };

@@ -1,6 +1,8 @@
 // ConnectionStream: see connection_stream.hpp.
 #include "connection_stream.hpp"
 
+#include "connection_framing.hpp"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -19,8 +21,7 @@ using std::chrono::milliseconds;
 // How often a wait for a request that is not in yet looks whether the server is stopping.
 constexpr milliseconds kStopCheck(100);
 
-// The numeric address and port of a socket's peer (or its own end), as routes_guard's
-// stop_reading() spells them (inet_ntop), so the two agree on which connection is which.
+// The numeric address and port of a socket's peer (or its own end), as inet_ntop spells them.
 void address_of(socket_t sock, bool peer, std::string& ip, int& port) {
   sockaddr_storage a{};
   socklen_t len = sizeof a;
@@ -118,7 +119,33 @@ bool ConnectionStream::wait_for_request(time_t keep_alive_s) {
   }
 }
 
+ConnectionStream::Head ConnectionStream::read_head() {
+  head_.clear();
+  head_pos_ = 0;
+  for (;;) {
+    if (buf_begin_ >= buf_end_ && fill() <= 0) return Head::ended;
+    while (head_.empty() && buf_begin_ < buf_end_ &&
+           (buf_[buf_begin_] == '\r' || buf_[buf_begin_] == '\n'))
+      ++buf_begin_;
+    const size_t room = FramingRules::kMaxHead - head_.size();
+    const size_t n = std::min(room, buf_end_ - buf_begin_);
+    // The end may straddle two reads: search from three bytes before the new ones.
+    const size_t from = head_.size() < 3 ? 0 : head_.size() - 3;
+    head_.append(buf_.data() + buf_begin_, n);
+    buf_begin_ += n;
+    const auto end = head_.find("\r\n\r\n", from);
+    if (end != std::string::npos) {
+      // What follows the head goes back to the buffer it just came from.
+      buf_begin_ -= head_.size() - (end + 4);
+      head_.resize(end + 4);
+      return Head::ok;
+    }
+    if (head_.size() >= FramingRules::kMaxHead) return Head::oversized;
+  }
+}
+
 bool ConnectionStream::is_readable() const {
+  if (head_pos_ < head_.size()) return true;
   if (buf_begin_ < buf_end_ || (ssl_ && SSL_pending(ssl_) > 0)) return true;
   return wait(POLLIN, read_timeout_) == Wait::ready;
 }
@@ -172,6 +199,13 @@ ssize_t ConnectionStream::fill() {
 
 ssize_t ConnectionStream::read(char* ptr, size_t size) {
   if (expired_) return -1;
+  if (head_pos_ < head_.size()) {
+    const size_t n = std::min(size, head_.size() - head_pos_);
+    std::memcpy(ptr, head_.data() + head_pos_, n);
+    head_pos_ += n;
+    consumed_ += n;
+    return static_cast<ssize_t>(n);
+  }
   if (buf_begin_ >= buf_end_) {
     const ssize_t n = fill();
     if (n <= 0) return n;
@@ -179,6 +213,7 @@ ssize_t ConnectionStream::read(char* ptr, size_t size) {
   const size_t n = std::min(size, buf_end_ - buf_begin_);
   std::memcpy(ptr, buf_.data() + buf_begin_, n);
   buf_begin_ += n;
+  consumed_ += n;
   return static_cast<ssize_t>(n);
 }
 
@@ -213,6 +248,7 @@ ssize_t ConnectionStream::write_all(const char* ptr, size_t size) {
       const int n = SSL_write(ssl_, ptr + off, static_cast<int>(chunk));
       if (n > 0) {
         off += static_cast<size_t>(n);
+        written_ += static_cast<size_t>(n);
         continue;
       }
       const int err = SSL_get_error(ssl_, n);
@@ -222,6 +258,7 @@ ssize_t ConnectionStream::write_all(const char* ptr, size_t size) {
       const ssize_t n = ::send(sock_, ptr + off, chunk, MSG_NOSIGNAL);
       if (n > 0) {
         off += static_cast<size_t>(n);
+        written_ += static_cast<size_t>(n);
         continue;
       }
       if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) return -1;

@@ -8,6 +8,12 @@
 // The socket is non-blocking; every wait is a poll(): reads by --read-timeout, writes by
 // --write-timeout, either cut short by an armed deadline.
 //
+// Each request's head (request line and header block) is read whole by read_head before
+// httplib sees a byte of it, bounded by FramingRules::kMaxHead, so the connection guard can
+// check its framing first (connection_framing.hpp); httplib then reads the head from memory
+// and the body from the socket. consumed() counts what httplib took, so the guard can tell
+// whether it read exactly the framed request.
+//
 // One stream per connection, used only by the thread serving that connection. Times are
 // std::chrono::steady_clock; timeouts in seconds.
 #pragma once
@@ -18,6 +24,7 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace lfdem::server {
 
@@ -46,6 +53,17 @@ class ConnectionStream final : public httplib::Stream {
 
   // Waits up to keep_alive_s (and the deadline) for the first byte of the next request.
   bool wait_for_request(time_t keep_alive_s);
+
+  enum class Head { ok, oversized, ended };
+  // Reads the next request's head up to and including the blank line that ends it (empty
+  // lines before a request line are skipped, RFC 9112 §2.2). `oversized`: no end within
+  // FramingRules::kMaxHead bytes; `ended`: the peer closed, the deadline passed (a 408 went
+  // out) or the server is stopping. head() is what was read; read() hands it out first.
+  Head read_head();
+  std::string_view head() const { return head_; }
+  // Bytes handed out by read() and taken by write(), since the stream was made.
+  std::size_t consumed() const { return consumed_; }
+  std::size_t written() const { return written_; }
 
   bool is_readable() const override;
   bool is_writable() const override;
@@ -79,6 +97,10 @@ class ConnectionStream final : public httplib::Stream {
   std::array<char, 4096> buf_{};  // httplib reads request lines a byte at a time
   size_t buf_begin_ = 0;
   size_t buf_end_ = 0;
+  std::string head_;      // the current request's head, from read_head
+  size_t head_pos_ = 0;   // how much of head_ read() has handed out
+  size_t consumed_ = 0;
+  size_t written_ = 0;
 };
 
 }  // namespace lfdem::server

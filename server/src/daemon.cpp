@@ -130,19 +130,18 @@ Done Daemon::start() {
   // is one clear error here, not a hang.
   if (Done d = executor_->start(); !d.ok()) return d;
 
+  const GuardSettings guard = guard_settings(options_, log_);
   std::function<int()> listen_fd;
   if (!options_.tls_cert.empty()) {
     auto tls = std::make_unique<GuardedServer<httplib::SSLServer>>(
-        options_.header_timeout_s, options_.max_connections_per_client, options_.tls_cert.c_str(),
-        options_.tls_key.c_str());
+        guard, options_.tls_cert.c_str(), options_.tls_key.c_str());
     if (!tls->is_valid())
       return Problem::internal("cannot load --tls-cert " + options_.tls_cert + " and --tls-key " +
                                options_.tls_key + " (PEM certificate and matching private key)");
     listen_fd = [p = tls.get()] { return p->listen_fd(); };
     http_ = std::move(tls);
   } else {
-    auto plain = std::make_unique<GuardedServer<httplib::Server>>(
-        options_.header_timeout_s, options_.max_connections_per_client);
+    auto plain = std::make_unique<GuardedServer<httplib::Server>>(guard);
     listen_fd = [p = plain.get()] { return p->listen_fd(); };
     http_ = std::move(plain);
   }
@@ -152,12 +151,7 @@ Done Daemon::start() {
   http_->new_task_queue = [threads, max_connections] {
     return new ConnectionPool(threads, max_connections);
   };
-  http_->set_payload_max_length(options_.max_body_bytes);
-  http_->set_read_timeout(options_.read_timeout_s, 0);
-  http_->set_write_timeout(options_.write_timeout_s, 0);
-  http_->set_keep_alive_timeout(5);
-  http_->set_keep_alive_max_count(1000);
-  http_->set_tcp_nodelay(true);
+  configure_http(*http_, options_);
   RouteConfig rc;
   rc.token = token_;
   rc.max_watchers = options_.max_watchers;
@@ -165,6 +159,7 @@ Done Daemon::start() {
   rc.workers = executor_->capacity();
   rc.version = code_version();
   rc.max_body_bytes = options_.max_body_bytes;
+  rc.log = log_;
   install_routes(*http_, *service_, *board_, *counters_, rc);
 
   if (options_.port == 0) {

@@ -129,6 +129,22 @@ std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
   text("--tls-cert", o.tls_cert, "PEM certificate: serve https (with --tls-key)", "a PEM file")
       ->type_name("F");
   text("--tls-key", o.tls_key, "PEM private key of --tls-cert", "a PEM file")->type_name("F");
+  app->add_option("--allowed-host", o.allowed_hosts,
+                  "a Host name clients may address this daemon by, besides loopback names and "
+                  "the --listen address (repeatable); others get 421 (DNS rebinding)")
+      ->type_name("NAME")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // A DNS name or an IPv4/IPv6 address, as a Host header spells it (no brackets).
+            const bool ok = !v.empty() && v.size() <= 253 &&
+                            v.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
+                                                "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789.-_:") ==
+                                std::string::npos;
+            return ok ? std::string()
+                      : "needs a host name or address without port (got '" + v + "')";
+          },
+          ""));
   app->add_option("--executor", o.executor, "where jobs run")
       ->capture_default_str()
       ->check(CLI::IsMember({"local", "slurm"}));
@@ -158,6 +174,12 @@ std::string usage_text() {
   ServerOptions o;
   std::string listen;
   return build_app(o, listen)->help();
+}
+
+std::vector<std::string> served_host_names(const ServerOptions& o) {
+  std::vector<std::string> names = o.allowed_hosts;
+  if (o.host != "0.0.0.0" && o.host != "::" && !o.host.empty()) names.push_back(o.host);
+  return names;
 }
 
 bool is_loopback_host(const std::string& host) {

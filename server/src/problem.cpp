@@ -48,6 +48,12 @@ nlohmann::json Problem::to_json() const {
   return j;
 }
 
+std::string Problem::body() const { return reply_text(to_json()); }
+
+std::string reply_text(const nlohmann::json& doc) {
+  return doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 Problem Problem::bad_request(std::string detail, std::string field) {
   const char* title = field.empty() ? "Bad request" : "Invalid field";
   return make(400, title, std::move(detail), std::move(field));

@@ -37,11 +37,8 @@ bool authorized(const httplib::Request& req, httplib::Response& res, const Route
 // Runs the checks of routes_guard.cpp for `row`; on refusal sends the problem, returns false.
 bool admit(const RouteRow& row, const RouteConfig& cfg, const httplib::Request& req,
            httplib::Response& res);
-// The pre-routing hook: 411 for Transfer-Encoding, Content-Length 0 when absent.
-void install_request_guard(httplib::Server& http, const RouteConfig& cfg);
-// Shuts the socket of `req` for reading, so httplib closes the connection after its answer
-// (used after a 411: the unread body must not be parsed as requests).
-void stop_reading(const httplib::Request& req);
+// The pre-routing hook: Content-Length 0 when absent.
+void install_request_guard(httplib::Server& http);
 
 // /healthz, /metrics, /v1/openapi.json, and the error, exception and logging hooks.
 void install_service_routes(httplib::Server& http, Router& router, JobService& service, ControlBoard& board,

@@ -19,12 +19,12 @@ void send_problem(httplib::Response& res, const Problem& p) {
   res.status = p.status;
   if (p.status == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"lfdemd\"");
   if (p.status == 503 || p.status == 429) res.set_header("Retry-After", "2");
-  res.set_content(p.to_json().dump(), "application/problem+json");
+  res.set_content(p.body(), "application/problem+json");
 }
 
 void send_json(httplib::Response& res, int status, const json& doc) {
   res.status = status;
-  res.set_content(doc.dump(), "application/json");
+  res.set_content(reply_text(doc), "application/json");
 }
 
 bool authorized(const httplib::Request& req, httplib::Response& res, const RouteConfig& cfg) {
@@ -90,7 +90,7 @@ void serve_file(httplib::Response& res, const std::string& path, const std::stri
 void install_routes(httplib::Server& http, JobService& service, ControlBoard& board,
                     Counters& counters, const RouteConfig& cfg) {
   Router router(http, cfg);
-  install_request_guard(http, cfg);
+  install_request_guard(http);
   install_service_routes(http, router, service, board, counters, cfg);
   install_event_route(router, service, board, counters, cfg);
   install_sweep_routes(router, service, board, counters, cfg);

@@ -1,25 +1,17 @@
-// The checks every request passes, in two places:
+// The checks every request passes once its head has passed the connection's framing check
+// (connection_framing.hpp: no Transfer-Encoding, one Content-Length within --max-body-bytes,
+// an allowed Host), in two places:
 //   install_request_guard (httplib's pre-routing hook, after the headers, before the body):
-//   - a request with Transfer-Encoding gets 411 and the connection is closed: its size is unknown
-//     before reading it, and --max-body-bytes is enforced on the declared Content-Length;
-//   - a request with neither Content-Length nor a transfer coding has no body: it is given
-//     Content-Length 0 so httplib answers it (a POST, PUT or DELETE) at once instead of
-//     reading to the timeout.
-//     After the 411 is written, stop_reading() shuts the socket for reading (logger hook).
+//   - a request without Content-Length has no body: it is given Content-Length 0 so httplib
+//     answers it (a POST, PUT or DELETE) at once instead of reading to the timeout;
 //   admit (wrapped around every handler by Router, after the bounded body was read):
 //   - a POST whose Origin is not the daemon's own (a web page elsewhere) gets 403;
 //   - with a token, every row of route_table() with Access::kToken needs it (401);
 //   - a POST body that is not application/json gets 415 (a form or text/plain is what a
 //     cross-origin page can send without asking).
 // Stateless apart from the RouteConfig copies; safe on every request thread.
-#include <arpa/inet.h>
-#include <dirent.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-
 #include <algorithm>
 #include <cctype>
-#include <cstdlib>
 
 #include "route_helpers.hpp"
 #include "routes_table.hpp"
@@ -48,48 +40,6 @@ bool same_origin(const std::string& origin, const std::string& host) {
   if (sep == std::string::npos || host.empty()) return false;
   return lower(origin.substr(sep + 3)) == lower(host);
 }
-
-// httplib 0.11 neither reads a chunked body with a bound nor lets a handler close the
-// connection, and the unread body would be parsed as further requests. So the socket of this
-// request is found among the open descriptors by its two addresses and shut for reading, once
-// the answer is written (from the logger hook): httplib then sees the end of the stream and
-// closes instead of parsing the unread body as further requests.
-}  // namespace
-
-void stop_reading(const httplib::Request& req) {
-  DIR* dir = opendir("/proc/self/fd");
-  if (!dir) return;
-  while (dirent* e = readdir(dir)) {
-    const int fd = std::atoi(e->d_name);
-    if (fd <= 2) continue;
-    sockaddr_storage local{}, peer{};
-    socklen_t ll = sizeof local, pl = sizeof peer;
-    if (getsockname(fd, reinterpret_cast<sockaddr*>(&local), &ll) != 0) continue;
-    if (getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &pl) != 0) continue;
-    auto port_of = [](const sockaddr_storage& a) {
-      if (a.ss_family == AF_INET) return ntohs(reinterpret_cast<const sockaddr_in&>(a).sin_port);
-      if (a.ss_family == AF_INET6)
-        return ntohs(reinterpret_cast<const sockaddr_in6&>(a).sin6_port);
-      return static_cast<uint16_t>(0);
-    };
-    auto ip_of = [](const sockaddr_storage& a) {
-      char buf[INET6_ADDRSTRLEN] = {};
-      if (a.ss_family == AF_INET)
-        inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in&>(a).sin_addr, buf, sizeof buf);
-      else if (a.ss_family == AF_INET6)
-        inet_ntop(AF_INET6, &reinterpret_cast<const sockaddr_in6&>(a).sin6_addr, buf, sizeof buf);
-      return std::string(buf);
-    };
-    if (port_of(local) == req.local_port && port_of(peer) == req.remote_port &&
-        ip_of(peer) == req.remote_addr) {
-      shutdown(fd, SHUT_RD);
-      break;
-    }
-  }
-  closedir(dir);
-}
-
-namespace {
 
 Problem make(int status, const char* title, std::string detail, std::string field = {}) {
   return Problem::of(status, title, std::move(detail), std::move(field));
@@ -120,16 +70,10 @@ bool admit(const RouteRow& row, const RouteConfig& cfg, const httplib::Request& 
   return true;
 }
 
-void install_request_guard(httplib::Server& http, const RouteConfig& cfg) {
-  http.set_pre_routing_handler([cfg](const httplib::Request& req, httplib::Response& res) {
+void install_request_guard(httplib::Server& http) {
+  http.set_pre_routing_handler([](const httplib::Request& req, httplib::Response&) {
     using R = httplib::Server::HandlerResponse;
-    if (req.has_header("Transfer-Encoding")) {
-      send_problem(res, make(411, "Length required",
-                             "send the request body with a Content-Length (at most " +
-                                 std::to_string(cfg.max_body_bytes) + " bytes)",
-                             "Content-Length"));
-      return R::Handled;
-    }
+    // Nothing here may answer (Handled): the body would be left unread.
     if (!req.has_header("Content-Length"))
       // The Request is httplib's own non-const object, passed const to this hook; a zero
       // length is what the request means, and it stops httplib reading until the timeout.

@@ -4,6 +4,7 @@
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
+#include "connection_guard.hpp"
 #include "route_helpers.hpp"
 
 namespace lfdem::server {
@@ -11,6 +12,11 @@ namespace lfdem::server {
 using nlohmann::json;
 
 namespace {
+
+// The body of a 500 when even building the problem failed (out of memory).
+constexpr const char* kLastResortProblem =
+    R"({"type":"/problems/internal-error","title":"Internal error","status":500,)"
+    R"("detail":"the request could not be served"})";
 
 Problem problem_for_status(int status, const httplib::Request& req) {
   Problem p;
@@ -45,23 +51,35 @@ Problem problem_for_status(int status, const httplib::Request& req) {
 
 void install_service_routes(httplib::Server& http, Router& router, JobService& service, ControlBoard& board,
                             Counters& counters, const RouteConfig& cfg) {
+  // Every reply says it is not to be framed (the dashboard's pause and cancel buttons must not
+  // be clickjacked) and loads nothing but the daemon's own files.
+  httplib::Headers headers;
+  for (const auto& [name, value] : security_headers()) headers.emplace(name, value);
+  http.set_default_headers(std::move(headers));
+  // httplib calls the error handler and the logger outside its try around the handlers, so
+  // neither may throw (ConnectionGuard::serve would still catch it, at the cost of the answer).
   httplib::Server::HandlerWithResponse on_error = [](const httplib::Request& req,
                                                       httplib::Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    // No row for this method, but one for the path: the method is wrong, not the path.
-    if (res.status == 404) {
-      const std::string allow = allowed_methods(req.path);
-      if (!allow.empty()) {
-        res.status = 405;
-        res.set_header("Allow", allow);
+    try {
+      // No row for this method, but one for the path: the method is wrong, not the path.
+      if (res.status == 404) {
+        const std::string allow = allowed_methods(req.path);
+        if (!allow.empty()) {
+          res.status = 405;
+          res.set_header("Allow", allow);
+        }
       }
+      send_problem(res, problem_for_status(res.status, req));
+    } catch (...) {
+      res.status = 500;
+      res.set_content(kLastResortProblem, "application/problem+json");
     }
-    send_problem(res, problem_for_status(res.status, req));
     return httplib::Server::HandlerResponse::Handled;
   };
   http.set_error_handler(on_error);
   http.set_exception_handler(
-      [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+      [log = cfg.log](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
         std::string what = "unexpected error";
         try {
           if (ep) std::rethrow_exception(ep);
@@ -69,10 +87,16 @@ void install_service_routes(httplib::Server& http, Router& router, JobService& s
           what = e.what();
         } catch (...) {
         }
-        send_problem(res, Problem::internal(what));
+        try {
+          const Problem p = Problem::internal(what);
+          if (log) log(req.method + " " + reply_text(req.path) + " threw: " + reply_text(p.detail));
+          send_problem(res, p);
+        } catch (...) {
+          res.status = 500;
+          res.set_content(kLastResortProblem, "application/problem+json");
+        }
       });
-  http.set_logger([&counters](const httplib::Request& req, const httplib::Response& res) {
-    if (res.status == 411) stop_reading(req);  // after the answer is written
+  http.set_logger([&counters](const httplib::Request&, const httplib::Response& res) {
     counters.http_requests++;
     if (res.status >= 500) counters.http_errors++;
   });

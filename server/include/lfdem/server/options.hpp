@@ -43,6 +43,7 @@ struct ServerOptions {
   std::string tls_cert;                   // PEM certificate: serve https (needs tls_key)
   std::string tls_key;                    // PEM private key of tls_cert
   std::string config_root;                // configuration.file paths allowed under it; empty = none
+  std::vector<std::string> allowed_hosts; // --allowed-host: Host names served besides loopback
 };
 
 struct ParseOutcome {
@@ -59,6 +60,10 @@ std::string usage_text();
 
 // True for 127.0.0.0/8, ::1 and "localhost".
 bool is_loopback_host(const std::string& host);
+
+// The Host names a request may carry besides the loopback ones (connection_framing.hpp): the
+// bound address, unless it is a wildcard, and every --allowed-host.
+std::vector<std::string> served_host_names(const ServerOptions& o);
 
 // Splits "HOST:PORT" (or "[v6]:PORT"); returns false on a malformed value.
 bool split_host_port(const std::string& listen, std::string& host, int& port);

@@ -24,6 +24,8 @@ struct Problem {
   static constexpr std::size_t kMaxFieldBytes = 256;
 
   nlohmann::json to_json() const;
+  // to_json() as reply text (reply_text).
+  std::string body() const;
 
   static Problem bad_request(std::string detail, std::string field = {});
   static Problem not_found(std::string detail);
@@ -35,6 +37,11 @@ struct Problem {
   // Any other status, with its fixed title (the request guard's 403, 411, 415).
   static Problem of(int status, const char* title, std::string detail, std::string field = {});
 };
+
+// A JSON document as the text of a reply: the one serialisation every reply and problem body
+// goes through. Strings that are not UTF-8 (a path with %ff, a header's bytes) come out with
+// U+FFFD in their place; nlohmann's default would throw from inside an error reply.
+std::string reply_text(const nlohmann::json& doc);
 
 // A value or a problem, like std::expected. Copyable when T is.
 template <class T>

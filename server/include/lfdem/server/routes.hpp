@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -26,7 +27,9 @@ struct RouteConfig {
   double event_interval_s = 0.5;
   int workers = 1;            // reported by /healthz and /metrics
   std::string version;        // code version for /healthz
-  std::size_t max_body_bytes = 1 << 20;  // named in the 411 for a body of unknown length
+  std::size_t max_body_bytes = 1 << 20;  // --max-body-bytes
+  // One line per exception a handler threw (answered 500); may be empty.
+  std::function<void(const std::string&)> log;
 };
 
 void install_routes(httplib::Server& http, JobService& service, ControlBoard& board,
