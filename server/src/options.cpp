@@ -130,8 +130,7 @@ std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
       ->type_name("F");
   text("--tls-key", o.tls_key, "PEM private key of --tls-cert", "a PEM file")->type_name("F");
   app->add_option("--allowed-host", o.allowed_hosts,
-                  "a Host name clients may address this daemon by, besides loopback names and "
-                  "the --listen address (repeatable); others get 421 (DNS rebinding)")
+                  "a Host name served besides loopback and --listen (repeatable; others: 421)")
       ->type_name("NAME")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->check(CLI::Validator(

@@ -223,3 +223,6 @@ const lfdem = (() => {
 
   return { api, el, num, bar, color, panel, chart, every, ready, fail, pages, start, TERMINAL };
 })();
+// Started once every script has run (they are not deferred, so all have by this event); from
+// here rather than an inline script, which the Content-Security-Policy (script-src 'self') blocks.
+document.addEventListener("DOMContentLoaded", () => lfdem.start());

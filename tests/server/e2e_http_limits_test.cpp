@@ -46,15 +46,16 @@ class HttpLimitsE2E : public ::testing::Test {
 
 TEST_F(HttpLimitsE2E, ChunkedBodyIsRefusedBeforeItIsRead) {
   // Before: the 50 MB chunked body was read and parsed whole; --max-body-bytes only saw
-  // Content-Length. Now the answer (411) comes after the headers, before any of the body.
+  // Content-Length. Now the answer (400: any Transfer-Encoding, RFC 9112 §6.3, issue 14) comes
+  // after the headers, before any of the body.
   RawConn c(d_->port());
   ASSERT_TRUE(c.ok());
   ASSERT_TRUE(c.send_all(post_head(d_->port(), "/v1/jobs",
                                    "Content-Type: application/json\r\n"
                                    "Transfer-Encoding: chunked\r\n")));
   const std::string r = c.read_response(seconds(10));
-  EXPECT_EQ(status_of(r), 411) << r;
-  EXPECT_NE(r.find("Content-Length"), std::string::npos) << r;
+  EXPECT_EQ(status_of(r), 400) << r;
+  EXPECT_NE(r.find("Transfer-Encoding"), std::string::npos) << r;
   // Sending the 50 MB anyway gets nowhere: the daemon closed the connection.
   const std::string chunk(1 << 20, ' ');
   std::ostringstream frame;
@@ -110,7 +111,7 @@ TEST_F(HttpLimitsE2E, SlowHeadersDoNotStarveHealthz) {
   int answered = 0;
   for (int i = 0; i < 5; ++i) {
     RawConn c(d_->port());
-    c.send_all("GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n");
+    c.send_all("GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     if (status_of(c.read_response(seconds(5))) == 200) ++answered;
   }
   stop = true;
@@ -137,13 +138,13 @@ TEST_F(HttpLimitsE2E, WrongMethodIs405WithAllow) {
                {"PATCH /v1/sweeps/s-000001/table", "GET"}};
   for (const Case& k : cases) {
     RawConn c(d_->port());
-    c.send_all(std::string(k.request) + " HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n");
+    c.send_all(std::string(k.request) + " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n");
     const std::string r = c.read_response(seconds(10));
     EXPECT_EQ(status_of(r), 405) << k.request << "\n" << r;
     EXPECT_EQ(header_of(r, "Allow"), k.allow) << k.request;
   }
   RawConn c(d_->port());
-  c.send_all("PUT /v1/nothing HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n");
+  c.send_all("PUT /v1/nothing HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n");
   EXPECT_EQ(status_of(c.read_response(seconds(10))), 404);
 }
 

@@ -30,7 +30,7 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-const std::string kHealthz = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+const std::string kHealthz = "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
 
 // A self-signed certificate for 127.0.0.1 as dir/cert.pem and dir/key.pem.
 bool make_certificate(const TempDir& dir) {
@@ -176,7 +176,7 @@ TEST(SlowClientsE2E, ConnectionsPastThePerClientLimitAreRefused) {
     EXPECT_EQ(status_of(other.read_response(seconds(5))), 200);
   }
   // One held connection finishes its request and closes: its slot is free again.
-  ASSERT_TRUE(held[0]->send_all("Host: x\r\nConnection: close\r\n\r\n"));
+  ASSERT_TRUE(held[0]->send_all("Host: 127.0.0.1\r\nConnection: close\r\n\r\n"));
   EXPECT_EQ(status_of(held[0]->read_response(seconds(5))), 200);
   EXPECT_TRUE(held[0]->closed_within(seconds(2)));
   int status = 0;
@@ -197,7 +197,7 @@ TEST(SlowClientsE2E, EventStreamsOutliveTheHeaderDeadline) {
   const std::string id = submit(http, small_spec(5.0, 10.0, 60, 21));
   ASSERT_FALSE(id.empty());
   RawConn c(d.port());
-  ASSERT_TRUE(c.send_all("GET /v1/jobs/" + id + "/events HTTP/1.1\r\nHost: x\r\n\r\n"));
+  ASSERT_TRUE(c.send_all("GET /v1/jobs/" + id + "/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"));
   // Three times the deadline later the stream is still open and still carrying events.
   std::string got;
   EXPECT_FALSE(c.closed_within(seconds(3), &got)) << got;

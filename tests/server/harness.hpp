@@ -71,6 +71,7 @@ class DaemonProcess {
   void kill9();
   bool running() const { return pid_ > 0; }
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
   std::string log() const;  // the daemon's stderr so far (all runs on this data dir)
   const std::string& data_dir() const { return data_dir_; }

@@ -23,7 +23,7 @@ TEST(FlagsCli, HelpListsEveryFlagWithItsDefault) {
         "--write-timeout", "--header-timeout", "--max-connections-per-client",
         "--progress-interval", "--port-file", "--config-root", "--tls-cert", "--tls-key",
         "--executor", "--slurm-partition", "--slurm-max-jobs", "--slurm-sbatch-args",
-        "--slurm-poll-seconds", "--slurm-worker", "--slurm-max-resubmits"})
+        "--slurm-poll-seconds", "--slurm-worker", "--slurm-max-resubmits", "--allowed-host"})
     EXPECT_NE(help.find(flag), std::string::npos) << flag << " missing from:\n" << help;
   // Defaults shown are the struct's.
   for (const char* shown : {"./lfdem-data", "127.0.0.1:8080", "=16", "=256", "=8", "=1048576",
@@ -62,6 +62,8 @@ TEST(FlagsCli, EveryBadValueNamesItsFlag) {
       {{"--slurm-poll-seconds", "0.1"}, "--slurm-poll-seconds: needs seconds >= 0.2"},
       {{"--slurm-max-resubmits", "-1"}, "--slurm-max-resubmits"},
       {{"--slurm-worker", ""}, "--slurm-worker"},
+      {{"--allowed-host", "evil.example/x"}, "--allowed-host: needs a host name"},
+      {{"--allowed-host", ""}, "--allowed-host"},
       {{"--workers"}, "--workers"},
       {{"--bogus"}, "--bogus"},
       {{"--tls-cert", "c.pem"}, "--tls-cert and --tls-key go together"},
@@ -84,6 +86,14 @@ TEST(FlagsCli, ARepeatedFlagTakesItsLastValue) {
   EXPECT_EQ(r.options.port, 9000);
   EXPECT_NE(parse_flags({"--workers", "-1", "--workers", "3"}).error.find("--workers"),
             std::string::npos);
+}
+
+TEST(FlagsCli, AllowedHostIsRepeatableAndTheListenAddressIsServed) {
+  const ParseOutcome r =
+      parse_flags({"--allowed-host", "a.example", "--listen", "127.0.0.5:0", "--allowed-host", "b"});
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.options.allowed_hosts, (std::vector<std::string>{"a.example", "b"}));
+  EXPECT_EQ(served_host_names(r.options), (std::vector<std::string>{"a.example", "b", "127.0.0.5"}));
 }
 
 TEST(FlagsCli, ValuesReachTheirFields) {

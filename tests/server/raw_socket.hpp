@@ -59,6 +59,11 @@ class RawConn {
     return true;
   }
 
+  // No more to send (the peer reads the end of the stream).
+  void shutdown_write() {
+    if (fd_ >= 0) ::shutdown(fd_, SHUT_WR);
+  }
+
   // True once the peer has closed (or reset) the connection: waits up to `wait` for it,
   // reading away whatever arrives meanwhile into `got`.
   bool closed_within(std::chrono::milliseconds wait, std::string* got = nullptr) {
