@@ -39,8 +39,11 @@ std::string concrete(const std::string& path) {
 int raw_status(int port, const std::string& method, const std::string& path,
                const std::string& auth) {
   RawConn c(port);
+  // A body only where the method takes one: a GET with a body is refused before routing
+  // (400, RFC 9112 request smuggling, issue 14).
+  const bool body = method != "GET" && method != "HEAD";
   c.send_all(method + " " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + auth +
-             "Content-Type: application/json\r\nContent-Length: 2\r\n\r\n{}");
+             (body ? "Content-Type: application/json\r\nContent-Length: 2\r\n\r\n{}" : "\r\n"));
   return status_of(c.read_response(seconds(10)));
 }
 
