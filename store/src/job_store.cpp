@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <charconv>
 
 #include "job_store_internal.hpp"
 #include "lfdem/store/checksum.hpp"
@@ -18,7 +19,12 @@ Result<std::int64_t> parse_cursor(const std::string& cursor) {
   if (cursor.size() < 2 || cursor[0] != 'c' ||
       !std::all_of(cursor.begin() + 1, cursor.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return Status::invalid("cursor: not a cursor this server issued");
-  return static_cast<std::int64_t>(std::stoll(cursor.substr(1)));
+  // from_chars, not stoll: an out-of-range number is a bad cursor (400), not an exception (500).
+  std::int64_t seq = 0;
+  const auto r = std::from_chars(cursor.data() + 1, cursor.data() + cursor.size(), seq);
+  if (r.ec != std::errc() || r.ptr != cursor.data() + cursor.size())
+    return Status::invalid("cursor: not a cursor this server issued");
+  return seq;
 }
 
 Status refuse(const std::string& path, const std::string& why) {

@@ -277,6 +277,19 @@ TEST(AllowedHostE2E, AllowedHostAddsANameAndOnlyThatName) {
   }
 }
 
+TEST_F(HttpFramingE2E, OutOfRangeQueryNumbersAre400NamingTheParameter) {
+  // Before: cursor=c99999999999999999999 reached std::stoll, which threw: a 500.
+  for (const auto& [query, field] : std::vector<std::pair<std::string, std::string>>{
+           {"cursor=c99999999999999999999", "cursor"},
+           {"cursor=c-1", "cursor"},
+           {"limit=99999999999999999999", "limit"},
+           {"limit=1e999", "limit"}}) {
+    const HttpReply r = http_->get("/v1/jobs?" + query);
+    EXPECT_EQ(r.status, 400) << query << " " << r.body;
+    EXPECT_EQ(r.json().value("field", ""), field) << query << " " << r.body;
+  }
+}
+
 TEST_F(HttpFramingE2E, EveryReplyForbidsFramingAndForeignScripts) {
   for (const char* path : {"/", "/healthz", "/nothing"}) {
     const std::string got = exchange(
