@@ -64,6 +64,36 @@ Outcome<json> body_json(const httplib::Request& req, const std::string& field, b
   return j;
 }
 
+// A Range request on a file being served whole (status 200 with a content provider; RFC 9110
+// §14): one satisfiable range is a 206, which httplib then cuts from the provider (with
+// Content-Range); a range past the end is 416 with `Content-Range: bytes */SIZE`; several
+// ranges are refused alike (416), since no client of this API asks for multipart replies and
+// httplib 0.11 frames them wrongly. httplib parsed the header into req.ranges (a malformed one
+// is its own 416) and acts on it when it writes the reply, so a refusal clears it.
+void apply_range(const httplib::Request& req, httplib::Response& res) {
+  if (req.ranges.empty() || res.status != 200 || !res.content_provider_) return;
+  const auto size = static_cast<ssize_t>(res.content_length_);
+  const httplib::Range r = req.ranges.front();
+  const bool one = req.ranges.size() == 1;
+  // httplib's pairs: {first, last} with -1 for an absent end ("bytes=-N" is {-1, N}).
+  const bool satisfiable = r.first == -1 ? r.second > 0 && size > 0
+                                         : r.first < size && (r.second == -1 || r.second >= r.first);
+  if (one && satisfiable) {
+    res.status = 206;
+    return;
+  }
+  const_cast<httplib::Request&>(req).ranges.clear();  // httplib's own object, passed const
+  res.content_provider_ = nullptr;
+  res.content_length_ = 0;
+  res.headers.erase("Content-Disposition");
+  send_problem(res, Problem::of(416, "Range not satisfiable",
+                                one ? "the range starts past the file's " + std::to_string(size) +
+                                          " bytes"
+                                    : "only one range per request is served",
+                                "Range"));
+  res.set_header("Content-Range", "bytes */" + std::to_string(size));
+}
+
 void serve_file(httplib::Response& res, const std::string& path, const std::string& name) {
   auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
   in->seekg(0, std::ios::end);
@@ -148,6 +178,7 @@ void install_job_routes(Router& http, JobService& service) {
              auto path = service.file_path(req.matches[1], name);
              if (!path.ok()) return send_problem(res, path.problem());
              serve_file(res, path.value(), name);
+             apply_range(req, res);
            });
 
   for (const std::string action : {"cancel", "pause", "resume", "extend"})

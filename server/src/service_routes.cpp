@@ -36,6 +36,11 @@ Problem problem_for_status(int status, const httplib::Request& req) {
       p.detail = "the request body exceeds the server's limit";
       p.field = "body";
       break;
+    case 416:
+      p.title = "Range not satisfiable";
+      p.detail = "the Range header must be byte ranges (bytes=FIRST-LAST, one per request)";
+      p.field = "Range";
+      break;
     case 414:
       p.title = "URI too long";
       p.detail = "the request target is too long";

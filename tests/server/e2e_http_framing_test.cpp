@@ -290,6 +290,39 @@ TEST_F(HttpFramingE2E, OutOfRangeQueryNumbersAre400NamingTheParameter) {
   }
 }
 
+TEST_F(HttpFramingE2E, OneRangeIs206AndTheRestAre416) {
+  // Before: every Range got 200 (a range past the end with a Content-Length of 2^64 - 10^8),
+  // and several ranges a malformed multipart body.
+  const HttpReply sub = http_->post_json("/v1/jobs", small_spec(0.02));
+  ASSERT_EQ(sub.status, 202) << sub.body;
+  const std::string id = sub.json()["id"];
+  const json job = wait_for_job(*http_, id, is_terminal, seconds(60));
+  ASSERT_EQ(job["state"], "completed") << job.dump();
+  const std::string path = "/v1/jobs/" + id + "/files/results.h5";
+  const HttpReply whole = http_->get(path);
+  ASSERT_EQ(whole.status, 200);
+  ASSERT_GT(whole.body.size(), 100u);
+  const std::string size = std::to_string(whole.body.size());
+  auto ranged = [&](const std::string& range) {
+    RawConn c(d_->port());
+    c.send_all("GET " + path + " HTTP/1.1\r\n" + kHost + "Range: " + range + "\r\n\r\n");
+    return c.read_response(seconds(10));
+  };
+  const std::string first = ranged("bytes=0-9");
+  EXPECT_EQ(status_of(first), 206) << first;
+  EXPECT_EQ(header_of(first, "Content-Range"), "bytes 0-9/" + size);
+  EXPECT_EQ(first.substr(first.find("\r\n\r\n") + 4), whole.body.substr(0, 10));
+  const std::string tail = ranged("bytes=-7");
+  EXPECT_EQ(status_of(tail), 206) << tail;
+  EXPECT_EQ(tail.substr(tail.find("\r\n\r\n") + 4), whole.body.substr(whole.body.size() - 7));
+  for (const std::string& range : std::vector<std::string>{"bytes=" + size + "-", "bytes=0-1,5-6", "bytes=-0"}) {
+    const std::string r = ranged(range);
+    EXPECT_EQ(status_of(r), 416) << range << "\n" << r;
+    EXPECT_EQ(header_of(r, "Content-Range"), "bytes */" + size) << range;
+  }
+  EXPECT_EQ(status_of(ranged("bytes=abc")), 416);
+}
+
 TEST_F(HttpFramingE2E, EveryReplyForbidsFramingAndForeignScripts) {
   for (const char* path : {"/", "/healthz", "/nothing"}) {
     const std::string got = exchange(
