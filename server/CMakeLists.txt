@@ -102,3 +102,10 @@ add_executable(lfdemd_loadtest tools/loadtest.cpp)
 target_link_libraries(lfdemd_loadtest PRIVATE PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                               Threads::Threads)
 target_compile_options(lfdemd_loadtest PRIVATE -Wall -Wextra)
+
+# Issue 14's soak: a real lfdemd under --clients concurrent clients (tools/soak.cpp).
+find_package(SQLite3 REQUIRED)
+add_executable(lfdemd_soak tools/soak.cpp)
+target_link_libraries(lfdemd_soak PRIVATE PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
+                                          CLI11::CLI11 SQLite::SQLite3 Threads::Threads)
+target_compile_options(lfdemd_soak PRIVATE -Wall -Wextra)
