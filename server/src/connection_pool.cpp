@@ -1,6 +1,8 @@
 // ConnectionPool: see connection_pool.hpp.
 #include "connection_pool.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <exception>
 
@@ -48,7 +50,13 @@ void ConnectionPool::run() {
         finished_.push_back(std::move(*self));
         threads_.erase(self);
       }
-      break;
+      const bool last = static_cast<int>(threads_.size()) <= base_;
+      --idle_;
+      lock.unlock();
+      // glibc keeps what the burst's threads freed in their arenas: without a trim once the
+      // last of them ends, the daemon's RSS stays at the burst's peak.
+      if (last) malloc_trim(0);
+      return;
     }
     if (queue_.empty()) break;  // stopping and nothing left
     auto fn = std::move(queue_.front());
