@@ -34,6 +34,7 @@ class Totals {
   void record(const std::string& kind, double ms, int status) {
     std::lock_guard<std::mutex> lock(m_);
     ms_.push_back(ms);
+    kind_ms_[kind].push_back(ms);
     auto& k = kinds_[kind];
     k[status == 0 ? "error" : std::to_string(status)]++;
     if (status == 0) ++transport_;
@@ -60,16 +61,21 @@ class Totals {
     std::lock_guard<std::mutex> lock(m_);
     Summary s;
     s.requests = static_cast<long>(ms_.size());
-    std::vector<double> v = ms_;
-    std::sort(v.begin(), v.end());
-    if (!v.empty()) {
-      s.p50_ms = v[v.size() / 2];
-      s.p99_ms = v[std::min(v.size() - 1, v.size() * 99 / 100)];
-    }
+    auto percentiles = [](std::vector<double> v, double& p50, double& p99) {
+      std::sort(v.begin(), v.end());
+      if (v.empty()) return;
+      p50 = v[v.size() / 2];
+      p99 = v[std::min(v.size() - 1, v.size() * 99 / 100)];
+    };
+    percentiles(ms_, s.p50_ms, s.p99_ms);
     s.transport_errors = transport_;
     s.server_errors = server_;
     s.malformed_bad = malformed_bad_;
-    for (const auto& [kind, statuses] : kinds_) s.by_kind[kind] = statuses;
+    for (const auto& [kind, statuses] : kinds_) {
+      double p50 = 0, p99 = 0;
+      percentiles(kind_ms_[kind], p50, p99);
+      s.by_kind[kind] = {{"statuses", statuses}, {"p50_ms", p50}, {"p99_ms", p99}};
+    }
     return s;
   }
 
@@ -77,6 +83,7 @@ class Totals {
   std::mutex m_;
   std::vector<double> ms_;
   std::map<std::string, std::map<std::string, long>> kinds_;
+  std::map<std::string, std::vector<double>> kind_ms_;
   std::vector<std::string> acked_;
   long transport_ = 0, server_ = 0, malformed_bad_ = 0;
 };
