@@ -28,6 +28,12 @@ target_link_libraries(server_options_tests PRIVATE lfdem_server_lib lfdem_e2e_ha
 add_dependencies(server_options_tests lfdemd)
 gtest_discover_tests(server_options_tests DISCOVERY_TIMEOUT 30)
 
+# The connection guard in-process (its header is internal to server/src).
+add_executable(server_connection_guard_tests connection_guard_test.cpp)
+target_link_libraries(server_connection_guard_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
+target_include_directories(server_connection_guard_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+gtest_discover_tests(server_connection_guard_tests DISCOVERY_TIMEOUT 30)
+
 add_executable(server_from_job_tests from_job_unit_test.cpp)
 target_link_libraries(server_from_job_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)
