@@ -58,6 +58,7 @@ target_compile_options(lfdem_server_parse PRIVATE -Wall -Wextra)
 add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
+  src/connection_framing.cpp
   src/connection_guard.cpp
   src/connection_pool.cpp
   src/connection_stream.cpp
@@ -123,3 +124,10 @@ add_custom_command(
   VERBATIM)
 add_custom_target(lfdem_contract DEPENDS ${LFDEM_CONTRACT_DIR}/contract.json
                                          ${LFDEM_CONTRACT_DIR}/lfdem_contract.hpp)
+
+# Issue 14's soak: a real lfdemd under --clients concurrent clients (tools/soak.cpp).
+find_package(SQLite3 REQUIRED)
+add_executable(lfdemd_soak tools/soak.cpp)
+target_link_libraries(lfdemd_soak PRIVATE PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
+                                          CLI11::CLI11 SQLite::SQLite3 Threads::Threads)
+target_compile_options(lfdemd_soak PRIVATE -Wall -Wextra)

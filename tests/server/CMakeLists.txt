@@ -28,13 +28,19 @@ target_link_libraries(server_options_tests PRIVATE lfdem_server_lib lfdem_e2e_ha
 add_dependencies(server_options_tests lfdemd)
 gtest_discover_tests(server_options_tests DISCOVERY_TIMEOUT 30)
 
+# The connection guard in-process (its header is internal to server/src).
+add_executable(server_connection_guard_tests connection_guard_test.cpp)
+target_link_libraries(server_connection_guard_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
+target_include_directories(server_connection_guard_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+gtest_discover_tests(server_connection_guard_tests DISCOVERY_TIMEOUT 30)
+
 add_executable(server_from_job_tests from_job_unit_test.cpp)
 target_link_libraries(server_from_job_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)
 
 foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_hostile_input
               e2e_stuck_runs
-              e2e_http_limits e2e_slow_clients e2e_routes)
+              e2e_http_limits e2e_http_framing e2e_slow_clients e2e_routes)
   add_executable(server_${suite}_tests ${suite}_test.cpp)
   target_link_libraries(server_${suite}_tests PRIVATE lfdem_e2e_harness GTest::gtest_main)
   add_dependencies(server_${suite}_tests lfdemd lfdem)
