@@ -64,6 +64,7 @@ Outcome<json> jamming_fit_reply(const std::vector<analysis::JammingPoint>& point
   doc["residuals"] = std::move(residuals);
   doc["points"] = std::move(pts);
   doc["law"] = "eta_r = (1 - phi/phi_j)^-2; least squares on eta_r; residual = eta_r - law";
+  doc["warning"] = o.fit.warning.empty() ? json() : json(o.fit.warning);
   return doc;
 }
 

@@ -19,11 +19,17 @@ void ControlBoard::unregister_job(const std::string& id) {
 
 bool ControlBoard::request(const std::string& id, JobAction action) {
   std::lock_guard<std::mutex> lock(mu_);
+  ++requests_;  // an executor running jobs elsewhere (Slurm) acts on it at once
   auto it = jobs_.find(id);
   if (it == jobs_.end()) return false;
   // A cancel overrides a pending pause, never the other way round.
   if (it->second.requested != JobAction::kCancel) it->second.requested = action;
   return true;
+}
+
+std::uint64_t ControlBoard::request_count() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return requests_;
 }
 
 JobAction ControlBoard::requested(const std::string& id) const {
@@ -86,6 +92,11 @@ void ControlBoard::wait_for_work(std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mu_);
   const std::uint64_t seen = work_generation_;
   cv_.wait_for(lock, timeout, [&] { return stopping_ || work_generation_ != seen; });
+}
+
+void ControlBoard::wait_for_stop(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait_for(lock, timeout, [&] { return stopping_; });
 }
 
 }  // namespace lfdem::server

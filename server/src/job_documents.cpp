@@ -16,6 +16,9 @@ Problem problem_from(const store::Status& s, const std::string& field) {
     case store::ErrorCode::kConflict: return Problem::conflict(s.message(), field);
     case store::ErrorCode::kInvalidArgument: return Problem::bad_request(s.message(), field);
     case store::ErrorCode::kBusy: return Problem::unavailable(s.message());
+    case store::ErrorCode::kNoSpace:
+      return Problem::of(507, "Insufficient Storage",
+                         "the data directory's disk is full: " + s.message());
     default: return Problem::internal(s.to_string());
   }
 }

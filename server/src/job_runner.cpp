@@ -52,6 +52,10 @@ class JobDriver {
   void loop();
   bool checkpoint();
   void publish(bool force);
+  store::Progress progress_now() const;
+  // A write the run cannot go on without failed (the final checkpoint, the completion): the
+  // job goes back to the queue with the reason, to resume from its last recorded checkpoint.
+  void requeue(const std::string& why);
   // A store call refused the worker's update: see what happened to the job and act.
   void lost_job();
   void fail(const std::string& why);
@@ -189,13 +193,8 @@ bool JobDriver::checkpoint() {
   return true;
 }
 
-void JobDriver::publish(bool force) {
-  const auto now = Clock::now();
-  if (!force && std::chrono::duration<double>(now - last_publish_).count() <
-                    ctx_.progress_interval_s)
-    return;
-  last_publish_ = now;
-  const double elapsed = std::chrono::duration<double>(now - started_).count();
+store::Progress JobDriver::progress_now() const {
+  const double elapsed = std::chrono::duration<double>(Clock::now() - started_).count();
   store::Progress p;
   p.strain = sim_->strain();
   p.target_strain = target_;
@@ -203,6 +202,17 @@ void JobDriver::publish(bool force) {
   p.wall_seconds = wall_seconds();
   const double steps = have_last_ ? last_.steps - start_steps_ : 0;
   p.steps_per_second = elapsed > 0 ? steps / elapsed : 0;
+  return p;
+}
+
+void JobDriver::publish(bool force) {
+  const auto now = Clock::now();
+  if (!force && std::chrono::duration<double>(now - last_publish_).count() <
+                    ctx_.progress_interval_s)
+    return;
+  last_publish_ = now;
+  const double elapsed = std::chrono::duration<double>(now - started_).count();
+  const store::Progress p = progress_now();
   ctx_.board->set_rates(job_.id, p.steps_per_second,
                         elapsed > 0 ? (p.strain - start_strain_) / elapsed : 0);
   store::Status s = ctx_.store->update_progress(job_.id, worker_, p);
@@ -214,6 +224,14 @@ void JobDriver::lost_job() {
   ended_ = true;
   auto now = ctx_.store->get(job_.id);
   if (now.ok() && now->state == store::JobState::kPaused) checkpoint();
+}
+
+void JobDriver::requeue(const std::string& why) {
+  if (ended_) return;
+  ended_ = true;
+  log("queued again: " + why);
+  auto r = ctx_.store->release_with_error(job_.id, worker_, why);
+  if (!r.ok()) log("could not queue it again: " + r.status().to_string());
 }
 
 void JobDriver::fail(const std::string& why) {
@@ -272,18 +290,16 @@ void JobDriver::loop() {
     log(std::string("stopped: ") + analysis::stop_decision_name(stop_->decision()) +
         " at strain " + std::to_string(sim_->strain()));
   // Finished: the last checkpoint lets an extend (or a from_job run) continue from the end.
-  checkpoint();
+  // A job is completed only with its final state recorded (the store checks it).
+  if (!checkpoint()) return requeue("the final checkpoint could not be written or recorded");
   publish(true);
   if (ended_) return;
   ended_ = true;
-  auto r = ctx_.store->complete(job_.id, worker_);
+  auto r = ctx_.store->complete(job_.id, worker_, progress_now());
   if (!r.ok()) {
-    if (r.status().code() == store::ErrorCode::kConflict) {
-      ended_ = false;
-      lost_job();
-    } else {
-      log("could not record completion: " + r.status().to_string());
-    }
+    ended_ = false;
+    if (r.status().code() == store::ErrorCode::kConflict) return lost_job();
+    requeue("could not record the completion: " + r.status().to_string());
   }
 }
 

@@ -79,8 +79,27 @@ store::Status JobService::keep_inline_configuration(const std::string& id,
   return env_->write_file_atomic(store::join_path(dir, kInlineConfigurationFile), text);
 }
 
+json JobService::disk_document() const {
+  auto space = env_->disk_space(data_dir_);
+  if (!space.ok())
+    return json{{"state", "unknown"}, {"reason", space.status().message()}};
+  return json{{"state", space->full() ? "full" : "ok"},
+              {"free_bytes", space->free_bytes},
+              {"total_bytes", space->total_bytes}};
+}
+
+std::optional<Problem> JobService::refuse_when_disk_full() const {
+  auto space = env_->disk_space(data_dir_);
+  if (!space.ok() || !space->full()) return std::nullopt;
+  return Problem::of(507, "Insufficient Storage",
+                     "the data directory's disk is full (" + std::to_string(space->free_bytes) +
+                         " of " + std::to_string(space->total_bytes) +
+                         " bytes free): free some space, then submit again");
+}
+
 Outcome<Submitted> JobService::submit(const json& body,
                                       const std::optional<std::string>& idempotency_key) {
+  if (auto full = refuse_when_disk_full()) return *full;
   auto sub = prepare_submission(body);
   if (!sub.ok()) return sub.problem();
   store::NewJob nj;
@@ -181,7 +200,17 @@ Outcome<json> JobService::extend(const std::string& id, const json& body) {
                                "fixed-strain runs (continue it with configuration.from_job)",
                                "strain");
   }
-  auto job = store_.extend(id, s.get<double>());
+  // The spec the worker will run is checked as a submission's is (the spec's bounds on strain
+  // included), inside the store's transaction: a refused extend changes nothing, where an
+  // unchecked one turned a completed job into a failed one once the worker parsed it.
+  std::optional<Problem> refused;
+  auto job = store_.extend(id, s.get<double>(), [&](const std::string& spec) -> store::Status {
+    auto plan = plan_run(spec);
+    if (plan.ok()) return {};
+    refused = plan.problem();
+    return store::Status::invalid(refused->detail);
+  });
+  if (refused) return *refused;
   if (!job.ok()) return problem_from(job.status(), "strain");
   board_.notify_work();
   return job_document(job.value());
@@ -235,7 +264,7 @@ Outcome<json> JobService::result(const std::string& id) const {
   auto names = env_->list_dir(store::job_dir(data_dir_, id));
   if (names.ok())
     for (const auto& n : names.value())
-      if (store::is_servable_file_name(n))
+      if (store::is_recorded_job_file(job.value(), n))
         files.push_back(json{{"name", n}, {"href", "/v1/jobs/" + id + "/files/" + n}});
 
   json doc;
@@ -254,14 +283,15 @@ Outcome<json> JobService::result(const std::string& id) const {
   return doc;
 }
 
-Outcome<std::string> JobService::file_path(const std::string& id, const std::string& name) const {
+Outcome<store::JobFile> JobService::open_file(const std::string& id,
+                                             const std::string& name) const {
   auto job = store_.get(id);
   if (!job.ok()) return problem_from(job.status());
-  if (!store::is_servable_file_name(name))
-    return Problem::not_found("no file " + name + " for job " + id);
-  const std::string path = store::join_path(store::job_dir(data_dir_, id), name);
-  if (!env_->file_exists(path)) return Problem::not_found("no file " + name + " for job " + id);
-  return path;
+  auto file = store::open_job_file(data_dir_, job.value(), name);
+  if (file.ok()) return file.value();
+  if (file.status().code() == store::ErrorCode::kConflict)
+    return Problem::of(403, "Forbidden", file.status().message());
+  return problem_from(file.status());
 }
 
 }  // namespace lfdem::server

@@ -3,7 +3,9 @@
 
 #include <httplib.h>
 
-#include <fstream>
+#include <unistd.h>
+
+#include <algorithm>
 #include <memory>
 
 #include "lfdem/server/control_board.hpp"
@@ -64,22 +66,17 @@ Outcome<json> body_json(const httplib::Request& req, const std::string& field, b
   return j;
 }
 
-void serve_file(httplib::Response& res, const std::string& path, const std::string& name) {
-  auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
-  in->seekg(0, std::ios::end);
-  const std::streamoff size = in->tellg();
-  in->seekg(0);
-  if (!*in || size < 0) return send_problem(res, Problem::internal("cannot read " + name));
+// Streams an opened job file (JobService::open_file chose and opened it) with pread, so
+// concurrent downloads of one file share nothing but the descriptor.
+void serve_file(httplib::Response& res, const store::JobFile& file, const std::string& name) {
   res.status = 200;
   res.set_header("Content-Disposition", "attachment; filename=\"" + name + "\"");
   res.set_content_provider(
-      static_cast<size_t>(size), "application/x-hdf5",
-      [in](size_t offset, size_t length, httplib::DataSink& sink) {
+      static_cast<size_t>(file.size()), "application/x-hdf5",
+      [file](size_t offset, size_t length, httplib::DataSink& sink) {
         char buf[64 * 1024];
-        in->seekg(static_cast<std::streamoff>(offset));
         const size_t n = std::min(length, sizeof buf);
-        in->read(buf, static_cast<std::streamsize>(n));
-        const auto got = in->gcount();
+        const ssize_t got = ::pread(file.fd(), buf, n, static_cast<off_t>(offset));
         if (got <= 0) return false;
         return sink.write(buf, static_cast<size_t>(got));
       });
@@ -145,9 +142,9 @@ void install_job_routes(Router& http, JobService& service) {
   http.handle("GET", "/v1/jobs/{id}/files/{name}",
            [&service](const httplib::Request& req, httplib::Response& res) {
              const std::string name = req.matches[2];
-             auto path = service.file_path(req.matches[1], name);
-             if (!path.ok()) return send_problem(res, path.problem());
-             serve_file(res, path.value(), name);
+             auto file = service.open_file(req.matches[1], name);
+             if (!file.ok()) return send_problem(res, file.problem());
+             serve_file(res, file.value(), name);
            });
 
   for (const std::string action : {"cancel", "pause", "resume", "extend"})

@@ -77,14 +77,20 @@ void install_service_routes(httplib::Server& http, Router& router, JobService& s
     if (res.status >= 500) counters.http_errors++;
   });
 
-  router.handle("GET", "/healthz", [&board, cfg](const httplib::Request&, httplib::Response& res) {
-    const bool stopping = board.stopping();
-    send_json(res, stopping ? 503 : 200,
-              json{{"status", stopping ? "stopping" : "ok"},
-                   {"version", cfg.version},
-                   {"workers", cfg.workers},
-                   {"running", board.running_count()}});
-  });
+  // A full disk makes the daemon "degraded" with a 503: it answers reads, but cannot take or
+  // finish work until space is freed (the disk field says how much there is).
+  router.handle("GET", "/healthz",
+                [&board, &service, cfg](const httplib::Request&, httplib::Response& res) {
+                  const bool stopping = board.stopping();
+                  json disk = service.disk_document();
+                  const bool full = disk["state"] == "full";
+                  send_json(res, stopping || full ? 503 : 200,
+                            json{{"status", stopping ? "stopping" : full ? "degraded" : "ok"},
+                                 {"version", cfg.version},
+                                 {"workers", cfg.workers},
+                                 {"running", board.running_count()},
+                                 {"disk", std::move(disk)}});
+                });
 
   router.handle("GET", "/metrics", [&service, cfg](const httplib::Request&, httplib::Response& res) {
     res.status = 200;

@@ -122,10 +122,14 @@ Done SlurmExecutor::start() {
 
 void SlurmExecutor::loop() {
   while (!stopping_ && !ctx_.board->stopping()) {
+    const std::uint64_t requests = ctx_.board->request_count();
     poll();
+    // A pause or cancel accepted meanwhile is acted on now (scancel), not at the next poll:
+    // a cancelled job held its allocation for up to poll_seconds.
     const auto until = Clock::now() + std::chrono::milliseconds(
                                           static_cast<long>(o_.poll_seconds * 1000));
-    while (!stopping_ && !ctx_.board->stopping() && Clock::now() < until)
+    while (!stopping_ && !ctx_.board->stopping() && Clock::now() < until &&
+           ctx_.board->request_count() == requests)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 }
@@ -265,7 +269,13 @@ void SlurmExecutor::follow(const store::Job& job) {
   };
   if (mine && st->state == "completed") {
     lost_.erase(job.id);
-    return end(ctx_.store->complete(job.id, kOwner));
+    // The worker's final strain, with the checkpoint sync_files recorded at it.
+    store::Progress p = job.progress;
+    p.strain = st->strain;
+    p.eta_r = st->eta_r;
+    p.wall_seconds = st->wall_seconds;
+    p.steps_per_second = st->steps_per_second;
+    return end(ctx_.store->complete(job.id, kOwner, p));
   }
   if (mine && st->state == "failed") return end(ctx_.store->fail(job.id, kOwner, st->reason));
   const SlurmJobEntry* e = by_id(sid);

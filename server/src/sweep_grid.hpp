@@ -12,6 +12,7 @@
 
 #include "lfdem/server/problem.hpp"
 #include "lfdem/server/spec_bridge.hpp"
+#include "lfdem/store/sweep_records.hpp"
 
 namespace lfdem::server {
 
@@ -21,7 +22,8 @@ struct SweepAxis {
 };
 using SweepAxes = std::vector<SweepAxis>;  // in the user's order
 
-inline constexpr int kMaxSweepPoints = 10000;  // points (grid x replicas) one request may make
+// Points (grid x replicas) one request may make: as many as a whole sweep may hold.
+inline constexpr int kMaxSweepPoints = store::kMaxPointsPerSweep;
 inline constexpr int kMaxReplicas = 1000;
 
 // {"path": [v, ...], ...} (insertion order kept) -> axes; 400 naming `field` or the axis.

@@ -42,6 +42,7 @@ SweepService::SweepService(JobService& jobs, store::JobStore& store, ControlBoar
 
 Outcome<SweepSubmitted> SweepService::submit(const ordered_json& body,
                                              const std::optional<std::string>& key) {
+  if (auto full = jobs_.refuse_when_disk_full()) return *full;
   auto parsed = sweep_from_body(body, submission_check());
   if (!parsed.ok()) return parsed.problem();
   store::NewSweep ns = std::move(parsed.value());
@@ -67,6 +68,7 @@ Outcome<ordered_json> SweepService::list() const {
 }
 
 Outcome<ordered_json> SweepService::add_points(const std::string& id, const ordered_json& body) {
+  if (auto full = jobs_.refuse_when_disk_full()) return *full;
   auto sweep = store_.get_sweep(id);
   if (!sweep.ok()) return problem_from(sweep.status());
   auto addition = addition_from_body(sweep.value(), body, submission_check());
@@ -74,7 +76,7 @@ Outcome<ordered_json> SweepService::add_points(const std::string& id, const orde
   std::vector<int> added;
   auto after = store_.add_sweep_points(id, axes_to_store(addition->axes).dump(),
                                        addition->points, &added);
-  if (!after.ok()) return problem_from(after.status());
+  if (!after.ok()) return problem_from(after.status(), "points");
   if (!added.empty()) board_.notify_work();
   ordered_json doc = document(after.value(), true);
   doc["added"] = added;

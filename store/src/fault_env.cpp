@@ -127,7 +127,7 @@ Status FaultInjectionEnv::write_file(const std::string& path, std::string_view d
     ++faults_;
     (void)base_->write_file(path, data.substr(0, data.size() / 2));
     d.synced_bytes = 0;
-    return Status::io_error("write " + path + ": No space left on device (injected ENOSPC)");
+    return Status::no_space("write " + path + ": No space left on device (injected ENOSPC)");
   }
   if (take(truncate_rule_, path)) {
     ++writes_truncated_;
@@ -160,7 +160,7 @@ Status FaultInjectionEnv::append_file(const std::string& path, std::string_view 
   if (take(nospace_rule_, path)) {
     ++faults_;
     (void)base_->append_file(path, data.substr(0, data.size() / 2), false);
-    return Status::io_error("write " + path + ": No space left on device (injected ENOSPC)");
+    return Status::no_space("write " + path + ": No space left on device (injected ENOSPC)");
   }
   const bool fail_sync = sync && take(sync_rule_, path);
   Status s = base_->append_file(path, data, sync && !fail_sync);
@@ -262,6 +262,20 @@ std::chrono::system_clock::time_point FaultInjectionEnv::now() {
     if (fixed_now_) return *fixed_now_;
   }
   return base_->now();
+}
+
+void FaultInjectionEnv::set_disk_full(bool full) {
+  std::lock_guard<std::mutex> lock(mu_);
+  disk_full_ = full;
+}
+
+Result<DiskSpace> FaultInjectionEnv::disk_space(const std::string& dir) {
+  auto real = base_->disk_space(dir);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!disk_full_ || !real.ok()) return real;
+  DiskSpace d = real.value();
+  d.free_bytes = 0;
+  return d;
 }
 
 }  // namespace lfdem::store

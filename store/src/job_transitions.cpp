@@ -5,6 +5,9 @@
 //   paused    -> queued (resume), cancelled
 //   completed -> queued (extend only, with a new target strain)
 //   failed, cancelled: final
+#include <algorithm>
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "job_store_internal.hpp"
@@ -132,8 +135,37 @@ Result<Job> JobStore::pause(const std::string& id) { return set_state(id, JobSta
 Result<Job> JobStore::resume(const std::string& id) {
   return change_state(id, JobState::kQueued, std::nullopt, std::nullopt, JobState::kPaused);
 }
-Result<Job> JobStore::complete(const std::string& id, const std::string& worker) {
-  return set_state(id, JobState::kCompleted, worker);
+// The final progress, the check that a checkpoint holds the final strain, and the state
+// change are one transaction: completion used to be a bare state change after a separate
+// record_checkpoint and update_progress, so when those two met a locked database (a sweep's
+// bulk insert held the write lock for tens of seconds) and the completion did not, jobs
+// ended completed at strain 0 with no checkpoint, which from_job and extend then refuse.
+Result<Job> JobStore::complete(const std::string& id, const std::string& worker,
+                               const Progress& final_progress) {
+  return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
+    if (job.state != JobState::kRunning || job.owner != worker)
+      return Status::conflict("job " + id + " is not running under " + worker);
+    const double at = final_progress.strain;
+    bool recorded = false;
+    for (const CheckpointRecord& c : job.checkpoints)
+      recorded = recorded || std::fabs(c.strain - at) <= 1e-9 * std::max(1.0, std::fabs(at));
+    if (!recorded)
+      return Status::invalid("job " + id + " has no checkpoint recorded at its final strain " +
+                             std::to_string(at) +
+                             ": a job completes only with its final state recorded");
+    const std::string now = format_utc(env_->now());
+    sql::Stmt up(db,
+                 "UPDATE jobs SET state = 'completed', owner = NULL, finished_at = ?1, "
+                 "updated_at = ?1, strain = ?2, eta_r = ?3, wall_seconds = ?4, "
+                 "steps_per_second = ?5 WHERE id = ?6 AND state = 'running' AND owner = ?7");
+    up.bind(1, now).bind(2, at).bind(3, final_progress.eta_r);
+    up.bind(4, final_progress.wall_seconds).bind(5, final_progress.steps_per_second);
+    up.bind(6, id).bind(7, worker);
+    if (Status s = up.run(); !s.ok()) return s;
+    if (sqlite3_changes(db) != 1)
+      return Status::internal("job " + id + " changed under a write lock");
+    return Status();
+  });
 }
 Result<Job> JobStore::fail(const std::string& id, const std::string& worker,
                            const std::string& error) {
@@ -147,7 +179,8 @@ Result<Job> JobStore::release_with_error(const std::string& id, const std::strin
   return set_state(id, JobState::kQueued, worker, error);
 }
 
-Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
+Result<Job> JobStore::extend(const std::string& id, double new_target_strain,
+                             const std::function<Status(const std::string&)>& check) {
   return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
     if (job.state != JobState::kCompleted)
       return Status::conflict("job " + id + " is " + job_state_name(job.state) +
@@ -160,6 +193,8 @@ Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
       return Status::corruption("job " + id + ": stored spec is not a JSON object");
     spec["strain"] = new_target_strain;
     const std::string text = spec.dump();
+    if (check)
+      if (Status s = check(text); !s.ok()) return s;
     sql::Stmt up(db,
                  "UPDATE jobs SET state = 'queued', spec = ?1, spec_hash = ?2, "
                  "target_strain = ?3, finished_at = NULL, updated_at = ?4 "

@@ -2,6 +2,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,11 +14,18 @@
 #include "lfdem/store/env.hpp"
 
 namespace lfdem::store {
+
+bool DiskSpace::full() const {
+  const std::uint64_t reserve = std::min<std::uint64_t>(16ull << 20, total_bytes / 50);
+  return free_bytes < reserve || free_bytes == 0;
+}
+
 namespace {
 
 Status errno_status(const std::string& what, const std::string& path, int err) {
   std::string msg = what + " " + path + ": " + std::generic_category().message(err);
   if (err == ENOENT) return Status::not_found(msg);
+  if (err == ENOSPC || err == EDQUOT) return Status::no_space(msg);
   return Status::io_error(msg);
 }
 
@@ -174,6 +182,15 @@ class PosixEnv final : public Env {
   }
 
   std::chrono::system_clock::time_point now() override { return std::chrono::system_clock::now(); }
+
+  Result<DiskSpace> disk_space(const std::string& dir) override {
+    struct statvfs fs {};
+    if (::statvfs(dir.c_str(), &fs) != 0) return errno_status("statvfs", dir, errno);
+    DiskSpace d;
+    d.free_bytes = static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize;
+    d.total_bytes = static_cast<std::uint64_t>(fs.f_blocks) * fs.f_frsize;
+    return d;
+  }
 };
 
 }  // namespace

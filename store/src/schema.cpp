@@ -82,13 +82,22 @@ ALTER TABLE jobs ADD COLUMN executor TEXT;
 ALTER TABLE jobs ADD COLUMN slurm_job_id TEXT;
 )sql";
 
+// Version 3 -> 4: the indexes adding a sweep's points reads. Without them each added point
+// scanned every stored point twice: the "does the sweep hold it yet" check, and the foreign-key
+// check of sweep_points.job_id when the new job's row gets its id (an update of jobs.id, the
+// parent key): O(points^2), 24-58 s for 5000 points added to a large sweep.
+const char* const kV3ToV4 = R"sql(
+CREATE INDEX IF NOT EXISTS sweep_points_by_values ON sweep_points (sweep_id, axis_values, replica);
+CREATE INDEX IF NOT EXISTS sweep_points_by_job ON sweep_points (job_id);
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
 
 // Append a migration here (and raise JobStore::kSchemaVersion) to change the schema.
-const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}};
+const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}, {4, kV3ToV4}};
 
 Status set_version(sqlite3* db, int version) {
   sql::Stmt up(db, "UPDATE schema_version SET version = ?1");

@@ -1,5 +1,7 @@
 #include "sqlite_util.hpp"
 
+#include <cerrno>
+
 namespace lfdem::store::sql {
 
 Status error(sqlite3* db, int rc, const std::string& what) {
@@ -10,9 +12,14 @@ Status error(sqlite3* db, int rc, const std::string& what) {
     case SQLITE_CONSTRAINT: return Status::conflict(msg);
     case SQLITE_CORRUPT:
     case SQLITE_NOTADB: return Status::corruption(msg);
+    case SQLITE_FULL: return Status::no_space(msg);
     case SQLITE_IOERR:
+      // A write refused for lack of room shows as SQLITE_IOERR_WRITE (or _FSYNC, _TRUNCATE)
+      // with the OS's errno kept on the connection.
+      if (db && (sqlite3_system_errno(db) == ENOSPC || sqlite3_system_errno(db) == EDQUOT))
+        return Status::no_space(msg);
+      return Status::io_error(msg);
     case SQLITE_CANTOPEN:
-    case SQLITE_FULL:
     case SQLITE_READONLY: return Status::io_error(msg);
     default: return Status::internal(msg);
   }

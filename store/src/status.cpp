@@ -11,6 +11,7 @@ const char* error_code_name(ErrorCode code) {
     case ErrorCode::kCorruption: return "corruption";
     case ErrorCode::kIoError: return "io_error";
     case ErrorCode::kBusy: return "busy";
+    case ErrorCode::kNoSpace: return "no_space";
     case ErrorCode::kInternal: return "internal";
   }
   return "unknown";

@@ -1,6 +1,11 @@
 // JobStore: sweeps, their points, reuse of jobs by spec hash, and the retry of failed jobs.
-// Every write is one BEGIN IMMEDIATE transaction, so a sweep and all its jobs and points are
-// stored together or not at all.
+// Every write is a BEGIN IMMEDIATE transaction; a sweep's points go in batches of
+// kSweepPointsPerTransaction, so no transaction holds the write lock for long (one transaction
+// of 5000 points held it for 24-58 s, and the workers' checkpoint records failed meanwhile).
+#include <algorithm>
+#include <set>
+#include <utility>
+
 #include <nlohmann/json.hpp>
 
 #include "job_store_internal.hpp"
@@ -73,18 +78,56 @@ Result<std::optional<std::string>> reusable_job(sqlite3* db, const std::string& 
   return std::optional<std::string>(s.text(0));
 }
 
-// Inserts the points (and the jobs they need) of sweep `id` from index `next` on, skipping
-// those whose (values, replica) the sweep already holds. Inside the caller's transaction.
-Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const std::string& id,
-                     int next,
-                     const std::vector<NewSweepPoint>& points, const std::string& now,
-                     std::vector<int>* added, int* jobs_created) {
+// True when sweep `id` holds a point of these values and replica (the index
+// sweep_points_by_values answers it).
+Result<bool> holds_point(sqlite3* db, const std::string& id, const NewSweepPoint& p) {
+  sql::Stmt have(db,
+                 "SELECT 1 FROM sweep_points WHERE sweep_id = ?1 AND axis_values = ?2 "
+                 "AND replica = ?3");
+  have.bind(1, id).bind(2, p.values).bind(3, p.replica);
+  return have.step();
+}
+
+// The sweep's point count and the next free index, inside the caller's transaction.
+Status point_count(sqlite3* db, const std::string& id, std::int64_t& count, int& next) {
+  sql::Stmt q(db, "SELECT COUNT(*), COALESCE(MAX(idx) + 1, 0) FROM sweep_points WHERE sweep_id = ?1");
+  q.bind(1, id);
+  Result<bool> row = q.step();
+  if (!row.ok()) return row.status();
+  count = q.int64(0);
+  next = static_cast<int>(q.int64(1));
+  return {};
+}
+
+// kConflict unless the sweep, holding `held` points, may take the distinct points of `points`
+// it does not hold yet.
+Status check_cap(sqlite3* db, const std::string& id, std::int64_t held,
+                 const std::vector<NewSweepPoint>& points) {
+  std::set<std::pair<std::string, int>> fresh;
   for (const NewSweepPoint& p : points) {
-    sql::Stmt have(db,
-                   "SELECT 1 FROM sweep_points WHERE sweep_id = ?1 AND axis_values = ?2 "
-                   "AND replica = ?3");
-    have.bind(1, id).bind(2, p.values).bind(3, p.replica);
-    Result<bool> dup = have.step();
+    if (fresh.count({p.values, p.replica})) continue;
+    Result<bool> dup = holds_point(db, id, p);
+    if (!dup.ok()) return dup.status();
+    if (!*dup) fresh.insert({p.values, p.replica});
+  }
+  const std::int64_t total = held + static_cast<std::int64_t>(fresh.size());
+  if (total > kMaxPointsPerSweep)
+    return Status::conflict("points: sweep " + id + " would hold " + std::to_string(total) +
+                            " points, more than the " + std::to_string(kMaxPointsPerSweep) +
+                            " a sweep may hold (it holds " + std::to_string(held) + ")");
+  return {};
+}
+
+// Inserts points[from, to) (and the jobs they need) of sweep `id` from index `next` on,
+// skipping those whose (values, replica) the sweep already holds. Inside the caller's
+// transaction.
+Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const std::string& id,
+                     int next, const std::vector<NewSweepPoint>& points, std::size_t from,
+                     std::size_t to, const std::string& now, std::vector<int>* added,
+                     int* jobs_created) {
+  for (std::size_t i = from; i < to; ++i) {
+    const NewSweepPoint& p = points[i];
+    Result<bool> dup = holds_point(db, id, p);
     if (!dup.ok()) return dup.status();
     if (*dup) continue;
     auto canonical = canonical_spec(p.job_spec);
@@ -113,6 +156,37 @@ Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const s
     if (Status s = ins.run(); !s.ok()) return s;
     if (added) added->push_back(next);
     ++next;
+  }
+  return {};
+}
+
+std::size_t first_batch_end(const std::vector<NewSweepPoint>& points) {
+  return std::min(points.size(), static_cast<std::size_t>(kSweepPointsPerTransaction));
+}
+
+// Inserts points[from, end) of sweep `id`, kSweepPointsPerTransaction per transaction, each
+// taking the next indices and checking the cap again (another call may have added points since
+// the first transaction's check).
+Status insert_remaining_points(sqlite3* db, Env& env, const std::string& data_dir,
+                               const std::string& id, const std::vector<NewSweepPoint>& points,
+                               std::size_t from, const std::string& now,
+                               std::vector<int>* added, int* jobs_created) {
+  while (from < points.size()) {
+    const std::size_t to =
+        std::min(points.size(), from + static_cast<std::size_t>(kSweepPointsPerTransaction));
+    sql::Tx tx(db);
+    if (!tx.status().ok()) return tx.status();
+    std::int64_t held = 0;
+    int next = 0;
+    if (Status s = point_count(db, id, held, next); !s.ok()) return s;
+    const std::vector<NewSweepPoint> batch(points.begin() + from, points.begin() + to);
+    if (Status s = check_cap(db, id, held, batch); !s.ok()) return s;
+    if (Status s = insert_points(db, env, data_dir, id, next, points, from, to, now, added,
+                                 jobs_created);
+        !s.ok())
+      return s;
+    if (Status s = tx.commit(); !s.ok()) return s;
+    from = to;
   }
   return {};
 }
@@ -181,12 +255,20 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
   if (!r.ok()) return r.status();
   if (!*r) return Status::internal("lost the sweep just inserted");
   const std::string id = idq.text(0);
+  if (Status s = check_cap(db, id, 0, ns.points); !s.ok()) return s;
   int jobs_created = 0;
-  if (Status s = insert_points(db, *env_, data_dir_, id, 0, ns.points, now, nullptr, &jobs_created); !s.ok())
+  const std::size_t first = first_batch_end(ns.points);
+  if (Status s = insert_points(db, *env_, data_dir_, id, 0, ns.points, 0, first, now, nullptr,
+                               &jobs_created);
+      !s.ok())
+    return s;
+  if (Status s = tx.commit(); !s.ok()) return s;
+  if (Status s = insert_remaining_points(db, *env_, data_dir_, id, ns.points, first, now,
+                                         nullptr, &jobs_created);
+      !s.ok())
     return s;
   auto sweep = load_sweep(db, id);
   if (!sweep.ok()) return sweep.status();
-  if (Status s = tx.commit(); !s.ok()) return s;
   return SweepCreateResult{std::move(*sweep), true, jobs_created};
 }
 
@@ -222,17 +304,25 @@ Result<Sweep> JobStore::add_sweep_points(const std::string& id, const std::strin
   sqlite3* db = lease->get();
   sql::Tx tx(db);
   if (!tx.status().ok()) return tx.status();
-  auto before = load_sweep(db, id);
-  if (!before.ok()) return before.status();
-  const int next = before->points.empty() ? 0 : before->points.back().index + 1;
-  const std::string now = format_utc(env_->now());
-  if (Status s = insert_points(db, *env_, data_dir_, id, next, points, now, added, nullptr); !s.ok()) return s;
   sql::Stmt up(db, "UPDATE sweeps SET axes = ?1, updated_at = ?2 WHERE id = ?3");
+  const std::string now = format_utc(env_->now());
   if (Status s = up.bind(1, axes).bind(2, now).bind(3, id).run(); !s.ok()) return s;
-  auto after = load_sweep(db, id);
-  if (!after.ok()) return after.status();
+  if (sqlite3_changes(db) != 1) return Status::not_found("sweep " + id + " does not exist");
+  std::int64_t held = 0;
+  int next = 0;
+  if (Status s = point_count(db, id, held, next); !s.ok()) return s;
+  if (Status s = check_cap(db, id, held, points); !s.ok()) return s;
+  const std::size_t first = first_batch_end(points);
+  if (Status s = insert_points(db, *env_, data_dir_, id, next, points, 0, first, now, added,
+                               nullptr);
+      !s.ok())
+    return s;
   if (Status s = tx.commit(); !s.ok()) return s;
-  return after;
+  if (Status s = insert_remaining_points(db, *env_, data_dir_, id, points, first, now, added,
+                                         nullptr);
+      !s.ok())
+    return s;
+  return load_sweep(db, id);
 }
 
 Status JobStore::set_point_error(const std::string& sweep_id, int index,

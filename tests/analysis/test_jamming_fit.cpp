@@ -132,6 +132,24 @@ TEST(JammingFit, RefusalsNameThePointAndTheReason) {
   }
 }
 
+// Two identical points once gave phi_J 1.707 +- 4.6e-16: one phi determines no phi_J.
+TEST(JammingFit, OneDistinctPhiIsRefusedAndPhiJAboveOneIsFlagged) {
+  for (const auto& pts : {std::vector<JammingPoint>{{0.5, 10}, {0.5, 10}},
+                          std::vector<JammingPoint>{{0.5, 10}, {0.5, 12}, {0.5, 11}}}) {
+    const JammingFitOutcome o = fit_jamming(pts);
+    EXPECT_FALSE(o.ok) << "phi_J " << o.fit.phi_j;
+    EXPECT_EQ(o.problem.point, FitProblem::npos);
+    EXPECT_NE(o.problem.reason.find("distinct phi"), std::string::npos) << o.problem.reason;
+  }
+  const JammingFitOutcome far = fit_jamming({{0.1, jamming_law(0.1, 1.5)}, {0.2, jamming_law(0.2, 1.5)}});
+  ASSERT_TRUE(far.ok) << far.problem.reason;
+  EXPECT_NEAR(far.fit.phi_j, 1.5, 1e-6);
+  EXPECT_NE(far.fit.warning.find("not a volume fraction"), std::string::npos);
+  const JammingFitOutcome near = fit_jamming({{0.5, jamming_law(0.5, 0.64)}, {0.55, jamming_law(0.55, 0.64)}});
+  ASSERT_TRUE(near.ok);
+  EXPECT_TRUE(near.fit.warning.empty()) << near.fit.warning;
+}
+
 TEST(JammingFit, TheLaw) {
   EXPECT_DOUBLE_EQ(jamming_law(0.3, 0.6), 4.0);
   EXPECT_TRUE(std::isinf(jamming_law(0.6, 0.6)));

@@ -119,6 +119,7 @@ TEST_F(AnalysisE2E, JammingFitRefusalsNameTheField) {
       {R"({"points": [[0.3, 2.8], [0.35]]})", "points[1]", "pair"},
       {R"({"points": [[0.3, 2.8], 7]})", "points[1]", "pair"},
       {R"({"points": [[0.3, 2.8]]})", "points", "at least 2"},
+      {R"({"points": [[0.5, 10], [0.5, 10]]})", "points", "distinct phi"},
       {R"({"points": {"phi": 0.3}})", "points", "array"},
       {R"({})", "points", "required"},
       {R"({"points": [[0.3, 2.8], [0.35, 4.0]], "weights": [1, 1]})", "weights", "unknown"},

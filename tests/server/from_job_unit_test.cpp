@@ -61,7 +61,7 @@ class FromJob : public ::testing::Test {
     store::Progress p;
     p.strain = strain;
     EXPECT_TRUE(store_->update_progress(id, "w", p).ok());
-    EXPECT_TRUE(store_->complete(id, "w").ok());
+    EXPECT_TRUE(store_->complete(id, "w", p).ok());
     return id;
   }
 

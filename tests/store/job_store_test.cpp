@@ -163,7 +163,7 @@ TEST_F(JobStoreTest, ProgressOnlyFromTheOwningWorkerWhileRunning) {
   LFDEM_ASSERT_OK(store_->cancel(j.id));
   p.strain = 0.9;
   EXPECT_EQ(store_->update_progress(j.id, "w1", p).code(), ErrorCode::kConflict);
-  EXPECT_EQ(store_->complete(j.id, "w1").status().code(), ErrorCode::kConflict);
+  EXPECT_EQ(store_->complete(j.id, "w1", p).status().code(), ErrorCode::kConflict);
   got = store_->get(j.id);
   EXPECT_EQ(got->state, JobState::kCancelled);
   EXPECT_EQ(got->progress.strain, 0.5);
@@ -190,11 +190,12 @@ TEST_F(JobStoreTest, TransitionRules) {
   auto c = store_->claim_next("w1");
   ASSERT_TRUE(c.ok() && c->has_value());
   EXPECT_EQ(store_->resume(q.id).status().code(), ErrorCode::kConflict);
-  EXPECT_EQ(store_->complete(q.id, "w2").status().code(), ErrorCode::kConflict);
   Progress p;
   p.strain = 2.0;
+  EXPECT_EQ(store_->complete(q.id, "w2", p).status().code(), ErrorCode::kConflict);
   LFDEM_ASSERT_OK(store_->update_progress(q.id, "w1", p));
-  auto done = store_->complete(q.id, "w1");
+  LFDEM_ASSERT_OK(store_->record_checkpoint({q.id, 2.0, "ckpt-00002.0000.h5", "", 10, "x"}));
+  auto done = store_->complete(q.id, "w1", p);
   LFDEM_ASSERT_OK(done);
   EXPECT_EQ(done->state, JobState::kCompleted);
   EXPECT_FALSE(done->owner.has_value());

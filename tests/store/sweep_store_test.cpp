@@ -102,8 +102,13 @@ class SweepStoreTest : public ::testing::Test {
   void finish_next(bool fail = false) {
     auto c = store_->claim_next("w");
     ASSERT_TRUE(c.ok() && c->has_value());
+    Progress final;
+    final.strain = (*c)->progress.target_strain;
+    if (!fail)
+      LFDEM_ASSERT_OK(store_->record_checkpoint(
+          {(*c)->id, final.strain, "ckpt-final.h5", "", 10, "fnv1a64:0000000000000000"}));
     auto done = fail ? store_->fail((*c)->id, "w", "time step collapsed")
-                     : store_->complete((*c)->id, "w");
+                     : store_->complete((*c)->id, "w", final);
     LFDEM_ASSERT_OK(done);
   }
   std::size_t job_count() {

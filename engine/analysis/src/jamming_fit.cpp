@@ -73,6 +73,16 @@ JammingFitOutcome fit_jamming(const std::vector<JammingPoint>& points) {
     lo = std::min(lo, root);
     hi = std::max(hi, root);
   }
+  bool distinct = false;
+  for (const JammingPoint& p : points) distinct = distinct || p.phi != points.front().phi;
+  if (!distinct) {
+    out.problem = problem(FitProblem::npos, 0,
+                          "at least 2 distinct phi are needed, all " +
+                              std::to_string(points.size()) + " points have phi " +
+                              std::to_string(points.front().phi) +
+                              " (one volume fraction does not determine phi_J)");
+    return out;
+  }
   // The law diverges at phi_max: start the bracket just above it.
   lo = std::max(lo, phi_max * (1 + 1e-12));
   hi = std::max(hi, lo);
@@ -122,6 +132,10 @@ JammingFitOutcome fit_jamming(const std::vector<JammingPoint>& points) {
   const double sigma2 = best_rss / static_cast<double>(points.size() - 1);
   const double curv = rss_curvature(points, best);
   fit.std_error = curv > 0 ? std::sqrt(2 * sigma2 / curv) : JammingFit::kNaN;
+  if (fit.phi_j >= 1)
+    fit.warning = "phi_J = " + std::to_string(fit.phi_j) +
+                  " is not a volume fraction (>= 1): the points do not follow the law near "
+                  "jamming; do not use this phi_J";
   out.ok = true;
   return out;
 }

@@ -30,6 +30,10 @@ class ControlBoard {
   // Returns false when the job is not running in this process.
   bool request(const std::string& id, JobAction action);
   JobAction requested(const std::string& id) const;
+  // How many requests (pause, cancel) were made so far, for any job, running here or not: the
+  // slurm executor polls at once when it changes, so a cancel reaches scancel without waiting
+  // for the next poll interval.
+  std::uint64_t request_count() const;
   void set_rates(const std::string& id, double steps_per_second, double strain_per_second);
   bool live(const std::string& id, LiveJob& out) const;
   double total_steps_per_second() const;
@@ -43,6 +47,8 @@ class ControlBoard {
   // the timeout.
   void notify_work();
   void wait_for_work(std::chrono::milliseconds timeout);
+  // Returns after a stop or the timeout only (a back-off that a new job must not cut short).
+  void wait_for_stop(std::chrono::milliseconds timeout);
 
  private:
   mutable std::mutex mu_;
@@ -50,6 +56,7 @@ class ControlBoard {
   std::map<std::string, LiveJob> jobs_;
   bool stopping_ = false;
   std::uint64_t work_generation_ = 0;
+  std::uint64_t requests_ = 0;
 };
 
 }  // namespace lfdem::server

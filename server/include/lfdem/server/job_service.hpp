@@ -16,6 +16,7 @@
 #include "lfdem/server/problem.hpp"
 #include "lfdem/server/spec_bridge.hpp"
 #include "lfdem/store/env.hpp"
+#include "lfdem/store/job_file.hpp"
 #include "lfdem/store/job_store.hpp"
 
 namespace lfdem::server {
@@ -60,8 +61,16 @@ class JobService {
   Outcome<Table> timeseries(const std::string& id, const std::string& columns,
                             const std::string& from_strain) const;
   Outcome<nlohmann::json> result(const std::string& id) const;
-  // Full path of a servable file of the job (results.h5, ckpt-*.h5), never outside its dir.
-  Outcome<std::string> file_path(const std::string& id, const std::string& name) const;
+  // A file of the job opened for download (store/job_file.hpp): only results.h5 and the
+  // recorded checkpoints; 404 for any other name, 403 for a symlink or a non-regular file.
+  Outcome<store::JobFile> open_file(const std::string& id, const std::string& name) const;
+
+  // The data directory's disk, as /healthz shows it: {"state": "ok" | "full" | "unknown",
+  // "free_bytes", "total_bytes"} (store::DiskSpace::full says when it is full).
+  nlohmann::json disk_document() const;
+  // A 507 naming the free space when the data directory's disk is full, for the routes that
+  // create work (a submission would fail part-way, or leave a run unable to record its end).
+  std::optional<Problem> refuse_when_disk_full() const;
 
   // The job document as served by GET /v1/jobs/{id}.
   nlohmann::json job_document(const store::Job& job) const;

@@ -17,6 +17,15 @@
 
 namespace lfdem::store {
 
+// Room on the filesystem holding a directory, bytes (what an unprivileged writer may use).
+struct DiskSpace {
+  std::uint64_t free_bytes = 0;
+  std::uint64_t total_bytes = 0;
+  // Full: less free than the reserve a run needs to record its end (1/50 of the filesystem,
+  // at most 16 MiB), so new work is refused before SQLite and HDF5 meet ENOSPC mid-write.
+  bool full() const;
+};
+
 class Env {
  public:
   virtual ~Env() = default;
@@ -46,6 +55,9 @@ class Env {
   virtual Status create_dirs(const std::string& dir) = 0;
   virtual Status sync_file(const std::string& path) = 0;    // fsync a file written elsewhere
   virtual Status sync_dir(const std::string& dir) = 0;
+
+  // statvfs of the filesystem holding `dir`.
+  virtual Result<DiskSpace> disk_space(const std::string& dir) = 0;
 
   virtual std::chrono::system_clock::time_point now() = 0;
 };

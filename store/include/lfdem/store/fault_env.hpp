@@ -42,6 +42,8 @@ class FaultInjectionEnv final : public Env {
   // The next `count` write_file / append_file calls to a matching path write half their data
   // (not durable) and fail with kIoError "No space left on device" (ENOSPC).
   void fail_writes_no_space(std::string path_substring, int count = 1);
+  // Makes disk_space report a full disk (0 free bytes) until cleared with false.
+  void set_disk_full(bool full);
   // After `ops` more mutating calls succeed, every later one fails (the power is gone).
   void power_off_after(int ops);
   bool powered_off() const;
@@ -69,6 +71,7 @@ class FaultInjectionEnv final : public Env {
   Status sync_file(const std::string& path) override;
   Status sync_dir(const std::string& dir) override;
   std::chrono::system_clock::time_point now() override;
+  Result<DiskSpace> disk_space(const std::string& dir) override;
 
  private:
   struct Rule {
@@ -97,6 +100,7 @@ class FaultInjectionEnv final : public Env {
   int faults_ = 0;
   Rule sync_rule_;
   Rule nospace_rule_;
+  bool disk_full_ = false;
   int power_ops_left_ = -1;  // -1: no power loss planned
   std::map<std::string, Durability> files_;
 };

@@ -125,7 +125,7 @@ class JobStore {
   JobStore(const JobStore&) = delete;
   JobStore& operator=(const JobStore&) = delete;
 
-  static constexpr int kSchemaVersion = 3;  // 2: sweeps; 3: executor, slurm_job_id
+  static constexpr int kSchemaVersion = 4;  // 2: sweeps; 3: executor, slurm_job_id; 4: index
 
   // Inserts a queued job. With an idempotency key already in use, returns the existing job
   // (created = false) when its spec_hash equals this spec's, kConflict otherwise.
@@ -158,15 +158,23 @@ class JobStore {
   Result<Job> cancel(const std::string& id);  // queued|running|paused -> cancelled
   Result<Job> pause(const std::string& id);   // queued|running -> paused
   Result<Job> resume(const std::string& id);  // paused -> queued
-  // running (owned by worker) -> completed / failed.
-  Result<Job> complete(const std::string& id, const std::string& worker);
+  // running (owned by worker) -> completed, recording `final_progress` in the same
+  // transaction: kInvalidArgument (nothing changes) unless a checkpoint at final_progress.strain
+  // is recorded, so a completed job always holds its final state and strain.
+  Result<Job> complete(const std::string& id, const std::string& worker,
+                       const Progress& final_progress);
+  // running (owned by worker) -> failed.
+
   Result<Job> fail(const std::string& id, const std::string& worker, const std::string& error);
   // running (owned by worker) -> queued: a clean shutdown hands the job back.
   Result<Job> release(const std::string& id, const std::string& worker);
   // completed -> queued with a larger total strain; sets progress.target_strain and the spec's
   // top-level "strain" member to `new_target_strain` (kInvalidArgument unless it exceeds the
-  // strain reached).
-  Result<Job> extend(const std::string& id, double new_target_strain);
+  // strain reached). `check`, when given, sees the new spec text inside the transaction and
+  // can refuse it (its Status is returned, nothing changes): the caller validates the spec the
+  // job will run exactly as a submission's, so an extend a worker would refuse never lands.
+  Result<Job> extend(const std::string& id, double new_target_strain,
+                     const std::function<Status(const std::string& new_spec)>& check = {});
   // The general form the above use: `to` must be reachable from the current state (table in
   // store/README.md); `worker`, when given, must own the job. Prefer the named methods.
   Result<Job> set_state(const std::string& id, JobState to,
@@ -196,16 +204,21 @@ class JobStore {
   Result<std::optional<Job>> find_job_by_spec_hash(const std::string& spec_hash);
 
   // ---- Sweeps (sweep_store.cpp) ----
-  // Inserts the sweep, every new job and every point in ONE transaction: on any error nothing
-  // is stored. A point whose spec hash matches a reusable job (find_job_by_spec_hash, jobs made
-  // earlier in the same call included) gets that job with reused = true. An idempotency key in
-  // use returns the first sweep (created = false) when body_hash is equal, kConflict otherwise.
+  // Inserts the sweep, its new jobs and its points, kSweepPointsPerTransaction points per write
+  // transaction (the first one also inserts the sweep): an error in the first stores nothing,
+  // an error in a later one (an I/O failure) leaves the points stored so far, which a repeated
+  // add_sweep_points of the same points completes. More than kMaxPointsPerSweep: kConflict,
+  // nothing stored. A point whose spec hash matches a reusable job (find_job_by_spec_hash, jobs
+  // made earlier in the same call included) gets that job with reused = true. An idempotency
+  // key in use returns the first sweep (created = false) when body_hash is equal, kConflict
+  // otherwise.
   Result<SweepCreateResult> create_sweep(const NewSweep& sweep);
   Result<Sweep> get_sweep(const std::string& id);
   Result<std::vector<Sweep>> list_sweeps();  // creation order, points included
   // Replaces the sweep's axes text and adds the points whose (values, replica) the sweep does
-  // not hold yet, with the next indices, in one transaction. Returns the sweep and, in
-  // `added`, the indices of the points created.
+  // not hold yet, with the next indices, in transactions as create_sweep (the axes change with
+  // the first). kConflict, nothing changed, when the sweep would then hold more than
+  // kMaxPointsPerSweep points. Returns the sweep and, in `added`, the indices created.
   Result<Sweep> add_sweep_points(const std::string& id, const std::string& axes,
                                  const std::vector<NewSweepPoint>& points,
                                  std::vector<int>* added = nullptr);

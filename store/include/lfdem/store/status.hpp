@@ -17,6 +17,7 @@ enum class ErrorCode {
   kCorruption,       // a file failed validation (truncated, bad checksum, wrong format version)
   kIoError,          // the operating system refused a file operation
   kBusy,             // SQLite stayed locked past the busy timeout
+  kNoSpace,          // the disk (or the quota) is full: ENOSPC, EDQUOT, SQLITE_FULL
   kInternal,         // a library call failed in a way that points to a bug
 };
 
@@ -34,6 +35,7 @@ class [[nodiscard]] Status {
   static Status corruption(std::string m) { return {ErrorCode::kCorruption, std::move(m)}; }
   static Status io_error(std::string m) { return {ErrorCode::kIoError, std::move(m)}; }
   static Status busy(std::string m) { return {ErrorCode::kBusy, std::move(m)}; }
+  static Status no_space(std::string m) { return {ErrorCode::kNoSpace, std::move(m)}; }
   static Status internal(std::string m) { return {ErrorCode::kInternal, std::move(m)}; }
 
   bool ok() const { return code_ == ErrorCode::kOk; }

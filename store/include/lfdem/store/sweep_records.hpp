@@ -10,6 +10,13 @@
 
 namespace lfdem::store {
 
+// The most points a sweep may hold, over its creation and every later addition (the store
+// refuses more with kConflict): each point is a job, and a sweep's document lists them all.
+inline constexpr int kMaxPointsPerSweep = 10000;
+// Points inserted per write transaction: large sweeps are stored in several transactions so
+// that none holds SQLite's write lock for long (other submits wait on it, then fail with 503).
+inline constexpr int kSweepPointsPerTransaction = 100;
+
 struct SweepPoint {
   int index = 0;                     // 0, 1, ... in creation order, never reused in a sweep
   std::string values;                // JSON object {"<axis path>": value}, key-sorted compact

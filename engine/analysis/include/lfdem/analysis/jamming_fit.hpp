@@ -34,6 +34,9 @@ struct JammingFit {
   double std_error = kNaN;
   double rss = kNaN;               // sum of squared residuals at phi_j
   std::vector<double> residuals;   // eta_r - (1 - phi/phi_j)^(-2), one per point, input order
+  // Non-empty when the fit is not physical: phi_j >= 1 is no volume fraction (points far from
+  // jamming, or eta_r rising too slowly with phi for the law).
+  std::string warning;
 };
 
 // Why a fit was refused: point (npos for the set as a whole), component (0 phi, 1 eta_r, -1
@@ -54,7 +57,9 @@ struct JammingFitOutcome {
 // The law itself: (1 - phi/phi_j)^(-2); +inf at or beyond phi_j.
 double jamming_law(double phi, double phi_j);
 
-// Refuses fewer than 2 points, a phi not in (0, 1), an eta_r not finite or not > 1.
+// Refuses fewer than 2 points, fewer than 2 distinct phi (one volume fraction does not
+// determine phi_J: any eta_r there has its own exact root), a phi not in (0, 1), an eta_r not
+// finite or not > 1.
 JammingFitOutcome fit_jamming(const std::vector<JammingPoint>& points);
 
 }  // namespace lfdem::analysis
