@@ -75,9 +75,10 @@ Daemon::~Daemon() {
 Outcome<std::unique_ptr<Daemon>> Daemon::create(const ServerOptions& options, LogFn log) {
   std::unique_ptr<Daemon> d(new Daemon(options, std::move(log)));
   if (!options.token_file.empty()) {
-    std::string error;
-    if (!read_token_file(options.token_file, d->token_, error))
+    std::string error, warning;
+    if (!read_token_file(options.token_file, d->token_, error, &warning))
       return Problem::internal(error);
+    if (!warning.empty()) d->log_(warning);
   }
   if (!options.config_root.empty()) {
     std::error_code ec;

@@ -5,6 +5,9 @@
 #include "lfdem/server/options.hpp"
 
 #include <CLI/CLI.hpp>
+#include <sys/stat.h>
+
+#include <cstdio>
 
 #include <cerrno>
 #include <climits>
@@ -186,7 +189,8 @@ bool split_host_port(const std::string& listen, std::string& host, int& port) {
   return true;
 }
 
-bool read_token_file(const std::string& path, std::string& token, std::string& error) {
+bool read_token_file(const std::string& path, std::string& token, std::string& error,
+                     std::string* warning) {
   const BoundedRead file = read_bounded_regular_file(path, kMaxTokenFileBytes);
   if (!file.ok) {
     error = "cannot read token file " + path + ": it " + file.reason +
@@ -201,6 +205,13 @@ bool read_token_file(const std::string& path, std::string& token, std::string& e
     return false;
   }
   token = line.substr(first, last - first + 1);
+  struct stat st {};
+  if (warning && ::stat(path.c_str(), &st) == 0 && (st.st_mode & S_IRWXO) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    *warning = "WARNING: token file " + path + " has mode " + mode +
+               ": other users of this machine can read the API token; chmod 600 " + path;
+  }
   return true;
 }
 

@@ -1,8 +1,14 @@
 // JobStore: connections, schema, creation, queries, claims and progress.
 // State transitions and checkpoints are in job_transitions.cpp.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <system_error>
 
 #include "job_store_internal.hpp"
 #include "lfdem/store/checksum.hpp"
@@ -15,7 +21,8 @@ namespace {
 std::string cursor_for(std::int64_t seq) { return "c" + std::to_string(seq); }
 
 Result<std::int64_t> parse_cursor(const std::string& cursor) {
-  if (cursor.size() < 2 || cursor[0] != 'c' ||
+  // At most 18 digits: any seq fits, and std::stoll cannot overflow (it threw, a 500).
+  if (cursor.size() < 2 || cursor.size() > 19 || cursor[0] != 'c' ||
       !std::all_of(cursor.begin() + 1, cursor.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return Status::invalid("cursor: not a cursor this server issued");
   return static_cast<std::int64_t>(std::stoll(cursor.substr(1)));
@@ -212,9 +219,30 @@ JobStore::JobStore(std::shared_ptr<Env> env, std::unique_ptr<Pool> pool, std::st
     : env_(std::move(env)), pool_(std::move(pool)), data_dir_(std::move(data_dir)) {}
 JobStore::~JobStore() = default;
 
+namespace {
+
+// jobs.db holds every spec and result path: readable by its owner only, whatever the umask.
+// The file is made (or tightened) before SQLite opens it, because SQLite gives the -wal and
+// -shm files it creates the database file's permission bits. SQLite does its own I/O, so this
+// is plain POSIX rather than Env.
+Status make_private(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0)
+    return Status::io_error("open " + path + ": " + std::generic_category().message(errno));
+  const int rc = ::fchmod(fd, 0600);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) return Status::io_error("chmod " + path + ": " + std::generic_category().message(err));
+  for (const char* suffix : {"-wal", "-shm"}) (void)::chmod((path + suffix).c_str(), 0600);
+  return {};
+}
+
+}  // namespace
+
 Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::shared_ptr<Env> env,
                                                  StoreOptions options) {
   if (Status s = env->create_dirs(parent_dir(path)); !s.ok()) return s;
+  if (Status s = make_private(path); !s.ok()) return s;
   auto pool = std::make_unique<Pool>(path, options);
   auto lease = pool->acquire();
   if (!lease.ok()) return refuse(path, lease.status().message());

@@ -2,7 +2,9 @@
 // default, each bad value is refused with an error naming the flag, and the rules between flags
 // still hold after the parse. Pure parsing, plus the real lfdemd for --help and exit statuses.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <string>
@@ -133,6 +135,33 @@ TEST(FlagsCli, TheDaemonsExitStatuses) {
   EXPECT_NE(out.find("--slurm-poll-seconds"), std::string::npos) << out;
   EXPECT_EQ(run_lfdemd("--read-timeout 0", out), 2) << out;
   EXPECT_NE(out.find("--read-timeout: needs seconds >= 1"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace lfdem::server
+
+namespace lfdem::server {
+namespace {
+
+// A token file others can read is accepted with a warning the daemon logs (documented in
+// server/README.md); an owner-only one gives none.
+TEST(TokenFile, OneReadableByOthersIsAcceptedWithAWarning) {
+  char tmpl[] = "/tmp/lfdem-token-XXXXXX";
+  const int fd = ::mkstemp(tmpl);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::write(fd, "s3cret\n", 7), 7);
+  ::close(fd);
+  std::string token, error, warning;
+  ASSERT_EQ(::chmod(tmpl, 0644), 0);
+  ASSERT_TRUE(read_token_file(tmpl, token, error, &warning)) << error;
+  EXPECT_EQ(token, "s3cret");
+  EXPECT_NE(warning.find("0644"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("chmod 600"), std::string::npos) << warning;
+  warning.clear();
+  ASSERT_EQ(::chmod(tmpl, 0600), 0);
+  ASSERT_TRUE(read_token_file(tmpl, token, error, &warning)) << error;
+  EXPECT_TRUE(warning.empty()) << warning;
+  ::unlink(tmpl);
 }
 
 }  // namespace

@@ -66,7 +66,10 @@ bool split_host_port(const std::string& listen, std::string& host, int& port);
 // Reads the token file: its first line, whitespace trimmed. Returns false with a reason.
 // Reads the token: the first line of a regular file of at most kMaxTokenFileBytes (a FIFO, a
 // device such as /dev/zero or a larger file is refused at once, with the reason).
+// A token file other users may read or write is accepted (an existing deployment keeps
+// working) with `warning` set: the daemon logs it as a WARNING at start; chmod 600 silences it.
 constexpr std::size_t kMaxTokenFileBytes = 4096;
-bool read_token_file(const std::string& path, std::string& token, std::string& error);
+bool read_token_file(const std::string& path, std::string& token, std::string& error,
+                     std::string* warning = nullptr);
 
 }  // namespace lfdem::server
