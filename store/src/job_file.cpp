@@ -1,6 +1,7 @@
-// open_job_file: openat below a job directory opened without following symlinks, with
-// O_NOFOLLOW | O_NONBLOCK, then fstat must say regular. O_NONBLOCK only matters for a FIFO
-// (open would wait for a writer); fstat then refuses it before any read.
+// open_job_file: openat below a job directory opened without following
+// symlinks, with O_NOFOLLOW | O_NONBLOCK, then fstat must say regular.
+// O_NONBLOCK only matters for a FIFO (open would wait for a writer); fstat then
+// refuses it before any read.
 #include "lfdem/store/job_file.hpp"
 
 #include <fcntl.h>
@@ -16,50 +17,62 @@ namespace lfdem::store {
 
 JobFile::JobFile(int fd, std::uint64_t size)
     : fd_(new int(fd),
-          [](int* p) {
+          [](int *p) {
             ::close(*p);
             delete p;
           }),
       size_(size) {}
 
-bool is_recorded_job_file(const Job& job, const std::string& name) {
-  if (!is_servable_file_name(name)) return false;
-  if (name == kResultsFileName) return true;
-  for (const CheckpointRecord& c : job.checkpoints)
-    if (c.file == name) return true;
+bool is_recorded_job_file(const Job &job, const std::string &name) {
+  if (!is_servable_file_name(name))
+    return false;
+  if (name == kResultsFileName)
+    return true;
+  for (const CheckpointRecord &c : job.checkpoints)
+    if (c.file == name)
+      return true;
   return false;
 }
 
-Result<JobFile> open_job_file(const std::string& data_dir, const Job& job,
-                              const std::string& name) {
-  // What a message shows: the path below the data directory, never the absolute one.
+Result<JobFile> open_job_file(const std::string &data_dir, const Job &job,
+                              const std::string &name) {
+  // What a message shows: the path below the data directory, never the absolute
+  // one.
   const std::string shown = "jobs/" + job.id + "/" + name;
   if (!is_recorded_job_file(job, name))
     return Status::not_found("no file " + name + " for job " + job.id);
-  auto refuse = [&](int err, const std::string& what) -> Status {
-    if (err == ENOENT) return Status::not_found("no file " + name + " for job " + job.id);
+  auto refuse = [&](int err, const std::string &what) -> Status {
+    if (err == ENOENT)
+      return Status::not_found("no file " + name + " for job " + job.id);
     if (err == ELOOP || err == ENOTDIR)
-      return Status::conflict(what + " is a symbolic link, which is never served");
-    return Status::io_error("open " + shown + ": " + std::generic_category().message(err));
+      return Status::conflict(what +
+                              " is a symbolic link, which is never served");
+    return Status::io_error("open " + shown + ": " +
+                            std::generic_category().message(err));
   };
   const int dir = ::open(job_dir(data_dir, job.id).c_str(),
                          O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
-  if (dir < 0) return refuse(errno, "jobs/" + job.id);
-  const int fd = ::openat(dir, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (dir < 0)
+    return refuse(errno, "jobs/" + job.id);
+  const int fd = ::openat(dir, name.c_str(),
+                          O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
   const int open_errno = errno;
   ::close(dir);
-  if (fd < 0) return refuse(open_errno, shown);
+  if (fd < 0)
+    return refuse(open_errno, shown);
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
     const int err = errno;
     ::close(fd);
-    return Status::io_error("fstat " + shown + ": " + std::generic_category().message(err));
+    return Status::io_error("fstat " + shown + ": " +
+                            std::generic_category().message(err));
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    return Status::conflict(shown + " is not a regular file, which is never served");
+    return Status::conflict(shown +
+                            " is not a regular file, which is never served");
   }
   return JobFile(fd, static_cast<std::uint64_t>(st.st_size));
 }
 
-}  // namespace lfdem::store
+} // namespace lfdem::store

@@ -1,8 +1,9 @@
-// End-to-end checks of issue 14's job-service half against a real daemon on loopback: extend
-// validates the spec it makes as a submission's is; the files route serves only files the
-// store wrote or recorded, never through a symlink and never a FIFO; and a full disk (a real
-// tmpfs of a few MiB, root only) is a 507 for new work, a degraded /healthz, a claim loop that
-// backs off, and no job left running without a worker.
+// End-to-end checks of issue 14's job-service half against a real daemon on
+// loopback: extend validates the spec it makes as a submission's is; the files
+// route serves only files the store wrote or recorded, never through a symlink
+// and never a FIFO; and a full disk (a real tmpfs of a few MiB, root only) is a
+// 507 for new work, a degraded /healthz, a claim loop that backs off, and no
+// job left running without a worker.
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
@@ -23,9 +24,11 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json completed_job(Http& http, DaemonProcess& d, double strain, std::string& id) {
+json completed_job(Http &http, DaemonProcess &d, double strain,
+                   std::string &id) {
   id = submit(http, small_spec(strain, strain, 40, 5));
-  if (id.empty()) return json();
+  if (id.empty())
+    return json();
   return wait_for_job(http, id, is_terminal, std::chrono::seconds(60));
 }
 
@@ -43,7 +46,8 @@ TEST(JobFilesE2E, ExtendPastTheSpecsBoundsIsA400AndChangesNothing) {
   EXPECT_EQ(r.json()["field"], "strain") << r.body;
   json after = http.get("/v1/jobs/" + id).json();
   EXPECT_EQ(after["state"], "completed") << "a refused extend changed the job";
-  EXPECT_EQ(after["progress"]["target_strain"], done["progress"]["target_strain"]);
+  EXPECT_EQ(after["progress"]["target_strain"],
+            done["progress"]["target_strain"]);
   EXPECT_EQ(after["spec"], done["spec"]);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(http.get("/v1/jobs/" + id).json()["state"], "completed") << d.log();
@@ -63,14 +67,16 @@ TEST(JobFilesE2E, SymlinksAndFifosInAJobDirectoryAreNeverServed) {
   ASSERT_EQ(http.get("/v1/jobs/" + id + "/files/results.h5").status, 200);
   ASSERT_EQ(http.get("/v1/jobs/" + id + "/files/" + ckpt).status, 200);
 
-  // A name the store never recorded, even one that looks like a checkpoint: 404.
+  // A name the store never recorded, even one that looks like a checkpoint:
+  // 404.
   std::ofstream(dir.file("outside")) << "secret";
   fs::create_symlink(dir.file("outside"), jd / "ckpt-77777.0000.h5");
   HttpReply planted = http.get("/v1/jobs/" + id + "/files/ckpt-77777.0000.h5");
   EXPECT_EQ(planted.status, 404) << planted.body;
   EXPECT_EQ(planted.body.find("secret"), std::string::npos);
 
-  // A recorded name replaced by a symlink (to a file outside, to the job database): 403.
+  // A recorded name replaced by a symlink (to a file outside, to the job
+  // database): 403.
   fs::remove(jd / ckpt);
   fs::create_symlink(dir.file("outside"), jd / ckpt);
   HttpReply to_outside = http.get("/v1/jobs/" + id + "/files/" + ckpt);
@@ -81,10 +87,12 @@ TEST(JobFilesE2E, SymlinksAndFifosInAJobDirectoryAreNeverServed) {
   HttpReply to_db = http.get("/v1/jobs/" + id + "/files/results.h5");
   EXPECT_EQ(to_db.status, 403) << to_db.body;
   EXPECT_EQ(to_db.body.find("SQLite"), std::string::npos);
-  EXPECT_EQ(to_db.body.find(dir.path()), std::string::npos) << "an absolute path in " << to_db.body;
+  EXPECT_EQ(to_db.body.find(dir.path()), std::string::npos)
+      << "an absolute path in " << to_db.body;
 
-  // A FIFO would block the reading thread until a writer came: refused without blocking, many
-  // times over (more than the request threads), and /healthz still answers.
+  // A FIFO would block the reading thread until a writer came: refused without
+  // blocking, many times over (more than the request threads), and /healthz
+  // still answers.
   fs::remove(jd / "results.h5");
   ASSERT_EQ(::mkfifo((jd / "results.h5").c_str(), 0600), 0);
   for (int i = 0; i < 80; ++i) {
@@ -94,52 +102,64 @@ TEST(JobFilesE2E, SymlinksAndFifosInAJobDirectoryAreNeverServed) {
   EXPECT_EQ(http.get("/healthz").status, 200) << d.log();
 }
 
-// A tmpfs of `size` mounted at `dir` for the test's life (root only: CI runs as root).
+// A tmpfs of `size` mounted at `dir` for the test's life (root only: CI runs as
+// root).
 class SmallDisk {
- public:
-  SmallDisk(const std::string& dir, const char* size) : dir_(dir) {
+public:
+  SmallDisk(const std::string &dir, const char *size) : dir_(dir) {
     fs::create_directories(dir);
     const std::string opts = std::string("size=") + size + ",mode=0700";
-    mounted_ = ::getuid() == 0 && ::mount("tmpfs", dir.c_str(), "tmpfs", 0, opts.c_str()) == 0;
+    mounted_ = ::getuid() == 0 &&
+               ::mount("tmpfs", dir.c_str(), "tmpfs", 0, opts.c_str()) == 0;
   }
   ~SmallDisk() {
-    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
+    if (mounted_)
+      ::umount2(dir_.c_str(), MNT_DETACH);
   }
   bool mounted() const { return mounted_; }
   // Writes a filler file until the filesystem refuses (ENOSPC).
   void fill() {
-    std::FILE* f = std::fopen((dir_ + "/filler").c_str(), "wb");
-    if (!f) return;
+    std::FILE *f = std::fopen((dir_ + "/filler").c_str(), "wb");
+    if (!f)
+      return;
     std::string block(4096, 'x');
-    while (std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0) {
+    while (std::fwrite(block.data(), 1, block.size(), f) == block.size() &&
+           std::fflush(f) == 0) {
     }
     std::fclose(f);
   }
   void free_space() { fs::remove(dir_ + "/filler"); }
 
- private:
+private:
   std::string dir_;
   bool mounted_ = false;
 };
 
-int count_of(const std::string& text, const std::string& what) {
+int count_of(const std::string &text, const std::string &what) {
   int n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  for (auto at = text.find(what); at != std::string::npos;
+       at = text.find(what, at + 1))
+    ++n;
   return n;
 }
 
 TEST(JobFilesE2E, AFullDiskIsA507ADegradedHealthzAndNoOrphanedJob) {
   TempDir dir;
   SmallDisk disk(dir.file("disk"), "4m");
-  if (!disk.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  if (!disk.mounted())
+    GTEST_SKIP() << "needs root to mount a small tmpfs";
   DaemonProcess d(dir.file("disk") + "/data");
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
-  json spec = small_spec(50.0, 0.02, 40, 9);  // long, checkpointing often: it writes all along
+  json spec = small_spec(50.0, 0.02, 40,
+                         9); // long, checkpointing often: it writes all along
   const std::string id = submit(http, spec);
   ASSERT_FALSE(id.empty());
   json running = wait_for_job(
-      http, id, [](const json& j) { return j["progress"]["strain"].get<double>() > 0.03; },
+      http, id,
+      [](const json &j) {
+        return j["progress"]["strain"].get<double>() > 0.03;
+      },
       std::chrono::seconds(30));
   ASSERT_EQ(running["state"], "running") << running.dump() << d.log();
 
@@ -150,9 +170,11 @@ TEST(JobFilesE2E, AFullDiskIsA507ADegradedHealthzAndNoOrphanedJob) {
   EXPECT_EQ(health.json()["disk"]["state"], "full") << health.body;
   HttpReply post = http.post_json("/v1/jobs", small_spec(0.02));
   EXPECT_EQ(post.status, 507) << post.body;
-  EXPECT_NE(post.json()["detail"].get<std::string>().find("full"), std::string::npos) << post.body;
-  // The run meets ENOSPC; the claim loop then fails and must back off (it used to log four
-  // lines a second).
+  EXPECT_NE(post.json()["detail"].get<std::string>().find("full"),
+            std::string::npos)
+      << post.body;
+  // The run meets ENOSPC; the claim loop then fails and must back off (it used
+  // to log four lines a second).
   const std::string before = d.log();
   std::this_thread::sleep_for(std::chrono::seconds(6));
   const std::string during = d.log().substr(before.size());
@@ -160,19 +182,21 @@ TEST(JobFilesE2E, AFullDiskIsA507ADegradedHealthzAndNoOrphanedJob) {
 
   disk.free_space();
   EXPECT_EQ(http.get("/healthz").status, 200);
-  // The job is not left running with no worker: it fails with its reason or is queued again
-  // and resumes (it is then seen to advance, or to end).
+  // The job is not left running with no worker: it fails with its reason or is
+  // queued again and resumes (it is then seen to advance, or to end).
   const double at_fill = running["progress"]["strain"].get<double>();
-  auto moved_on = [&](const json& j) {
+  auto moved_on = [&](const json &j) {
     return is_terminal(j) || j["state"] == "queued" ||
            j["progress"]["strain"].get<double>() > at_fill + 0.2;
   };
   json later = wait_for_job(http, id, moved_on, std::chrono::seconds(90));
-  EXPECT_TRUE(moved_on(later)) << "left running with no worker: " << later.dump() << d.log();
-  if (later["state"] == "failed") EXPECT_FALSE(later["error"].is_null()) << later.dump();
+  EXPECT_TRUE(moved_on(later))
+      << "left running with no worker: " << later.dump() << d.log();
+  if (later["state"] == "failed")
+    EXPECT_FALSE(later["error"].is_null()) << later.dump();
   EXPECT_NE(later["state"], "cancelled");
   EXPECT_EQ(d.signal_and_wait(SIGTERM), 0) << d.log();
 }
 
-}  // namespace
-}  // namespace lfdem::testing
+} // namespace
+} // namespace lfdem::testing

@@ -1,6 +1,7 @@
-// A sweep's points against a real SQLite file: the cap on the points a sweep holds, over its
-// creation and every addition, and the batched inserts (kSweepPointsPerTransaction per write
-// transaction, so a large addition never holds the write lock for long).
+// A sweep's points against a real SQLite file: the cap on the points a sweep
+// holds, over its creation and every addition, and the batched inserts
+// (kSweepPointsPerTransaction per write transaction, so a large addition never
+// holds the write lock for long).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -19,7 +20,8 @@ using testing::TempDir;
 NewSweepPoint point_number(int i) {
   NewSweepPoint p;
   p.values = R"({"control.stress":)" + std::to_string(i) + "}";
-  p.job_spec = R"({"control":{"stress":)" + std::to_string(i) + R"(},"strain":1})";
+  p.job_spec =
+      R"({"control":{"stress":)" + std::to_string(i) + R"(},"strain":1})";
   p.target_strain = 1;
   p.job_name = "point";
   return p;
@@ -27,7 +29,8 @@ NewSweepPoint point_number(int i) {
 
 std::vector<NewSweepPoint> points(int from, int to) {
   std::vector<NewSweepPoint> out;
-  for (int i = from; i < to; ++i) out.push_back(point_number(i));
+  for (int i = from; i < to; ++i)
+    out.push_back(point_number(i));
   return out;
 }
 
@@ -42,7 +45,7 @@ NewSweep sweep_of(std::vector<NewSweepPoint> pts) {
 }
 
 class SweepBatchesTest : public ::testing::Test {
- protected:
+protected:
   void SetUp() override {
     auto s = JobStore::open(database_path(dir_.path()), make_posix_env());
     ASSERT_TRUE(s.ok()) << s.status().to_string();
@@ -56,12 +59,15 @@ TEST_F(SweepBatchesTest, AddingPointsPastTheCapIsRefusedAndChangesNothing) {
   auto made = store_->create_sweep(sweep_of(points(0, kMaxPointsPerSweep - 1)));
   LFDEM_ASSERT_OK(made);
   const std::string id = made->sweep.id;
-  ASSERT_EQ(made->sweep.points.size(), static_cast<std::size_t>(kMaxPointsPerSweep - 1));
+  ASSERT_EQ(made->sweep.points.size(),
+            static_cast<std::size_t>(kMaxPointsPerSweep - 1));
 
   // Points the sweep already holds do not count; two new ones are one too many.
-  std::vector<NewSweepPoint> more = points(kMaxPointsPerSweep - 10, kMaxPointsPerSweep + 1);
+  std::vector<NewSweepPoint> more =
+      points(kMaxPointsPerSweep - 10, kMaxPointsPerSweep + 1);
   std::vector<int> added;
-  auto refused = store_->add_sweep_points(id, R"([["changed",[]]])", more, &added);
+  auto refused =
+      store_->add_sweep_points(id, R"([["changed",[]]])", more, &added);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), ErrorCode::kConflict);
   EXPECT_NE(refused.status().message().find(std::to_string(kMaxPointsPerSweep)),
@@ -70,11 +76,14 @@ TEST_F(SweepBatchesTest, AddingPointsPastTheCapIsRefusedAndChangesNothing) {
   EXPECT_TRUE(added.empty());
   auto after = store_->get_sweep(id);
   LFDEM_ASSERT_OK(after);
-  EXPECT_EQ(after->points.size(), static_cast<std::size_t>(kMaxPointsPerSweep - 1));
-  EXPECT_EQ(after->axes, R"([["control.stress",[1]]])") << "a refused addition changed the axes";
+  EXPECT_EQ(after->points.size(),
+            static_cast<std::size_t>(kMaxPointsPerSweep - 1));
+  EXPECT_EQ(after->axes, R"([["control.stress",[1]]])")
+      << "a refused addition changed the axes";
 
   // Up to the cap is fine, and then not one more.
-  auto last = store_->add_sweep_points(id, after->axes, points(0, kMaxPointsPerSweep), &added);
+  auto last = store_->add_sweep_points(id, after->axes,
+                                       points(0, kMaxPointsPerSweep), &added);
   LFDEM_ASSERT_OK(last);
   EXPECT_EQ(added, std::vector<int>{kMaxPointsPerSweep - 1});
   auto over = store_->add_sweep_points(id, after->axes, {point_number(-1)});
@@ -82,21 +91,26 @@ TEST_F(SweepBatchesTest, AddingPointsPastTheCapIsRefusedAndChangesNothing) {
 }
 
 TEST_F(SweepBatchesTest, PointsGoInSeveralTransactions) {
-  // A directory in the way of the job the 261st point would make fails that point's insert:
-  // the batches before it are committed (each transaction is one batch), the failing batch
-  // is not. In one transaction for all points, nothing at all would be stored.
-  const int fail_at = kSweepPointsPerTransaction + 10;  // 0-based point index
+  // A directory in the way of the job the 261st point would make fails that
+  // point's insert: the batches before it are committed (each transaction is
+  // one batch), the failing batch is not. In one transaction for all points,
+  // nothing at all would be stored.
+  const int fail_at = kSweepPointsPerTransaction + 10; // 0-based point index
   std::filesystem::create_directories(
-      job_dir(dir_.path(), "j-" + std::string(6 - std::to_string(fail_at + 1).size(), '0') +
-                               std::to_string(fail_at + 1)));
-  auto made = store_->create_sweep(sweep_of(points(0, kSweepPointsPerTransaction * 2)));
+      job_dir(dir_.path(),
+              "j-" + std::string(6 - std::to_string(fail_at + 1).size(), '0') +
+                  std::to_string(fail_at + 1)));
+  auto made =
+      store_->create_sweep(sweep_of(points(0, kSweepPointsPerTransaction * 2)));
   ASSERT_FALSE(made.ok());
-  EXPECT_EQ(made.status().code(), ErrorCode::kConflict) << made.status().to_string();
+  EXPECT_EQ(made.status().code(), ErrorCode::kConflict)
+      << made.status().to_string();
   auto sweeps = store_->list_sweeps();
   LFDEM_ASSERT_OK(sweeps);
   ASSERT_EQ(sweeps->size(), 1u);
-  EXPECT_EQ(sweeps->front().points.size(), static_cast<std::size_t>(kSweepPointsPerTransaction));
+  EXPECT_EQ(sweeps->front().points.size(),
+            static_cast<std::size_t>(kSweepPointsPerTransaction));
 }
 
-}  // namespace
-}  // namespace lfdem::store
+} // namespace
+} // namespace lfdem::store

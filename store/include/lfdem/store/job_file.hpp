@@ -1,7 +1,8 @@
-// Opening a file of a job's directory for a download, safely: only the files the store wrote
-// or recorded (results.h5, the checkpoints in the job's table rows), never through a symlink
-// (the job directory's or the file's own), never anything but a regular file (a FIFO would
-// block the reading thread for good, a device never end). Thread-safe (no shared state).
+// Opening a file of a job's directory for a download, safely: only the files
+// the store wrote or recorded (results.h5, the checkpoints in the job's table
+// rows), never through a symlink (the job directory's or the file's own), never
+// anything but a regular file (a FIFO would block the reading thread for good,
+// a device never end). Thread-safe (no shared state).
 #pragma once
 
 #include <cstdint>
@@ -13,27 +14,30 @@
 
 namespace lfdem::store {
 
-// An open, read-only file descriptor of a regular file, closed when the last copy goes.
+// An open, read-only file descriptor of a regular file, closed when the last
+// copy goes.
 class JobFile {
- public:
+public:
   JobFile(int fd, std::uint64_t size);
   int fd() const { return *fd_; }
   std::uint64_t size() const { return size_; }
 
- private:
-  std::shared_ptr<int> fd_;  // closes on destruction of the last copy
+private:
+  std::shared_ptr<int> fd_; // closes on destruction of the last copy
   std::uint64_t size_ = 0;
 };
 
-// True when `name` is a file the store writes in every job directory (results.h5) or one of
-// `job`'s recorded checkpoints: the names a download may ask for.
-bool is_recorded_job_file(const Job& job, const std::string& name);
+// True when `name` is a file the store writes in every job directory
+// (results.h5) or one of `job`'s recorded checkpoints: the names a download may
+// ask for.
+bool is_recorded_job_file(const Job &job, const std::string &name);
 
-// Opens <data_dir>/jobs/<job.id>/<name>. kNotFound when the name is not a recorded file of
-// the job (is_recorded_job_file) or is absent; kConflict, naming the reason, when the file or
-// the job directory is a symlink, or the file is not a regular file. Messages name the file
-// relative to the data directory.
-Result<JobFile> open_job_file(const std::string& data_dir, const Job& job,
-                              const std::string& name);
+// Opens <data_dir>/jobs/<job.id>/<name>. kNotFound when the name is not a
+// recorded file of the job (is_recorded_job_file) or is absent; kConflict,
+// naming the reason, when the file or the job directory is a symlink, or the
+// file is not a regular file. Messages name the file relative to the data
+// directory.
+Result<JobFile> open_job_file(const std::string &data_dir, const Job &job,
+                              const std::string &name);
 
-}  // namespace lfdem::store
+} // namespace lfdem::store
