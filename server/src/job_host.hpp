@@ -52,18 +52,18 @@ class StoreHost final : public driver::RunHost {
   void progress(const driver::RunProgress& p, bool force) override {
     ctx_.counters->rows_written += p.rows_written - rows_counted_;
     rows_counted_ = p.rows_written;
+    // Kept whatever the throttle says: the completion records the final progress.
+    last_.strain = p.strain;
+    last_.target_strain = p.target_strain;
+    last_.eta_r = p.eta_r;
+    last_.wall_seconds = p.wall_seconds;
+    last_.steps_per_second = p.steps_per_second;
     const auto now = std::chrono::steady_clock::now();
     if (!force && std::chrono::duration<double>(now - published_).count() < ctx_.progress_interval_s)
       return;
     published_ = now;
     ctx_.board->set_rates(job_.id, p.steps_per_second, p.strain_per_second);
-    store::Progress sp;
-    sp.strain = p.strain;
-    sp.target_strain = p.target_strain;
-    sp.eta_r = p.eta_r;
-    sp.wall_seconds = p.wall_seconds;
-    sp.steps_per_second = p.steps_per_second;
-    if (ctx_.store->update_progress(job_.id, worker_, sp).code() == store::ErrorCode::kConflict) lost();
+    if (ctx_.store->update_progress(job_.id, worker_, last_).code() == store::ErrorCode::kConflict) lost();
   }
   driver::StopKind stop_requested() override {
     if (lost_) return *lost_;
@@ -86,9 +86,16 @@ class StoreHost final : public driver::RunHost {
     }
     if (out.end != driver::RunEnd::kCompleted) return;  // paused, cancelled: the route recorded it
     if (until) log(std::string("stopped: ") + analysis::stop_decision_name(out.decision) + " at strain " + std::to_string(out.strain));
-    auto r = ctx_.store->complete(job_.id, worker_);
-    if (!r.ok() && r.status().code() != store::ErrorCode::kConflict)
-      log("could not record completion: " + r.status().to_string());
+    // The store completes a job only with its final progress and a checkpoint recorded at it;
+    // a completion it could not record (a locked or full database) queues the job again, to
+    // resume from that checkpoint, rather than leave it running with no worker.
+    last_.strain = out.strain;
+    auto r = ctx_.store->complete(job_.id, worker_, last_);
+    if (r.ok() || r.status().code() == store::ErrorCode::kConflict) return;
+    log("queued again: could not record the completion: " + r.status().to_string());
+    if (auto q = ctx_.store->release_with_error(job_.id, worker_, "could not record the completion: " + r.status().to_string());
+        !q.ok())
+      log("could not queue it again: " + q.status().to_string());
   }
   // The one failure path: the reason is recorded on the job.
   void fail(const std::string& why) {
@@ -108,6 +115,7 @@ class StoreHost final : public driver::RunHost {
   RunnerContext& ctx_;
   std::optional<driver::StopKind> lost_;
   std::uint64_t rows_counted_ = 0;
+  store::Progress last_;  // the latest progress the driver reported
   std::chrono::steady_clock::time_point published_{};
 };
 

@@ -1,5 +1,8 @@
 // JobStore: the state machine, checkpoints and orphan recovery. Which action leads from which
 // state to which is job_states.def's table; every check and state literal below derives from it.
+#include <algorithm>
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "job_store_internal.hpp"
@@ -95,8 +98,33 @@ Result<Job> JobStore::cancel(const std::string& id) { return apply(id, JobAction
 Result<Job> JobStore::pause(const std::string& id) { return apply(id, JobAction::kPause); }
 // Only from paused: running -> queued is a worker's release, not a user's resume.
 Result<Job> JobStore::resume(const std::string& id) { return apply(id, JobAction::kResume); }
-Result<Job> JobStore::complete(const std::string& id, const std::string& worker) {
-  return apply(id, JobAction::kComplete, worker);
+Result<Job> JobStore::complete(const std::string& id, const std::string& worker,
+                               const Progress& final_progress) {
+  return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
+    if (job.state != JobState::kRunning || job.owner != worker)
+      return Status::conflict("job " + id + " is not running under " + worker);
+    const double at = final_progress.strain;
+    bool recorded = false;
+    for (const CheckpointRecord& c : job.checkpoints)
+      recorded = recorded || std::fabs(c.strain - at) <= 1e-9 * std::max(1.0, std::fabs(at));
+    if (!recorded)
+      return Status::invalid("job " + id + " has no checkpoint recorded at its final strain " +
+                             std::to_string(at) +
+                             ": a job completes only with its final state recorded");
+    const std::string now = format_utc(env_->now());
+    sql::Stmt up(db,
+                 std::string("UPDATE jobs SET state = '") + job_state_name(JobState::kCompleted) +
+                     "', owner = NULL, finished_at = ?1, updated_at = ?1, strain = ?2, eta_r = ?3, "
+                     "wall_seconds = ?4, steps_per_second = ?5 WHERE id = ?6 AND state = '" +
+                     job_state_name(JobState::kRunning) + "' AND owner = ?7");
+    up.bind(1, now).bind(2, at).bind(3, final_progress.eta_r);
+    up.bind(4, final_progress.wall_seconds).bind(5, final_progress.steps_per_second);
+    up.bind(6, id).bind(7, worker);
+    if (Status s = up.run(); !s.ok()) return s;
+    if (sqlite3_changes(db) != 1)
+      return Status::internal("job " + id + " changed under a write lock");
+    return Status();
+  });
 }
 Result<Job> JobStore::fail(const std::string& id, const std::string& worker,
                            const std::string& error) {
@@ -110,7 +138,8 @@ Result<Job> JobStore::release_with_error(const std::string& id, const std::strin
   return apply(id, JobAction::kRelease, worker, error);
 }
 
-Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
+Result<Job> JobStore::extend(const std::string& id, double new_target_strain,
+                             const std::function<Status(const std::string&)>& check) {
   return update_job(id, [&](sqlite3* db, const Job& job) -> Status {
     const auto to = transition_target(JobAction::kExtend, job.state);
     if (!to) return not_applicable(job, JobAction::kExtend);
@@ -122,6 +151,8 @@ Result<Job> JobStore::extend(const std::string& id, double new_target_strain) {
       return Status::corruption("job " + id + ": stored spec is not a JSON object");
     spec["strain"] = new_target_strain;
     const std::string text = spec.dump();
+    if (check)
+      if (Status s = check(text); !s.ok()) return s;
     sql::Stmt up(db,
                  "UPDATE jobs SET state = ?6, spec = ?1, spec_hash = ?2, "
                  "target_strain = ?3, finished_at = NULL, updated_at = ?4 "
