@@ -1,6 +1,7 @@
 // The public face and its owner: construction, output rows, export and the profile.
 #include <stdexcept>
 
+#include "frame_fill.hpp"
 #include "phase_clock.hpp"
 #include "sample_fill.hpp"
 #include "simulation_impl.hpp"
@@ -52,6 +53,13 @@ Status SimulationImpl::advance(Sample& out) {
   return s;
 }
 
+Frame SimulationImpl::frame() const {
+  Frame out;
+  if (sample_.U.size() != 6 * state_.particles.n) return out;  // no row solved yet
+  detail::fill_frame(cfg_.model, state_, balance_.assembly(), sample_, out);
+  return out;
+}
+
 EngineProfile SimulationImpl::profile() const {
   const detail::SolverCounters& c = balance_.solver().counters();
   EngineProfile p;
@@ -78,6 +86,7 @@ Simulation::Simulation(const RunConfig& cfg, const EngineState& state)
 Simulation::~Simulation() = default;
 Status Simulation::sample_now(Sample& out) { return impl_->sample_now(out); }
 Status Simulation::advance(Sample& out) { return impl_->advance(out); }
+Frame Simulation::frame() const { return impl_->frame(); }
 bool Simulation::finished() const { return impl_->finished(); }
 double Simulation::strain() const { return impl_->strain(); }
 const RunConfig& Simulation::config() const { return impl_->config(); }

@@ -30,6 +30,7 @@ class SimulationImpl {
   const RunConfig& config() const { return cfg_; }
   void set_target_strain(double s) { cfg_.target_strain = s; }
   EngineState export_state() const { return detail::export_state(state_); }
+  Frame frame() const;
   Simulation::LiveProgress live_progress() const { return integrator_.live(); }
   EngineProfile profile() const;
 

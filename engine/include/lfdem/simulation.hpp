@@ -11,6 +11,7 @@
 #include "lfdem/config.hpp"
 #include "lfdem/profile.hpp"
 #include "lfdem/configuration.hpp"
+#include "lfdem/frame.hpp"
 #include "lfdem/sample.hpp"
 #include "lfdem/state.hpp"
 
@@ -48,6 +49,10 @@ class Simulation {
   void set_target_strain(double strain);
 
   EngineState export_state() const;
+  // The particles and pair forces at the latest output row, the one sample_now() or advance()
+  // last filled (velocities and forces come from that row's solve). Empty (no particle) before
+  // the first row of this Simulation.
+  Frame frame() const;
 
   // Strain and step count as of the last completed step. Unlike everything else here, this may
   // be read from another thread while advance() runs (for progress reports between rows).
