@@ -1,0 +1,80 @@
+// The particle snapshots of one job, kept twice like its time series (store/README.md):
+//
+//   snapshots.log  append-only binary log, one checksummed record per Frame, fsynced per
+//                  frame: the authoritative copy. A frame is acknowledged once append()
+//                  returns ok, and then survives kill -9 and power loss; a torn last record
+//                  (a kill in the middle of a frame) is cut off on the next open.
+//   snapshots.h5   the same frames for users (h5py, h5dump): group /frames with one group per
+//                  frame, "000000", "000001", ..., each holding the frame's arrays as datasets
+//                  (vectors as N x 3 or P x 3) with "units" attributes, and the attributes
+//                  strain, time, shear_rate, Lx, Ly, Lz, shift; /frames attribute "count" (the
+//                  committed frames); root attributes from the caller (spec, code version, ...)
+//                  and "format_version". Written in place and flushed after every frame; a
+//                  crash can tear it, so open() rebuilds it from the log whenever the previous
+//                  writer did not close it cleanly ("snapshots.h5.open" marks that).
+//
+// Frames must come in strictly increasing strain, so a resumed run cannot duplicate one.
+// One writer per job directory (the job's claim); readers use list_snapshots/read_snapshot,
+// which read the log and are safe while a writer appends. The object is not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lfdem/frame.hpp"
+#include "lfdem/store/env.hpp"
+#include "lfdem/store/status.hpp"
+
+namespace lfdem::store {
+
+inline constexpr int kSnapshotsFormatVersion = 1;
+inline constexpr const char* kSnapshotsFileName = "snapshots.h5";
+inline constexpr const char* kSnapshotsLogName = "snapshots.log";
+
+// Root attributes of snapshots.h5 as (name, text) pairs: "spec", "code_version", ...
+using FileAttributes = std::vector<std::pair<std::string, std::string>>;
+
+struct SnapshotInfo {
+  std::uint64_t index = 0;  // position in the file, from 0
+  double strain = 0;
+};
+
+class SnapshotFile {
+ public:
+  static Result<std::unique_ptr<SnapshotFile>> open(std::shared_ptr<Env> env, const std::string& job_dir,
+                                                    const FileAttributes& attributes);
+  ~SnapshotFile();  // close()s, ignoring errors
+  SnapshotFile(const SnapshotFile&) = delete;
+  SnapshotFile& operator=(const SnapshotFile&) = delete;
+
+  // Log + fsync (the acknowledgement point), then snapshots.h5 + flush. kInvalidArgument,
+  // nothing written, unless the frame's strain exceeds the last one's.
+  Status append(const Frame& frame);
+  // Keeps the first `keep` frames (resume: the frames a lost run wrote after its checkpoint).
+  Status truncate_frames(std::uint64_t keep);
+  // Keeps the frames with strain <= strain.
+  Status truncate_after(double strain);
+
+  std::uint64_t frames() const;
+  std::optional<double> last_strain() const;
+  // What open() repaired, empty when nothing: "dropped a torn tail of ...; rebuilt ...".
+  const std::string& recovery_note() const;
+
+  Status close();
+
+ private:
+  struct Impl;
+  explicit SnapshotFile(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The frames of the job in `job_dir`, from its log (empty when it has none).
+Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& job_dir);
+// Frame `index` of the job; kNotFound past the last one.
+Result<Frame> read_snapshot(Env& env, const std::string& job_dir, std::uint64_t index);
+
+}  // namespace lfdem::store

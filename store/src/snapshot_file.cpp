@@ -1,0 +1,281 @@
+// SnapshotFile: snapshots.log (authoritative) + snapshots.h5 (derived, in place).
+#include "lfdem/store/snapshot_file.hpp"
+
+#include <cstdio>
+
+#include "h5_util.hpp"
+#include "snapshot_log.hpp"
+
+namespace lfdem::store {
+
+using h5::Handle;
+
+namespace {
+
+Handle file_access() {
+  Handle p(H5Pcreate(H5P_FILE_ACCESS));
+  // No flock: h5py must open the file while the job runs; the claim keeps one writer.
+  H5Pset_file_locking(p.get(), 0, 1);
+  return p;
+}
+
+std::string frame_name(std::uint64_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06llu", static_cast<unsigned long long>(k));
+  return buf;
+}
+
+Result<snapshot_log::Contents> read_log(Env& env, const std::string& path, std::string* bytes_out) {
+  auto bytes = env.read_file(path);
+  if (!bytes.ok()) return bytes.status();
+  auto c = snapshot_log::parse(*bytes);
+  if (c.ok() && bytes_out) *bytes_out = std::move(*bytes);
+  return c;
+}
+
+// One frame as a group of /frames.
+Status write_frame_group(hid_t frames, std::uint64_t k, const Frame& f) {
+  Handle g(H5Gcreate2(frames, frame_name(k).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  if (!g.valid()) return h5::error("create frame " + frame_name(k));
+  const std::pair<const char*, double> scalars[] = {{"strain", f.strain}, {"time", f.time},
+                                                    {"shear_rate", f.shear_rate}, {"Lx", f.Lx},
+                                                    {"Ly", f.Ly}, {"Lz", f.Lz}, {"shift", f.shift}};
+  for (const auto& [name, v] : scalars)
+    if (Status s = h5::write_attr(g.get(), name, v); !s.ok()) return s;
+  auto put = [&](const char* name, const std::vector<double>& v, int width, std::size_t rows,
+                 const char* unit) -> Status {
+    std::vector<hsize_t> dims = {rows};
+    if (width > 1) dims.push_back(static_cast<hsize_t>(width));
+    if (Status s = h5::write_dataset(g.get(), name, v, dims); !s.ok()) return s;
+    Handle ds(H5Dopen2(g.get(), name, H5P_DEFAULT));
+    return h5::write_attr(ds.get(), "units", std::string(unit));
+  };
+  for (const auto& fd : frame_particle_fields())
+    if (Status s = put(fd.name, f.*fd.member, fd.width, f.particles(), fd.unit); !s.ok()) return s;
+  for (const auto& fd : frame_pair_fields())
+    if (Status s = put(fd.name, f.*fd.member, fd.width, f.pairs(), fd.unit); !s.ok()) return s;
+  for (const auto& fd : frame_particle_int_fields())
+    if (Status s = h5::write_dataset(g.get(), fd.name, f.*fd.member, {f.particles()}); !s.ok()) return s;
+  for (const auto& fd : frame_pair_int_fields())
+    if (Status s = h5::write_dataset(g.get(), fd.name, f.*fd.member, {f.pairs()}); !s.ok()) return s;
+  return {};
+}
+
+}  // namespace
+
+struct SnapshotFile::Impl {
+  std::shared_ptr<Env> env;
+  std::string dir, h5_path, log_path, marker_path;
+  FileAttributes attributes;
+  Handle file, frames_group;
+  std::vector<snapshot_log::Record> records;  // the log's frames
+  std::uint64_t log_bytes = 0;
+  bool h5_ok = false, log_broken = false, closed = false;
+  std::string note;
+
+  void close_h5() {
+    frames_group.reset();
+    file.reset();
+  }
+
+  Status create_empty(const std::string& path) {
+    Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, file_access().get()));
+    if (!f.valid()) return h5::error("create " + path);
+    for (const auto& [name, value] : attributes)
+      if (Status s = h5::write_text(f.get(), name.c_str(), value); !s.ok()) return s;
+    if (Status s = h5::write_attr(f.get(), "format_version", static_cast<std::int64_t>(kSnapshotsFormatVersion)); !s.ok())
+      return s;
+    Handle g(H5Gcreate2(f.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    if (!g.valid()) return h5::error("create /frames");
+    if (Status s = h5::write_attr(g.get(), "count", std::uint64_t{0}); !s.ok()) return s;
+    if (H5Fflush(f.get(), H5F_SCOPE_LOCAL) < 0) return h5::error("flush " + path);
+    return {};
+  }
+
+  Result<std::uint64_t> open_h5() {
+    close_h5();
+    file = Handle(H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, file_access().get()));
+    if (!file.valid()) return h5::error("open " + h5_path, ErrorCode::kCorruption);
+    frames_group = Handle(H5Gopen2(file.get(), "frames", H5P_DEFAULT));
+    if (!frames_group.valid()) return h5::error("open /frames", ErrorCode::kCorruption);
+    return h5::read_attr_uint64(frames_group.get(), "count");
+  }
+
+  Status commit_count(std::uint64_t count) {
+    if (Status s = h5::write_attr(frames_group.get(), "count", count); !s.ok()) return s;
+    if (H5Fflush(file.get(), H5F_SCOPE_LOCAL) < 0) return h5::error("flush " + h5_path);
+    return {};
+  }
+
+  // Frames [from, records.size()) of the log into snapshots.h5.
+  Status h5_append_from_log(std::uint64_t from) {
+    std::string bytes;
+    auto log = read_log(*env, log_path, &bytes);
+    if (!log.ok()) return log.status();
+    for (std::uint64_t k = from; k < records.size(); ++k) {
+      auto f = snapshot_log::decode(bytes, records[k]);
+      if (!f.ok()) return f.status();
+      if (Status s = write_frame_group(frames_group.get(), k, *f); !s.ok()) return s;
+    }
+    return commit_count(records.size());
+  }
+
+  Status h5_drop_from(std::uint64_t keep, std::uint64_t count) {
+    for (std::uint64_t k = keep; k < count; ++k) {
+      const std::string name = frame_name(k);
+      if (H5Lexists(frames_group.get(), name.c_str(), H5P_DEFAULT) > 0 &&
+          H5Ldelete(frames_group.get(), name.c_str(), H5P_DEFAULT) < 0)
+        return h5::error("delete frame " + name);
+    }
+    return commit_count(keep);
+  }
+
+  Status rebuild() {
+    close_h5();
+    const std::string tmp = h5_path + ".tmp";
+    if (Status s = create_empty(tmp); !s.ok()) return s;
+    if (Status s = env->sync_file(tmp); !s.ok()) return s;
+    if (Status s = env->rename_file(tmp, h5_path); !s.ok()) return s;
+    auto count = open_h5();
+    if (!count.ok()) return count.status();
+    return h5_append_from_log(0);
+  }
+};
+
+SnapshotFile::SnapshotFile(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SnapshotFile::~SnapshotFile() { (void)close(); }
+
+Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> env, const std::string& dir,
+                                                         const FileAttributes& attributes) {
+  h5::QuietErrors quiet;
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.env = env;
+  m.dir = dir;
+  m.h5_path = join_path(dir, kSnapshotsFileName);
+  m.log_path = join_path(dir, kSnapshotsLogName);
+  m.marker_path = m.h5_path + ".open";
+  m.attributes = attributes;
+  if (Status s = env->create_dirs(dir); !s.ok()) return s;
+  if (!env->file_exists(m.log_path))
+    if (Status s = env->write_file_atomic(m.log_path, snapshot_log::encode_header()); !s.ok()) return s;
+  auto log = read_log(*env, m.log_path, nullptr);
+  if (!log.ok()) return log.status();
+  if (log->good_bytes < log->file_bytes) {
+    if (Status s = env->truncate_file(m.log_path, log->good_bytes); !s.ok()) return s;
+    m.note += "dropped a torn tail of " + std::to_string(log->file_bytes - log->good_bytes) +
+              " bytes from snapshots.log; ";
+  }
+  m.log_bytes = log->good_bytes;
+  m.records = log->records;
+
+  bool trusted = env->file_exists(m.h5_path) && !env->file_exists(m.marker_path);
+  if (Status s = env->write_file_atomic(m.marker_path, "snapshots.h5 open for writing\n"); !s.ok()) return s;
+  if (trusted) {
+    auto count = m.open_h5();
+    if (!count.ok() || *count > m.records.size()) {
+      trusted = false;
+    } else if (*count < m.records.size()) {
+      if (Status s = m.h5_append_from_log(*count); !s.ok()) return s;
+      m.note += "copied " + std::to_string(m.records.size() - *count) + " frames from snapshots.log; ";
+    }
+  }
+  if (!trusted) {
+    if (Status s = m.rebuild(); !s.ok()) return s;
+    m.note += "rebuilt snapshots.h5 from snapshots.log (" + std::to_string(m.records.size()) + " frames); ";
+  }
+  m.h5_ok = true;
+  return std::unique_ptr<SnapshotFile>(new SnapshotFile(std::move(impl)));
+}
+
+Status SnapshotFile::append(const Frame& frame) {
+  Impl& m = *impl_;
+  if (m.closed) return Status::conflict("snapshot file is closed");
+  if (m.log_broken) return Status::io_error(m.log_path + ": unusable after a failed append; reopen");
+  if (!m.records.empty() && !(frame.strain > m.records.back().strain))
+    return Status::invalid("strain: frames must have strictly increasing strain (" + std::to_string(frame.strain) +
+                           " after " + std::to_string(m.records.back().strain) + ")");
+  const std::string bytes = snapshot_log::encode_record(frame);
+  if (Status s = m.env->append_file(m.log_path, bytes, /*sync=*/true); !s.ok()) {
+    if (!m.env->truncate_file(m.log_path, m.log_bytes).ok()) m.log_broken = true;
+    return s;
+  }
+  m.records.push_back({frame.strain, m.log_bytes, bytes.size()});
+  m.log_bytes += bytes.size();
+  if (m.h5_ok) {
+    h5::QuietErrors quiet;
+    const std::uint64_t k = m.records.size() - 1;
+    // An HDF5 failure loses nothing: snapshots.h5 is rebuilt from the log on the next open.
+    if (!write_frame_group(m.frames_group.get(), k, frame).ok() || !m.commit_count(k + 1).ok()) m.h5_ok = false;
+  }
+  return {};
+}
+
+Status SnapshotFile::truncate_frames(std::uint64_t keep) {
+  Impl& m = *impl_;
+  if (m.closed) return Status::conflict("snapshot file is closed");
+  if (keep >= m.records.size()) return {};
+  const std::uint64_t size = m.records[keep].offset;
+  const std::uint64_t count = m.records.size();
+  // Log first: if we die before snapshots.h5 follows, the marker makes open() rebuild it.
+  if (Status s = m.env->truncate_file(m.log_path, size); !s.ok()) return s;
+  m.log_bytes = size;
+  m.records.resize(keep);
+  if (m.h5_ok) {
+    h5::QuietErrors quiet;
+    if (!m.h5_drop_from(keep, count).ok()) m.h5_ok = false;
+  }
+  return {};
+}
+
+Status SnapshotFile::truncate_after(double strain) {
+  std::uint64_t keep = 0;
+  while (keep < impl_->records.size() && impl_->records[keep].strain <= strain) ++keep;
+  return truncate_frames(keep);
+}
+
+std::uint64_t SnapshotFile::frames() const { return impl_->records.size(); }
+
+std::optional<double> SnapshotFile::last_strain() const {
+  if (impl_->records.empty()) return std::nullopt;
+  return impl_->records.back().strain;
+}
+
+const std::string& SnapshotFile::recovery_note() const { return impl_->note; }
+
+Status SnapshotFile::close() {
+  Impl& m = *impl_;
+  if (m.closed) return Status::conflict("snapshot file is closed");
+  m.closed = true;
+  h5::QuietErrors quiet;
+  const bool clean = m.h5_ok && !m.log_broken && H5Fflush(m.file.get(), H5F_SCOPE_LOCAL) >= 0;
+  m.close_h5();
+  if (!clean) return Status::io_error(m.h5_path + " left for rebuild on the next open");
+  if (Status s = m.env->sync_file(m.h5_path); !s.ok()) return s;
+  if (Status s = m.env->remove_file(m.marker_path); !s.ok()) return s;
+  return m.env->sync_dir(m.dir);
+}
+
+Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& dir) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return std::vector<SnapshotInfo>{};
+  auto log = read_log(env, path, nullptr);
+  if (!log.ok()) return log.status();
+  std::vector<SnapshotInfo> out;
+  for (std::size_t k = 0; k < log->records.size(); ++k) out.push_back({k, log->records[k].strain});
+  return out;
+}
+
+Result<Frame> read_snapshot(Env& env, const std::string& dir, std::uint64_t index) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return Status::not_found("the job has no snapshots");
+  std::string bytes;
+  auto log = read_log(env, path, &bytes);
+  if (!log.ok()) return log.status();
+  if (index >= log->records.size())
+    return Status::not_found("snapshot " + std::to_string(index) + " does not exist (the job has " +
+                             std::to_string(log->records.size()) + ")");
+  return snapshot_log::decode(bytes, log->records[index]);
+}
+
+}  // namespace lfdem::store

@@ -1,0 +1,181 @@
+// snapshots.log + snapshots.h5: frames survive a torn tail, resume without gap or duplicate,
+// are refused out of order, lose nothing on a full disk, and h5py reads them while the
+// writer still has the file open.
+#include "lfdem/store/snapshot_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "lfdem/store/fault_env.hpp"
+#include "test_util.hpp"
+
+namespace lfdem::store {
+namespace {
+
+Frame make_frame(double strain, int n, int p) {
+  Frame f;
+  f.strain = strain;
+  f.time = 2 * strain;
+  f.shear_rate = 0.5;
+  f.Lx = 10, f.Ly = 11, f.Lz = 12, f.shift = 0.25 * strain;
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      f.position.push_back(i + 0.1 * c + strain);
+      f.displacement.push_back(-i - c);
+      f.velocity.push_back(0.01 * i * c);
+      f.angular_velocity.push_back(0.5 * c);
+    }
+    f.radius.push_back(i % 2 ? 1.4 : 1.0);
+    f.species.push_back(i % 2);
+  }
+  for (int k = 0; k < p; ++k) {
+    f.pair_i.push_back(k);
+    f.pair_j.push_back(k + 1);
+    f.contact_state.push_back(k % 3);
+    f.gap.push_back(0.01 * k - 0.005);
+    for (int c = 0; c < 3; ++c) {
+      f.normal.push_back(c == 0 ? 1.0 : 0.0);
+      f.lubrication_tangential.push_back(0.1 * c);
+      f.contact_tangential.push_back(-0.2 * c);
+    }
+    f.lubrication_normal.push_back(-k);
+    f.contact_normal.push_back(k % 3 ? -2.0 * k : 0.0);
+    f.repulsion_normal.push_back(-0.3);
+  }
+  return f;
+}
+
+void expect_same(const Frame& a, const Frame& b) {
+  EXPECT_EQ(a.strain, b.strain);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.shift, b.shift);
+  for (const auto& f : frame_particle_fields()) EXPECT_EQ(a.*f.member, b.*f.member) << f.name;
+  for (const auto& f : frame_pair_fields()) EXPECT_EQ(a.*f.member, b.*f.member) << f.name;
+  for (const auto& f : frame_particle_int_fields()) EXPECT_EQ(a.*f.member, b.*f.member) << f.name;
+  for (const auto& f : frame_pair_int_fields()) EXPECT_EQ(a.*f.member, b.*f.member) << f.name;
+}
+
+class SnapshotFileTest : public ::testing::Test {
+ protected:
+  testing::TempDir dir_;
+  std::shared_ptr<Env> env_ = make_posix_env();
+  FileAttributes attrs_ = {{"spec", "{\"control\":{\"stress\":1}}"}, {"code_version", "test"}};
+
+  std::unique_ptr<SnapshotFile> open() {
+    auto f = SnapshotFile::open(env_, dir_.path(), attrs_);
+    EXPECT_TRUE(f.ok()) << f.status().to_string();
+    return f.ok() ? std::move(*f) : nullptr;
+  }
+};
+
+TEST_F(SnapshotFileTest, FramesRoundTripThroughTheLog) {
+  auto f = open();
+  for (int k = 0; k < 3; ++k) LFDEM_ASSERT_OK(f->append(make_frame(k, 5 + k, 3 * k)));
+  EXPECT_EQ(f->frames(), 3u);
+  auto list = list_snapshots(*env_, dir_.path());
+  LFDEM_ASSERT_OK(list);
+  ASSERT_EQ(list->size(), 3u);
+  EXPECT_EQ((*list)[2].index, 2u);
+  EXPECT_EQ((*list)[2].strain, 2.0);
+  for (int k = 0; k < 3; ++k) {
+    auto back = read_snapshot(*env_, dir_.path(), k);
+    LFDEM_ASSERT_OK(back);
+    expect_same(*back, make_frame(k, 5 + k, 3 * k));
+  }
+  EXPECT_EQ(read_snapshot(*env_, dir_.path(), 3).status().code(), ErrorCode::kNotFound);
+}
+
+TEST_F(SnapshotFileTest, RefusesAFrameThatDoesNotAdvance) {
+  auto f = open();
+  LFDEM_ASSERT_OK(f->append(make_frame(1, 4, 2)));
+  const Status s = f->append(make_frame(1, 4, 2));
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("strain"), std::string::npos);
+  EXPECT_EQ(f->frames(), 1u);
+}
+
+TEST_F(SnapshotFileTest, ATornFrameIsCutAndEarlierFramesStay) {
+  {
+    auto f = open();
+    LFDEM_ASSERT_OK(f->append(make_frame(0, 6, 4)));
+    LFDEM_ASSERT_OK(f->append(make_frame(1, 6, 4)));
+    // A kill in the middle of the third frame: half its record reaches the log, snapshots.h5
+    // is left open (its marker stays, as after kill -9).
+    const Frame third = make_frame(2, 6, 4);
+    auto bytes = env_->read_file(dir_.file(kSnapshotsLogName));
+    LFDEM_ASSERT_OK(bytes);
+    LFDEM_ASSERT_OK(f->append(third));
+    auto whole = env_->read_file(dir_.file(kSnapshotsLogName));
+    LFDEM_ASSERT_OK(whole);
+    LFDEM_ASSERT_OK(env_->write_file(dir_.file(kSnapshotsLogName),
+                                     whole->substr(0, bytes->size() + (whole->size() - bytes->size()) / 2)));
+    f.release();  // no close: the process died
+  }
+  auto f = open();
+  EXPECT_EQ(f->frames(), 2u);
+  EXPECT_NE(f->recovery_note().find("torn"), std::string::npos) << f->recovery_note();
+  EXPECT_NE(f->recovery_note().find("rebuilt"), std::string::npos) << f->recovery_note();
+  LFDEM_ASSERT_OK(f->append(make_frame(2, 6, 4)));
+  auto list = list_snapshots(*env_, dir_.path());
+  LFDEM_ASSERT_OK(list);
+  ASSERT_EQ(list->size(), 3u);
+  expect_same(*read_snapshot(*env_, dir_.path(), 1), make_frame(1, 6, 4));
+}
+
+TEST_F(SnapshotFileTest, ResumeDropsLaterFramesThenContinuesWithoutGap) {
+  auto f = open();
+  for (int k = 0; k < 4; ++k) LFDEM_ASSERT_OK(f->append(make_frame(k, 3, 1)));
+  LFDEM_ASSERT_OK(f->truncate_after(1.5));  // a checkpoint at strain 1.5
+  EXPECT_EQ(f->frames(), 2u);
+  LFDEM_ASSERT_OK(f->append(make_frame(2, 3, 1)));
+  LFDEM_ASSERT_OK(f->close());
+  auto again = open();
+  EXPECT_EQ(again->frames(), 3u);
+  EXPECT_TRUE(again->recovery_note().empty()) << again->recovery_note();
+  EXPECT_EQ(again->last_strain(), 2.0);
+}
+
+TEST_F(SnapshotFileTest, AFullDiskLosesNoAcknowledgedFrame) {
+  auto faulty = std::make_shared<FaultInjectionEnv>(env_);
+  auto opened = SnapshotFile::open(faulty, dir_.path(), attrs_);
+  LFDEM_ASSERT_OK(opened);
+  auto& f = *opened;
+  LFDEM_ASSERT_OK(f->append(make_frame(0, 8, 5)));
+  faulty->fail_writes_no_space(kSnapshotsLogName);
+  const Status s = f->append(make_frame(1, 8, 5));
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("No space"), std::string::npos) << s.to_string();
+  LFDEM_ASSERT_OK(f->append(make_frame(1, 8, 5)));  // the space came back
+  auto list = list_snapshots(*env_, dir_.path());
+  LFDEM_ASSERT_OK(list);
+  ASSERT_EQ(list->size(), 2u);
+  expect_same(*read_snapshot(*env_, dir_.path(), 1), make_frame(1, 8, 5));
+}
+
+TEST_F(SnapshotFileTest, H5pyReadsTheFramesWhileTheWriterIsOpen) {
+  const std::string python = LFDEM_SYSTEM_PYTHON;
+  if (python.empty() || std::system((python + " -c 'import h5py' 2>/dev/null").c_str()) != 0) {
+    if (std::getenv("CI")) FAIL() << "python3 with h5py is required under CI";
+    GTEST_SKIP() << "python3-h5py not installed";
+  }
+  auto f = open();
+  LFDEM_ASSERT_OK(f->append(make_frame(0, 4, 2)));
+  LFDEM_ASSERT_OK(f->append(make_frame(1, 4, 2)));
+  const std::string out = dir_.file("out.txt");
+  const std::string cmd = python + " -c 'import sys, h5py\n"
+                          "f = h5py.File(sys.argv[1], \"r\")\n"
+                          "g = f[\"frames\"]\n"
+                          "fr = g[\"000001\"]\n"
+                          "print(g.attrs[\"count\"], fr.attrs[\"strain\"], fr[\"position\"].shape, "
+                          "fr[\"position\"].attrs[\"units\"], fr[\"contact_normal\"].shape, "
+                          "f.attrs[\"code_version\"], fr[\"species\"][1])' " +
+                          dir_.file(kSnapshotsFileName) + " > " + out + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  auto text = env_->read_file(out);
+  EXPECT_EQ(rc, 0) << (text.ok() ? *text : "");
+  EXPECT_EQ(text.ok() ? *text : "", "2 1.0 (4, 3) b'a_s' (2,) b'test' 1\n");
+}
+
+}  // namespace
+}  // namespace lfdem::store
