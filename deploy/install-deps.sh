@@ -12,5 +12,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libcpp-httplib-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libcli11-dev \
   clang libclang-rt-14-dev \
-  libjs-chart.js chromium python3-h5py python3-matplotlib \
+  libjs-chart.js chromium python3-h5py python3-matplotlib python3-ase python3-gsd \
   slurm-wlm munge
