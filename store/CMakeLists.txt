@@ -12,7 +12,7 @@ target_include_directories(lfdem_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_include_directories(lfdem_store SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(lfdem_store PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(lfdem_store
-  PUBLIC lfdem_engine Threads::Threads
+  PUBLIC lfdem_engine lfdem_analysis Threads::Threads
   PRIVATE SQLite::SQLite3 ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_compile_options(lfdem_store PRIVATE -Wall -Wextra)
 set_target_properties(lfdem_store PROPERTIES POSITION_INDEPENDENT_CODE ON)

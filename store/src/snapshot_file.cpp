@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "h5_util.hpp"
+#include "lfdem/store/frame_structure.hpp"
 #include "snapshot_log.hpp"
 
 namespace lfdem::store {
@@ -42,6 +43,9 @@ Status write_frame_group(hid_t frames, std::uint64_t k, const Frame& f) {
                                                     {"Ly", f.Ly}, {"Lz", f.Lz}, {"shift", f.shift}};
   for (const auto& [name, v] : scalars)
     if (Status s = h5::write_attr(g.get(), name, v); !s.ok()) return s;
+  // The structure measures beside the arrays, so h5py users need not recompute them.
+  for (const StructureScalar& m : structure_scalars(frame_structure(f)))
+    if (Status s = h5::write_attr(g.get(), m.name, m.value); !s.ok()) return s;
   auto put = [&](const char* name, const std::vector<double>& v, int width, std::size_t rows,
                  const char* unit) -> Status {
     std::vector<hsize_t> dims = {rows};

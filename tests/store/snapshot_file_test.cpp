@@ -169,12 +169,12 @@ TEST_F(SnapshotFileTest, H5pyReadsTheFramesWhileTheWriterIsOpen) {
                           "fr = g[\"000001\"]\n"
                           "print(g.attrs[\"count\"], fr.attrs[\"strain\"], fr[\"position\"].shape, "
                           "fr[\"position\"].attrs[\"units\"], fr[\"contact_normal\"].shape, "
-                          "f.attrs[\"code_version\"], fr[\"species\"][1])' " +
+                          "f.attrs[\"code_version\"], fr[\"species\"][1], fr.attrs[\"count_large\"])' " +
                           dir_.file(kSnapshotsFileName) + " > " + out + " 2>&1";
   const int rc = std::system(cmd.c_str());
   auto text = env_->read_file(out);
   EXPECT_EQ(rc, 0) << (text.ok() ? *text : "");
-  EXPECT_EQ(text.ok() ? *text : "", "2 1.0 (4, 3) b'a_s' (2,) b'test' 1\n");
+  EXPECT_EQ(text.ok() ? *text : "", "2 1.0 (4, 3) b'a_s' (2,) b'test' 1 2.0\n");
 }
 
 }  // namespace

@@ -7,7 +7,8 @@
 //   snapshots.h5   the same frames for users (h5py, h5dump): group /frames with one group per
 //                  frame, "000000", "000001", ..., each holding the frame's arrays as datasets
 //                  (vectors as N x 3 or P x 3) with "units" attributes, and the attributes
-//                  strain, time, shear_rate, Lx, Ly, Lz, shift; /frames attribute "count" (the
+//                  strain, time, shear_rate, Lx, Ly, Lz, shift and the structure measures of
+//                  frame_structure.hpp (psi_small, ..., contacts_ll); /frames attribute "count" (the
 //                  committed frames); root attributes from the caller (spec, code version, ...)
 //                  and "format_version". Written in place and flushed after every frame; a
 //                  crash can tear it, so open() rebuilds it from the log whenever the previous
