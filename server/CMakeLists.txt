@@ -54,6 +54,7 @@ target_compile_options(lfdem_server_parse PRIVATE -Wall -Wextra)
 add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
+  src/structure_service.cpp
   src/connection_guard.cpp
   src/connection_pool.cpp
   src/connection_stream.cpp

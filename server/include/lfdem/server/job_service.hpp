@@ -68,6 +68,9 @@ class JobService {
   std::string metrics_text(int workers) const;
   // The store this service works on (the sweep service shares it).
   store::JobStore& store() const { return store_; }
+  // Where the jobs' directories live, and the file environment their readers use.
+  const std::string& data_dir() const { return data_dir_; }
+  const std::shared_ptr<store::Env>& env() const { return env_; }
 
  private:
   // Writes a job's inline configuration to kInlineConfigurationFile in its directory.
