@@ -59,6 +59,7 @@ add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
   src/connection_framing.cpp
+  src/structure_service.cpp
   src/connection_guard.cpp
   src/connection_pool.cpp
   src/connection_stream.cpp
