@@ -2,10 +2,8 @@
 #include "lfdem/server/contract.hpp"
 
 #include <algorithm>
-#include <set>
-#include <stdexcept>
 
-#include "lfdem/run_spec.hpp"
+#include "lfdem/spec_docs.hpp"
 #include "lfdem/sample.hpp"
 #include "lfdem/store/job_lifecycle.hpp"
 #include "route_helpers.hpp"
@@ -25,23 +23,6 @@ const char* access_name(Access a) {
   }
   return "token";
 }
-
-void leaves(const json& doc, const std::string& prefix, std::set<std::string>& out) {
-  if (!doc.is_object() || doc.empty()) {
-    out.insert(prefix);
-    return;
-  }
-  for (const auto& [k, v] : doc.items()) leaves(v, prefix.empty() ? k : prefix + "." + k, out);
-}
-
-// Between them, the probes take every either/or branch the parser has without a file: stress
-// and rate, generate and from_job, fixed_dt and disp_max, with and without until.
-const char* const kProbeSpecs[] = {
-    R"({"configuration": {"generate": {"particles": 200, "phi": 0.5}}, "control": {"stress": 1},
-        "strain": 1, "until": {"rel_error": 0.1, "max_strain": 2}})",
-    R"({"configuration": {"from_job": "j-000001", "from_strain": 1}, "control": {"rate": 1},
-        "strain": 1, "integrator": {"fixed_dt": 0.001}})",
-};
 
 ordered_json routes() {
   ordered_json out = ordered_json::array();
@@ -79,15 +60,10 @@ ordered_json columns() {
 }  // namespace
 
 std::vector<std::string> contract_spec_keys() {
-  std::set<std::string> keys;
-  for (const char* text : kProbeSpecs) {
-    auto spec = parse_run_spec_text(text);
-    // A probe the parser refuses is a bug here, not a request: fail loudly at start.
-    if (!spec.ok())
-      throw std::logic_error("contract: a probe spec does not parse: " + spec.error.message());
-    leaves(spec.value->canonical, "", keys);
-  }
-  return {keys.begin(), keys.end()};
+  // The run-spec schema table (engine/include/lfdem/spec_keys.def) is the one list.
+  std::vector<std::string> keys;
+  for (const SpecKeyPath& k : spec_key_paths()) keys.push_back(k.path);
+  return keys;
 }
 
 ordered_json contract_document() {

@@ -112,11 +112,11 @@ Result<Job> JobStore::complete(const std::string& id, const std::string& worker,
                              std::to_string(at) +
                              ": a job completes only with its final state recorded");
     const std::string now = format_utc(env_->now());
-    sql::Stmt up(db,
-                 std::string("UPDATE jobs SET state = '") + job_state_name(JobState::kCompleted) +
+    const std::string sql_text = std::string("UPDATE jobs SET state = '") + job_state_name(JobState::kCompleted) +
                      "', owner = NULL, finished_at = ?1, updated_at = ?1, strain = ?2, eta_r = ?3, "
                      "wall_seconds = ?4, steps_per_second = ?5 WHERE id = ?6 AND state = '" +
-                     job_state_name(JobState::kRunning) + "' AND owner = ?7");
+                     job_state_name(JobState::kRunning) + "' AND owner = ?7";
+    sql::Stmt up(db, sql_text.c_str());
     up.bind(1, now).bind(2, at).bind(3, final_progress.eta_r);
     up.bind(4, final_progress.wall_seconds).bind(5, final_progress.steps_per_second);
     up.bind(6, id).bind(7, worker);

@@ -60,14 +60,16 @@ double worst_imbalance(const lfdem::Frame& f, double drag_coefficient, double* s
 }
 
 TEST(Frame, EmptyBeforeTheFirstRow) {
-  lfdem::Simulation sim(frictional_run(0.04), dense_configuration());
+  auto sim_owned = lfdem::Simulation::create(frictional_run(0.04), dense_configuration()).value();
+  lfdem::Simulation& sim = *sim_owned;
   EXPECT_EQ(sim.frame().particles(), 0u);
 }
 
 TEST(Frame, PositionsAreTheExportedStatesToTheLastBit) {
-  lfdem::Simulation sim(frictional_run(0.04), dense_configuration());
+  auto sim_owned = lfdem::Simulation::create(frictional_run(0.04), dense_configuration()).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
-  ASSERT_TRUE(sim.advance(s).ok);
+  ASSERT_TRUE(sim.advance(s).ok());
   const lfdem::Frame f = sim.frame();
   const lfdem::EngineState st = sim.export_state();
   ASSERT_EQ(f.position.size(), st.positions.size());
@@ -84,11 +86,12 @@ TEST(Frame, PositionsAreTheExportedStatesToTheLastBit) {
 
 TEST(Frame, PairForcesBalanceTheDragOnEveryParticle) {
   const lfdem::RunConfig cfg = frictional_run(0.1);
-  lfdem::Simulation sim(cfg, dense_configuration());
+  auto sim_owned = lfdem::Simulation::create(cfg, dense_configuration()).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
   int frames_with_contacts = 0;
   while (!sim.finished()) {
-    ASSERT_TRUE(sim.advance(s).ok);
+    ASSERT_TRUE(sim.advance(s).ok());
     const lfdem::Frame f = sim.frame();
     double scale = 0;
     const double worst = worst_imbalance(f, cfg.model.drag, &scale);
@@ -111,9 +114,10 @@ TEST(Frame, PairForcesBalanceTheDragOnEveryParticle) {
 TEST(Frame, BreakingTheBalanceIsSeen) {
   // The check above can fail: dropping one source leaves an imbalance far above tolerance.
   const lfdem::RunConfig cfg = frictional_run(0.02);
-  lfdem::Simulation sim(cfg, dense_configuration());
+  auto sim_owned = lfdem::Simulation::create(cfg, dense_configuration()).value();
+  lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
-  ASSERT_TRUE(sim.advance(s).ok);
+  ASSERT_TRUE(sim.advance(s).ok());
   lfdem::Frame f = sim.frame();
   for (double& v : f.repulsion_normal) v = 0;
   double scale = 0;

@@ -176,7 +176,7 @@ TEST(SpecRanges, RunsThatCouldNeverFinishAreRefused) {
   for (const double v : {kMinControlValue, kMaxControlValue}) {
     d = minimal();
     d["control"] = {{"rate", v}};
-    EXPECT_TRUE(parse_run_spec(d).ok()) << parse_run_spec(d).error.message();
+    EXPECT_TRUE(parse_run_spec(d).ok()) << parse_run_spec(d).error().message();
   }
   d = minimal();
   d["control"] = {{"rate", 1e-8}};

@@ -25,18 +25,19 @@ TEST(SnapshotRun, FramesHoldTheEngineStateAndConvertToGsd) {
   cfg.control = {ControlMode::Stress, 5.0};
   cfg.target_strain = 0.06;
   cfg.output.every_strain = 0.02;
-  Simulation sim(cfg, generate_bidisperse(g));
+  auto sim_owned = Simulation::create(cfg, generate_bidisperse(g)).value();
+  Simulation& sim = *sim_owned;
   testing::TempDir dir;
   auto opened = SnapshotFile::open(make_posix_env(), dir.path(), {{"spec", "{}"}});
   LFDEM_ASSERT_OK(opened);
   std::vector<std::vector<double>> exported;
   Sample s;
-  ASSERT_TRUE(sim.sample_now(s).ok);
+  ASSERT_TRUE(sim.sample_now(s).ok());
   while (true) {
     LFDEM_ASSERT_OK((*opened)->append(sim.frame()));
     exported.push_back(sim.export_state().positions);
     if (sim.finished()) break;
-    ASSERT_TRUE(sim.advance(s).ok);
+    ASSERT_TRUE(sim.advance(s).ok());
   }
   LFDEM_ASSERT_OK((*opened)->close());
   auto env = make_posix_env();

@@ -18,9 +18,8 @@ namespace lfdem::server {
 
 nlohmann::ordered_json contract_document();
 
-// Every dotted path a run spec may carry, sorted. The one place the contract learns the spec's
-// keys: today the leaves of the parser's canonical form of a few probe specs (engine/spec has
-// no public key table yet); point it at the schema table once there is one.
+// Every dotted path a run spec may carry, in the schema table's order (spec_keys.def, through
+// lfdem_spec's spec_key_paths()): the one place the contract learns the spec's keys.
 std::vector<std::string> contract_spec_keys();
 
 }  // namespace lfdem::server
