@@ -105,7 +105,7 @@ target_compile_options(lfdemd PRIVATE -Wall -Wextra)
 
 # Load test of GET /v1/jobs/{id} against a running lfdemd on loopback.
 add_executable(lfdemd_loadtest tools/loadtest.cpp)
-target_link_libraries(lfdemd_loadtest PRIVATE PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
+target_link_libraries(lfdemd_loadtest PRIVATE PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json CLI11::CLI11
                                               Threads::Threads)
 target_compile_options(lfdemd_loadtest PRIVATE -Wall -Wextra)
 

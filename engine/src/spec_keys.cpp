@@ -67,6 +67,7 @@ Status check_key(const KeyInfo &k, double v) {
                           (integral ? std::to_string(static_cast<long long>(v))
                                     : format_number(v)) +
                           ")";
+  const std::string why = *r.why ? std::string(": ") + r.why : std::string();
   if (k.type == KeyType::kEnum) {
     if (v >= 0 && v < r.names.count)
       return {};
@@ -80,18 +81,18 @@ Status check_key(const KeyInfo &k, double v) {
   if (r.interval) {
     if (above && below)
       return {};
-    return Error::invalid(k.path, "must be " + r.text() + got);
+    return Error::invalid(k.path, "must be " + r.text() + why + got);
   }
   if (r.lower != Bound::kNone && (!above || !std::isfinite(v)))
     return Error::invalid(k.path, std::string("must be ") +
                                       (r.lower == Bound::kOpen ? "> " : ">= ") +
-                                      format_number(r.lo) + got);
+                                      format_number(r.lo) + why + got);
   if (r.lower == Bound::kNone && r.finite && !std::isfinite(v))
     return Error::invalid(k.path, "must be finite" + got);
   if (!below)
     return Error::invalid(k.path, std::string("must be ") +
                                       (r.upper == Bound::kOpen ? "< " : "<= ") +
-                                      format_number(r.hi) + got);
+                                      format_number(r.hi) + why + got);
   return {};
 }
 

@@ -8,12 +8,15 @@
 // and stop early after S seconds (default 20). Prints one JSON line.
 #include <httplib.h>
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,38 +33,29 @@ struct Args {
   double seconds = 20;
 };
 
-bool parse(int argc, char** argv, Args& a, std::string& error) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (i + 1 >= argc) {
-      error = k + " needs a value";
-      return false;
-    }
-    const std::string v = argv[++i];
-    try {
-      if (k == "--server") a.server = v;
-      else if (k == "--job") a.job = v;
-      else if (k == "--threads") a.threads = std::stoi(v);
-      else if (k == "--requests") a.requests = std::stol(v);
-      else if (k == "--seconds") a.seconds = std::stod(v);
-      else {
-        error = "unknown argument " + k;
-        return false;
-      }
-    } catch (...) {
-      error = "bad value for " + k;
-      return false;
-    }
+// The flags through CLI11, as the other commands parse theirs; ranges checked there too.
+// Returns the exit code when the program should stop (help, a bad flag), else nothing.
+std::optional<int> parse(int argc, char** argv, Args& a) {
+  CLI::App app("Requests per second and latency percentiles of GET /v1/jobs/{id} against a "
+               "running lfdemd on loopback.", "lfdemd_loadtest");
+  app.add_option("--server", a.server, "the daemon's URL, loopback only")->capture_default_str();
+  app.add_option("--job", a.job, "the job id to read")->required();
+  app.add_option("--threads", a.threads, "client threads")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_option("--requests", a.requests, "requests in all")->check(CLI::Range(1L, 1000000L))->capture_default_str();
+  app.add_option("--seconds", a.seconds, "stop after this long")->check(CLI::Range(1e-3, 600.0))->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
   const bool loopback = a.server.rfind("http://127.", 0) == 0 ||
                         a.server.rfind("http://localhost", 0) == 0 ||
                         a.server.rfind("http://[::1]", 0) == 0;
-  if (!loopback) error = "only loopback servers (http://127.x.x.x:PORT) may be load-tested";
-  else if (a.job.empty()) error = "--job ID is required";
-  else if (a.threads < 1 || a.threads > 64) error = "--threads must be in [1, 64]";
-  else if (a.requests < 1 || a.requests > 1000000) error = "--requests must be in [1, 1e6]";
-  else if (a.seconds <= 0 || a.seconds > 600) error = "--seconds must be in (0, 600]";
-  return error.empty();
+  if (!loopback) {
+    std::cerr << "lfdemd_loadtest: --server: only loopback servers (http://127.x.x.x:PORT) may be load-tested\n";
+    return 2;
+  }
+  return std::nullopt;
 }
 
 double percentile(const std::vector<double>& sorted, double q) {
@@ -74,11 +68,7 @@ double percentile(const std::vector<double>& sorted, double q) {
 
 int main(int argc, char** argv) {
   Args a;
-  std::string error;
-  if (!parse(argc, argv, a, error)) {
-    std::cerr << "lfdemd_loadtest: " << error << "\n";
-    return 2;
-  }
+  if (const std::optional<int> rc = parse(argc, argv, a)) return *rc;
   using Clock = std::chrono::steady_clock;
   std::atomic<long> issued{0};
   std::atomic<long> errors{0};

@@ -127,7 +127,7 @@
                          { x: { title: "strain" }, y: { title: "N / (η0 γ̇)" } });
     const msdChart = chart(msd.canvas, MSD.map(([, label], i) => line(label, i, i % 2 === 1)),
                            { x: { title: "strain" }, y: { title: "MSD (a_s²)" } });
-    msd.note.textContent = "per species, y (velocity gradient) and z (vorticity) directions";
+    msd.note.textContent = "per species, y (vorticity) and z (velocity gradient) directions";
 
     let last = -Infinity;
     async function pullRows() {

@@ -5,7 +5,7 @@
 // this page; nothing is fetched from anywhere but the daemon.
 (() => {
   "use strict";
-  const { api, el, num, panel, chart, color } = lfdem;
+  const { api, el, num, panel, chart, color, route } = lfdem;
   const SPECIES = ["#2f6fde", "#d9480f"];  // small, large
 
   // The slab: particles whose centre lies within the large radius of the mid-plane in y.
@@ -59,8 +59,8 @@
   // Mounts the view into `container` for job `id`. Resolves once the first frame is drawn
   // (or the job has no snapshot yet).
   async function mount(container, id) {
-    const path = "/v1/jobs/" + encodeURIComponent(id);
-    const list = await api.get(path + "/snapshots");
+    // Operation ids of the snapshot and structure routes (the contract gives their paths).
+    const list = await api.get(route("listJobSnapshots", { id }));
     const frames = list.snapshots || [];
     const pic = el("canvas", { id: "particles", width: 480, height: 480 });
     const toggle = el("input", { type: "checkbox", id: "contacts-toggle", checked: "checked" });
@@ -76,7 +76,7 @@
       caption.textContent = "no snapshot yet (output.snapshot_every_strain)";
       return;
     }
-    const structure = await api.get(path + "/structure");
+    const structure = await api.get(route("getJobStructure", { id }));
     const rows = structure.frames || [];
     const psiChart = chart(psi.canvas, [
       { label: "ψ small", data: rows.map((r) => ({ x: r.strain, y: r.psi.small })), borderColor: color(0), pointRadius: 0 },
@@ -85,7 +85,7 @@
     psiChart.update("none");
     const cache = new Map();
     async function show(k) {
-      if (!cache.has(k)) cache.set(k, await api.get(path + "/snapshots/" + k + "?format=json"));
+      if (!cache.has(k)) cache.set(k, await api.get(route("getJobSnapshot", { id, k }) + "?format=json"));
       const frame = cache.get(k);
       const n = draw(pic, frame, toggle.checked);
       const row = rows.find((r) => r.index === k);

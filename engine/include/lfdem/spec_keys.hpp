@@ -49,6 +49,9 @@ struct KeyRule {
   // (configuration.generate.particles).
   Status (*integer)(const std::string &field, long long n) = nullptr;
   const char *note = "";
+  // Why the bounds are where they are, said in the failure message ("must be in [a, b]: why
+  // (got v)") and in the documents.
+  const char *why = "";
 
   static constexpr KeyRule none() { return {}; }
   static constexpr KeyRule gt(double v) {
@@ -85,6 +88,11 @@ struct KeyRule {
   constexpr KeyRule also(const char *why) const {
     KeyRule r = *this;
     r.note = why;
+    return r;
+  }
+  constexpr KeyRule because(const char *reason) const {
+    KeyRule r = *this;
+    r.why = reason;
     return r;
   }
   // The bounds as text, e.g. "> 0", "in (0, 0.74)", "one of none, normal,

@@ -30,6 +30,8 @@ std::string rule_text(const KeyRule &r) {
   std::string s = r.text();
   if (*r.note)
     s += (s.empty() ? "" : "; ") + std::string(r.note);
+  if (*r.why)
+    s += (s.empty() ? "" : "; ") + std::string(r.why);
   return s;
 }
 
