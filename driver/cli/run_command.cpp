@@ -59,7 +59,10 @@ int run_command(const std::vector<std::string>& args) {
     std::fprintf(stderr, "generating %d particles (phi %.6g, size ratio %.6g, seed %llu)\n", g.particles,
                  g.phi, g.size_ratio, static_cast<unsigned long long>(g.seed));
   ForegroundHost host;
-  driver::RunDriver run(spec, host, {});
+  driver::RunOptions o;
+  o.snapshot_dir = out_dir;  // snapshots.h5 beside timeseries.csv
+  o.code_version = LFDEM_VERSION;
+  driver::RunDriver run(spec, host, o);
   if (Status s = run.prepare(); !s.ok())
     return error_exit(s.error(), s.error().code == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailed);
   namespace fs = std::filesystem;

@@ -1,4 +1,6 @@
 // The time-series writers (output_writer.hpp): results.log + results.h5, and timeseries.csv.
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "lfdem/driver/output_writer.hpp"
@@ -12,7 +14,7 @@ class ResultsWriter final : public OutputWriter {
  public:
   explicit ResultsWriter(std::unique_ptr<store::ResultsFile> file) : file_(std::move(file)) {}
 
-  Status rewind(std::uint64_t rows) override {
+  Status rewind(std::uint64_t rows, double) override {
     return from_store(file_->truncate_rows(rows), rows > 0
                                                       ? "cannot truncate the results after the checkpoint"
                                                       : "cannot reset the results");
@@ -36,7 +38,7 @@ class CsvWriter final : public OutputWriter {
  public:
   CsvWriter(std::ostream& out, std::string path) : csv_(out), out_(out), path_(std::move(path)) {}
 
-  Status rewind(std::uint64_t rows) override {
+  Status rewind(std::uint64_t rows, double) override {
     if (rows > 0) return Error::internal("timeseries.csv cannot resume a run");
     return {};
   }
@@ -59,7 +61,54 @@ class CsvWriter final : public OutputWriter {
   std::uint64_t rows_ = 0;
 };
 
+// Frames at the output rows on the snapshot spacing. Rows land exactly on multiples of
+// output.every_strain, and the spacing is a whole number of those (the spec checks it), so a
+// row is on the spacing when its strain is within rounding of a multiple.
+class SnapshotWriter final : public OutputWriter {
+ public:
+  SnapshotWriter(std::unique_ptr<store::SnapshotFile> file, double every, bool contacts)
+      : file_(std::move(file)), every_(every), contacts_(contacts) {}
+
+  Status rewind(std::uint64_t rows, double strain) override {
+    // The frames up to the checkpoint's strain were written from the same states; later ones
+    // are written again by this attempt.
+    const store::Status s = rows > 0 ? file_->truncate_after(strain + tolerance(strain)) : file_->truncate_frames(0);
+    return from_store(s, "cannot cut the snapshots back to the checkpoint");
+  }
+  Status write(const Sample& row, const Simulation& sim) override {
+    const double k = std::round(row.strain / every_);
+    if (std::fabs(row.strain - k * every_) > tolerance(row.strain)) return {};
+    Frame frame = sim.frame();
+    if (!contacts_) {
+      for (const auto& f : frame_pair_fields()) (frame.*f.member).clear();
+      for (const auto& f : frame_pair_int_fields()) (frame.*f.member).clear();
+    }
+    return from_store(file_->append(frame), "cannot append a snapshot");
+  }
+  std::uint64_t rows() const override { return file_->frames(); }
+  Status close() override { return from_store(file_->close(), "cannot close the snapshots"); }
+
+ private:
+  static double tolerance(double strain) { return 1e-9 * std::max(1.0, std::fabs(strain)); }
+  std::unique_ptr<store::SnapshotFile> file_;
+  double every_;
+  bool contacts_;
+};
+
 }  // namespace
+
+Result<std::unique_ptr<OutputWriter>> open_snapshot_writer(std::shared_ptr<store::Env> env,
+                                                           const std::string& dir, const RunSpec& spec,
+                                                           const store::FileAttributes& attributes,
+                                                           std::string* note) {
+  if (note) note->clear();
+  if (!(spec.snapshot_every_strain > 0)) return std::unique_ptr<OutputWriter>();
+  auto file = store::SnapshotFile::open(std::move(env), dir, attributes);
+  if (!file.ok()) return from_store(file.status(), "cannot open the snapshot file").error();
+  if (note) *note = file.value()->recovery_note();
+  return std::unique_ptr<OutputWriter>(std::make_unique<SnapshotWriter>(
+      std::move(file).value(), spec.snapshot_every_strain, spec.snapshot_contacts));
+}
 
 Result<std::unique_ptr<OutputWriter>> open_results_writer(std::shared_ptr<store::Env> env,
                                                           const std::string& dir,

@@ -107,7 +107,7 @@ Status RunDriver::write_row(const Sample& row) {
 Status RunDriver::start_rows() {
   OutputWriter& record = *writers_.front();
   for (auto& w : writers_)
-    if (Status s = w->rewind(resumed_rows_); !s.ok()) return s;
+    if (Status s = w->rewind(resumed_rows_, last_checkpoint_strain_); !s.ok()) return s;
   if (resumed()) {
     // Keep exactly the rows the checkpointed engine had emitted (strain-0 row included);
     // counting rows avoids comparing strains as floating-point numbers.
@@ -189,6 +189,18 @@ RunOutcome RunDriver::run() {
   started_ = Clock::now();
   if (!sim_) return failed(Error::internal("run() before a successful prepare()"));
   if (writers_.empty()) return failed(Error::internal("a run needs its series of record"));
+  if (!o_.snapshot_dir.empty()) {
+    std::string note;
+    auto env = o_.env ? o_.env : store::make_posix_env();
+    auto snapshots = open_snapshot_writer(env, o_.snapshot_dir, spec_,
+                                          {{"spec", o_.spec_text.empty() ? spec_.canonical.dump() : o_.spec_text},
+                                           {"code_version", o_.code_version}},
+                                          &note);
+    if (!snapshots.ok()) return failed(snapshots.error());
+    if (!note.empty()) host_.log("snapshots repaired: " + note);
+    if (*snapshots) writers_.push_back(std::move(snapshots).value());
+    o_.snapshot_dir.clear();  // once per driver
+  }
   if (Status s = start_rows(); !s.ok()) return failed(s.error());
   start_strain_ = sim_->strain();
   start_steps_ = have_last_ ? last_.steps : 0;

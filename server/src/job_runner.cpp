@@ -17,6 +17,7 @@ void run_job(const store::Job& job, StoreHost& host, RunnerContext& ctx) {
   driver::RunOptions o{ctx.env, store::job_dir(ctx.data_dir, job.id), job.spec, ctx.code_version};
   o.target_strain = job.progress.target_strain;
   o.previous_wall_seconds = job.progress.wall_seconds;
+  o.snapshot_dir = o.checkpoint_dir;
   driver::RunDriver run(spec.value(), host, o);
   std::string note;
   auto results = driver::open_results_writer(ctx.env, o.checkpoint_dir, job.spec, &note);

@@ -1,5 +1,7 @@
 // Runs the real lfdem binary: generate, run a tiny spec, and reject bad specs by field.
 #include <gtest/gtest.h>
+
+#include "lfdem/store/snapshot_file.hpp"
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -311,3 +313,32 @@ TEST_F(Cli, FromJobAndBadUntilAreRefusedBeforeRunning) {
 }
 
 }  // namespace
+
+// lfdem run --out DIR writes DIR/snapshots.h5 through the run driver: a frame at every
+// multiple of output.snapshot_every_strain from 0, without pairs when snapshot_contacts is off;
+// a spacing that is not a whole number of rows is refused naming the key.
+TEST_F(Cli, RunWritesSnapshotsOnTheirSpacing) {
+  json spec = tiny_spec();
+  spec["output"]["snapshot_every_strain"] = 0.01;
+  spec["output"]["snapshot_contacts"] = false;
+  write("spec.json", spec.dump());
+  const Outcome r = lfdem("run spec.json --out out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto env = lfdem::store::make_posix_env();
+  auto list = lfdem::store::list_snapshots(*env, (dir_ / "out").string());
+  ASSERT_TRUE(list.ok()) << list.status().to_string();
+  ASSERT_EQ(list->size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR((*list)[k].strain, 0.01 * k, 1e-12);
+  auto last = lfdem::store::read_snapshot(*env, (dir_ / "out").string(), 2);
+  ASSERT_TRUE(last.ok());
+  EXPECT_EQ(last->particles(), 30u);
+  EXPECT_EQ(last->pairs(), 0u);
+  EXPECT_TRUE(fs::exists(dir_ / "out/snapshots.h5"));
+
+  spec["output"]["snapshot_every_strain"] = 0.0075;
+  write("bad.json", spec.dump());
+  const Outcome bad = lfdem("run bad.json --out out2");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("output.snapshot_every_strain"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("multiple of output.every_strain"), std::string::npos) << bad.err;
+}

@@ -10,6 +10,10 @@
 #include <filesystem>
 
 #include "harness.hpp"
+#include "lfdem/run_spec.hpp"
+#include "lfdem/simulation.hpp"
+#include "lfdem/store/layout.hpp"
+#include "lfdem/store/snapshot_file.hpp"
 
 namespace lfdem::testing {
 namespace {
@@ -43,9 +47,46 @@ void expect_equal_to_uninterrupted(Http& http, const std::string& id, const json
   EXPECT_LE(max_relative_difference(got, expected), 1e-10);
 }
 
+// The particle positions of an uninterrupted in-process run at every snapshot strain.
+std::vector<std::vector<double>> frames_directly(const json& spec) {
+  std::vector<std::vector<double>> out;
+  auto parsed = parse_run_spec(spec, SpecParseOptions{});
+  if (!parsed.ok()) return out;
+  auto conf = build_configuration(*parsed);
+  if (!conf.ok()) return out;
+  auto sim = Simulation::create(parsed->run, *conf).value();
+  const double every = parsed->snapshot_every_strain;
+  Sample s;
+  if (!sim->sample_now(s).ok()) return out;
+  while (true) {
+    if (std::fabs(s.strain - std::round(s.strain / every) * every) < 1e-9) out.push_back(sim->frame().position);
+    if (sim->finished() || !sim->advance(s).ok()) break;
+  }
+  return out;
+}
+
+// The job's frames: one every snapshot_every_strain from 0, no gap, no duplicate, each frame's
+// positions those of an uninterrupted run to the last bit.
+void expect_frames_of_uninterrupted(const std::string& data_dir, const std::string& id, const json& spec) {
+  auto env = store::make_posix_env();
+  const std::string dir = store::job_dir(data_dir, id);
+  auto list = store::list_snapshots(*env, dir);
+  ASSERT_TRUE(list.ok()) << list.status().to_string();
+  const double every = spec["output"]["snapshot_every_strain"].get<double>();
+  const auto expected = frames_directly(spec);
+  ASSERT_EQ(list->size(), expected.size());
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    EXPECT_NEAR((*list)[k].strain, k * every, 1e-9) << "gap or duplicate at frame " << k;
+    auto frame = store::read_snapshot(*env, dir, k);
+    ASSERT_TRUE(frame.ok()) << frame.status().to_string();
+    EXPECT_EQ(frame->position, expected[k]) << "frame " << k;
+  }
+}
+
 TEST(CrashE2E, KillNineAfterFirstCheckpointResumesFromIt) {
   TempDir dir;
-  const json spec = small_spec(0.3, 0.05);
+  json spec = small_spec(0.3, 0.05);
+  spec["output"]["snapshot_every_strain"] = 0.05;
   DaemonProcess d(dir.file("data"));
   ASSERT_TRUE(d.start()) << d.log();
   std::string id;
@@ -76,6 +117,7 @@ TEST(CrashE2E, KillNineAfterFirstCheckpointResumesFromIt) {
   EXPECT_NE(d.log().find("resumed from ckpt-"), std::string::npos);
   EXPECT_NE(d.log().find("requeued job " + id), std::string::npos);
   expect_equal_to_uninterrupted(http, id, spec);
+  expect_frames_of_uninterrupted(d.data_dir(), id, spec);
 }
 
 TEST(CrashE2E, CorruptNewestCheckpointFallsBackToThePreviousOne) {

@@ -110,6 +110,23 @@ void check_checkpoint_count(const RunSpec& spec) {
              json(spec.checkpoint_every_strain).dump() + ")");
 }
 
+// Snapshots land on output rows, so their spacing is 0 or a whole number of row spacings, and
+// a run writes at most kMaxSnapshotsPerRun frames.
+void check_snapshot_spacing(const RunSpec& spec) {
+  const double every = spec.snapshot_every_strain, rows = spec.run.output.every_strain;
+  if (every == 0) return;
+  const double k = std::round(every / rows);
+  if (!(k >= 1) || std::fabs(every - k * rows) > 1e-9 * every)
+    fail("output.snapshot_every_strain",
+         "must be 0 or a multiple of output.every_strain (" + json(rows).dump() + "; got " +
+             json(every).dump() + ")");
+  const double least = spec.run.target_strain / kMaxSnapshotsPerRun;
+  if (!(every >= least))
+    fail("output.snapshot_every_strain",
+         "must be >= " + json(least).dump() + ": a run of strain " + json(spec.run.target_strain).dump() +
+             " writes at most " + json(kMaxSnapshotsPerRun).dump() + " snapshots (got " + json(every).dump() + ")");
+}
+
 // Whether the canonical form holds a row: the chosen one of each choice, until's keys when
 // until was given, fixed_dt or disp_max, never an engine row.
 bool written(const SpecRow& row, const RunSpec& spec) {
@@ -162,6 +179,7 @@ Result<RunSpec> parse_run_spec(const json& doc, const SpecParseOptions& opts) {
     // An until run goes to max_strain: its rows and checkpoints are counted to there.
     require(check(spec.run));
     check_checkpoint_count(spec);
+    check_snapshot_spacing(spec);
     parse_configuration(top, opts, spec);
     // The seed's derived default (spec_keys.def): the generator's seed, else 1.
     const bool generated = spec.configuration.kind == ConfigurationSource::Kind::Generate;

@@ -19,7 +19,9 @@
 #include "lfdem/sample.hpp"
 #include "lfdem/simulation.hpp"
 #include "lfdem/store/env.hpp"
+#include "lfdem/run_spec.hpp"
 #include "lfdem/store/results_file.hpp"
+#include "lfdem/store/snapshot_file.hpp"
 
 namespace lfdem::driver {
 
@@ -27,8 +29,9 @@ class OutputWriter {
  public:
   virtual ~OutputWriter() = default;
   // Before this attempt's first row: keep the first `rows` rows of earlier attempts (the rows of
-  // the checkpoint resumed from; 0 when the run starts from its spec) and drop the rest.
-  virtual Status rewind(std::uint64_t rows) = 0;
+  // the checkpoint resumed from, whose strain is `strain`; 0 rows when the run starts from its
+  // spec) and drop the rest.
+  virtual Status rewind(std::uint64_t rows, double strain) = 0;
   // One output point: its row, and the simulation standing at it (read only).
   virtual Status write(const Sample& row, const Simulation& sim) = 0;
   // The rows kept, for the series of record (others: an empty list).
@@ -44,6 +47,14 @@ Result<std::unique_ptr<OutputWriter>> open_results_writer(std::shared_ptr<store:
                                                           const std::string& dir,
                                                           const std::string& spec_text,
                                                           std::string* note);
+
+// snapshots.log + snapshots.h5 in `dir` (store::SnapshotFile): a frame (Simulation::frame) at
+// every output row whose strain is a multiple of spec.snapshot_every_strain, with its pairs
+// when spec.snapshot_contacts; none when that spacing is 0. `attributes` go on snapshots.h5.
+Result<std::unique_ptr<OutputWriter>> open_snapshot_writer(std::shared_ptr<store::Env> env,
+                                                           const std::string& dir, const RunSpec& spec,
+                                                           const store::FileAttributes& attributes,
+                                                           std::string* note);
 
 // timeseries.csv (lfdem/timeseries_csv.hpp) on a stream the caller keeps open; a fresh series
 // only (rewind(n > 0) is an error).

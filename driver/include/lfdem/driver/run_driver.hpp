@@ -54,8 +54,11 @@ struct RunOptions {
   std::shared_ptr<store::Env> env;
   // Where checkpoints are written (ckpt-<strain>.h5); empty: the run writes none.
   std::string checkpoint_dir;
-  std::string spec_text;     // stored inside every checkpoint
+  std::string spec_text;     // stored inside every checkpoint (and on snapshots.h5)
   std::string code_version;  // likewise
+  // Where the particle snapshots go (snapshots.h5, output.snapshot_every_strain); empty: none.
+  // The driver adds their writer itself, after the host's, so every host writes them alike.
+  std::string snapshot_dir;
   // > 0: the engine's target strain instead of the spec's (an extended job's).
   double target_strain = 0;
   double previous_wall_seconds = 0;  // of earlier attempts, for progress

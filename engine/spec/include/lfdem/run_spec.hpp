@@ -42,6 +42,9 @@ namespace lfdem {
 // RunPlan and its documents take them from here.
 constexpr double kDefaultCheckpointEveryStrain = 1.0;  // output.checkpoint_every_strain
 constexpr double kDefaultDiscardStrain = 5.0;          // analysis.discard_strain
+constexpr double kDefaultSnapshotEveryStrain = 1.0;    // output.snapshot_every_strain
+// Particle snapshots are whole frames: a run writes at most this many of them.
+constexpr double kMaxSnapshotsPerRun = 1e4;
 
 struct ConfigurationSource {
   enum class Kind { Generate, File, Inline, FromJob };
@@ -69,6 +72,10 @@ struct RunSpec {
   ConfigurationSource configuration;
   double checkpoint_every_strain = kDefaultCheckpointEveryStrain;  // output.checkpoint_every_strain
   double discard_strain = kDefaultDiscardStrain;  // analysis.discard_strain: transient left out of averages
+  // output.snapshot_every_strain: strain between particle snapshots (snapshots.h5), a multiple
+  // of output.every_strain; 0: none. output.snapshot_contacts: frames carry the pairs.
+  double snapshot_every_strain = kDefaultSnapshotEveryStrain;
+  bool snapshot_contacts = true;
   // The document with every default filled in, kn/kt resolved, the file path made absolute,
   // and the caller's extra top-level keys left out. Parsing it again gives the same RunSpec.
   nlohmann::json canonical;
