@@ -47,6 +47,8 @@ foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2
   gtest_discover_tests(server_${suite}_tests DISCOVERY_TIMEOUT 30
                        PROPERTIES LABELS e2e TIMEOUT 180)
 endforeach()
+# The crash test reads a job's snapshot files with the store's own readers.
+target_link_libraries(server_e2e_crash_tests PRIVATE lfdem_store)
 # e2e_routes walks route_table() (lfdem_server_lib) and talks https with httplib's OpenSSL build.
 target_link_libraries(server_e2e_routes_tests PRIVATE lfdem_server_lib)
 
