@@ -68,6 +68,13 @@ class Fields {
     return x.get<double>();
   }
 
+  std::optional<bool> boolean(const std::string& key) const {
+    if (!has(key)) return std::nullopt;
+    const nlohmann::json& x = at(key);
+    if (!x.is_boolean()) fail(field(key), "must be true or false (got " + type_name(x) + ")");
+    return x.get<bool>();
+  }
+
   double number_or(const std::string& key, double fallback) const {
     return number(key).value_or(fallback);
   }

@@ -157,8 +157,10 @@ void read_row(const Fields &f, const SpecRow &row, RunSpec &spec) {
     v = n;
     break;
   }
-  case KeyType::kString:
   case KeyType::kBool:
+    v = *f.boolean(key);
+    break;
+  case KeyType::kString:
     throw std::logic_error(std::string("read_row: no generic reader for ") +
                            k.path);
   }
