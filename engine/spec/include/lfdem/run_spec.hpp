@@ -44,7 +44,7 @@ constexpr double kDefaultCheckpointEveryStrain = 1.0;  // output.checkpoint_ever
 constexpr double kDefaultDiscardStrain = 5.0;          // analysis.discard_strain
 constexpr double kDefaultSnapshotEveryStrain = 1.0;    // output.snapshot_every_strain
 // Particle snapshots are whole frames: a run writes at most this many of them.
-constexpr double kMaxSnapshotsPerRun = 1e4;
+constexpr double kMaxSnapshotsPerRun = 1e5;  // so the default spacing fits the longest run (kMaxStrain)
 
 struct ConfigurationSource {
   enum class Kind { Generate, File, Inline, FromJob };
