@@ -59,7 +59,6 @@ add_library(lfdem_server_lib STATIC
   src/analysis_routes.cpp
   src/analysis_service.cpp
   src/connection_framing.cpp
-  src/structure_service.cpp
   src/connection_guard.cpp
   src/connection_pool.cpp
   src/connection_stream.cpp
@@ -87,6 +86,8 @@ add_library(lfdem_server_lib STATIC
   src/sweep_service.cpp
   src/sweep_table.cpp
   src/stopping.cpp
+  src/structure_routes.cpp
+  src/structure_service.cpp
   src/web_routes.cpp
   src/worker_pool.cpp
   ${LFDEM_WEB_ASSETS_CPP})

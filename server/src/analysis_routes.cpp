@@ -9,7 +9,7 @@ namespace lfdem::server {
 
 using nlohmann::json;
 
-void install_analysis_routes(Router& http, JobService& service, const RouteConfig& cfg) {
+void install_analysis_routes(Router& http, JobService& service) {
   http.handle("GET", "/v1/jobs/{id}/msd",
            [&service](const httplib::Request& req, httplib::Response& res) {
              auto doc = msd_document(service, req.matches[1]);

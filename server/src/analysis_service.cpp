@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "lfdem/analysis/msd.hpp"
-#include "lfdem/server/spec_bridge.hpp"
 
 namespace lfdem::server {
 
@@ -96,11 +95,9 @@ const std::vector<MsdSeries>& msd_series() {
 }
 
 Outcome<json> msd_document(const JobService& service, const std::string& id) {
-  auto job = service.get(id);
-  if (!job.ok()) return job.problem();
-  const json& spec = job.value()["spec"];
-  auto plan = plan_run(spec.is_string() ? spec.get<std::string>() : spec.dump());
-  const double discard = plan.ok() ? plan->discard_strain : RunPlan{}.discard_strain;
+  auto discard_or = service.discard_strain(id);
+  if (!discard_or.ok()) return discard_or.problem();
+  const double discard = discard_or.value();
 
   std::string columns;
   for (const MsdSeries& s : msd_series()) columns += (columns.empty() ? "" : ",") + std::string(s.column);

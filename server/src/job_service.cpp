@@ -248,11 +248,26 @@ Outcome<Table> JobService::timeseries(const std::string& id, const std::string& 
   return t;
 }
 
+namespace {
+
+// The steady window's start from a job's plan: the default when its spec no longer plans.
+double discard_of(const Outcome<RunPlan>& plan) {
+  return plan.ok() ? plan.value().discard_strain : kDefaultDiscardStrain;
+}
+
+}  // namespace
+
+Outcome<double> JobService::discard_strain(const std::string& id) const {
+  auto job = store_.get(id);
+  if (!job.ok()) return problem_from(job.status());
+  return discard_of(plan_run(job->spec));
+}
+
 Outcome<json> JobService::result(const std::string& id) const {
   auto job = store_.get(id);
   if (!job.ok()) return problem_from(job.status());
   auto plan = plan_run(job->spec);
-  const double discard = plan.ok() ? plan->discard_strain : kDefaultDiscardStrain;
+  const double discard = discard_of(plan);
   auto rows = store::read_timeseries(*env_, store::job_dir(data_dir_, id));
   if (!rows.ok()) return problem_from(rows.status());
   std::size_t samples = 0;

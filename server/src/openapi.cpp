@@ -195,6 +195,7 @@ json operation_details() {
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}};
   sweep_openapi_operations(ops);
   analysis_openapi_operations(ops);
+  structure_openapi_operations(ops);
   return ops;
 }
 

@@ -10,6 +10,8 @@ namespace lfdem::server {
 
 // getJobMsd and fitJamming (analysis_routes.cpp).
 void analysis_openapi_operations(nlohmann::json& ops);
+// The snapshot, structure and relaxation-fit routes (structure_routes.cpp).
+void structure_openapi_operations(nlohmann::json& ops);
 // The sweep routes (sweep_openapi.cpp).
 void sweep_openapi_operations(nlohmann::json& ops);
 

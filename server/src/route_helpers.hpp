@@ -57,6 +57,9 @@ void install_web_routes(Router& http);
 void install_sweep_routes(Router& http, JobService& service, ControlBoard& board,
                           Counters& counters, const RouteConfig& cfg);
 // GET /v1/jobs/{id}/msd, POST /v1/analysis/jamming-fit (analysis_routes.cpp).
-void install_analysis_routes(Router& http, JobService& service, const RouteConfig& cfg);
+void install_analysis_routes(Router& http, JobService& service);
+// GET /v1/jobs/{id}/snapshots, /snapshots/{k}, /structure and POST /v1/analysis/relaxation-fit
+// (structure_routes.cpp).
+void install_structure_routes(Router& http, JobService& service);
 
 }  // namespace lfdem::server

@@ -123,7 +123,8 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
   install_sweep_routes(router, service, board, counters, cfg);
   install_web_routes(router);
   install_contract_route(router);
-  install_analysis_routes(router, service, cfg);
+  install_analysis_routes(router, service);
+  install_structure_routes(router, service);
   install_job_routes(router, service);
   router.finish();  // every row of route_table() has its handler
 }

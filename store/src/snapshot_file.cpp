@@ -282,4 +282,18 @@ Result<Frame> read_snapshot(Env& env, const std::string& dir, std::uint64_t inde
   return snapshot_log::decode(bytes, log->records[index]);
 }
 
+Status read_snapshots(Env& env, const std::string& dir, const SnapshotVisitor& visit) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return Status::ok_status();
+  std::string bytes;
+  auto log = read_log(env, path, &bytes);
+  if (!log.ok()) return log.status();
+  for (std::size_t k = 0; k < log->records.size(); ++k) {
+    auto frame = snapshot_log::decode(bytes, log->records[k]);
+    if (!frame.ok()) return frame.status();
+    if (Status s = visit(SnapshotInfo{k, log->records[k].strain}, *frame); !s.ok()) return s;
+  }
+  return Status::ok_status();
+}
+
 }  // namespace lfdem::store

@@ -2,7 +2,8 @@
 // and /snapshots/{k}), its structure measures (GET /v1/jobs/{id}/structure) and the strain
 // relaxation fit of the seed paper's Fig. 8 (POST /v1/analysis/relaxation-fit). Each function
 // returns the reply or a Problem naming the field. Frames are read from the job's
-// snapshots.log (safe while the job runs). Stateless; thread-safe. Lengths in a_s.
+// snapshots.log (safe while the job runs: the frames committed so far). Stateless;
+// thread-safe. Lengths in a_s.
 #pragma once
 
 #include <string>
@@ -22,10 +23,10 @@ struct SnapshotReply {
   std::string body;
   std::string content_type;
 };
-// Frame `index` (a decimal index of the list) as `format`: "json" (default when empty),
-// "extxyz" or "lammps-dump". 400 naming `index` or `format`; 404 past the last frame.
+// Frame `k` (a decimal index of the list) as `format`: "json" (default when empty),
+// "extxyz" or "lammps-dump". 400 naming `k` or `format`; 404 naming `k` past the last frame.
 Outcome<SnapshotReply> snapshot_reply(const JobService& service, const std::string& id,
-                                      const std::string& index, const std::string& format);
+                                      const std::string& k, const std::string& format);
 
 // The JSON form of a frame: {"index", "strain", "time", "shear_rate", "box": {"Lx", "Ly",
 // "Lz", "shift"}, "particles": {field: [...]}, "pairs": {"i", "j", field: [...]}, "units":

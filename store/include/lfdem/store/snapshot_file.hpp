@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -77,5 +78,11 @@ class SnapshotFile {
 Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& job_dir);
 // Frame `index` of the job; kNotFound past the last one.
 Result<Frame> read_snapshot(Env& env, const std::string& job_dir, std::uint64_t index);
+// Every frame of the job, in order, from one read of its log (a job with none visits none):
+// what a reader of all frames uses instead of read_snapshot per index, which re-reads the
+// log each time. Frames are decoded one at a time, so only one is held besides the log's
+// bytes. A visit that returns an error stops the walk, and that error is returned.
+using SnapshotVisitor = std::function<Status(const SnapshotInfo&, const Frame&)>;
+Status read_snapshots(Env& env, const std::string& job_dir, const SnapshotVisitor& visit);
 
 }  // namespace lfdem::store
