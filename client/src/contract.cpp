@@ -30,7 +30,9 @@ const json& contract_document() {
 std::string route_path(const char* path_template, const std::string& id, const std::string& name) {
   std::string path = path_template;
   fill(path, "{id}", id);
-  fill(path, "{name}", name);
+  const std::size_t open = path.find('{'), close = path.find('}', open);
+  if (open != std::string::npos && close != std::string::npos)
+    path.replace(open, close - open + 1, url_encode(name));
   return path;
 }
 

@@ -16,7 +16,8 @@ namespace lfdemctl {
 // The generated contract, parsed (the document GET /v1/contract serves).
 const nlohmann::json& contract_document();
 
-// A route template with its {id} (and {name}) filled in, percent-encoded.
+// A route template with its {id} filled in, and `name` in its second placeholder if it has
+// one ({name}, {k}), both percent-encoded.
 std::string route_path(const char* path_template, const std::string& id,
                        const std::string& name = {});
 

@@ -94,7 +94,7 @@ Outcome<SnapshotReply> snapshot_reply(const JobService& service, const std::stri
                                 "k");
   const std::uint64_t index = std::stoull(k);
   std::optional<store::ExportFormat> text_format;
-  if (!format.empty() && format != "json") {
+  if (format != "json") {
     text_format = store::parse_export_format(format);
     if (!text_format)
       return Problem::bad_request(

@@ -40,13 +40,17 @@ gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)
 
 foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_hostile_input
               e2e_stuck_runs
-              e2e_http_limits e2e_http_framing e2e_slow_clients e2e_routes e2e_job_files)
+              e2e_http_limits e2e_http_framing e2e_slow_clients e2e_routes e2e_job_files
+              e2e_structure)
   add_executable(server_${suite}_tests ${suite}_test.cpp)
   target_link_libraries(server_${suite}_tests PRIVATE lfdem_e2e_harness GTest::gtest_main)
   add_dependencies(server_${suite}_tests lfdemd lfdem)
   gtest_discover_tests(server_${suite}_tests DISCOVERY_TIMEOUT 30
                        PROPERTIES LABELS e2e TIMEOUT 180)
 endforeach()
+# The structure test reads the served frames back with Debian's python3-ase.
+target_compile_definitions(server_e2e_structure_tests PRIVATE
+                           LFDEM_READ_FRAMES_ASE="${CMAKE_CURRENT_SOURCE_DIR}/read_frames_ase.py")
 # The crash test reads a job's snapshot files with the store's own readers.
 target_link_libraries(server_e2e_crash_tests PRIVATE lfdem_store)
 # e2e_routes walks route_table() (lfdem_server_lib) and talks https with httplib's OpenSSL build.

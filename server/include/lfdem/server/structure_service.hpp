@@ -23,7 +23,7 @@ struct SnapshotReply {
   std::string body;
   std::string content_type;
 };
-// Frame `k` (a decimal index of the list) as `format`: "json" (default when empty),
+// Frame `k` (a decimal index of the list) as `format`: "json" (the route's default),
 // "extxyz" or "lammps-dump". 400 naming `k` or `format`; 404 naming `k` past the last frame.
 Outcome<SnapshotReply> snapshot_reply(const JobService& service, const std::string& id,
                                       const std::string& k, const std::string& format);
