@@ -196,6 +196,63 @@ TEST_F(LfdemctlE2E, SubmitWaitAndWatchPollReturnOnAJobPausedMidRun) {
   EXPECT_EQ(http.get("/v1/jobs/" + id).json()["state"], "paused");
 }
 
+// The microstructure commands: their --json output is the daemon's reply, the text forms
+// show it, a frame written with -o is the served one, and a bad K or format exits 1 naming it.
+TEST_F(LfdemctlE2E, SnapshotsSnapshotStructureAndFitRelaxation) {
+  json spec = small_spec(0.2, 1.0, 60, 43);
+  spec["output"]["snapshot_every_strain"] = 0.05;
+  std::string out, err;
+  ASSERT_EQ(ctl({"--json", "submit", write_spec("s.json", spec), "--wait"}, out, err), 0) << err;
+  const std::string id = json::parse(out)["id"];
+  Http http(daemon_->port());
+
+  ASSERT_EQ(ctl({"--json", "snapshots", id}, out, err), 0) << err;
+  EXPECT_EQ(json::parse(out), http.get("/v1/jobs/" + id + "/snapshots").json());
+  ASSERT_EQ(ctl({"snapshots", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("    4  0.2\n"), std::string::npos) << out;  // five frames, 0 to 0.2
+
+  const std::string served = http.get("/v1/jobs/" + id + "/snapshots/2?format=extxyz").body;
+  ASSERT_EQ(ctl({"snapshot", id, "2", "--format", "extxyz", "-o", dir_.file("f.xyz")}, out, err), 0)
+      << err;
+  std::ifstream in(dir_.file("f.xyz"));
+  const std::string written((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(written, served);
+  EXPECT_FALSE(fs::exists(dir_.file("f.xyz.part")));
+  ASSERT_EQ(ctl({"snapshot", id, "4"}, out, err), 0) << err;  // json to stdout
+  EXPECT_EQ(json::parse(out)["index"], 4);
+  EXPECT_EQ(ctl({"snapshot", id, "5"}, out, err), 1);
+  EXPECT_NE(err.find("[field k]"), std::string::npos) << err;
+  EXPECT_EQ(ctl({"snapshot", id, "1", "--format", "pdb", "-o", dir_.file("g")}, out, err), 1);
+  EXPECT_NE(err.find("[field format]"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_.file("g")));
+  EXPECT_FALSE(fs::exists(dir_.file("g.part")));
+
+  ASSERT_EQ(ctl({"--json", "structure", id}, out, err), 0) << err;
+  const json structure = json::parse(out);
+  EXPECT_EQ(structure, http.get("/v1/jobs/" + id + "/structure").json());
+  ASSERT_EQ(structure["frames"].size(), 5u);
+  ASSERT_EQ(ctl({"structure", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("N_small 44"), std::string::npos) << out;
+  EXPECT_NE(out.find("g(r): 4 frames from strain 0.05"), std::string::npos) << out;
+
+  ASSERT_EQ(ctl({"--json", "fit-relaxation", id, "--column", "pressure", "--strain-min", "0.02"},
+                out, err),
+            0)
+      << err;
+  const json fit = json::parse(out);
+  const json direct = http.post_json("/v1/analysis/relaxation-fit",
+                                     {{"job", id}, {"column", "pressure"}, {"strain_min", 0.02}})
+                          .json();
+  EXPECT_EQ(fit, direct);
+  EXPECT_EQ(fit["points"], 19);
+  ASSERT_EQ(ctl({"fit-relaxation", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("over 21 points"), std::string::npos) << out;
+  EXPECT_NE(out.find("  B = "), std::string::npos) << out;
+  EXPECT_EQ(ctl({"fit-relaxation", id, "--column", "nope"}, out, err), 1);
+  EXPECT_NE(err.find("[field column]"), std::string::npos) << err;
+  EXPECT_EQ(ctl({"fit-relaxation", id, "--strain-min", "x"}, out, err), 2) << "a usage error";
+}
+
 TEST(LfdemctlTokenE2E, SendsTheBearerTokenFromItsFile) {
   TempDir dir;
   std::ofstream(dir.file("token")) << "tok-123\n";
