@@ -4,7 +4,9 @@
 // running. The job page draws eta_r, N1, N2 and the per-species MSD against strain from
 // GET /v1/jobs/{id}/timeseries and, while the job runs, polls it with from_strain= the last
 // strain it has, appending only the new rows. The steady-state table (/result) and the MSD
-// slopes (/msd) are read once at the start and again when the job stops.
+// slopes (/msd) are read once at the start and again when the job stops. Below them, the
+// particles of the job's snapshots and psi against strain (particles.js), refreshed with the
+// same poll.
 "use strict";
 
 (() => {
@@ -119,8 +121,10 @@
     const normal = panel("chart-normal", "N1 and N2 against strain");
     const msd = panel("chart-msd", "Mean-square displacement against strain");
     const resultBox = el("div");
+    const particlesBox = el("div");
     view.append(title, meta, actions(id, () => poll()), el("div", { class: "grid" },
-                eta.panel, normal.panel, msd.panel), el("h2", { text: "Steady state" }), resultBox);
+                eta.panel, normal.panel, msd.panel), el("h2", { text: "Steady state" }), resultBox,
+                el("h2", { text: "Microstructure" }), particlesBox);
 
     const etaChart = chart(eta.canvas, [line("η_r", 0)], { x: { title: "strain" }, y: { title: "η_r" } });
     const nChart = chart(normal.canvas, [line("N1", 1), line("N2", 2)],
@@ -160,15 +164,18 @@
         "; large y " + slope("large", "y") + ", z " + slope("large", "z");
     }
     let done = false;
+    let particles = null;  // the particle view (particles.js), once mounted
     async function poll() {
       job = await api.get(path);
       meta.replaceChildren(header(job));
       await pullRows();
+      if (particles) await particles.refresh();
       if (stops(job.state) && !done) { done = true; await pullResult(); }
       else if (!stops(job.state)) done = false;
     }
     await poll();
     if (!done) await pullResult();
+    particles = await lfdem.particles.mount(particlesBox, id);
     // What the first draw saw, so a test can tell that later polls added rows.
     document.body.dataset.firstRows = String(etaChart.data.datasets[0].data.length);
     document.body.dataset.firstState = job.state;

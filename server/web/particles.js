@@ -26,14 +26,18 @@
     ctx.strokeStyle = "#888";
     ctx.strokeRect(0, canvas.height - Lz * scale, Lx * scale, Lz * scale);
     const inSlab = slab(frame), p = frame.particles;
-    ctx.globalAlpha = 0.75;
-    for (const i of inSlab) {
+    // As seen along -y: the far side of the slab first, each disc outlined, so the nearer
+    // particle covers the farther one instead of blending with it.
+    const order = [...inSlab].sort((a, b) => p.position[b][1] - p.position[a][1]);
+    ctx.strokeStyle = "#fff";
+    ctx.lineWidth = 1;
+    for (const i of order) {
       ctx.beginPath();
       ctx.arc(X(p.position[i][0]), Z(p.position[i][2]), p.radius[i] * scale, 0, 2 * Math.PI);
       ctx.fillStyle = SPECIES[p.species[i] ? 1 : 0];
       ctx.fill();
+      ctx.stroke();
     }
-    ctx.globalAlpha = 1;
     let drawn = 0;
     if (showContacts) {
       const q = frame.pairs, member = new Set(inSlab);
@@ -57,46 +61,70 @@
   }
 
   // Mounts the view into `container` for job `id`. Resolves once the first frame is drawn
-  // (or the job has no snapshot yet).
+  // (or the job has no snapshot yet). Returns {refresh}: called again while the job runs, it
+  // reads the list and the structure anew when frames were added, and moves the slider to
+  // the newest frame if it was there.
   async function mount(container, id) {
     // Operation ids of the snapshot and structure routes (the contract gives their paths).
-    const list = await api.get(route("listJobSnapshots", { id }));
-    const frames = list.snapshots || [];
     const pic = el("canvas", { id: "particles", width: 480, height: 480 });
     const toggle = el("input", { type: "checkbox", id: "contacts-toggle", checked: "checked" });
-    const slider = el("input", { type: "range", id: "frame-slider", min: 0, max: Math.max(0, frames.length - 1),
-                                 value: Math.max(0, frames.length - 1) });
+    const slider = el("input", { type: "range", id: "frame-slider", min: 0, max: 0, value: 0 });
     const caption = el("p", { class: "note", id: "frame-caption" });
     const psi = panel("chart-psi", "Layering ψ against strain");
+    psi.note.textContent = "dashed: ψ of a uniform random configuration of the same N_s";
     container.append(el("div", { class: "grid" },
-      el("section", { class: "panel" }, el("h3", { text: "Particles, x–z plane of a slab in y" }), pic,
-         el("label", {}, toggle, " contact network (width by normal force)"), slider, caption),
+      el("section", { class: "panel" }, el("h2", { text: "Particles: the x–z plane of a slab in y" }),
+         pic, el("div", {}, slider), el("label", {}, toggle, " contact network (line width by normal force)"),
+         caption),
       psi.panel));
-    if (!frames.length) {
-      caption.textContent = "no snapshot yet (output.snapshot_every_strain)";
-      return;
-    }
-    const structure = await api.get(route("getJobStructure", { id }));
-    const rows = structure.frames || [];
+    const series = (label, i, key, dash) => ({ label, data: [], borderColor: color(i),
+      backgroundColor: color(i), pointRadius: 0, borderDash: dash ? [5, 3] : undefined,
+      uncounted: dash, key });
     const psiChart = chart(psi.canvas, [
-      { label: "ψ small", data: rows.map((r) => ({ x: r.strain, y: r.psi.small })), borderColor: color(0), pointRadius: 0 },
-      { label: "ψ large", data: rows.map((r) => ({ x: r.strain, y: r.psi.large })), borderColor: color(1), pointRadius: 0 },
+      series("ψ small", 0, ["psi", "small"]), series("ψ large", 1, ["psi", "large"]),
+      series("random, small", 0, ["psi_baseline", "small"], true),
+      series("random, large", 1, ["psi_baseline", "large"], true),
     ], { x: { title: "strain" }, y: { title: "ψ" } });
-    psiChart.update("none");
+
+    let count = -1, rows = [];
     const cache = new Map();
     async function show(k) {
       if (!cache.has(k)) cache.set(k, await api.get(route("getJobSnapshot", { id, k }) + "?format=json"));
       const frame = cache.get(k);
       const n = draw(pic, frame, toggle.checked);
+      pic.dataset.frame = String(k);
+      pic.dataset.particles = String(n.particles);
+      pic.dataset.contacts = String(n.contacts);
       const row = rows.find((r) => r.index === k);
-      caption.textContent = "frame " + k + " at strain " + num(frame.strain, 4) + ": " + n.particles +
-        " particles in the slab, " + n.contacts + " contacts drawn" +
-        (row ? "; ψ small " + num(row.psi.small, 3) + ", large " + num(row.psi.large, 3) : "");
-      document.body.dataset.frame = String(k);
+      caption.textContent = "frame " + k + " of " + count + " at strain " + num(frame.strain, 4) + ": " +
+        n.particles + " particles in the slab |y − L_y/2| ≤ a_large, " +
+        (toggle.checked ? n.contacts + " contacts drawn" : "contacts hidden") +
+        (row ? "; ψ small " + num(row.psi.small, 3) + " (N " + row.count.small + "), large " +
+               num(row.psi.large, 3) + " (N " + row.count.large + ")" : "");
     }
-    slider.addEventListener("input", () => show(Number(slider.value)));
-    toggle.addEventListener("change", () => show(Number(slider.value)));
-    await show(Number(slider.value));
+    async function refresh() {
+      const list = await api.get(route("listJobSnapshots", { id }));
+      const frames = list.snapshots || [];
+      if (frames.length === count) return;
+      const atEnd = Number(slider.value) === count - 1 || count <= 0;
+      count = frames.length;
+      if (!count) {
+        caption.textContent = "no snapshot yet (output.snapshot_every_strain)";
+        return;
+      }
+      const structure = await api.get(route("getJobStructure", { id }));
+      rows = structure.frames || [];
+      for (const ds of psiChart.data.datasets)
+        ds.data = rows.map((r) => ({ x: r.strain, y: r[ds.key[0]][ds.key[1]] }));
+      psiChart.update("none");
+      slider.max = String(count - 1);
+      if (atEnd) slider.value = String(count - 1);
+      await show(Number(slider.value));
+    }
+    slider.addEventListener("input", () => show(Number(slider.value)).catch((e) => console.error(String(e.message || e))));
+    toggle.addEventListener("change", () => show(Number(slider.value)).catch((e) => console.error(String(e.message || e))));
+    await refresh();
+    return { refresh };
   }
 
   lfdem.particles = { mount, draw };

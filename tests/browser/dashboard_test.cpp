@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 
@@ -119,6 +120,75 @@ TEST(Dashboard, SweepPageDrawsFlowCurvesAndTheCollapse) {
   // Two phi per stress: the daemon fits phi_J at each stress and every point is placed.
   EXPECT_EQ(page.number("chart-collapse", "data-points"), with_mean) << page.dom;
   EXPECT_EQ(page.count("<tr><td class=\"num\">"), 4u) << "one table row per point";
+}
+
+// What particles.js should draw of a frame, computed here from the frame's JSON: the particles
+// of the slab |y - Ly/2| <= the largest radius, and the contacts between two of them that do
+// not cross a periodic boundary in x or z.
+std::pair<long, long> slab_counts(const json& f) {
+  const auto& p = f["particles"];
+  const double Lx = f["box"]["Lx"], Ly = f["box"]["Ly"], Lz = f["box"]["Lz"];
+  double half = 0;
+  for (const auto& r : p["radius"]) half = std::max(half, r.get<double>());
+  std::vector<bool> in(p["radius"].size());
+  long particles = 0;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    in[i] = std::fabs(p["position"][i][1].get<double>() - Ly / 2) <= half;
+    particles += in[i];
+  }
+  long contacts = 0;
+  const auto& q = f["pairs"];
+  for (std::size_t k = 0; k < q["i"].size(); ++k) {
+    const int i = q["i"][k], j = q["j"][k];
+    if (q["contact_state"][k].get<int>() == 0 || !in[i] || !in[j]) continue;
+    const double dx = p["position"][i][0].get<double>() - p["position"][j][0].get<double>();
+    const double dz = p["position"][i][2].get<double>() - p["position"][j][2].get<double>();
+    contacts += std::fabs(dx) <= Lx / 2 && std::fabs(dz) <= Lz / 2;
+  }
+  return {particles, contacts};
+}
+
+TEST(Dashboard, JobPageDrawsTheNewestFramesParticlesAndPsi) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json spec = small_spec(0.3, 1.0, 200);  // dense enough for contacts within the slab
+  spec["configuration"]["generate"]["phi"] = 0.55;
+  spec["output"]["snapshot_every_strain"] = 0.05;
+  const std::string id = submit(http, spec);
+  ASSERT_FALSE(id.empty());
+  ASSERT_EQ(wait_for_job(http, id, is_terminal, 120s)["state"], "completed");
+  const json frame = http.get("/v1/jobs/" + id + "/snapshots/6").json();
+  ASSERT_EQ(frame["index"], 6) << frame.dump().substr(0, 300);
+  const auto [particles, contacts] = slab_counts(frame);
+  ASSERT_GT(particles, 0);
+  ASSERT_GT(contacts, 0) << "a frame with contacts in the slab, so that their count is a check";
+
+  PageDump page = load_page(d.url() + "/#/jobs/" + id, 10000);
+  expect_clean(page, "job");
+  EXPECT_EQ(page.number("particles", "data-frame"), 6) << page.dom;
+  EXPECT_EQ(page.number("particles", "data-particles"), particles);
+  EXPECT_EQ(page.number("particles", "data-contacts"), contacts);
+  EXPECT_EQ(page.number("chart-psi", "data-points"), 2 * 7) << "psi small and large per frame";
+  EXPECT_EQ(page.number("frame-slider", "max"), 6);
+  EXPECT_NE(page.dom.find("frame 6 of 7 at strain 0.3000"), std::string::npos) << page.dom;
+}
+
+TEST(Dashboard, JobPageOfARunWithoutSnapshotsSaysSo) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json spec = small_spec(0.05);
+  spec["output"]["snapshot_every_strain"] = 0;
+  const std::string id = submit(http, spec);
+  ASSERT_EQ(wait_for_job(http, id, is_terminal, 120s)["state"], "completed");
+  PageDump page = load_page(d.url() + "/#/jobs/" + id);
+  expect_clean(page, "job");
+  EXPECT_NE(page.dom.find("no snapshot yet"), std::string::npos) << page.dom;
+  EXPECT_EQ(page.attribute("particles", "data-frame"), std::nullopt);
+  EXPECT_EQ(page.number("chart-eta", "data-points"), 6);
 }
 
 // The other side of expect_clean: a page that fails says so where the checks above look.
