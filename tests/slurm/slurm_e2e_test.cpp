@@ -100,6 +100,54 @@ TEST(SlurmE2E, JobCompletesWithTheLocalExecutorsSeries) {
   std::printf("[figure] slurm job completed in %.1f s\n", seconds_since(t0));
 }
 
+// The Slurm worker writes a job's snapshots through the same run driver, into the job
+// directory lfdemd reads: the list, every frame in each format, the structure and a fit on a
+// column are the local executor's, byte for byte.
+TEST(SlurmE2E, SnapshotsAreServedAsTheLocalExecutors) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  const auto t0 = std::chrono::steady_clock::now();
+  TempDir dir;
+  json spec = small_spec(0.2, 0.1);
+  spec["output"]["snapshot_every_strain"] = 0.05;
+  spec["analysis"]["discard_strain"] = 0.1;
+  DaemonProcess slurm(dir.file("slurm"), slurm_flags());
+  ASSERT_TRUE(slurm.start()) << slurm.log();
+  DaemonProcess local(dir.file("local"));
+  ASSERT_TRUE(local.start()) << local.log();
+  Http hs(slurm.port()), hl(local.port());
+  const std::string js = submit(hs, spec), jl = submit(hl, spec);
+  ASSERT_FALSE(js.empty());
+  ASSERT_FALSE(jl.empty());
+  const json ds = wait_for_job(hs, js, is_terminal, 120s, 200ms);
+  ASSERT_EQ(ds["state"], "completed") << ds.dump() << slurm.log();
+  ASSERT_EQ(ds["executor"], "slurm");
+  ASSERT_EQ(wait_for_job(hl, jl, is_terminal, 120s, 200ms)["state"], "completed");
+  EXPECT_TRUE(std::filesystem::exists(dir.file("slurm") + "/jobs/" + js + "/snapshots.h5"));
+
+  const json list = hs.get("/v1/jobs/" + js + "/snapshots").json();
+  ASSERT_EQ(list["snapshots"].size(), 5u) << list.dump();
+  EXPECT_EQ(list["snapshots"], hl.get("/v1/jobs/" + jl + "/snapshots").json()["snapshots"]);
+  for (std::size_t k = 0; k < 5; ++k)
+    for (const char* format : {"json", "extxyz", "lammps-dump"}) {
+      const std::string q = "/snapshots/" + std::to_string(k) + "?format=" + format;
+      const HttpReply a = hs.get("/v1/jobs/" + js + q), b = hl.get("/v1/jobs/" + jl + q);
+      ASSERT_EQ(a.status, 200) << q << a.body;
+      EXPECT_TRUE(a.body == b.body) << q << " differs between the executors";
+    }
+  json structure = hs.get("/v1/jobs/" + js + "/structure").json();
+  json expected = hl.get("/v1/jobs/" + jl + "/structure").json();
+  ASSERT_EQ(structure["frames"].size(), 5u);
+  structure.erase("id");
+  expected.erase("id");
+  EXPECT_EQ(structure, expected);
+  const json fit_s = hs.post_json("/v1/analysis/relaxation-fit", {{"job", js}, {"column", "pressure"}}).json();
+  const json fit_l = hl.post_json("/v1/analysis/relaxation-fit", {{"job", jl}, {"column", "pressure"}}).json();
+  EXPECT_EQ(fit_s["points"], 21) << fit_s.dump();
+  EXPECT_EQ(fit_s, fit_l);
+  std::printf("[figure] slurm snapshots case took %.1f s\n", seconds_since(t0));
+}
+
 TEST(SlurmE2E, ScontrolRequeueResumesFromTheCheckpoint) {
   SlurmCluster cluster;
   LFDEM_REQUIRE_SLURM(cluster);
