@@ -86,6 +86,35 @@ TEST_F(SnapshotFileTest, FramesRoundTripThroughTheLog) {
   EXPECT_EQ(read_snapshot(*env_, dir_.path(), 3).status().code(), ErrorCode::kNotFound);
 }
 
+// read_snapshots: every frame once, in order, from one read of the log; a visitor's error
+// stops the walk and comes back; a directory without a log has no frame to visit.
+TEST_F(SnapshotFileTest, ReadSnapshotsVisitsEveryFrameInOrder) {
+  std::vector<std::uint64_t> seen;
+  LFDEM_ASSERT_OK(read_snapshots(*env_, dir_.path(), [&](const SnapshotInfo& info, const Frame&) {
+    seen.push_back(info.index);
+    return Status();
+  }));
+  EXPECT_TRUE(seen.empty());
+  auto f = open();
+  for (int k = 0; k < 4; ++k) LFDEM_ASSERT_OK(f->append(make_frame(k, 5 + k, 2 * k)));
+  LFDEM_ASSERT_OK(read_snapshots(*env_, dir_.path(), [&](const SnapshotInfo& info, const Frame& frame) {
+    seen.push_back(info.index);
+    EXPECT_EQ(info.strain, frame.strain);
+    expect_same(frame, make_frame(static_cast<int>(info.index), 5 + static_cast<int>(info.index),
+                                  2 * static_cast<int>(info.index)));
+    return Status();
+  }));
+  EXPECT_EQ(seen, (std::vector<std::uint64_t>{0, 1, 2, 3}));
+  seen.clear();
+  const Status stopped = read_snapshots(*env_, dir_.path(), [&](const SnapshotInfo& info, const Frame&) {
+    seen.push_back(info.index);
+    return info.index == 1 ? Status::invalid("enough") : Status();
+  });
+  EXPECT_EQ(stopped.code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(stopped.message(), "enough");
+  EXPECT_EQ(seen, (std::vector<std::uint64_t>{0, 1}));
+}
+
 TEST_F(SnapshotFileTest, RefusesAFrameThatDoesNotAdvance) {
   auto f = open();
   LFDEM_ASSERT_OK(f->append(make_frame(1, 4, 2)));
