@@ -169,7 +169,7 @@
       job = await api.get(path);
       meta.replaceChildren(header(job));
       await pullRows();
-      if (particles) await particles.refresh();
+      if (particles) await particles.refresh(job);
       if (stops(job.state) && !done) { done = true; await pullResult(); }
       else if (!stops(job.state)) done = false;
     }

@@ -5,7 +5,7 @@
 // this page; nothing is fetched from anywhere but the daemon.
 (() => {
   "use strict";
-  const { api, el, num, panel, chart, color, route } = lfdem;
+  const { api, el, num, panel, chart, color, route, specKey, stops } = lfdem;
   const SPECIES = ["#2f6fde", "#d9480f"];  // small, large
 
   // The slab: particles whose centre lies within the large radius of the mid-plane in y.
@@ -60,10 +60,20 @@
     return { particles: inSlab.length, contacts: drawn };
   }
 
+  // The job's snapshot spacing in strain (0: none), from its canonical spec.
+  function spacing(job) {
+    const key = specKey("output.snapshot_every_strain").split(".");
+    let v = job.spec;
+    for (const k of key) v = v && v[k];
+    return Number(v) || 0;
+  }
+
   // Mounts the view into `container` for job `id`. Resolves once the first frame is drawn
-  // (or the job has no snapshot yet). Returns {refresh}: called again while the job runs, it
-  // reads the list and the structure anew when frames were added, and moves the slider to
-  // the newest frame if it was there.
+  // (or the job has no snapshot yet). Returns {refresh(job)}: called with the job document on
+  // each poll while the job runs, it reads the list and the structure anew once the job's
+  // strain has passed the next snapshot (reading the list costs the daemon a read of the
+  // whole snapshot log, so not every second), and moves the slider to the newest frame if it
+  // was there.
   async function mount(container, id) {
     // Operation ids of the snapshot and structure routes (the contract gives their paths).
     const pic = el("canvas", { id: "particles", width: 480, height: 480 });
@@ -86,7 +96,7 @@
       series("random, large", 1, ["psi_baseline", "large"], true),
     ], { x: { title: "strain" }, y: { title: "ψ" } });
 
-    let count = -1, rows = [];
+    let count = -1, rows = [], lastStrain = -Infinity;
     const cache = new Map();
     async function show(k) {
       if (!cache.has(k)) cache.set(k, await api.get(route("getJobSnapshot", { id, k }) + "?format=json"));
@@ -102,9 +112,15 @@
         (row ? "; ψ small " + num(row.psi.small, 3) + " (N " + row.count.small + "), large " +
                num(row.psi.large, 3) + " (N " + row.count.large + ")" : "");
     }
-    async function refresh() {
+    async function refresh(job) {
+      if (job) {
+        const every = spacing(job), strain = (job.progress || {}).strain;
+        if (!(every > 0)) return;
+        if (!stops(job.state) && strain < lastStrain + every * (1 - 1e-9)) return;
+      }
       const list = await api.get(route("listJobSnapshots", { id }));
       const frames = list.snapshots || [];
+      if (frames.length) lastStrain = frames[frames.length - 1].strain;
       if (frames.length === count) return;
       const atEnd = Number(slider.value) === count - 1 || count <= 0;
       count = frames.length;

@@ -70,13 +70,16 @@ TEST(Dashboard, JobPageKeepsDrawingWhileTheJobRuns) {
   DaemonProcess d(dir.file("data"));
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
-  const std::string id = submit(http, small_spec(4.0));
+  json spec = small_spec(4.0);
+  spec["output"]["snapshot_every_strain"] = 0.02;
+  const std::string id = submit(http, spec);
   ASSERT_FALSE(id.empty());
   auto job = wait_for_job(
       http, id,
       [](const json& j) { return is_terminal(j) || j["progress"]["strain"].get<double>() > 0.05; },
       60s);
   ASSERT_EQ(job["state"], "running") << job.dump();
+  const long frames_before = static_cast<long>(http.get("/v1/jobs/" + id + "/snapshots").json()["snapshots"].size());
 
   // A minute of virtual time is sixty polls; each waits for the daemon's real answers.
   PageDump page = load_page(d.url() + "/#/jobs/" + id, 60000);
@@ -88,6 +91,11 @@ TEST(Dashboard, JobPageKeepsDrawingWhileTheJobRuns) {
   EXPECT_GT(last, first) << "the page did not add the rows written after its first draw";
   EXPECT_LE(last, static_cast<long>(row_count(http, id)));
   EXPECT_EQ(page.number("chart-normal", "data-points"), 2 * last);
+  // The particle view followed the new frames to the newest, psi with it.
+  const long newest = page.number("frame-slider", "max");
+  EXPECT_GT(newest + 1, frames_before) << "no frame added while the page ran";
+  EXPECT_EQ(page.number("particles", "data-frame"), newest);
+  EXPECT_EQ(page.number("chart-psi", "data-points"), 2 * (newest + 1));
   http.post("/v1/jobs/" + id + "/cancel", "");
 }
 
