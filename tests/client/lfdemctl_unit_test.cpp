@@ -7,6 +7,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "contract.hpp"
 #include "format.hpp"
 #include "harness.hpp"
 #include "lfdem/configuration.hpp"
@@ -105,6 +106,15 @@ TEST(LfdemctlFormat, ResultTableShowsBlocksAndDrift) {
   EXPECT_NE(n2.find(" 9 "), std::string::npos) << n2;
   EXPECT_NE(n2.find("yes"), std::string::npos) << n2;
   EXPECT_NE(text.find("N1 "), std::string::npos) << text;  // a window too short: nulls print
+}
+
+// Route templates from the generated contract, filled: {id}, then a second placeholder of any
+// name ({name}, {k}), each percent-encoded.
+TEST(LfdemctlContract, RoutePathFillsIdAndTheSecondPlaceholder) {
+  namespace route = lfdemctl::contract::route;
+  EXPECT_EQ(lfdemctl::route_path(route::getJobSnapshot, "j-000002", "7"), "/v1/jobs/j-000002/snapshots/7");
+  EXPECT_EQ(lfdemctl::route_path(route::getJobFile, "j-1", "ckpt 1.h5"), "/v1/jobs/j-1/files/ckpt%201.h5");
+  EXPECT_EQ(lfdemctl::route_path(route::getJobStructure, "j-1"), "/v1/jobs/j-1/structure");
 }
 
 }  // namespace
