@@ -22,6 +22,11 @@ const char* kUsage =
     "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
     "      eta_r columns of a CSV file with a header line (other columns are ignored).\n"
     "      Prints phi_J +- its standard error and each point's residual.\n"
+    "  lfdem export SNAPSHOTS.h5 --format extxyz|lammps-dump -o OUT [--frames FIRST:LAST]\n"
+    "      Write a job's snapshot frames as extended XYZ or a LAMMPS text dump (triclinic box)\n"
+    "      for particle viewers (OVITO, ASE).\n"
+    "  lfdem fit-relaxation FILE.csv --column eta_r [--strain-min A] [--strain-max B] [--json]\n"
+    "      Fit y = A exp(-B strain) + C to a column of timeseries.csv, with standard errors.\n"
     "  lfdem worker --job-dir DIR\n"
     "      Run or resume the lfdemd job in DIR (DIR/spec.json, checkpoints, results), as a\n"
     "      Slurm batch script does. SIGTERM/SIGUSR1: checkpoint and exit 3. DIR/status.json\n"
@@ -56,6 +61,8 @@ int main(int argc, char** argv) {
   if (cmd == "generate") return lfdem::cli::generate_command(args);
   if (cmd == "worker") return lfdem::cli::worker_command(args);
   if (cmd == "fit-jamming") return lfdem::cli::fit_jamming_command(args);
+  if (cmd == "export") return lfdem::cli::export_command(args);
+  if (cmd == "fit-relaxation") return lfdem::cli::fit_relaxation_command(args);
   std::fprintf(stderr, "error: unknown command '%s'\n%s", cmd.c_str(), kUsage);
   return lfdem::cli::kExitUsage;
 }

@@ -37,6 +37,9 @@ const std::vector<SampleColumn>& sample_columns() {
       {"max_tangential_stretch", "a_s", &Sample::max_tangential_stretch},
       {"contact_pressure", "sigma0", &Sample::contact_pressure},
       {"steps", "1", &Sample::steps},
+      {"contacts_per_particle_ss", "1", &Sample::contacts_per_particle_ss},
+      {"contacts_per_particle_sl", "1", &Sample::contacts_per_particle_sl},
+      {"contacts_per_particle_ll", "1", &Sample::contacts_per_particle_ll},
   };
   return columns;
 }

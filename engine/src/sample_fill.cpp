@@ -43,11 +43,13 @@ void fill_sample(const ModelParams& model, const SimState& state, const Assembly
   out.pressure = -kSixPi * total.trace() / 3;
   out.contact_pressure = -kSixPi * contact.trace() / 3;
   int contacts = 0, frictional = 0, sliding = 0;
+  int by_type[3] = {0, 0, 0};  // ss, sl, ll
   double min_gap = model.lub_max_gap, max_stretch = 0;
   for (const Pair& p : state.pairs) {
     min_gap = std::min(min_gap, p.xi);
     if (p.contact == kNoContact) continue;
     ++contacts;
+    ++by_type[(particles.large[p.i] ? 1 : 0) + (particles.large[p.j] ? 1 : 0)];
     if (model.friction > 0) ++frictional;
     if (p.contact == kSliding && model.friction > 0) ++sliding;
     max_stretch = std::max(max_stretch, p.stretch.norm());
@@ -55,6 +57,9 @@ void fill_sample(const ModelParams& model, const SimState& state, const Assembly
   out.contacts_per_particle = 2.0 * contacts / N;
   out.frictional_contacts_per_particle = 2.0 * frictional / N;
   out.sliding_contacts_per_particle = 2.0 * sliding / N;
+  out.contacts_per_particle_ss = 2.0 * by_type[0] / N;
+  out.contacts_per_particle_sl = 2.0 * by_type[1] / N;
+  out.contacts_per_particle_ll = 2.0 * by_type[2] / N;
   out.min_gap = min_gap;
   out.pairs = static_cast<double>(state.pairs.size());
   out.max_tangential_stretch = max_stretch;

@@ -65,6 +65,63 @@ Status write_frame_group(hid_t frames, std::uint64_t k, const Frame& f) {
   return {};
 }
 
+// snapshots.h5 opened read-only, with its /frames group and committed count.
+struct H5Reader {
+  Handle file, frames;
+  std::uint64_t count = 0;
+};
+
+Result<H5Reader> open_h5_read(const std::string& path) {
+  H5Reader r;
+  r.file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, file_access().get()));
+  if (!r.file.valid()) return h5::error("open " + path + " (not an HDF5 file?)", ErrorCode::kCorruption);
+  r.frames = Handle(H5Gopen2(r.file.get(), "frames", H5P_DEFAULT));
+  if (!r.frames.valid())
+    return h5::error(path + " has no group /frames (not a snapshots file)", ErrorCode::kCorruption);
+  auto count = h5::read_attr_uint64(r.frames.get(), "count");
+  if (!count.ok()) return count.status();
+  r.count = *count;
+  return r;
+}
+
+Result<Frame> read_frame_group(hid_t frames, std::uint64_t k) {
+  Handle g(H5Gopen2(frames, frame_name(k).c_str(), H5P_DEFAULT));
+  if (!g.valid()) return h5::error("open frame " + frame_name(k), ErrorCode::kCorruption);
+  Frame f;
+  const std::pair<const char*, double Frame::*> scalars[] = {
+      {"strain", &Frame::strain}, {"time", &Frame::time}, {"shear_rate", &Frame::shear_rate},
+      {"Lx", &Frame::Lx},         {"Ly", &Frame::Ly},     {"Lz", &Frame::Lz},
+      {"shift", &Frame::shift}};
+  for (const auto& [name, member] : scalars) {
+    auto v = h5::read_attr_double(g.get(), name);
+    if (!v.ok()) return v.status();
+    f.*member = *v;
+  }
+  auto doubles = [&](const std::vector<FrameField>& fields) -> Status {
+    for (const auto& fd : fields) {
+      auto a = h5::read_dataset_double(g.get(), fd.name);
+      if (!a.ok()) return a.status();
+      f.*fd.member = std::move(a->data);
+    }
+    return {};
+  };
+  auto ints = [&](const std::vector<FrameIntField>& fields) -> Status {
+    for (const auto& fd : fields) {
+      auto a = h5::read_dataset_int32(g.get(), fd.name);
+      if (!a.ok()) return a.status();
+      f.*fd.member = std::move(a->data);
+    }
+    return {};
+  };
+  for (Status s : {doubles(frame_particle_fields()), ints(frame_particle_int_fields()),
+                   doubles(frame_pair_fields()), ints(frame_pair_int_fields())})
+    if (!s.ok()) return s;
+  const std::size_t n = f.radius.size();
+  if (f.position.size() != 3 * n || f.species.size() != n)
+    return Status::corruption("frame " + frame_name(k) + ": arrays of different lengths");
+  return f;
+}
+
 }  // namespace
 
 struct SnapshotFile::Impl {
@@ -280,6 +337,23 @@ Result<Frame> read_snapshot(Env& env, const std::string& dir, std::uint64_t inde
     return Status::not_found("snapshot " + std::to_string(index) + " does not exist (the job has " +
                              std::to_string(log->records.size()) + ")");
   return snapshot_log::decode(bytes, log->records[index]);
+}
+
+Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path) {
+  h5::QuietErrors quiet;
+  auto r = open_h5_read(h5_path);
+  if (!r.ok()) return r.status();
+  return r->count;
+}
+
+Result<Frame> read_h5_snapshot(const std::string& h5_path, std::uint64_t index) {
+  h5::QuietErrors quiet;
+  auto r = open_h5_read(h5_path);
+  if (!r.ok()) return r.status();
+  if (index >= r->count)
+    return Status::not_found("snapshot " + std::to_string(index) + " does not exist (the file has " +
+                             std::to_string(r->count) + ")");
+  return read_frame_group(r->frames.get(), index);
 }
 
 }  // namespace lfdem::store

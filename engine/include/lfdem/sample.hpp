@@ -34,6 +34,12 @@ struct Sample {
   double max_tangential_stretch = 0;
   double contact_pressure = 0;  // -tr/3 of the contact group, sigma0
   double steps = 0;             // integration steps since strain 0
+  // Contacts per particle by pair type (small-small, small-large, large-large): 2 n_type / N,
+  // so the three add up to contacts_per_particle (the split of the structure measures,
+  // lfdem/analysis/structure.hpp contacts_by_type, which snapshots.h5 carries per frame).
+  double contacts_per_particle_ss = 0;
+  double contacts_per_particle_sl = 0;
+  double contacts_per_particle_ll = 0;
 };
 
 struct SampleColumn {

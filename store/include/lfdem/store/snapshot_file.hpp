@@ -78,4 +78,11 @@ Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& jo
 // Frame `index` of the job; kNotFound past the last one.
 Result<Frame> read_snapshot(Env& env, const std::string& job_dir, std::uint64_t index);
 
+// snapshots.h5 itself, for a copy handed on without its log (lfdem export): the committed
+// frame count (/frames "count") and frame `index`. kCorruption when `h5_path` is not a
+// snapshots file, kNotFound past the last frame. Not safe against a writer mid-frame (use the
+// log readers above for a running job).
+Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path);
+Result<Frame> read_h5_snapshot(const std::string& h5_path, std::uint64_t index);
+
 }  // namespace lfdem::store
