@@ -1,5 +1,6 @@
 # End-to-end tests of the real lfdem binary and the command lines of the engine benchmarks.
 add_executable(lfdem_cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp
+                               ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_microstructure.cpp
                                ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_flags.cpp)
 target_link_libraries(lfdem_cli_tests PRIVATE lfdem_spec lfdem_store GTest::gtest_main)
 target_compile_definitions(lfdem_cli_tests PRIVATE LFDEM_BINARY="$<TARGET_FILE:lfdem>"
