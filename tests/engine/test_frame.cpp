@@ -3,7 +3,9 @@
 // force balance the engine solved.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
@@ -109,6 +111,32 @@ TEST(Frame, PairForcesBalanceTheDragOnEveryParticle) {
     frames_with_contacts += contacts > 0;
   }
   EXPECT_GT(frames_with_contacts, 0) << "the case must exercise contact forces";
+}
+
+// The balance above is as good as the solve behind it: with a fresh factorisation before every
+// solve (no CG on a lagged factor, so the engine's residual is round-off) the frame's forces
+// balance to round-off too, far inside the 1e-10 acceptance of the lagged solves. Forces the
+// frame recomputed in some other way (another drag, a stale velocity) would not.
+TEST(Frame, DirectSolvesBalanceToRoundOff) {
+  double worst_relative[2] = {0, 0};  // lagged (default), direct
+  for (int direct = 0; direct < 2; ++direct) {
+    lfdem::RunConfig cfg = frictional_run(0.06);
+    cfg.solver.lagged_factor = direct == 0;
+    auto sim_owned = lfdem::Simulation::create(cfg, dense_configuration()).value();
+    lfdem::Simulation& sim = *sim_owned;
+    lfdem::Sample s;
+    while (!sim.finished()) {
+      ASSERT_TRUE(sim.advance(s).ok());
+      double scale = 0;
+      const double worst = worst_imbalance(sim.frame(), cfg.model.drag, &scale);
+      ASSERT_GT(scale, 0);
+      worst_relative[direct] = std::max(worst_relative[direct], worst / scale);
+    }
+  }
+  std::printf("[figure] worst |net pair force - drag| / max pair force: lagged %.3g, direct %.3g\n",
+              worst_relative[0], worst_relative[1]);
+  EXPECT_LT(worst_relative[1], 1e-11);
+  EXPECT_LT(worst_relative[0], 1e-7);
 }
 
 TEST(Frame, BreakingTheBalanceIsSeen) {
