@@ -86,6 +86,29 @@ TEST_F(SnapshotFileTest, FramesRoundTripThroughTheLog) {
   EXPECT_EQ(read_snapshot(*env_, dir_.path(), 3).status().code(), ErrorCode::kNotFound);
 }
 
+// snapshots.h5 on its own (lfdem export of a copy without its log): the same frames, all
+// fields bit-equal, including a frame without pairs; errors for what is not a snapshots file.
+TEST_F(SnapshotFileTest, TheHdf5FileAloneGivesTheSameFrames) {
+  auto f = open();
+  for (int k = 0; k < 3; ++k) LFDEM_ASSERT_OK(f->append(make_frame(k, 5 + k, 3 * k)));
+  const std::string h5 = dir_.file(kSnapshotsFileName);
+  auto count = count_h5_snapshots(h5);  // while the writer holds it open
+  LFDEM_ASSERT_OK(count);
+  EXPECT_EQ(*count, 3u);
+  LFDEM_ASSERT_OK(f->close());
+  for (int k = 0; k < 3; ++k) {
+    auto back = read_h5_snapshot(h5, k);
+    LFDEM_ASSERT_OK(back);
+    expect_same(*back, make_frame(k, 5 + k, 3 * k));
+    EXPECT_EQ(back->Lz, 12.0);
+    EXPECT_EQ(back->shear_rate, 0.5);
+  }
+  EXPECT_EQ(read_h5_snapshot(h5, 3).status().code(), ErrorCode::kNotFound);
+  EXPECT_EQ(count_h5_snapshots(dir_.file("none.h5")).status().code(), ErrorCode::kCorruption);
+  LFDEM_ASSERT_OK(env_->write_file_atomic(dir_.file("text.h5"), "not hdf5"));
+  EXPECT_EQ(read_h5_snapshot(dir_.file("text.h5"), 0).status().code(), ErrorCode::kCorruption);
+}
+
 TEST_F(SnapshotFileTest, RefusesAFrameThatDoesNotAdvance) {
   auto f = open();
   LFDEM_ASSERT_OK(f->append(make_frame(1, 4, 2)));
