@@ -97,6 +97,19 @@ int count(const std::string& text, const std::string& what) {
   return n;
 }
 
+TEST_F(Micro, HelpListsEveryFlag) {
+  const std::pair<std::string, std::vector<std::string>> cases[] = {
+      {"export --help", {"SNAPSHOTS.h5", "--format", "extxyz, lammps-dump", "--out", "--frames"}},
+      {"fit-relaxation --help", {"FILE.csv", "--column", "--strain-min", "--strain-max", "--json"}},
+      {"--help", {"lfdem export SNAPSHOTS.h5", "lfdem fit-relaxation FILE.csv"}},
+  };
+  for (const auto& [args, flags] : cases) {
+    const Outcome o = lfdem(args);
+    EXPECT_EQ(o.status, 0) << args << ": " << o.err;
+    for (const std::string& f : flags) EXPECT_NE(o.out.find(f), std::string::npos) << args << " lacks " << f;
+  }
+}
+
 TEST_F(Micro, ExportWritesTheSelectedFramesFromTheLogOrTheHdf5File) {
   write("spec.json", dense_spec().dump());
   ASSERT_EQ(lfdem("run spec.json --out out").status, 0);
