@@ -122,14 +122,23 @@ int export_command(const std::vector<std::string>& args) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return fail("-o: cannot write " + tmp, kExitFailed);
-    for (std::uint64_t k = range->first; k < range->last; ++k) {
-      auto frame = from_log ? store::read_snapshot(*env, job_dir, k) : store::read_h5_snapshot(input, k);
-      if (!frame.ok()) {
-        out.close();
-        fs::remove(tmp, ec);
-        return fail("SNAPSHOTS.h5: frame " + std::to_string(k) + ": " + frame.status().message(), kExitUsage);
+    auto put = [&](std::uint64_t k, const Frame& frame) -> store::Status {
+      out << store::export_frame(frame, *format, k);
+      return {};
+    };
+    store::Status read;
+    if (from_log) {
+      read = store::for_each_snapshot(*env, job_dir, range->first, range->last, put);
+    } else {
+      for (std::uint64_t k = range->first; k < range->last && read.ok(); ++k) {
+        auto frame = store::read_h5_snapshot(input, k);
+        read = frame.ok() ? put(k, *frame) : frame.status();
       }
-      out << store::export_frame(*frame, *format, k);
+    }
+    if (!read.ok()) {
+      out.close();
+      fs::remove(tmp, ec);
+      return fail("SNAPSHOTS.h5: " + read.message(), kExitUsage);
     }
     out.flush();
     if (!out) {

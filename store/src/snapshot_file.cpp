@@ -339,6 +339,24 @@ Result<Frame> read_snapshot(Env& env, const std::string& dir, std::uint64_t inde
   return snapshot_log::decode(bytes, log->records[index]);
 }
 
+Status for_each_snapshot(Env& env, const std::string& dir, std::uint64_t first, std::uint64_t last,
+                         const std::function<Status(std::uint64_t, const Frame&)>& f) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return Status::not_found("the job has no snapshots");
+  std::string bytes;
+  auto log = read_log(env, path, &bytes);
+  if (!log.ok()) return log.status();
+  if (last > log->records.size())
+    return Status::not_found("snapshot " + std::to_string(last - 1) + " does not exist (the job has " +
+                             std::to_string(log->records.size()) + ")");
+  for (std::uint64_t k = first; k < last; ++k) {
+    auto frame = snapshot_log::decode(bytes, log->records[k]);
+    if (!frame.ok()) return frame.status();
+    if (Status s = f(k, *frame); !s.ok()) return s;
+  }
+  return {};
+}
+
 Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path) {
   h5::QuietErrors quiet;
   auto r = open_h5_read(h5_path);

@@ -104,6 +104,16 @@ TEST_F(SnapshotFileTest, TheHdf5FileAloneGivesTheSameFrames) {
     EXPECT_EQ(back->shear_rate, 0.5);
   }
   EXPECT_EQ(read_h5_snapshot(h5, 3).status().code(), ErrorCode::kNotFound);
+  // The log read once for a range of frames gives the same.
+  std::vector<std::uint64_t> seen;
+  LFDEM_ASSERT_OK(for_each_snapshot(*env_, dir_.path(), 1, 3, [&](std::uint64_t k, const Frame& fr) {
+    expect_same(fr, *read_h5_snapshot(h5, k));
+    seen.push_back(k);
+    return Status();
+  }));
+  EXPECT_EQ(seen, (std::vector<std::uint64_t>{1, 2}));
+  EXPECT_EQ(for_each_snapshot(*env_, dir_.path(), 0, 4, [](std::uint64_t, const Frame&) { return Status(); }).code(),
+            ErrorCode::kNotFound);
   EXPECT_EQ(count_h5_snapshots(dir_.file("none.h5")).status().code(), ErrorCode::kCorruption);
   LFDEM_ASSERT_OK(env_->write_file_atomic(dir_.file("text.h5"), "not hdf5"));
   EXPECT_EQ(read_h5_snapshot(dir_.file("text.h5"), 0).status().code(), ErrorCode::kCorruption);

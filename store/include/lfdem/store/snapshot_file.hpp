@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -77,6 +78,10 @@ class SnapshotFile {
 Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& job_dir);
 // Frame `index` of the job; kNotFound past the last one.
 Result<Frame> read_snapshot(Env& env, const std::string& job_dir, std::uint64_t index);
+// Frames [first, last) of the job, from one read of the log, each handed to `f` in order
+// (stops at the first error, its own or f's). kNotFound when last is past the log's end.
+Status for_each_snapshot(Env& env, const std::string& job_dir, std::uint64_t first, std::uint64_t last,
+                         const std::function<Status(std::uint64_t index, const Frame&)>& f);
 
 // snapshots.h5 itself, for a copy handed on without its log (lfdem export): the committed
 // frame count (/frames "count") and frame `index`. kCorruption when `h5_path` is not a
