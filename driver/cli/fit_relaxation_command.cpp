@@ -20,6 +20,12 @@
 namespace lfdem::cli {
 namespace {
 
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
 int input_error(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
   return kExitUsage;
@@ -45,8 +51,7 @@ int fit_relaxation_command(const std::vector<std::string>& args) {
                "print {\"A\", \"B\", \"C\", \"std_errors\": {\"A\", \"B\", \"C\"}, \"rss\", \"points\"}");
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
   if (strain_min > strain_max)
-    return input_error("--strain-min: " + std::to_string(strain_min) + " is above --strain-max " +
-                       std::to_string(strain_max));
+    return input_error("--strain-min: " + number(strain_min) + " is above --strain-max " + number(strain_max));
 
   std::string error;
   const std::optional<CsvTable> table = CsvTable::read(path, error);
@@ -75,8 +80,8 @@ int fit_relaxation_command(const std::vector<std::string>& args) {
   if (!o.ok) {
     std::string window;
     if (std::isfinite(strain_min) || std::isfinite(strain_max))
-      window = " in the window --strain-min " + (std::isfinite(strain_min) ? std::to_string(strain_min) : "-") +
-               " --strain-max " + (std::isfinite(strain_max) ? std::to_string(strain_max) : "-");
+      window = " in the window --strain-min " + (std::isfinite(strain_min) ? number(strain_min) : "-") +
+               " --strain-max " + (std::isfinite(strain_max) ? number(strain_max) : "-");
     if (o.problem.point == analysis::FitProblem::npos)
       return input_error(path + ": " + std::to_string(strain.size()) + " rows" + window + ": " + o.problem.reason);
     return input_error(path + ":" + std::to_string(line_of[o.problem.point]) + ": column " +
