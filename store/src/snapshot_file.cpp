@@ -218,6 +218,8 @@ Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> en
   m.marker_path = m.h5_path + ".open";
   m.attributes = attributes;
   if (Status s = env->create_dirs(dir); !s.ok()) return s;
+  // A first open creates both files: nothing was repaired, so nothing to report.
+  const bool fresh = !env->file_exists(m.log_path) && !env->file_exists(m.h5_path);
   if (!env->file_exists(m.log_path))
     if (Status s = env->write_file_atomic(m.log_path, snapshot_log::encode_header()); !s.ok()) return s;
   auto log = read_log(*env, m.log_path, nullptr);
@@ -243,7 +245,7 @@ Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> en
   }
   if (!trusted) {
     if (Status s = m.rebuild(); !s.ok()) return s;
-    m.note += "rebuilt snapshots.h5 from snapshots.log (" + std::to_string(m.records.size()) + " frames); ";
+    if (!fresh) m.note += "rebuilt snapshots.h5 from snapshots.log (" + std::to_string(m.records.size()) + " frames); ";
   }
   m.h5_ok = true;
   return std::unique_ptr<SnapshotFile>(new SnapshotFile(std::move(impl)));

@@ -71,6 +71,7 @@ class SnapshotFileTest : public ::testing::Test {
 
 TEST_F(SnapshotFileTest, FramesRoundTripThroughTheLog) {
   auto f = open();
+  EXPECT_EQ(f->recovery_note(), "") << "a first open repairs nothing";
   for (int k = 0; k < 3; ++k) LFDEM_ASSERT_OK(f->append(make_frame(k, 5 + k, 3 * k)));
   EXPECT_EQ(f->frames(), 3u);
   auto list = list_snapshots(*env_, dir_.path());
