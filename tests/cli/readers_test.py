@@ -86,8 +86,8 @@ while time.time() < deadline and job.poll() is None and mid is None:
             if int(f["frames"].attrs["count"]) >= 2:
                 mid = f["frames/000001/position"][:]
                 still_running = job.poll() is None
-    except (OSError, KeyError):
-        pass  # not created yet, or caught between two writes: try again
+    except (OSError, KeyError, RuntimeError, ValueError):
+        pass  # not created yet, or caught between two writes (no SWMR): try again
 if mid is None:
     job.kill()
     sys.exit("FAIL: h5py never read frame 1 of %s while the run went on (exit %s)" % (h5, job.poll()))
