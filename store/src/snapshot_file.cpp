@@ -2,6 +2,7 @@
 #include "lfdem/store/snapshot_file.hpp"
 
 #include <cstdio>
+#include <optional>
 
 #include "h5_util.hpp"
 #include "lfdem/store/frame_structure.hpp"
@@ -63,6 +64,63 @@ Status write_frame_group(hid_t frames, std::uint64_t k, const Frame& f) {
   for (const auto& fd : frame_pair_int_fields())
     if (Status s = h5::write_dataset(g.get(), fd.name, f.*fd.member, {f.pairs()}); !s.ok()) return s;
   return {};
+}
+
+// snapshots.h5 opened read-only, with its /frames group and committed count.
+struct H5Reader {
+  Handle file, frames;
+  std::uint64_t count = 0;
+};
+
+Result<H5Reader> open_h5_read(const std::string& path) {
+  H5Reader r;
+  r.file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, file_access().get()));
+  if (!r.file.valid()) return h5::error("open " + path + " (not an HDF5 file?)", ErrorCode::kCorruption);
+  r.frames = Handle(H5Gopen2(r.file.get(), "frames", H5P_DEFAULT));
+  if (!r.frames.valid())
+    return h5::error(path + " has no group /frames (not a snapshots file)", ErrorCode::kCorruption);
+  auto count = h5::read_attr_uint64(r.frames.get(), "count");
+  if (!count.ok()) return count.status();
+  r.count = *count;
+  return r;
+}
+
+Result<Frame> read_frame_group(hid_t frames, std::uint64_t k) {
+  Handle g(H5Gopen2(frames, frame_name(k).c_str(), H5P_DEFAULT));
+  if (!g.valid()) return h5::error("open frame " + frame_name(k), ErrorCode::kCorruption);
+  Frame f;
+  const std::pair<const char*, double Frame::*> scalars[] = {
+      {"strain", &Frame::strain}, {"time", &Frame::time}, {"shear_rate", &Frame::shear_rate},
+      {"Lx", &Frame::Lx},         {"Ly", &Frame::Ly},     {"Lz", &Frame::Lz},
+      {"shift", &Frame::shift}};
+  for (const auto& [name, member] : scalars) {
+    auto v = h5::read_attr_double(g.get(), name);
+    if (!v.ok()) return v.status();
+    f.*member = *v;
+  }
+  auto doubles = [&](const std::vector<FrameField>& fields) -> Status {
+    for (const auto& fd : fields) {
+      auto a = h5::read_dataset_double(g.get(), fd.name);
+      if (!a.ok()) return a.status();
+      f.*fd.member = std::move(a->data);
+    }
+    return {};
+  };
+  auto ints = [&](const std::vector<FrameIntField>& fields) -> Status {
+    for (const auto& fd : fields) {
+      auto a = h5::read_dataset_int32(g.get(), fd.name);
+      if (!a.ok()) return a.status();
+      f.*fd.member = std::move(a->data);
+    }
+    return {};
+  };
+  for (Status s : {doubles(frame_particle_fields()), ints(frame_particle_int_fields()),
+                   doubles(frame_pair_fields()), ints(frame_pair_int_fields())})
+    if (!s.ok()) return s;
+  const std::size_t n = f.radius.size();
+  if (f.position.size() != 3 * n || f.species.size() != n)
+    return Status::corruption("frame " + frame_name(k) + ": arrays of different lengths");
+  return f;
 }
 
 }  // namespace
@@ -161,6 +219,8 @@ Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> en
   m.marker_path = m.h5_path + ".open";
   m.attributes = attributes;
   if (Status s = env->create_dirs(dir); !s.ok()) return s;
+  // A first open creates both files: nothing was repaired, so nothing to report.
+  const bool fresh = !env->file_exists(m.log_path) && !env->file_exists(m.h5_path);
   if (!env->file_exists(m.log_path))
     if (Status s = env->write_file_atomic(m.log_path, snapshot_log::encode_header()); !s.ok()) return s;
   auto log = read_log(*env, m.log_path, nullptr);
@@ -186,7 +246,7 @@ Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> en
   }
   if (!trusted) {
     if (Status s = m.rebuild(); !s.ok()) return s;
-    m.note += "rebuilt snapshots.h5 from snapshots.log (" + std::to_string(m.records.size()) + " frames); ";
+    if (!fresh) m.note += "rebuilt snapshots.h5 from snapshots.log (" + std::to_string(m.records.size()) + " frames); ";
   }
   m.h5_ok = true;
   return std::unique_ptr<SnapshotFile>(new SnapshotFile(std::move(impl)));
@@ -282,18 +342,59 @@ Result<Frame> read_snapshot(Env& env, const std::string& dir, std::uint64_t inde
   return snapshot_log::decode(bytes, log->records[index]);
 }
 
-Status read_snapshots(Env& env, const std::string& dir, const SnapshotVisitor& visit) {
-  const std::string path = join_path(dir, kSnapshotsLogName);
-  if (!env.file_exists(path)) return Status::ok_status();
+namespace {
+
+// The one walk over the log behind read_snapshots and for_each_snapshot: frames [first, last)
+// (to the end when last is unset), decoded one at a time from one read of the log.
+Status walk_log(Env& env, const std::string& path, std::uint64_t first, std::optional<std::uint64_t> last,
+                const SnapshotVisitor& visit) {
   std::string bytes;
   auto log = read_log(env, path, &bytes);
   if (!log.ok()) return log.status();
-  for (std::size_t k = 0; k < log->records.size(); ++k) {
+  const std::uint64_t count = log->records.size();
+  if (last && *last > count)
+    return Status::not_found("snapshot " + std::to_string(*last - 1) + " does not exist (the job has " +
+                             std::to_string(count) + ")");
+  for (std::uint64_t k = first; k < last.value_or(count); ++k) {
     auto frame = snapshot_log::decode(bytes, log->records[k]);
     if (!frame.ok()) return frame.status();
     if (Status s = visit(SnapshotInfo{k, log->records[k].strain}, *frame); !s.ok()) return s;
   }
   return Status::ok_status();
+}
+
+}  // namespace
+
+Status read_snapshots(Env& env, const std::string& dir, const SnapshotVisitor& visit) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return Status::ok_status();
+  return walk_log(env, path, 0, std::nullopt, visit);
+}
+
+Status for_each_snapshot(Env& env, const std::string& dir, std::uint64_t first, std::uint64_t last,
+                         const std::function<Status(std::uint64_t, const Frame&)>& f) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return Status::not_found("the job has no snapshots");
+  return walk_log(env, path, first, last,
+                  [&](const SnapshotInfo& info, const Frame& frame) { return f(info.index, frame); });
+}
+
+Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path) {
+  h5::QuietErrors quiet;
+  auto r = open_h5_read(h5_path);
+  if (!r.ok()) return r.status();
+  return r->count;
+}
+
+Result<Frame> read_h5_snapshot(const std::string& h5_path, std::uint64_t index) {
+  h5::QuietErrors quiet;
+  auto r = open_h5_read(h5_path);
+  if (!r.ok()) return r.status();
+  if (index >= r->count)
+    return Status::not_found("snapshot " + std::to_string(index) + " does not exist (the file has " +
+                             std::to_string(r->count) + ")");
+  return read_frame_group(r->frames.get(), index);
+}
 }
 
 }  // namespace lfdem::store

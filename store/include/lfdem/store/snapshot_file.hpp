@@ -84,5 +84,16 @@ Result<Frame> read_snapshot(Env& env, const std::string& job_dir, std::uint64_t 
 // bytes. A visit that returns an error stops the walk, and that error is returned.
 using SnapshotVisitor = std::function<Status(const SnapshotInfo&, const Frame&)>;
 Status read_snapshots(Env& env, const std::string& job_dir, const SnapshotVisitor& visit);
+// Frames [first, last) of the job, from one read of the log, each handed to `f` in order
+// (stops at the first error, its own or f's). kNotFound when last is past the log's end.
+Status for_each_snapshot(Env& env, const std::string& job_dir, std::uint64_t first, std::uint64_t last,
+                         const std::function<Status(std::uint64_t index, const Frame&)>& f);
+
+// snapshots.h5 itself, for a copy handed on without its log (lfdem export): the committed
+// frame count (/frames "count") and frame `index`. kCorruption when `h5_path` is not a
+// snapshots file, kNotFound past the last frame. Not safe against a writer mid-frame (use the
+// log readers above for a running job).
+Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path);
+Result<Frame> read_h5_snapshot(const std::string& h5_path, std::uint64_t index);
 
 }  // namespace lfdem::store
