@@ -79,8 +79,10 @@ TEST(JammingFit, ExactSyntheticDataGiveTheTruePhiJ) {
     EXPECT_LT(o.fit.std_error, 1e-7);
     for (double r : o.fit.residuals) EXPECT_NEAR(r, 0, 1e-6);
   }
-  // Two points suffice.
-  EXPECT_NEAR(fitted({{0.5, jamming_law(0.5, 0.63)}, {0.6, jamming_law(0.6, 0.63)}}), 0.63, 1e-9);
+  // Three points suffice (two would leave no degree of freedom).
+  EXPECT_NEAR(fitted({{0.5, jamming_law(0.5, 0.63)}, {0.55, jamming_law(0.55, 0.63)},
+                      {0.6, jamming_law(0.6, 0.63)}}),
+              0.63, 1e-9);
 }
 
 // Noisy data (constant absolute noise, the fit's own assumption): the estimates scatter about
@@ -114,8 +116,11 @@ TEST(JammingFit, RefusalsNameThePointAndTheReason) {
   const JammingFitOutcome none = fit_jamming({});
   EXPECT_FALSE(none.ok);
   EXPECT_EQ(none.problem.point, FitProblem::npos);
-  EXPECT_NE(none.problem.reason.find("at least 2"), std::string::npos);
+  EXPECT_NE(none.problem.reason.find("at least 3"), std::string::npos);
   EXPECT_FALSE(fit_jamming({{0.5, 10}}).ok);
+  const JammingFitOutcome two = fit_jamming({{0.5, 10}, {0.55, 20}});
+  EXPECT_FALSE(two.ok);
+  EXPECT_NE(two.problem.reason.find("at least 3 points"), std::string::npos) << two.problem.reason;
 
   struct Bad {
     JammingPoint p;
@@ -132,20 +137,23 @@ TEST(JammingFit, RefusalsNameThePointAndTheReason) {
   }
 }
 
-// Two identical points once gave phi_J 1.707 +- 4.6e-16: one phi determines no phi_J.
+// Identical points once gave phi_J 1.707 +- 4.6e-16: one phi determines no phi_J.
 TEST(JammingFit, OneDistinctPhiIsRefusedAndPhiJAboveOneIsFlagged) {
-  for (const auto& pts : {std::vector<JammingPoint>{{0.5, 10}, {0.5, 10}},
+  for (const auto& pts : {std::vector<JammingPoint>{{0.5, 10}, {0.5, 10}, {0.5, 10}},
                           std::vector<JammingPoint>{{0.5, 10}, {0.5, 12}, {0.5, 11}}}) {
     const JammingFitOutcome o = fit_jamming(pts);
     EXPECT_FALSE(o.ok) << "phi_J " << o.fit.phi_j;
     EXPECT_EQ(o.problem.point, FitProblem::npos);
     EXPECT_NE(o.problem.reason.find("distinct phi"), std::string::npos) << o.problem.reason;
   }
-  const JammingFitOutcome far = fit_jamming({{0.1, jamming_law(0.1, 1.5)}, {0.2, jamming_law(0.2, 1.5)}});
+  const JammingFitOutcome far = fit_jamming(
+      {{0.1, jamming_law(0.1, 1.5)}, {0.15, jamming_law(0.15, 1.5)}, {0.2, jamming_law(0.2, 1.5)}});
   ASSERT_TRUE(far.ok) << far.problem.reason;
   EXPECT_NEAR(far.fit.phi_j, 1.5, 1e-6);
   EXPECT_NE(far.fit.warning.find("not a volume fraction"), std::string::npos);
-  const JammingFitOutcome near = fit_jamming({{0.5, jamming_law(0.5, 0.64)}, {0.55, jamming_law(0.55, 0.64)}});
+  const JammingFitOutcome near = fit_jamming({{0.5, jamming_law(0.5, 0.64)},
+                                                  {0.53, jamming_law(0.53, 0.64)},
+                                                  {0.55, jamming_law(0.55, 0.64)}});
   ASSERT_TRUE(near.ok);
   EXPECT_TRUE(near.fit.warning.empty()) << near.fit.warning;
 }
