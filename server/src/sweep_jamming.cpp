@@ -1,12 +1,13 @@
-// The sweep form of POST /v1/analysis/jamming-fit: {"sweep": ID, "stress_min": s1,
-// "stress_max": s2}. For each volume fraction phi (configuration.generate.phi of the points'
-// jobs) it averages eta_r over the completed points whose control.stress lies in [s1, s2],
-// then fits phi_J on those (phi, mean eta_r) pairs with the analysis fit (jamming_fit_reply).
-// The eta_r of a point is its job's /result eta_r mean, the same number as the sweep table.
+// The sweep forms of the fits: POST /v1/analysis/jamming-fit with {"sweep": ID, "stress_min",
+// "stress_max"} (or "rate_min", "rate_max") and POST /v1/analysis/wyart-cates with {"sweep":
+// ID}. Both read the sweep table (build_sweep_table, the same numbers as GET .../table and
+// /result) through analysis::read_flow_table, so that they fit the aggregated rows of a sweep
+// with replicas and select points by their measured stress or rate, under either control.
+#include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 
+#include "lfdem/analysis/flow_table.hpp"
 #include "lfdem/server/analysis_service.hpp"
 #include "lfdem/server/sweep_service.hpp"
 
@@ -16,81 +17,167 @@ using nlohmann::json;
 
 namespace {
 
-const json* at_path(const json& j, std::initializer_list<const char*> path) {
-  const json* node = &j;
-  for (const char* k : path) {
-    if (!node->is_object() || !node->contains(k)) return nullptr;
-    node = &(*node)[k];
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
+
+// A fit's refusal of the points built from a sweep names the sweep: the points are the
+// table's, not the request's.
+Problem about_the_sweep(Problem p) {
+  if (p.field.rfind("sweep", 0) == 0 && p.field != "sweep") {
+    p.detail = "the sweep's fitted points: " + p.detail;
+    p.field = "sweep";
   }
-  return node;
+  return p;
+}
+
+struct SweepRows {
+  SweepTable table;
+  analysis::FlowTableRead read;
+  // Per fitted row, the job ids behind it (its own, or its replicas' for an aggregated row).
+  std::vector<json> job_ids;
+};
+
+Outcome<SweepRows> sweep_rows(const JobService& jobs, const json& body) {
+  if (!body["sweep"].is_string())
+    return Problem::bad_request("sweep must be a sweep id, e.g. \"s-000001\"", "sweep");
+  const std::string id = body["sweep"].get<std::string>();
+  auto table = build_sweep_table(jobs, id);
+  if (!table.ok()) {
+    Problem p = table.problem();
+    p.field = "sweep";
+    return p;
+  }
+  SweepRows r;
+  r.table = std::move(table.value());
+  const auto text = r.table.text_rows();
+  r.read = analysis::read_flow_table(r.table.columns, text);
+  if (!r.read.ok) return Problem::bad_request("sweep " + id + ": " + r.read.error, "sweep");
+  // The replicas of an aggregated row are the rows before it with the same axis values.
+  std::size_t job_col = 0, first_fixed = 0;
+  for (std::size_t i = 0; i < r.table.columns.size(); ++i) {
+    if (r.table.columns[i] == "job_id") job_col = i;
+    if (r.table.columns[i] == "replica" && !first_fixed) first_fixed = i;
+  }
+  auto axes_key = [&](std::size_t row) {
+    std::string k;
+    for (std::size_t c = 1; c < first_fixed; ++c) k += text[row][c] + "\x1f";
+    return k;
+  };
+  for (const analysis::TablePoint& p : r.read.points) {
+    json ids = json::array();
+    if (r.table.rows[p.row][job_col].is_string()) {
+      ids.push_back(r.table.rows[p.row][job_col]);
+    } else {
+      const std::string key = axes_key(p.row);
+      for (std::size_t k = 0; k < p.row; ++k)
+        if (r.table.rows[k][job_col].is_string() && axes_key(k) == key)
+          ids.push_back(r.table.rows[k][job_col]);
+    }
+    r.job_ids.push_back(std::move(ids));
+  }
+  return r;
 }
 
 }  // namespace
 
 Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
-  for (auto it = body.begin(); it != body.end(); ++it)
-    if (it.key() != "sweep" && it.key() != "stress_min" && it.key() != "stress_max")
-      return Problem::bad_request("unknown key " + it.key() + " (the sweep form has sweep, "
-                                  "stress_min, stress_max)", it.key());
+  const auto& opts = jamming_fit_option_keys();
+  for (auto it = body.begin(); it != body.end(); ++it) {
+    const std::string& k = it.key();
+    if (k != "sweep" && k != "stress_min" && k != "stress_max" && k != "rate_min" &&
+        k != "rate_max" && std::find(opts.begin(), opts.end(), k) == opts.end())
+      return Problem::bad_request("unknown key " + k + " (the sweep form has sweep, stress_min, "
+                                  "stress_max or rate_min, rate_max, and weights, exponent, "
+                                  "prefactor, seed)", k);
+  }
   if (!body["sweep"].is_string())
     return Problem::bad_request("sweep must be a sweep id, e.g. \"s-000001\"", "sweep");
+  const bool by_rate = body.contains("rate_min") || body.contains("rate_max");
+  if (by_rate && (body.contains("stress_min") || body.contains("stress_max")))
+    return Problem::bad_request("give a stress window (stress_min, stress_max) or a rate window "
+                                "(rate_min, rate_max), not both", "rate_min");
+  analysis::FlowWindow window;
+  window.by = by_rate ? analysis::FlowWindow::By::kRate : analysis::FlowWindow::By::kStress;
+  const std::string w = analysis::flow_window_name(window.by);
+  const std::string names[2] = {w + "_min", w + "_max"};
   double bounds[2] = {0, 0};
-  const char* names[2] = {"stress_min", "stress_max"};
   for (int i = 0; i < 2; ++i) {
     if (!body.contains(names[i]) || !body[names[i]].is_number() ||
         !std::isfinite(body[names[i]].get<double>()))
-      return Problem::bad_request(std::string(names[i]) + " must be a number (sigma/sigma0)",
+      return Problem::bad_request(names[i] + " must be a number (" +
+                                      (by_rate ? "gamma_dot/gamma0_dot" : "sigma/sigma0") +
+                                      ", compared with the measured " +
+                                      (by_rate ? "shear_rate_mean" : "shear_stress_mean") + ")",
                                   names[i]);
     bounds[i] = body[names[i]].get<double>();
   }
   if (bounds[0] > bounds[1])
-    return Problem::bad_request("stress_min must not exceed stress_max", "stress_min");
+    return Problem::bad_request(names[0] + " must not exceed " + names[1], names[0]);
+  window.lo = bounds[0];
+  window.hi = bounds[1];
+  auto options = jamming_fit_options(body);
+  if (!options.ok()) return options.problem();
+  auto rows = sweep_rows(jobs, body);
+  if (!rows.ok()) return rows.problem();
   const std::string id = body["sweep"].get<std::string>();
-  auto sweep = jobs.store().get_sweep(id);
-  if (!sweep.ok()) return problem_from(sweep.status(), "sweep");
-
-  struct Group {
-    double sum = 0;
-    int n = 0;
-    json jobs = json::array();
-  };
-  std::map<double, Group> by_phi;  // ordered by phi
-  std::set<std::string> seen;
-  for (const auto& p : sweep->points) {
-    if (!seen.insert(p.job_id).second) continue;  // one job serving two points counts once
-    auto job = jobs.store().get(p.job_id);
-    if (!job.ok() || job->state != store::JobState::kCompleted) continue;
-    const json spec = json::parse(job->spec, nullptr, false);
-    const json* stress = at_path(spec, {"control", "stress"});
-    const json* phi = at_path(spec, {"configuration", "generate", "phi"});
-    if (!stress || !phi || !stress->is_number() || !phi->is_number()) continue;
-    const double s = stress->get<double>();
-    if (s < bounds[0] || s > bounds[1]) continue;
-    auto result = jobs.result(p.job_id);
-    if (!result.ok()) continue;  // an unreadable job is left out, as the table marks it
-    const json* eta = at_path(result.value(), {"quantities", "eta_r", "mean"});
-    if (!eta || !eta->is_number()) continue;
-    Group& g = by_phi[phi->get<double>()];
-    g.sum += eta->get<double>();
-    g.n += 1;
-    g.jobs.push_back(p.job_id);
-  }
-  if (by_phi.empty())
+  const analysis::PhiGroups groups = analysis::group_by_phi(rows->read.points, window);
+  if (groups.points.empty())
     return Problem::bad_request(
-        "sweep " + id + " has no completed stress-controlled point with a generated phi and an "
-        "eta_r mean in stress [" + body["stress_min"].dump() + ", " + body["stress_max"].dump() +
-        "]", "sweep");
-  std::vector<analysis::JammingPoint> points;
-  json groups = json::array();
-  for (const auto& [phi, g] : by_phi) {
-    points.push_back({phi, g.sum / g.n});
-    groups.push_back({{"phi", phi}, {"eta_r", g.sum / g.n}, {"points", g.n}, {"job_ids", g.jobs}});
+        "sweep " + id + " has no completed point with a generated phi and an eta_r mean whose "
+        "measured " + w + " lies in [" + body[names[0]].dump() + ", " + body[names[1]].dump() + "]",
+        "sweep");
+  // Row index -> fitted point, for the job ids of each group.
+  std::map<std::size_t, std::size_t> point_of_row;
+  for (std::size_t i = 0; i < rows->read.points.size(); ++i)
+    point_of_row[rows->read.points[i].row] = i;
+  json group_docs = json::array();
+  for (std::size_t g = 0; g < groups.points.size(); ++g) {
+    json ids = json::array();
+    for (std::size_t row : groups.members[g])
+      for (const json& j : rows->job_ids[point_of_row[row]]) ids.push_back(j);
+    group_docs.push_back({{"phi", groups.points[g].phi},
+                          {"eta_r", groups.points[g].eta_r},
+                          {"eta_r_se", number_or_null(groups.points[g].eta_r_se)},
+                          {"points", groups.members[g].size()},
+                          {"job_ids", std::move(ids)}});
   }
-  auto reply = jamming_fit_reply(points, "sweep");
-  if (!reply.ok()) return reply.problem();
+  auto reply = jamming_fit_reply(groups.points, options.value(), "sweep");
+  if (!reply.ok()) return about_the_sweep(reply.problem());
   json doc = reply.value();
-  doc["sweep"] = {{"id", id}, {"stress_min", bounds[0]}, {"stress_max", bounds[1]},
-                  {"groups", std::move(groups)}};
+  doc["sweep"] = {{"id", id}, {"window", w}, {names[0], bounds[0]}, {names[1], bounds[1]},
+                  {"groups", std::move(group_docs)}};
+  return doc;
+}
+
+Outcome<json> sweep_wyart_cates(const JobService& jobs, const json& body) {
+  for (auto it = body.begin(); it != body.end(); ++it)
+    if (it.key() != "sweep" && it.key() != "weights")
+      return Problem::bad_request("unknown key " + it.key() + " (the sweep form has sweep, "
+                                  "weights)", it.key());
+  auto weights = fit_weights_of(body);
+  if (!weights.ok()) return weights.problem();
+  auto rows = sweep_rows(jobs, body);
+  if (!rows.ok()) return rows.problem();
+  const auto& pts = rows->read.points;
+  auto reply = wyart_cates_reply(analysis::flow_points(pts), weights.value(), "sweep");
+  if (!reply.ok()) return about_the_sweep(reply.problem());
+  json doc = reply.value();
+  analysis::WyartCatesParams p{doc["phi_j0"], doc["phi_jmu"], doc["sigma_star"], doc["beta"]};
+  json points = json::array();
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    points.push_back({{"phi", pts[i].phi},
+                      {"sigma", number_or_null(pts[i].sigma)},
+                      {"sigma_se", number_or_null(pts[i].sigma_se)},
+                      {"rate", number_or_null(pts[i].rate)},
+                      {"eta_r", pts[i].eta_r},
+                      {"eta_r_se", number_or_null(pts[i].eta_r_se)},
+                      {"replicas", pts[i].replicas},
+                      {"f_measured", number_or_null(pts[i].frictional_fraction)},
+                      {"f_fit", number_or_null(analysis::wyart_cates_fraction(
+                                    pts[i].sigma, p.sigma_star, p.beta))},
+                      {"phi_j_fit", number_or_null(analysis::wyart_cates_phi_j(pts[i].sigma, p))},
+                      {"job_ids", rows->job_ids[i]}});
+  doc["points"] = std::move(points);
+  doc["sweep"] = body["sweep"];
   return doc;
 }
 

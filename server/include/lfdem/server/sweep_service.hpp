@@ -40,19 +40,37 @@ struct SweepTable {
   std::vector<std::vector<nlohmann::json>> rows;
   nlohmann::ordered_json to_json() const;
   std::string to_csv() const;  // header line; null -> empty; bool -> 0/1; numbers %.17g
+  // The cells as the CSV writes them, unquoted (what analysis::read_flow_table reads).
+  std::vector<std::vector<std::string>> text_rows() const;
 };
 
-// The table's columns for these axis paths, in order: point, the axes, replica, job_id, state,
-// strain, stopped, error, then q_mean, q_std_error, q_drift for each q of result_quantities().
+// The table's columns for these axis paths, in order: point, the axes, replica, replicas,
+// job_id, state, strain, stopped, error, then q_mean, q_std_error, q_drift for each q of
+// result_quantities(). `replicas` is null on a (point, replica) row; a sweep with replicas > 1
+// has after each point's replica rows one aggregated row: replica and job_id null, replicas
+// the number of replicas with results, each q_mean their mean, q_std_error the larger of the
+// propagated and the between-replica error (analysis::pool_replicas), q_drift true if any
+// replica drifts, state their common state (null if they differ), strain their mean.
 std::vector<std::string> sweep_table_columns(const std::vector<std::string>& axis_paths);
 
-// The {"sweep": ID, "stress_min": s1, "stress_max": s2} form of POST /v1/analysis/jamming-fit
-// (sweep_jamming.cpp): per phi (configuration.generate.phi of the points' jobs) the mean of the
-// /result eta_r means of the completed points with s1 <= control.stress <= s2, fitted by
-// jamming_fit_reply. The reply adds "sweep": {"id", "stress_min", "stress_max", "groups":
-// [{"phi", "eta_r", "points", "job_ids"}]}. 400 naming sweep/stress_min/stress_max, 404 for an
-// unknown sweep.
+// The table of sweep `id` (404 for an unknown sweep); SweepService::table serves it.
+Outcome<SweepTable> build_sweep_table(const JobService& jobs, const std::string& id);
+
+// The {"sweep": ID, "stress_min": s1, "stress_max": s2} (or "rate_min", "rate_max") form of
+// POST /v1/analysis/jamming-fit (sweep_jamming.cpp): the sweep table's fitted rows
+// (analysis::read_flow_table: the aggregated rows when there are replicas) whose measured
+// shear_stress_mean (shear_rate_mean) lies in the window, grouped per phi (the mean eta_r and
+// the error of that mean, from eta_r_std_error), fitted by jamming_fit_reply with the body's
+// weights/exponent/prefactor/seed. The reply adds "sweep": {"id", "window": "stress" | "rate",
+// "<window>_min", "<window>_max", "groups": [{"phi", "eta_r", "eta_r_se", "points",
+// "job_ids"}]}. 400 naming the field, 404 for an unknown sweep.
 Outcome<nlohmann::json> sweep_jamming_fit(const JobService& jobs, const nlohmann::json& body);
+
+// The {"sweep": ID} form of POST /v1/analysis/wyart-cates (sweep_jamming.cpp): every fitted row
+// of the table as (phi, shear_stress_mean, eta_r_mean, eta_r_std_error), fitted by
+// wyart_cates_reply; its "points" give each row's measured frictional fraction f_measured
+// (frictional_contacts_per_particle / contacts_per_particle) beside the fitted f.
+Outcome<nlohmann::json> sweep_wyart_cates(const JobService& jobs, const nlohmann::json& body);
 
 class SweepService {
  public:
