@@ -5,6 +5,8 @@
 // point is retried; Idempotency-Key replays.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -518,6 +520,154 @@ TEST_F(SweepsE2E, JammingFitOfASweepAveragesEtaPerPhiOverTheStressWindow) {
                              {{"sweep", "s-000099"}, {"stress_min", 1}, {"stress_max", 2}})
                 .status,
             404);
+}
+
+// A rate-controlled sweep: its table carries the measured stress with its error in every row,
+// the jamming fit takes a window on the measured rate or stress, and the Wyart-Cates fit reads
+// every row at its measured stress.
+TEST_F(SweepsE2E, ARateSweepHasTheMeasuredStressAndItsFitsGroupByTheMeasuredWindow) {
+  json base = small_spec(0.3, 1.0, 40);
+  base["control"] = {{"rate", 1.0}};
+  int status = 0;
+  json sweep = submit_sweep(
+      {{"base", base},
+       {"axes", {{"control.rate", json::array({0.5, 2, 8, 30})},
+                 {"configuration.generate.phi", json::array({0.42, 0.47, 0.52})}}}},
+      &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(170));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+
+  const json table = http_->get("/v1/sweeps/" + id + "/table?format=json").json();
+  ASSERT_EQ(table["rows"].size(), 12u);
+  std::map<double, std::vector<double>> stress_by_rate;
+  for (const auto& row : table["rows"]) {
+    const double rate = row[col(table, "control.rate")];
+    ASSERT_TRUE(row[col(table, "shear_stress_mean")].is_number()) << row.dump();
+    ASSERT_TRUE(row[col(table, "shear_stress_std_error")].is_number()) << row.dump();
+    EXPECT_GT(row[col(table, "shear_stress_mean")].get<double>(), 0);
+    EXPECT_NEAR(row[col(table, "shear_rate_mean")].get<double>(), rate, 1e-6 * rate);
+    EXPECT_TRUE(row[col(table, "replicas")].is_null());
+    stress_by_rate[rate].push_back(row[col(table, "shear_stress_mean")].get<double>());
+  }
+
+  // A rate window [1, 10] holds the rates 2 and 8 of every phi.
+  HttpReply r = http_->post_json("/v1/analysis/jamming-fit",
+                                 {{"sweep", id}, {"rate_min", 1}, {"rate_max", 10}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  json fit = r.json();
+  EXPECT_EQ(fit["sweep"]["window"], "rate");
+  EXPECT_EQ(fit["weights"], "se");
+  ASSERT_EQ(fit["sweep"]["groups"].size(), 3u);
+  for (const auto& g : fit["sweep"]["groups"]) {
+    EXPECT_EQ(g["points"], 2);
+    EXPECT_EQ(g["job_ids"].size(), 2u);
+    EXPECT_GT(g["eta_r_se"].get<double>(), 0);
+  }
+  EXPECT_TRUE(fit["bootstrap_std_error"].is_number());
+  EXPECT_EQ(fit["normalized_residuals"].size(), 3u);
+  // The same fit as the points form on the groups' triples.
+  const json direct =
+      http_->post_json("/v1/analysis/jamming-fit", {{"points", fit["points"]}}).json();
+  EXPECT_EQ(direct["phi_j"], fit["phi_j"]);
+  // A stress window around every measured stress of the two fastest rates picks those rows.
+  double lo = 1e300, hi = 0;
+  for (double rate : {8.0, 30.0})
+    for (double sg : stress_by_rate[rate]) lo = std::min(lo, sg), hi = std::max(hi, sg);
+  double below = 0;
+  for (double rate : {0.5, 2.0})
+    for (double sg : stress_by_rate[rate]) below = std::max(below, sg);
+  if (below < lo) {  // the stress grows with the rate at every phi here
+    const json by_stress = http_->post_json("/v1/analysis/jamming-fit",
+                                            {{"sweep", id}, {"stress_min", lo}, {"stress_max", hi}})
+                               .json();
+    ASSERT_TRUE(by_stress.contains("sweep")) << by_stress.dump();
+    EXPECT_EQ(by_stress["sweep"]["window"], "stress");
+    for (const auto& g : by_stress["sweep"]["groups"]) EXPECT_EQ(g["points"], 2);
+  }
+  HttpReply both = http_->post_json(
+      "/v1/analysis/jamming-fit",
+      {{"sweep", id}, {"rate_min", 1}, {"rate_max", 10}, {"stress_min", 1}, {"stress_max", 2}});
+  EXPECT_EQ(both.status, 400);
+  EXPECT_EQ(both.json()["field"], "rate_min");
+
+  // Wyart-Cates over every row; each point carries the measured frictional fraction.
+  HttpReply wc = http_->post_json("/v1/analysis/wyart-cates", {{"sweep", id}});
+  ASSERT_EQ(wc.status, 200) << wc.body;
+  const json w = wc.json();
+  for (const char* k : {"phi_j0", "phi_jmu", "sigma_star", "beta"}) {
+    EXPECT_TRUE(w[k].is_number()) << k;
+    EXPECT_TRUE(w["std_errors"].contains(k)) << k;
+  }
+  ASSERT_EQ(w["points"].size(), 12u);
+  for (const auto& p : w["points"]) {
+    EXPECT_TRUE(p["sigma"].is_number());
+    EXPECT_EQ(p["job_ids"].size(), 1u);
+    if (p["f_measured"].is_number()) {
+      EXPECT_GE(p["f_measured"].get<double>(), 0);
+      EXPECT_LE(p["f_measured"].get<double>(), 1);
+    }
+  }
+}
+
+// Replicas: after each point's replica rows one aggregated row, the mean of their means with
+// the larger of the propagated and the between-replica error; the fits use those rows.
+TEST_F(SweepsE2E, ReplicasAreAggregatedInTheTableAndTheFitsUseTheAggregates) {
+  int status = 0;
+  json sweep = submit_sweep({{"base", small_spec(0.2, 1.0, 40)},
+                             {"replicas", 2},
+                             {"axes", {{"configuration.generate.phi",
+                                        json::array({0.42, 0.47, 0.52})}}}},
+                            &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(170));
+  ASSERT_EQ(sweep["state"], "completed") << sweep.dump();
+  const json table = http_->get("/v1/sweeps/" + id + "/table?format=json").json();
+  ASSERT_EQ(table["rows"].size(), 9u) << table.dump();
+  const auto& rows = table["rows"];
+  for (std::size_t g = 0; g < 3; ++g) {
+    const json& a = rows[3 * g], &b = rows[3 * g + 1], &agg = rows[3 * g + 2];
+    EXPECT_EQ(a[col(table, "replica")], 0);
+    EXPECT_EQ(b[col(table, "replica")], 1);
+    EXPECT_TRUE(agg[col(table, "replica")].is_null());
+    EXPECT_TRUE(agg[col(table, "job_id")].is_null());
+    EXPECT_EQ(agg[col(table, "replicas")], 2);
+    EXPECT_EQ(agg[col(table, "state")], "completed");
+    EXPECT_EQ(agg[col(table, "configuration.generate.phi")],
+              a[col(table, "configuration.generate.phi")]);
+    for (const char* q : {"eta_r", "shear_rate", "pressure"}) {
+      const double m1 = a[col(table, std::string(q) + "_mean")];
+      const double m2 = b[col(table, std::string(q) + "_mean")];
+      const double s1 = a[col(table, std::string(q) + "_std_error")];
+      const double s2 = b[col(table, std::string(q) + "_std_error")];
+      EXPECT_NEAR(agg[col(table, std::string(q) + "_mean")].get<double>(), (m1 + m2) / 2,
+                  1e-12 * std::fabs(m1 + m2)) << q;
+      const double propagated = std::sqrt(s1 * s1 + s2 * s2) / 2;
+      const double between = std::fabs(m1 - m2) / 2;  // sd/sqrt(2) of two values
+      EXPECT_NEAR(agg[col(table, std::string(q) + "_std_error")].get<double>(),
+                  std::max(propagated, between), 1e-9 * std::max(propagated, between)) << q;
+    }
+  }
+  // The CSV has the same rows, the aggregated ones with empty replica and job_id cells.
+  const auto csv = parse_csv(http_->get("/v1/sweeps/" + id + "/table?format=csv").body);
+  ASSERT_EQ(csv.size(), 10u);
+  EXPECT_EQ(csv[3][col(table, "replica")], "");
+  EXPECT_EQ(csv[3][col(table, "replicas")], "2");
+
+  const json fit = http_->post_json("/v1/analysis/jamming-fit",
+                                    {{"sweep", id}, {"stress_min", 0.5}, {"stress_max", 2}})
+                       .json();
+  ASSERT_TRUE(fit.contains("sweep")) << fit.dump();
+  ASSERT_EQ(fit["sweep"]["groups"].size(), 3u);
+  for (std::size_t g = 0; g < 3; ++g) {
+    const json& grp = fit["sweep"]["groups"][g];
+    EXPECT_EQ(grp["points"], 1);
+    EXPECT_EQ(grp["job_ids"].size(), 2u);
+    EXPECT_EQ(grp["eta_r"], rows[3 * g + 2][col(table, "eta_r_mean")]);
+    EXPECT_EQ(grp["eta_r_se"], rows[3 * g + 2][col(table, "eta_r_std_error")]);
+  }
 }
 
 // A sweep whose base continues another job (a stress ramp from a sheared state) is checked and
