@@ -17,6 +17,7 @@ int run_command(const std::vector<std::string>& args);
 int generate_command(const std::vector<std::string>& args);
 // Exit 2 on unreadable or malformed input (the error names the line and column).
 int fit_jamming_command(const std::vector<std::string>& args);
+int fit_wyart_cates_command(const std::vector<std::string>& args);
 // lfdem worker --job-dir DIR (worker_command.cpp): 0 completed, 1 failed (reason in
 // DIR/status.json), 2 bad usage, 3 checkpointed on a signal.
 int worker_command(const std::vector<std::string>& args);

@@ -1,117 +1,160 @@
-// lfdem fit-jamming FILE.csv: the jamming-fraction fit (lfdem/analysis/jamming_fit.hpp) of the
-// (phi, eta_r) points of a CSV file. The file has a header line naming its columns, among them
-// `phi` and `eta_r` (any others, e.g. a sweep table's, are ignored); blank lines and lines
-// starting with '#' are skipped. Every error names the line and the column.
+// lfdem fit-jamming FILE.csv: the jamming-fraction fit (lfdem/analysis/jamming_fit.hpp) of a
+// CSV file (fit_input.hpp): a sweep table as `lfdemctl sweep table --csv` writes it, whose
+// fitted rows (aggregated over replicas) in the window of measured stress or rate
+// (--stress-min/--stress-max or --rate-min/--rate-max; all rows without one) are grouped per
+// phi as the daemon's sweep form does; or a plain file with columns phi, eta_r and optionally
+// eta_r_se. Every error names the line and the column (or the phi of a sweep table's group).
+#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "fit_input.hpp"
+#include "lfdem/analysis/flow_table.hpp"
 #include "lfdem/analysis/jamming_fit.hpp"
 
 namespace lfdem::cli {
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      cells.push_back(trim(cur));
-      cur.clear();
-    } else {
-      cur.push_back(c);
-    }
-  }
-  cells.push_back(trim(cur));
-  return cells;
-}
 
 int input_error(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
   return kExitUsage;
 }
 
+// "fit" frees the parameter, a number > 0 fixes it; nullopt for anything else.
+std::optional<double> fixed_or_free(const std::string& v, bool& free) {
+  free = v == "fit";
+  if (free) return 0.0;
+  const auto x = to_double(v);
+  if (!x || !(*x > 0)) return std::nullopt;
+  return *x;
+}
+
 }  // namespace
 
 int fit_jamming_command(const std::vector<std::string>& args) {
-  std::string path;
-  CLI::App app("Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
-               "eta_r columns of a CSV file with a header line (other columns are ignored).\n"
-               "Exit status: 0 success, 2 bad usage or bad input (the error names the line).",
+  std::string path, weights, exponent, prefactor;
+  double window[4] = {NAN, NAN, NAN, NAN};  // stress min, max, rate min, max
+  std::uint64_t seed = 1;
+  CLI::App app("Fit phi_J in eta_r = A (1 - phi/phi_J)^-alpha (alpha = 2, A = 1 unless freed) to a\n"
+               "sweep table (lfdemctl sweep table --csv) or a CSV with columns phi, eta_r and\n"
+               "optionally eta_r_se. Points with errors are weighted by 1/eta_r_se^2; the\n"
+               "standard error comes from the curvature of chi2 and from a seeded parametric\n"
+               "bootstrap. Exit status: 0 success, 2 bad usage or bad input.",
                "lfdem fit-jamming");
-  app.add_option("FILE.csv", path, "the points: a CSV file with columns phi and eta_r")
+  app.add_option("FILE.csv", path, "a sweep table, or a CSV with columns phi, eta_r[, eta_r_se]")
       ->required();
+  const char* names[4] = {"--stress-min", "--stress-max", "--rate-min", "--rate-max"};
+  const char* helps[4] = {"sweep table: lowest measured shear_stress_mean (sigma0) fitted",
+                          "sweep table: highest measured shear_stress_mean (sigma0) fitted",
+                          "sweep table: lowest measured shear_rate_mean (gamma0_dot) fitted",
+                          "sweep table: highest measured shear_rate_mean (gamma0_dot) fitted"};
+  for (int i = 0; i < 4; ++i)
+    app.add_option(names[i], window[i], helps[i])->check(finite_number())->type_name("X");
+  app.add_option("--weights", weights,
+                 "se: by 1/eta_r_se^2; none: unweighted (the paper's method); default: se when "
+                 "every point has an error")
+      ->check(CLI::IsMember({"se", "none"}));
+  app.add_option("--exponent", exponent, "alpha: 'fit' or a number > 0 (default 2)")
+      ->type_name("fit|X");
+  app.add_option("--prefactor", prefactor, "A: 'fit' or a number > 0 (default 1)")
+      ->type_name("fit|X");
+  app.add_option("--seed", seed, "the bootstrap's seed (default 1)")->check(non_negative_integer());
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
-  std::ifstream in(path);
-  if (!in) return input_error("cannot read " + path);
 
-  std::vector<analysis::JammingPoint> points;
-  std::vector<int> line_of;  // the file line of each point
-  std::size_t phi_col = 0, eta_col = 0, columns = 0;
-  bool have_header = false;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    const std::vector<std::string> cells = split_cells(t);
-    const std::string where = path + ":" + std::to_string(number);
-    if (!have_header) {
-      bool phi = false, eta = false;
-      for (std::size_t i = 0; i < cells.size(); ++i) {
-        if (cells[i] == "phi" && !phi) phi_col = i, phi = true;
-        else if (cells[i] == "eta_r" && !eta) eta_col = i, eta = true;
-      }
-      if (!phi || !eta)
-        return input_error(where + ": the header has no column " + (phi ? "eta_r" : "phi") +
-                           " (it needs phi and eta_r)");
-      columns = cells.size();
-      have_header = true;
-      continue;
-    }
-    if (cells.size() != columns)
-      return input_error(where + ": " + std::to_string(cells.size()) + " cells, the header has " +
-                         std::to_string(columns));
-    double v[2];
-    const std::size_t cols[2] = {phi_col, eta_col};
-    const char* names[2] = {"phi", "eta_r"};
-    for (int k = 0; k < 2; ++k) {
-      const auto x = to_double(cells[cols[k]]);
-      if (!x)
-        return input_error(where + ": column " + names[k] + ": '" + cells[cols[k]] +
-                           "' is not a number");
-      v[k] = *x;
-    }
-    points.push_back({v[0], v[1]});
-    line_of.push_back(number);
+  analysis::JammingFitOptions options;
+  options.weights = *weights_flag(weights);
+  options.seed = seed;
+  if (!exponent.empty()) {
+    const auto v = fixed_or_free(exponent, options.fit_exponent);
+    if (!v) return input_error("--exponent: '" + exponent + "' is neither fit nor a number > 0");
+    if (!options.fit_exponent) options.exponent = *v;
   }
-  if (!have_header) return input_error(path + ": no header line (it needs columns phi,eta_r)");
+  if (!prefactor.empty()) {
+    const auto v = fixed_or_free(prefactor, options.fit_prefactor);
+    if (!v) return input_error("--prefactor: '" + prefactor + "' is neither fit nor a number > 0");
+    if (!options.fit_prefactor) options.prefactor = *v;
+  }
+  const bool by_stress = !std::isnan(window[0]) || !std::isnan(window[1]);
+  const bool by_rate = !std::isnan(window[2]) || !std::isnan(window[3]);
+  if (by_stress && by_rate)
+    return input_error("--rate-min/--rate-max: give a stress window or a rate window, not both");
 
-  const analysis::JammingFitOutcome o = analysis::fit_jamming(points);
+  std::string error;
+  const std::optional<CsvFile> file = read_csv(path, error);
+  if (!file) return input_error(error);
+  std::vector<analysis::JammingPoint> points;
+  std::vector<std::string> where;  // how an error names each point
+  std::string source;
+  if (is_sweep_table(*file)) {
+    const analysis::FlowTableRead read = sweep_points(*file);
+    if (!read.ok) return input_error(path + ": " + read.error);
+    analysis::FlowWindow w;
+    w.by = by_rate ? analysis::FlowWindow::By::kRate : analysis::FlowWindow::By::kStress;
+    const double* bounds = by_rate ? window + 2 : window;
+    if (!std::isnan(bounds[0])) w.lo = bounds[0];
+    if (!std::isnan(bounds[1])) w.hi = bounds[1];
+    if (w.lo > w.hi)
+      return input_error(std::string(by_rate ? "--rate-min" : "--stress-min") +
+                         ": the window's low end exceeds its high end");
+    const analysis::PhiGroups groups = analysis::group_by_phi(read.points, w);
+    if (groups.points.empty())
+      return input_error(path + ": no fitted row of the sweep table has a measured " +
+                         analysis::flow_window_name(w.by) + " in the window");
+    points = groups.points;
+    for (std::size_t g = 0; g < points.size(); ++g) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "the group at phi %.6g", points[g].phi);
+      where.push_back(buf);
+    }
+    char buf[160];
+    if (by_stress || by_rate)
+      std::snprintf(buf, sizeof buf, "sweep table, measured %s in [%g, %g]",
+                    analysis::flow_window_name(w.by), w.lo, w.hi);
+    else
+      std::snprintf(buf, sizeof buf, "sweep table, all rows");
+    source = buf;
+  } else {
+    if (by_stress || by_rate)
+      return input_error(std::string(by_rate ? "--rate-min" : "--stress-min") +
+                         ": a window applies to a sweep table only (" + path +
+                         " has no column configuration.generate.phi and eta_r_mean)");
+    const auto cols = plain_columns(*file, {"phi", "eta_r"}, {"eta_r_se"}, error);
+    if (!cols) return input_error(error);
+    for (std::size_t r = 0; r < cols->size(); ++r) {
+      points.push_back({(*cols)[r][0], (*cols)[r][1], (*cols)[r][2]});
+      where.push_back(path + ":" + std::to_string(file->lines[r]));
+    }
+    source = "phi, eta_r" + std::string(has_column(*file, "eta_r_se") ? ", eta_r_se" : "");
+  }
+
+  const analysis::JammingFitOutcome o = analysis::fit_jamming(points, options);
   if (!o.ok) {
     if (o.problem.point == analysis::FitProblem::npos)
       return input_error(path + ": " + o.problem.reason);
-    return input_error(path + ":" + std::to_string(line_of[o.problem.point]) + ": column " +
-                       (o.problem.component == 0 ? "phi" : "eta_r") + ": " + o.problem.reason);
+    const char* column[3] = {"phi", "eta_r", "eta_r_se"};
+    return input_error(where[o.problem.point] + ": column " +
+                       column[o.problem.component < 0 ? 1 : o.problem.component] + ": " +
+                       o.problem.reason);
   }
   const analysis::JammingFit& f = o.fit;
-  std::printf("phi_J = %.5f +- %.5f  (%zu points; eta_r = (1 - phi/phi_J)^-2, least squares on "
-              "eta_r, RSS %.6g)\n",
-              f.phi_j, f.std_error, points.size(), f.rss);
-  std::printf("%10s %12s %12s %12s\n", "phi", "eta_r", "law", "residual");
+  std::printf("phi_J = %.5f +- %.5f  (bootstrap +- %.5f; %zu points, %s; weights %s; chi2/dof "
+              "%.3g; RSS %.6g)\n",
+              f.phi_j, f.std_error, f.bootstrap_std_error, points.size(), source.c_str(),
+              analysis::fit_weights_name(f.weights), f.chi2_per_dof, f.rss);
+  if (options.fit_exponent) std::printf("alpha = %.4f +- %.4f\n", f.exponent, f.exponent_std_error);
+  if (options.fit_prefactor) std::printf("A = %.4f +- %.4f\n", f.prefactor, f.prefactor_std_error);
+  std::printf("%10s %12s %12s %12s %12s %10s\n", "phi", "eta_r", "eta_r_se", "law", "residual",
+              "residual/se");
   for (std::size_t i = 0; i < points.size(); ++i)
-    std::printf("%10.5g %12.6g %12.6g %12.4g\n", points[i].phi, points[i].eta_r,
-                analysis::jamming_law(points[i].phi, f.phi_j), f.residuals[i]);
+    std::printf("%10.5g %12.6g %12.4g %12.6g %12.4g %10.3g\n", points[i].phi, points[i].eta_r,
+                points[i].eta_r_se,
+                analysis::jamming_law(points[i].phi, f.phi_j, f.exponent, f.prefactor),
+                f.residuals[i], f.normalized_residuals[i]);
+  if (!f.warning.empty()) std::printf("warning: %s\n", f.warning.c_str());
   return kExitOk;
 }
 

@@ -18,10 +18,15 @@ const char* kUsage =
     "                 [--seed S] -o CONF.dat\n"
     "      Write a random bidisperse configuration without overlaps, in the reference code's\n"
     "      text format (the flags' defaults: lfdem generate --help).\n"
-    "  lfdem fit-jamming FILE.csv\n"
-    "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (least squares on eta_r) to the phi and\n"
-    "      eta_r columns of a CSV file with a header line (other columns are ignored).\n"
-    "      Prints phi_J +- its standard error and each point's residual.\n"
+    "  lfdem fit-jamming FILE.csv [--stress-min S --stress-max S | --rate-min R --rate-max R]\n"
+    "                   [--weights se|none] [--exponent fit|X] [--prefactor fit|X] [--seed N]\n"
+    "      Fit phi_J in eta_r = (1 - phi/phi_J)^-2, weighted by the points' errors, to a sweep\n"
+    "      table (lfdemctl sweep table --csv; the window selects the measured stress or rate)\n"
+    "      or to a CSV with columns phi, eta_r[, eta_r_se]. Prints phi_J +- its curvature and\n"
+    "      bootstrap errors, chi2/dof and each point's residual.\n"
+    "  lfdem fit-wyart-cates FILE.csv [--weights se|none]\n"
+    "      Fit the Wyart-Cates phi_J0, phi_Jmu, sigma*, beta to every point of a sweep table\n"
+    "      or of a CSV with columns phi, sigma, eta_r[, eta_r_se].\n"
     "  lfdem worker --job-dir DIR\n"
     "      Run or resume the lfdemd job in DIR (DIR/spec.json, checkpoints, results), as a\n"
     "      Slurm batch script does. SIGTERM/SIGUSR1: checkpoint and exit 3. DIR/status.json\n"
@@ -56,6 +61,7 @@ int main(int argc, char** argv) {
   if (cmd == "generate") return lfdem::cli::generate_command(args);
   if (cmd == "worker") return lfdem::cli::worker_command(args);
   if (cmd == "fit-jamming") return lfdem::cli::fit_jamming_command(args);
+  if (cmd == "fit-wyart-cates") return lfdem::cli::fit_wyart_cates_command(args);
   std::fprintf(stderr, "error: unknown command '%s'\n%s", cmd.c_str(), kUsage);
   return lfdem::cli::kExitUsage;
 }

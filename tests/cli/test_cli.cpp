@@ -1,6 +1,8 @@
 // Runs the real lfdem binary: generate, run a tiny spec, and reject bad specs by field.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "lfdem/store/snapshot_file.hpp"
 #include <sys/wait.h>
 
@@ -192,7 +194,9 @@ TEST_F(Cli, FitJammingOfTableIIAndItsInputErrors) {
       {"phi,eta_r\n0.5,20\n0.55,0.5\n", "bad.csv:3: column eta_r: eta_r must be"},
       {"phi,eta_r\n#\n1.5,20\n0.55,30\n", "bad.csv:3: column phi: phi must be"},
       {"phi,eta_r\n0.5,20\n0.55\n", "bad.csv:3: 1 cells, the header has 2"},
-      {"phi,eta_r\n0.5,20\n", "bad.csv: at least 2 points"},
+      {"phi,eta_r\n0.5,20\n0.55,30\n", "bad.csv: at least 3 points"},
+      {"phi,eta_r,eta_r_se\n0.5,20,1\n0.55,30,0\n0.6,80,4\n", "bad.csv:3: column eta_r_se: eta_r_se must be"},
+      {"phi,eta_r,eta_r_se\n0.5,20,1\n0.55,30,\n0.6,80,4\n", "bad.csv:3: column eta_r_se: eta_r_se is missing"},
       {"", "bad.csv: no header line"},
   };
   for (const Bad& b : bad) {
@@ -205,6 +209,96 @@ TEST_F(Cli, FitJammingOfTableIIAndItsInputErrors) {
   EXPECT_EQ(lfdem("fit-jamming missing.csv").status, 2);
   EXPECT_EQ(lfdem("fit-jamming").status, 2);
   EXPECT_EQ(lfdem("fit-jamming chong.csv extra.csv").status, 2);
+}
+
+// lfdem fit-jamming reads a sweep table as lfdemctl sweep table --csv writes it: the rows in the
+// window of measured stress (or rate) are the points, per phi; a failed row with a quoted error
+// cell and a running row are left out; the same numbers as a plain phi,eta_r,eta_r_se file.
+TEST_F(Cli, FitJammingReadsASweepTableInAStressOrRateWindow) {
+  const std::string head =
+      "point,control.stress,configuration.generate.phi,replica,replicas,job_id,state,strain,"
+      "stopped,error,eta_r_mean,eta_r_std_error,eta_r_drift,shear_stress_mean,"
+      "shear_stress_std_error,shear_rate_mean\n";
+  std::string table = head;
+  std::string plain = "phi,eta_r,eta_r_se\n";
+  int point = 0;
+  for (double phi : {0.45, 0.5, 0.55, 0.58})
+    for (double stress : {1.0, 10.0}) {
+      const double eta = std::pow(1 - phi / (stress < 5 ? 0.64 : 0.6), -2), se = 0.03 * eta;
+      char row[400];
+      std::snprintf(row, sizeof row, "%d,%g,%g,0,,j-%06d,completed,3,,,%.17g,%.17g,0,%g,0.01,%.17g\n",
+                    point, stress, phi, point + 1, eta, se, stress, stress < 5 ? 0.1 : 1.0);
+      table += row;
+      if (stress < 5) {
+        std::snprintf(row, sizeof row, "%g,%.17g,%.17g\n", phi, eta, se);
+        plain += row;
+      }
+      ++point;
+    }
+  table += "8,1,0.6,0,,j-000009,failed,0.1,,\"diverged, at step 3\",,,,,,\n";
+  table += "9,1,0.62,0,,j-000010,running,0.1,,,50,,,,,\n";
+  write("table.csv", table);
+  write("plain.csv", plain);
+  const Outcome t = lfdem("fit-jamming table.csv --stress-min 0.5 --stress-max 2");
+  ASSERT_EQ(t.status, 0) << t.err;
+  const Outcome p = lfdem("fit-jamming plain.csv");
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_NEAR(std::stod(t.out.substr(8)), 0.64, 1e-6) << t.out;
+  EXPECT_EQ(t.out.substr(0, 30), p.out.substr(0, 30));
+  EXPECT_NE(t.out.find("4 points, sweep table, measured stress in [0.5, 2]"), std::string::npos)
+      << t.out;
+  EXPECT_NE(t.out.find("weights se"), std::string::npos);
+  // The high-stress rows by their measured rate (1 here, 0.1 for the others).
+  const Outcome r = lfdem("fit-jamming table.csv --rate-min 0.5 --rate-max 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NEAR(std::stod(r.out.substr(8)), 0.6, 1e-6) << r.out;
+  const Outcome none = lfdem("fit-jamming table.csv --stress-min 20 --stress-max 30");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("no fitted row"), std::string::npos) << none.err;
+  const Outcome both = lfdem("fit-jamming table.csv --stress-min 1 --rate-max 3");
+  EXPECT_EQ(both.status, 2);
+  EXPECT_NE(both.err.find("not both"), std::string::npos) << both.err;
+  const Outcome unweighted = lfdem("fit-jamming table.csv --stress-max 2 --weights none");
+  ASSERT_EQ(unweighted.status, 0) << unweighted.err;
+  EXPECT_NE(unweighted.out.find("weights none"), std::string::npos);
+  const Outcome free = lfdem("fit-jamming plain.csv --exponent fit");
+  ASSERT_EQ(free.status, 0) << free.err;
+  EXPECT_NE(free.out.find("alpha = 2.0000"), std::string::npos) << free.out;
+  EXPECT_EQ(lfdem("fit-jamming plain.csv --exponent two").status, 2);
+  EXPECT_EQ(lfdem("fit-jamming plain.csv --stress-min 1").status, 2);
+}
+
+// lfdem fit-wyart-cates on flow curves drawn from a known law recovers its four parameters.
+TEST_F(Cli, FitWyartCatesRecoversAKnownLaw) {
+  std::string text = "phi,sigma,eta_r,eta_r_se\n";
+  for (double phi : {0.46, 0.5, 0.54, 0.56})
+    for (double sigma : {0.1, 0.5, 1.0, 2.0, 5.0, 20.0, 100.0}) {
+      const double f = std::exp(-std::pow(2.0 / sigma, 1.2));
+      const double eta = std::pow(1 - phi / (f * 0.58 + (1 - f) * 0.64), -2);
+      char row[200];
+      std::snprintf(row, sizeof row, "%g,%g,%.17g,%.17g\n", phi, sigma, eta, 0.02 * eta);
+      text += row;
+    }
+  write("wc.csv", text);
+  const Outcome o = lfdem("fit-wyart-cates wc.csv");
+  ASSERT_EQ(o.status, 0) << o.err;
+  auto value = [&](const std::string& name) {
+    const auto at = o.out.find("\n" + name + " ");
+    EXPECT_NE(at, std::string::npos) << name << " in " << o.out;
+    return std::stod(o.out.substr(o.out.find('=', at) + 1));
+  };
+  EXPECT_NEAR(value("phi_j0"), 0.64, 1e-5);
+  EXPECT_NEAR(value("phi_jmu"), 0.58, 1e-5);
+  EXPECT_NEAR(value("sigma_star"), 2.0, 1e-3);
+  EXPECT_NEAR(value("beta"), 1.2, 1e-3);
+  write("few.csv", "phi,sigma,eta_r\n0.5,1,20\n0.5,2,30\n");
+  const Outcome few = lfdem("fit-wyart-cates few.csv");
+  EXPECT_EQ(few.status, 2);
+  EXPECT_NE(few.err.find("at least 5 points"), std::string::npos) << few.err;
+  write("bad.csv", "phi,sigma,eta_r\n0.5,1,20\n0.5,-2,30\n0.5,1,20\n0.5,1,20\n0.5,1,20\n");
+  const Outcome bad = lfdem("fit-wyart-cates bad.csv");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("bad.csv:3: column sigma"), std::string::npos) << bad.err;
 }
 
 // A cheap system whose eta_r converges to a few per cent within a few strain units.
