@@ -91,6 +91,22 @@ const std::vector<CommandDef>& commands() {
       {"sweep pause", {"ID"}, {}, {}, "pause a sweep"},
       {"sweep resume", {"ID"}, {}, {}, "resume a sweep"},
       {"sweep retry", {"ID"}, {}, {}, "retry a sweep's failed points"},
+      {"sweep fit-jamming",
+       {"ID"},
+       {{"--stress-min", "S", Check::kNumber, "lowest measured stress (sigma0) fitted"},
+        {"--stress-max", "S", Check::kNumber, "highest measured stress (sigma0) fitted"},
+        {"--rate-min", "R", Check::kNumber, "lowest measured rate fitted (instead of stress)"},
+        {"--rate-max", "R", Check::kNumber, "highest measured rate fitted"},
+        {"--weights", "se|none", Check::kText, "se: by 1/eta_r_se^2 (default); none: unweighted"},
+        {"--exponent", "fit|X", Check::kText, "alpha: fit, or fixed (default 2)"},
+        {"--prefactor", "fit|X", Check::kText, "A: fit, or fixed (default 1)"}},
+       {},
+       "fit phi_J to the sweep's points in a window of measured stress or rate"},
+      {"sweep wyart-cates",
+       {"ID"},
+       {{"--weights", "se|none", Check::kText, "se: by 1/eta_r_se^2 (default); none: unweighted"}},
+       {},
+       "fit the Wyart-Cates phi_J0, phi_Jmu, sigma*, beta to every point of the sweep"},
   };
   return c;
 }
@@ -258,7 +274,7 @@ ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& 
         r.error = "unknown command " + std::string(in_sweep ? "sweep " : "") + rest.front();
       else if (in_sweep)
         r.error = "sweep needs a sub-command (submit, list, status, table, watch, add, cancel, "
-                  "pause, resume, retry)";
+                  "pause, resume, retry, fit-jamming, wyart-cates)";
       else if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr &&
                app->get_subcommands().empty())
         r.error = "no command given";

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -124,7 +125,7 @@ std::string format_sweep_table(const json& t) {
   const int replica = at("replica");
   std::vector<int> show;
   for (int i = 0; i < replica; ++i) show.push_back(i);
-  for (const char* n : {"replica", "state", "strain", "eta_r_mean", "eta_r_std_error", "N1_mean",
+  for (const char* n : {"replica", "replicas", "state", "strain", "eta_r_mean", "eta_r_std_error", "N1_mean",
                         "N2_mean", "error"})
     if (at(n) >= 0) show.push_back(at(n));
   std::ostringstream o;
@@ -259,6 +260,92 @@ int cmd_add(Ctx& c) {
   return kExitOk;
 }
 
+// A number or "fit" for --exponent/--prefactor; false (and an error printed) otherwise.
+bool free_or_number(Ctx& c, const char* flag, json& body, const char* key) {
+  if (!c.inv.has(flag)) return true;
+  const std::string v = c.inv.get(flag);
+  if (v == "fit") {
+    body[key] = "fit";
+    return true;
+  }
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x > 0)) {
+    c.err << "error: " << flag << ": '" << v << "' is neither fit nor a number > 0\n";
+    return false;
+  }
+  body[key] = x;
+  return true;
+}
+
+std::string number_text(const json& v, int digits) {
+  return v.is_number() ? fixed(v.get<double>(), digits) : std::string("-");
+}
+
+int cmd_fit_jamming(Ctx& c) {
+  json body{{"sweep", c.inv.positional[0]}};
+  const bool by_rate = c.inv.has("--rate-min") || c.inv.has("--rate-max");
+  const std::string w = by_rate ? "rate" : "stress";
+  body[w + "_min"] = c.inv.has("--" + w + "-min") ? std::stod(c.inv.get("--" + w + "-min")) : 0.0;
+  body[w + "_max"] = c.inv.has("--" + w + "-max") ? std::stod(c.inv.get("--" + w + "-max")) : 1e300;
+  if (by_rate && (c.inv.has("--stress-min") || c.inv.has("--stress-max"))) {
+    c.err << "error: --rate-min: give a stress window or a rate window, not both\n";
+    return kExitUsage;
+  }
+  if (c.inv.has("--weights")) body["weights"] = c.inv.get("--weights");
+  if (!free_or_number(c, "--exponent", body, "exponent") ||
+      !free_or_number(c, "--prefactor", body, "prefactor"))
+    return kExitUsage;
+  ordered_json doc;
+  int rc = kExitOk;
+  if (!parse_reply(c, c.api.post(route::fitJamming, body.dump()), doc, rc)) return rc;
+  if (c.inv.json) {
+    c.out << doc.dump(2) << "\n";
+    return kExitOk;
+  }
+  c.out << "phi_J = " << number_text(doc["phi_j"], 5) << " +- " << number_text(doc["std_error"], 5)
+        << "  (bootstrap +- " << number_text(doc["bootstrap_std_error"], 5) << "; weights "
+        << doc.value("weights", "") << "; chi2/dof " << number_text(doc["chi2_per_dof"], 3)
+        << "; measured " << w << " in [" << body[w + "_min"].dump() << ", "
+        << body[w + "_max"].dump() << "])\n";
+  for (const char* k : {"exponent", "prefactor"})
+    if (doc[k]["std_error"].is_number())
+      c.out << k << " = " << number_text(doc[k]["value"], 4) << " +- "
+            << number_text(doc[k]["std_error"], 4) << "\n";
+  c.out << "phi\teta_r\teta_r_se\tpoints\tresidual/se\n";
+  const auto& groups = doc["sweep"]["groups"];
+  for (std::size_t i = 0; i < groups.size(); ++i)
+    c.out << number_text(groups[i]["phi"], 4) << "\t" << number_text(groups[i]["eta_r"], 4) << "\t"
+          << number_text(groups[i]["eta_r_se"], 4) << "\t" << groups[i].value("points", 0) << "\t"
+          << number_text(doc["normalized_residuals"][i], 3) << "\n";
+  if (doc["warning"].is_string()) c.out << "warning: " << doc["warning"].get<std::string>() << "\n";
+  return kExitOk;
+}
+
+int cmd_wyart_cates(Ctx& c) {
+  json body{{"sweep", c.inv.positional[0]}};
+  if (c.inv.has("--weights")) body["weights"] = c.inv.get("--weights");
+  ordered_json doc;
+  int rc = kExitOk;
+  if (!parse_reply(c, c.api.post(route::fitWyartCates, body.dump()), doc, rc)) return rc;
+  if (c.inv.json) {
+    c.out << doc.dump(2) << "\n";
+    return kExitOk;
+  }
+  c.out << "Wyart-Cates fit of " << doc["points"].size() << " points (weights "
+        << doc.value("weights", "") << "): chi2/dof " << number_text(doc["chi2_per_dof"], 3) << "\n";
+  for (const char* k : {"phi_j0", "phi_jmu", "sigma_star", "beta"})
+    c.out << k << " = " << number_text(doc[k], 5) << " +- " << number_text(doc["std_errors"][k], 5)
+          << "\n";
+  c.out << "phi\tsigma\teta_r\tf_fit\tf_measured\n";
+  for (const auto& p : doc["points"])
+    c.out << number_text(p["phi"], 4) << "\t" << number_text(p["sigma"], 4) << "\t"
+          << number_text(p["eta_r"], 4) << "\t" << number_text(p["f_fit"], 3) << "\t"
+          << number_text(p["f_measured"], 3) << "\n";
+  if (doc["warning"].is_string()) c.out << "warning: " << doc["warning"].get<std::string>() << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 bool load_sweep_file(const std::string& path, ordered_json& body, std::string& error) {
@@ -314,6 +401,8 @@ int run_sweep_command(const Invocation& inv, ApiClient& api, std::ostream& out,
   if (sub == "pause") return cmd_action(c, sub, route::pauseSweep);
   if (sub == "resume") return cmd_action(c, sub, route::resumeSweep);
   if (sub == "retry") return cmd_action(c, sub, route::retrySweep);
+  if (sub == "fit-jamming") return cmd_fit_jamming(c);
+  if (sub == "wyart-cates") return cmd_wyart_cates(c);
   err << "error: unknown command " << inv.command << "\n";
   return kExitUsage;
 }

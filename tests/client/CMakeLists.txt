@@ -17,6 +17,6 @@ gtest_discover_tests(client_e2e_tests DISCOVERY_TIMEOUT 30
 
 add_executable(client_sweep_e2e_tests lfdemctl_sweep_e2e_test.cpp)
 target_link_libraries(client_sweep_e2e_tests PRIVATE lfdemctl_lib lfdem_e2e_harness GTest::gtest_main)
-add_dependencies(client_sweep_e2e_tests lfdemd lfdemctl)
+add_dependencies(client_sweep_e2e_tests lfdemd lfdemctl lfdem)
 gtest_discover_tests(client_sweep_e2e_tests DISCOVERY_TIMEOUT 30
                      PROPERTIES LABELS e2e TIMEOUT 180)

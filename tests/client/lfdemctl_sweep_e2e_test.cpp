@@ -3,6 +3,7 @@
 // equal to the server's CSV), cancel, add, and the argument errors.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -94,6 +95,57 @@ TEST_F(LfdemctlSweepE2E, SubmitWatchStatusTableAdd) {
   ASSERT_EQ(ctl({"sweep", "list"}, out, err), 0) << err;
   EXPECT_NE(out.find(id), std::string::npos);
   EXPECT_NE(out.find("ctl sweep"), std::string::npos);
+}
+
+// The fits from the command line: lfdemctl sweep fit-jamming and sweep wyart-cates ask the
+// daemon; lfdem fit-jamming reads the table lfdemctl sweep table --csv saved and, in the same
+// window, gives the daemon's phi_J.
+TEST_F(LfdemctlSweepE2E, FitJammingAndWyartCatesOfASweep) {
+  const std::string file = write(
+      "sweep.json", R"({"name": "fits", "base": )" + small_spec(0.2, 1.0, 40).dump() +
+                        R"(, "axes": {"control.stress": [0.5, 2, 8, 30],
+                                       "configuration.generate.phi": [0.42, 0.47, 0.52]}})");
+  std::string out, err;
+  ASSERT_EQ(ctl({"--json", "sweep", "submit", file}, out, err), 0) << out << err;
+  const std::string id = json::parse(out)["id"];
+  ASSERT_EQ(ctl({"sweep", "watch", id}, out, err), 0) << out << err;
+  Http http(daemon_->port());
+  const json fit = http.post_json("/v1/analysis/jamming-fit",
+                                  {{"sweep", id}, {"stress_min", 1}, {"stress_max", 10}})
+                       .json();
+  ASSERT_TRUE(fit.contains("phi_j")) << fit.dump();
+  char want[32];
+  std::snprintf(want, sizeof want, "phi_J = %.5f", fit["phi_j"].get<double>());
+
+  ASSERT_EQ(ctl({"sweep", "fit-jamming", id, "--stress-min", "1", "--stress-max", "10"}, out, err),
+            0) << err;
+  EXPECT_EQ(out.rfind(want, 0), 0u) << out;
+  EXPECT_NE(out.find("weights se"), std::string::npos) << out;
+  ASSERT_EQ(ctl({"--json", "sweep", "fit-jamming", id, "--stress-min", "1", "--stress-max", "10"},
+                out, err), 0) << err;
+  EXPECT_EQ(json::parse(out)["phi_j"], fit["phi_j"]);
+  EXPECT_EQ(ctl({"sweep", "fit-jamming", id, "--stress-min", "1", "--exponent", "two"}, out, err),
+            2);
+
+  const std::string csv = dir_.file("table.csv");
+  ASSERT_EQ(ctl({"sweep", "table", id, "--csv", csv}, out, err), 0) << err;
+  ASSERT_EQ(run_capture({LFDEM_PATH, "fit-jamming", csv, "--stress-min", "1", "--stress-max", "10"},
+                        out, err), 0) << err;
+  EXPECT_EQ(out.rfind(want, 0), 0u) << out;
+
+  const json wc = http.post_json("/v1/analysis/wyart-cates", {{"sweep", id}}).json();
+  ASSERT_TRUE(wc.contains("phi_j0")) << wc.dump();
+  ASSERT_EQ(ctl({"--json", "sweep", "wyart-cates", id}, out, err), 0) << err;
+  const json got = json::parse(out);
+  for (const char* k : {"phi_j0", "phi_jmu", "sigma_star", "beta"}) EXPECT_EQ(got[k], wc[k]) << k;
+  ASSERT_EQ(ctl({"sweep", "wyart-cates", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("sigma_star = "), std::string::npos) << out;
+  EXPECT_NE(out.find("f_measured"), std::string::npos) << out;
+  // The offline command on the saved table: the same rows, the same fit.
+  ASSERT_EQ(run_capture({LFDEM_PATH, "fit-wyart-cates", csv}, out, err), 0) << err;
+  char phi_j0[40];
+  std::snprintf(phi_j0, sizeof phi_j0, "phi_j0     = %.6g", wc["phi_j0"].get<double>());
+  EXPECT_NE(out.find(phi_j0), std::string::npos) << out << " wanted " << phi_j0;
 }
 
 TEST_F(LfdemctlSweepE2E, CancelAndErrors) {
