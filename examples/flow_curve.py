@@ -5,16 +5,22 @@ Reads a sweep table (CSV from GET /v1/sweeps/{id}/table?format=csv or
 `lfdemctl sweep table ID --csv F`) and, optionally, one job's results.h5
 (GET /v1/jobs/{id}/files/results.h5), and writes a PNG with
 
-  * eta_r against sigma/sigma0 on log axes, one curve per value of the other axes
-    (phi, delta, zeta, ...), with the standard errors as error bars;
+  * eta_r against the measured sigma/sigma0 on log axes, one curve per value of the other
+    axes (phi, delta, zeta, ...), with the standard errors of both as error bars;
+  * the measured shear rate against sigma/sigma0, the same curves;
   * eta_r against strain from the job's results.h5 (its time series).
+
+A stress-controlled sweep (a control.stress axis) and a rate-controlled one (control.rate)
+plot alike: every row has the measured stress (shear_stress_mean) and rate
+(shear_rate_mean) with their errors, whichever was imposed.
 
     /usr/bin/python3 examples/flow_curve.py table.csv --results results.h5 --out flow.png
 
-The table has the columns point, <axis paths in order>, replica, job_id, state, strain,
-stopped, error, then q_mean, q_std_error, q_drift for every quantity q of /result. Replicas of
-a point are averaged; their errors combine as sqrt(sum se^2)/k. Rows without an eta_r mean
-(a failed or unstarted point) are left out and counted. results.h5 holds one 1-D float64
+The table has the columns point, <axis paths in order>, replica, replicas, job_id, state,
+strain, stopped, error, then q_mean, q_std_error, q_drift for every quantity q of /result.
+A sweep with replicas has one aggregated row per point (replicas = the count pooled, the
+daemon's mean and error); those rows are plotted and the replicas' own rows are not. Rows
+without an eta_r mean (a failed or unstarted point) are left out and counted. results.h5 holds one 1-D float64
 dataset per time-series column under /timeseries (strain, eta_r, N1, ...; the group's "rows"
 attribute is the committed row count); the file's attributes hold the run spec (JSON text,
 "spec"), the column list ("columns") and "format_version".
@@ -34,8 +40,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 
-STRESS = "control.stress"
-FIXED = ("point", "replica", "job_id", "state", "strain", "stopped", "error")
+CONTROLS = ("control.stress", "control.rate")  # the imposed axis, one of these
+FIXED = ("point", "replica", "replicas", "job_id", "state", "strain", "stopped", "error")
 SHORT = {"configuration.generate.phi": "φ", "configuration.generate.size_ratio": "δ",
          "configuration.generate.large_fraction": "ζ", "model.friction": "μ"}
 
@@ -53,42 +59,39 @@ def number(text):
 
 
 def read_table(path):
-    """The rows as dicts and the axis columns (those between 'point' and 'replica')."""
+    """The rows to plot as dicts and the axis columns (those between 'point' and 'replica')."""
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
         columns = reader.fieldnames or []
         rows = list(reader)
-    for need in ("point", "replica", "eta_r_mean", "eta_r_std_error", STRESS):
+    for need in ("point", "replica", "eta_r_mean", "eta_r_std_error", "shear_stress_mean",
+                 "shear_rate_mean"):
         if need not in columns:
-            raise BadInput(f"{path}: no column {need!r} (is this a sweep table with a "
-                           f"{STRESS} axis?)")
+            raise BadInput(f"{path}: no column {need!r} (is this a sweep table?)")
     axes = columns[columns.index("point") + 1:columns.index("replica")]
+    if not any(a in axes for a in CONTROLS):
+        raise BadInput(f"{path}: no control.stress or control.rate axis: nothing to draw a "
+                       "flow curve along")
+    if "replicas" in columns and any(r["replicas"] for r in rows):
+        rows = [r for r in rows if r["replicas"]]
     return rows, axes
 
 
 def curves(rows, axes, quantity="eta_r"):
-    """{label: [(sigma, mean, error)]} with replicas averaged; and the rows skipped."""
-    others = [a for a in axes if a != STRESS]
-    groups = defaultdict(lambda: defaultdict(list))
+    """{label: [(sigma, sigma_se, mean, error)]} along the measured stress; and the rows
+    skipped."""
+    others = [a for a in axes if a not in CONTROLS]
+    groups = defaultdict(list)
     skipped = 0
     for r in rows:
-        mean, se, sigma = (number(r[quantity + "_mean"]), number(r[quantity + "_std_error"]),
-                           number(r[STRESS]))
-        if mean is None or sigma is None:
+        mean, se = number(r[quantity + "_mean"]), number(r[quantity + "_std_error"])
+        sigma, sigma_se = number(r["shear_stress_mean"]), number(r["shear_stress_std_error"])
+        if mean is None or sigma is None or sigma <= 0:
             skipped += 1
             continue
         label = ", ".join(f"{SHORT.get(a, a)} = {r[a]}" for a in others) or quantity
-        groups[label][sigma].append((mean, se or 0.0))
-    out = {}
-    for label, by_sigma in groups.items():
-        pts = []
-        for sigma in sorted(by_sigma):
-            vals = by_sigma[sigma]
-            k = len(vals)
-            pts.append((sigma, sum(m for m, _ in vals) / k,
-                        math.sqrt(sum(s * s for _, s in vals)) / k))
-        out[label] = pts
-    return out, skipped
+        groups[label].append((sigma, sigma_se or 0.0, mean, se or 0.0))
+    return {label: sorted(pts) for label, pts in groups.items()}, skipped
 
 
 def read_series(path):
@@ -124,6 +127,7 @@ def main(argv):
     try:
         rows, axes = read_table(args.table)
         flow, skipped = curves(rows, axes)
+        rate, _ = curves(rows, axes, "shear_rate")
         if not flow:
             raise BadInput(f"{args.table}: no row has an eta_r_mean to plot")
         series = read_series(args.results) if args.results else None
@@ -131,23 +135,24 @@ def main(argv):
         print(f"flow_curve.py: {e}", file=sys.stderr)
         return 2
 
-    panels = 2 if series else 1
+    panels = 3 if series else 2
     fig, axs = plt.subplots(1, panels, figsize=(6.0 * panels, 4.5), squeeze=False)
-    ax = axs[0][0]
-    for label, pts in flow.items():
-        xs, ys, es = zip(*pts)
-        ax.errorbar(xs, ys, yerr=es, marker="o", ms=4, capsize=3, label=label)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("σ/σ0")
-    ax.set_ylabel("η_r")
-    ax.set_title("Flow curves")
-    ax.legend(fontsize="small")
+    for ax, data, ylabel, title in ((axs[0][0], flow, "η_r", "Flow curves"),
+                                    (axs[0][1], rate, "γ̇/γ̇0", "Shear rate")):
+        for label, pts in data.items():
+            xs, xes, ys, es = zip(*pts)
+            ax.errorbar(xs, ys, xerr=xes, yerr=es, marker="o", ms=4, capsize=3, label=label)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("σ/σ0 (measured)")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend(fontsize="small")
     rows_plotted = 0
     if series:
         strain, eta, title = series
         rows_plotted = len(strain)
-        ax2 = axs[0][1]
+        ax2 = axs[0][2]
         ax2.plot(strain, eta, lw=1)
         ax2.set_xlabel("strain")
         ax2.set_ylabel("η_r")

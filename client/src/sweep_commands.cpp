@@ -125,8 +125,8 @@ std::string format_sweep_table(const json& t) {
   const int replica = at("replica");
   std::vector<int> show;
   for (int i = 0; i < replica; ++i) show.push_back(i);
-  for (const char* n : {"replica", "replicas", "state", "strain", "eta_r_mean", "eta_r_std_error", "N1_mean",
-                        "N2_mean", "error"})
+  for (const char* n : {"replica", "replicas", "state", "strain", "eta_r_mean",
+                        "eta_r_std_error", "N1_mean", "N2_mean", "error"})
     if (at(n) >= 0) show.push_back(at(n));
   std::ostringstream o;
   for (std::size_t k = 0; k < show.size(); ++k) o << (k ? "\t" : "") << cols[show[k]].get<std::string>();

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <fstream>
 #include <iterator>
+#include <thread>
 
 #include "harness.hpp"
 #include "small_sweep.hpp"
@@ -69,9 +70,42 @@ TEST(FlowCurveExample, PlotsARealSweepTableAndResultsFile) {
   ASSERT_GT(png.size(), 24u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   EXPECT_EQ(png.substr(12, 4), "IHDR");
-  EXPECT_EQ(big_endian(png, 16), 1320u);  // two panels, 12 x 4.5 inches at 110 dpi
+  EXPECT_EQ(big_endian(png, 16), 1980u);  // three panels, 18 x 4.5 inches at 110 dpi
   EXPECT_EQ(big_endian(png, 20), 495u);
-  EXPECT_GT(png.size(), 20000u) << "a two-panel plot with curves is not that small";
+  EXPECT_GT(png.size(), 20000u) << "a three-panel plot with curves is not that small";
+}
+
+// A rate-controlled sweep with two replicas per point: the script draws eta_r and the rate
+// against the measured stress from the table's aggregated rows, one point per (phi, rate).
+TEST(FlowCurveExample, PlotsARateSweepFromItsAggregatedReplicaRows) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--workers", "2"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json base = small_spec(0.15, 1.0, 40);
+  base["control"] = {{"rate", 1.0}};
+  auto made = http.post_json(
+      "/v1/sweeps", {{"base", base},
+                     {"replicas", 2},
+                     {"axes", {{"control.rate", {1.0, 10.0}},
+                               {"configuration.generate.phi", {0.45, 0.5}}}}});
+  ASSERT_EQ(made.status, 202) << made.body;
+  const std::string path = "/v1/sweeps/" + made.json()["id"].get<std::string>();
+  const auto until = std::chrono::steady_clock::now() + 240s;
+  json sweep;
+  while (std::chrono::steady_clock::now() < until) {
+    sweep = http.get(path).json();
+    if (points_in(sweep, "completed") == 8) break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_EQ(points_in(sweep, "completed"), 8) << sweep.dump();
+  write_file(dir.file("table.csv"), http.get(path + "/table?format=csv").body);
+  std::string out, err;
+  ASSERT_EQ(run_script({dir.file("table.csv"), "--out", dir.file("rate.png")}, out, err), 0) << err;
+  EXPECT_EQ(out, "curves=2 points=4 skipped=0 series_rows=0\n") << err;
+  const std::string png = read_file(dir.file("rate.png"));
+  ASSERT_GT(png.size(), 24u);
+  EXPECT_EQ(big_endian(png, 16), 1320u);  // two panels: eta_r(sigma) and rate(sigma)
 }
 
 TEST(FlowCurveExample, RefusesATableThatIsNotASweepTable) {
