@@ -2,11 +2,15 @@
 //
 // Reads GET /v1/sweeps/{id} (axes, points, progress) and GET /v1/sweeps/{id}/table?format=json
 // (one row per point: axis values, state, and q_mean, q_std_error, q_drift for every quantity
-// of /result). The stress axis (control.stress, in σ0) is the x axis; every other axis
-// (φ, δ, ζ, ...) splits the points into curves. Replicas of a point are averaged, their
-// standard errors combined as sqrt(Σ se²)/k. The collapse plot asks the daemon for φ_J at each
-// stress (POST /v1/analysis/jamming-fit with that stress's [φ, η_r] points) and draws every point
-// at φ/φ_J with the fitted law η_r = (1 − φ/φ_J)^−2. Polls every 3 s until every point stops.
+// of /result; with replicas, one aggregated row per point, which is what the plots use). The
+// x axis is the measured stress (shear_stress_mean, σ0) under stress or rate control alike;
+// every axis but the imposed one (control.stress or control.rate) splits the points into
+// curves. The collapse asks the daemon for φ_J at each imposed value (POST
+// /v1/analysis/jamming-fit with that value's [φ, η_r, se] points, weighted) and draws every
+// point at φ/φ_J with the law η_r = (1 − φ/φ_J)^−2. Once every point has stopped, the
+// Wyart–Cates fit of the whole sweep (POST /v1/analysis/wyart-cates {"sweep"}) is drawn as a
+// dashed curve per φ over the flow curves (canvas data-fitted = their number). Polls every 3 s
+// until every point stops.
 "use strict";
 
 (() => {
@@ -14,9 +18,10 @@
     lfdem;
   // Spec keys by their dotted path, each checked against the contract's spec_keys when a sweep
   // page opens (the contract is not read yet when this file loads).
-  let STRESS, PHI, SHORT;
+  let STRESS, RATE, PHI, SHORT;
   function keys() {
     STRESS = specKey("control.stress");
+    RATE = specKey("control.rate");
     PHI = specKey("configuration.generate.phi");
     SHORT = { [STRESS]: "σ/σ0", [specKey("control.rate")]: "γ̇/γ̇0", [PHI]: "φ",
               [specKey("configuration.generate.size_ratio")]: "δ",
@@ -25,29 +30,31 @@
   }
   const short = (axis) => SHORT[axis] || axis.split(".").pop();
 
-  // Rows grouped into curves: {label, points: [{x, y, yerr, rows}]} sorted by x.
+  const SIGMA = "shear_stress_mean";
+  const finite = (v) => v !== null && v !== undefined && Number.isFinite(Number(v));
+  // The rows the plots use: the aggregated ones when the sweep has replicas.
+  const plotted = (rows) => (rows.some((r) => finite(r.replicas)) ? rows.filter((r) => finite(r.replicas))
+                                                                 : rows);
+  // The imposed axis of a sweep, if any.
+  const control = (axes) => axes.find((a) => a === STRESS || a === RATE);
+
+  // Rows grouped into curves along the measured stress: {label, phi, points: [{x, y, xerr,
+  // yerr}]} sorted by x.
   function curves(rows, axes, quantity) {
-    const others = axes.filter((a) => a !== STRESS);
+    const others = axes.filter((a) => a !== STRESS && a !== RATE);
     const groups = new Map();
     for (const r of rows) {
       const m = r[quantity + "_mean"];
-      if (m === null || m === undefined || !Number.isFinite(Number(m))) continue;
+      if (!finite(m) || !finite(r[SIGMA]) || Number(r[SIGMA]) <= 0) continue;
       const label = others.map((a) => short(a) + " = " + r[a]).join(", ") || quantity;
-      if (!groups.has(label)) groups.set(label, new Map());
-      const byX = groups.get(label);
-      const x = Number(r[STRESS]);
-      if (!byX.has(x)) byX.set(x, []);
-      byX.get(x).push(r);
+      if (!groups.has(label)) groups.set(label, { label, phi: Number(r[PHI]), points: [] });
+      groups.get(label).points.push({
+        x: Number(r[SIGMA]), y: Number(m), xerr: Number(r.shear_stress_std_error) || 0,
+        yerr: Number(r[quantity + "_std_error"]) || 0 });
     }
-    return [...groups.entries()].map(([label, byX]) => ({
-      label,
-      points: [...byX.entries()].sort((a, b) => a[0] - b[0]).map(([x, rs]) => {
-        const k = rs.length;
-        const y = rs.reduce((s, r) => s + Number(r[quantity + "_mean"]), 0) / k;
-        const se2 = rs.reduce((s, r) => s + Number(r[quantity + "_std_error"] || 0) ** 2, 0);
-        return { x, y, yerr: Math.sqrt(se2) / k, rows: rs };
-      }),
-    }));
+    const out = [...groups.values()];
+    out.forEach((c) => c.points.sort((a, b) => a.x - b.x));
+    return out;
   }
 
   function datasets(cs, dashed) {
@@ -58,46 +65,66 @@
     }));
   }
 
-  // One φ_J per stress that has two or more φ with a value: the daemon fits the replica-averaged
-  // [φ, η_r] points of that stress (POST /v1/analysis/jamming-fit, {"points": ...}).
-  async function jammingFits(rows) {
-    const byStress = new Map();
+  // One φ_J per imposed value that has three or more φ with a value: the daemon fits that
+  // value's [φ, η_r, se] points (POST /v1/analysis/jamming-fit, {"points": ...}, weighted).
+  async function jammingFits(rows, axis) {
+    const byValue = new Map();
     for (const r of rows) {
-      const eta = Number(r.eta_r_mean);
-      if (r.eta_r_mean === null || !Number.isFinite(eta)) continue;
-      const s = Number(r[STRESS]);
-      if (!byStress.has(s)) byStress.set(s, new Map());
-      const byPhi = byStress.get(s);
-      const phi = Number(r[PHI]);
-      if (!byPhi.has(phi)) byPhi.set(phi, []);
-      byPhi.get(phi).push(eta);
+      if (!finite(r.eta_r_mean)) continue;
+      const v = Number(r[axis]);
+      if (!byValue.has(v)) byValue.set(v, []);
+      byValue.get(v).push(r);
     }
     const fits = [];
-    for (const [s, byPhi] of [...byStress.entries()].sort((a, b) => a[0] - b[0])) {
-      if (byPhi.size < 2) continue;
-      const points = [...byPhi.entries()].map(([phi, etas]) =>
-        [phi, etas.reduce((a, b) => a + b, 0) / etas.length]);
+    for (const [v, rs] of [...byValue.entries()].sort((a, b) => a[0] - b[0])) {
+      if (new Set(rs.map((r) => Number(r[PHI]))).size < 3) continue;
+      const withSe = rs.every((r) => finite(r.eta_r_std_error) && Number(r.eta_r_std_error) > 0);
+      const points = rs.map((r) => withSe ? [Number(r[PHI]), Number(r.eta_r_mean),
+                                             Number(r.eta_r_std_error)]
+                                          : [Number(r[PHI]), Number(r.eta_r_mean)]);
       try {
         const fit = await api.post(route("fitJamming"), { points });
-        if (Number.isFinite(fit.phi_j)) fits.push({ stress: s, fit });
+        if (Number.isFinite(fit.phi_j)) fits.push({ value: v, fit });
       } catch (e) {
-        fits.push({ stress: s, error: e.message });
+        fits.push({ value: v, error: e.message });
       }
     }
     return fits;
   }
 
-  function collapseSets(rows, fits) {
+  // The Wyart–Cates law of the fit for one φ along σ (null where the law has jammed).
+  function wyartCatesCurve(wc, phi, lo, hi, quantity) {
+    const data = [];
+    for (let k = 0; k <= 48; k++) {
+      const sigma = lo * Math.pow(hi / lo, k / 48);
+      const f = Math.exp(-Math.pow(wc.sigma_star / sigma, wc.beta));
+      const x = 1 - phi / (f * wc.phi_jmu + (1 - f) * wc.phi_j0);
+      const eta = x > 0 ? Math.pow(x, -2) : null;
+      data.push({ x: sigma, y: eta === null ? null : quantity === "eta_r" ? eta : sigma / eta });
+    }
+    return data;
+  }
+
+  function fittedSets(wc, cs, quantity) {
+    return cs.filter((c) => Number.isFinite(c.phi) && c.points.length).map((c, i) => {
+      const lo = c.points[0].x / 2, hi = c.points[c.points.length - 1].x * 2;
+      return { label: "Wyart–Cates, " + c.label, data: wyartCatesCurve(wc, c.phi, lo, hi, quantity),
+               borderColor: color(i), backgroundColor: color(i), pointRadius: 0,
+               borderDash: [5, 4], borderWidth: 1, spanGaps: false, uncounted: true };
+    });
+  }
+
+  function collapseSets(rows, fits, axis) {
     const sets = [];
     let lo = Infinity, hi = -Infinity;
     fits.filter((f) => f.fit).forEach((f, i) => {
-      const data = rows.filter((r) => Number(r[STRESS]) === f.stress &&
+      const data = rows.filter((r) => Number(r[axis]) === f.value &&
                                       Number.isFinite(Number(r.eta_r_mean)))
         .map((r) => ({ x: Number(r[PHI]) / f.fit.phi_j, y: Number(r.eta_r_mean),
                        yerr: Number(r.eta_r_std_error) || 0 }))
         .sort((a, b) => a.x - b.x);
       data.forEach((p) => { lo = Math.min(lo, p.x); hi = Math.max(hi, p.x); });
-      sets.push({ label: "σ/σ0 = " + f.stress + " (φ_J = " + num(f.fit.phi_j, 3) + ")", data,
+      sets.push({ label: short(axis) + " = " + f.value + " (φ_J = " + num(f.fit.phi_j, 3) + ")", data,
                   showLine: false, pointRadius: 4, borderColor: color(i), backgroundColor: color(i) });
     });
     if (sets.length) {
@@ -117,11 +144,13 @@
     const axes = Object.keys(sweep.axes || {});
     const head = ["point", ...axes.map(short), "replica", "job", "state", "strain",
                   "η_r", "± se", "drift", "error"];
+    // An aggregated row shows "mean of k" in the replica cell.
+    const replica = (r) => (finite(r.replicas) ? "mean of " + r.replicas : r.replica);
     return el("table", { id: "points" }, el("tr", {}, head.map((h) => el("th", { text: h }))),
       rows.map((r) => el("tr", {},
         el("td", { class: "num", text: r.point }),
         axes.map((a) => el("td", { class: "num", text: r[a] })),
-        el("td", { class: "num", text: r.replica }),
+        el("td", { class: "num", text: replica(r) }),
         el("td", {}, r.job_id ? el("a", { href: "#/jobs/" + r.job_id, text: r.job_id }) : ""),
         el("td", { class: "state-" + r.state, text: r.state }),
         el("td", { class: "num", text: num(r.strain, 3) }),
@@ -136,8 +165,8 @@
     const path = route("getSweep", { id });
     const title = el("h1", { text: "Sweep " + id });
     const meta = el("div", { class: "meta" });
-    const flow = panel("chart-flow", "Flow curves: η_r against σ/σ0");
-    const rate = panel("chart-rate", "γ̇/γ̇0 against σ/σ0");
+    const flow = panel("chart-flow", "Flow curves: η_r against the measured σ/σ0");
+    const rate = panel("chart-rate", "γ̇/γ̇0 against the measured σ/σ0");
     const n2 = panel("chart-n2", "N2 against σ/σ0");
     const collapse = panel("chart-collapse", "Collapse: η_r against φ/φ_J");
     const tableBox = el("div");
@@ -150,34 +179,53 @@
       n2: chart(n2.canvas, [], { x: { title: "σ/σ0", log: true }, y: { title: "N2 / (η0 γ̇)" } }),
       collapse: chart(collapse.canvas, [], { x: { title: "φ/φ_J" }, y: { title: "η_r", log: true } }),
     };
-    let fitted = false;
+    let fitted = false, wc = null, wcNote = "";
     async function refresh() {
       const sweep = await api.get(path);
-      const rows = api.records(await api.get(route("getSweepTable", { id }) + "?format=json"));
+      const all = api.records(await api.get(route("getSweepTable", { id }) + "?format=json"));
+      const rows = plotted(all);
       const axes = Object.keys(sweep.axes || {});
+      const axis = control(axes);
       title.textContent = "Sweep " + id + (sweep.name ? " — " + sweep.name : "");
       meta.replaceChildren(bar(sweep.progress && sweep.progress.fraction), " ",
         axes.map((a) => short(a) + " ∈ {" + sweep.axes[a].join(", ") + "}").join(" · "),
         " · " + rows.length + " points");
-      charts.flow.data.datasets = datasets(curves(rows, axes, "eta_r"));
-      charts.rate.data.datasets = datasets(curves(rows, axes, "shear_rate"));
-      charts.n2.data.datasets = datasets(curves(rows, axes, "N2"));
-      const finished = rows.every((r) => stops(r.state));
-      if (!axes.includes(STRESS)) flow.note.textContent = "this sweep has no control.stress axis";
-      if (!axes.includes(PHI)) {
-        collapse.note.textContent = "the collapse needs a " + PHI + " axis";
-      } else if (finished && !fitted) {
+      const finished = all.every((r) => r.state === null || stops(r.state));
+      if (finished && !fitted) {
         fitted = true;
-        const fits = await jammingFits(rows);
-        charts.collapse.data.datasets = collapseSets(rows, fits);
-        const failed = fits.filter((f) => f.error).map((f) => "σ/σ0 = " + f.stress + ": " + f.error);
-        collapse.note.textContent = fits.length === 0 ? "no stress has two φ values to fit"
-                                                      : failed.join("; ");
+        try {
+          wc = await api.post(route("fitWyartCates"), { sweep: id });
+          wcNote = "Wyart–Cates (dashed): φ_J⁰ = " + num(wc.phi_j0, 4) + ", φ_Jμ = " +
+                   num(wc.phi_jmu, 4) + ", σ*/σ0 = " + num(wc.sigma_star, 3) + ", β = " +
+                   num(wc.beta, 3) + ", χ²/dof = " + num(wc.chi2_per_dof, 3);
+        } catch (e) {
+          wcNote = "Wyart–Cates: " + e.message;
+        }
+        if (!axes.includes(PHI)) {
+          collapse.note.textContent = "the collapse needs a " + PHI + " axis";
+        } else if (!axis) {
+          collapse.note.textContent = "the collapse needs a control.stress or control.rate axis";
+        } else {
+          const fits = await jammingFits(rows, axis);
+          charts.collapse.data.datasets = collapseSets(rows, fits, axis);
+          const failed = fits.filter((f) => f.error).map((f) => short(axis) + " = " + f.value +
+                                                                ": " + f.error);
+          collapse.note.textContent = fits.length === 0
+            ? "no " + short(axis) + " has three φ values to fit" : failed.join("; ");
+        }
       } else if (!finished) {
         collapse.note.textContent = "fitted once every point has stopped";
       }
+      const flowCurves = curves(rows, axes, "eta_r"), rateCurves = curves(rows, axes, "shear_rate");
+      const wcFlow = wc ? fittedSets(wc, flowCurves, "eta_r") : [];
+      charts.flow.data.datasets = [...datasets(flowCurves), ...wcFlow];
+      charts.rate.data.datasets = [...datasets(rateCurves),
+                                   ...(wc ? fittedSets(wc, rateCurves, "shear_rate") : [])];
+      charts.n2.data.datasets = datasets(curves(rows, axes, "N2"));
+      flow.canvas.dataset.fitted = wcFlow.length;
+      flow.note.textContent = axis ? wcNote : "this sweep has no control.stress or control.rate axis";
       Object.values(charts).forEach((c) => c.update("none"));
-      tableBox.replaceChildren(pointTable(sweep, rows));
+      tableBox.replaceChildren(pointTable(sweep, all));
       return !finished;
     }
     let live = await refresh();

@@ -230,9 +230,14 @@ TEST(WyartCates, RefusalsNameThePointTheComponentAndTheReason) {
   o = fit_wyart_cates(pts);
   EXPECT_FALSE(o.ok);
   EXPECT_NE(o.problem.reason.find("at least 5 points"), std::string::npos);
+  // Three imposed stresses, measured with differences in the last digits, are three.
   std::vector<FlowPoint> three_sigma;
+  int k = 0;
   for (double phi : {0.4, 0.45, 0.5})
-    for (double s : {0.1, 1.0, 10.0}) three_sigma.push_back({phi, s, wyart_cates_eta(phi, s, truth)});
+    for (double s : {0.1, 1.0, 10.0}) {
+      const double measured = s * (1 + 1e-12 * ++k);
+      three_sigma.push_back({phi, measured, wyart_cates_eta(phi, measured, truth)});
+    }
   o = fit_wyart_cates(three_sigma);
   EXPECT_FALSE(o.ok);
   EXPECT_EQ(o.problem.component, 1);

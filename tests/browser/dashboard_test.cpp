@@ -4,6 +4,8 @@
 // rows, and nothing is printed to the browser console (no error, no failed load, no warning).
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <algorithm>
 #include <fstream>
 #include <iterator>
@@ -97,7 +99,7 @@ TEST(Dashboard, SweepPageDrawsFlowCurvesAndTheCollapse) {
   Http http(d.port());
   const json sweep = run_small_sweep(http, 240s);
   ASSERT_TRUE(sweep.contains("id"));
-  ASSERT_EQ(points_in(sweep, "completed"), 4) << sweep.dump();
+  ASSERT_EQ(points_in(sweep, "completed"), 6) << sweep.dump();
   const std::string id = sweep["id"];
   // The points the page can draw: the table's rows with an eta_r mean.
   auto table = http.get("/v1/sweeps/" + id + "/table?format=json").json();
@@ -105,7 +107,7 @@ TEST(Dashboard, SweepPageDrawsFlowCurvesAndTheCollapse) {
   const auto at = std::find(cols.begin(), cols.end(), "eta_r_mean") - cols.begin();
   long with_mean = 0;
   for (const auto& row : table["rows"]) with_mean += row[at].is_number();
-  ASSERT_EQ(with_mean, 4) << table.dump();
+  ASSERT_EQ(with_mean, 6) << table.dump();
 
   PageDump list = load_page(d.url() + "/");
   expect_clean(list, "list");
@@ -116,9 +118,50 @@ TEST(Dashboard, SweepPageDrawsFlowCurvesAndTheCollapse) {
   EXPECT_EQ(page.number("chart-flow", "data-points"), with_mean) << page.dom;
   EXPECT_EQ(page.number("chart-rate", "data-points"), with_mean);
   EXPECT_EQ(page.number("chart-n2", "data-points"), with_mean);
-  // Two phi per stress: the daemon fits phi_J at each stress and every point is placed.
+  // Three phi per stress: the daemon fits phi_J at each stress and every point is placed.
   EXPECT_EQ(page.number("chart-collapse", "data-points"), with_mean) << page.dom;
-  EXPECT_EQ(page.count("<tr><td class=\"num\">"), 4u) << "one table row per point";
+  EXPECT_EQ(page.count("<tr><td class=\"num\">"), 6u) << "one table row per point";
+  // Two stresses cannot place sigma* and beta: no Wyart-Cates curve, and the note says why.
+  EXPECT_EQ(page.number("chart-flow", "data-fitted"), 0) << page.dom;
+  EXPECT_NE(page.dom.find("4 distinct sigma"), std::string::npos) << page.dom;
+}
+
+// A rate-controlled sweep with replicas: the flow curves (along the measured stress) and the
+// rate curves draw one point per aggregated row, the collapse fits phi_J per rate, and the
+// Wyart-Cates fit of the whole sweep is drawn over the flow curves, one dashed curve per phi.
+TEST(Dashboard, ARateSweepDrawsItsFlowCurvesCollapseAndWyartCatesCurves) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--workers", "2"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json base = small_spec(0.15, 1.0, 40);
+  base["control"] = {{"rate", 1.0}};
+  auto made = http.post_json(
+      "/v1/sweeps", {{"base", base},
+                     {"replicas", 2},
+                     {"axes", {{"control.rate", {0.3, 1.0, 3.0, 10.0}},
+                               {"configuration.generate.phi", {0.4, 0.45, 0.5}}}}});
+  ASSERT_EQ(made.status, 202) << made.body;
+  const std::string id = made.json()["id"];
+  const auto until = std::chrono::steady_clock::now() + 240s;
+  json sweep;
+  while (std::chrono::steady_clock::now() < until) {
+    sweep = http.get("/v1/sweeps/" + id).json();
+    if (points_in(sweep, "completed") == 24) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  ASSERT_EQ(points_in(sweep, "completed"), 24) << sweep.dump();
+  const json wc = http.post_json("/v1/analysis/wyart-cates", {{"sweep", id}}).json();
+  ASSERT_TRUE(wc.contains("phi_j0")) << wc.dump();
+
+  PageDump page = load_page(d.url() + "/#/sweeps/" + id, 10000);
+  expect_clean(page, "sweep");
+  EXPECT_EQ(page.number("chart-flow", "data-points"), 12) << page.dom;
+  EXPECT_EQ(page.number("chart-rate", "data-points"), 12);
+  EXPECT_EQ(page.number("chart-collapse", "data-points"), 12) << page.dom;
+  EXPECT_EQ(page.number("chart-flow", "data-fitted"), 3) << page.dom;
+  EXPECT_NE(page.dom.find("Wyart–Cates (dashed)"), std::string::npos) << page.dom;
+  EXPECT_EQ(page.count("mean of 2"), 12u) << "one aggregated row per point in the table";
 }
 
 // The other side of expect_clean: a page that fails says so where the checks above look.

@@ -14,7 +14,7 @@ json small_sweep_request() {
   return json{{"name", "dashboard test"},
               {"base", base},
               {"axes", {{"control.stress", {1.0, 10.0}},
-                        {"configuration.generate.phi", {0.45, 0.5}}}},
+                        {"configuration.generate.phi", {0.4, 0.45, 0.5}}}},
               {"replicas", 1}};
 }
 

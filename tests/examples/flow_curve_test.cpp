@@ -45,7 +45,7 @@ TEST(FlowCurveExample, PlotsARealSweepTableAndResultsFile) {
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
   const json sweep = run_small_sweep(http, 240s);
-  ASSERT_EQ(points_in(sweep, "completed"), 4) << sweep.dump();
+  ASSERT_EQ(points_in(sweep, "completed"), 6) << sweep.dump();
   const std::string id = sweep["id"];
 
   auto csv = http.get("/v1/sweeps/" + id + "/table?format=csv");
@@ -63,8 +63,8 @@ TEST(FlowCurveExample, PlotsARealSweepTableAndResultsFile) {
                              "--out", dir.file("flow.png")},
                             out, err);
   ASSERT_EQ(rc, 0) << err;
-  // Two phi curves of two stresses each, nothing skipped, the whole time series.
-  EXPECT_EQ(out, "curves=2 points=4 skipped=0 series_rows=" + std::to_string(rows) + "\n") << err;
+  // Three phi curves of two stresses each, nothing skipped, the whole time series.
+  EXPECT_EQ(out, "curves=3 points=6 skipped=0 series_rows=" + std::to_string(rows) + "\n") << err;
 
   const std::string png = read_file(dir.file("flow.png"));
   ASSERT_GT(png.size(), 24u);

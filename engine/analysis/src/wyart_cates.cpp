@@ -95,17 +95,26 @@ WyartCatesOutcome fit_wyart_cates(const std::vector<FlowPoint>& points, FitWeigh
   }
   std::set<double> phis, sigmas;
   for (const FlowPoint& p : points) phis.insert(p.phi), sigmas.insert(p.sigma);
+  // Measured stresses of one imposed stress differ in their last digits: stresses within a
+  // relative 1e-6 of the previous one count as one.
+  std::vector<double> levels;  // one stress per group
+  double last = 0;
+  for (double v : sigmas) {
+    if (levels.empty() || v > last * (1 + 1e-6)) levels.push_back(v);
+    last = v;
+  }
+  const std::size_t distinct_sigma = levels.size();
   if (phis.size() < 2) {
     out.problem = problem(FitProblem::npos, 0,
                           "at least 2 distinct phi are needed, the points have " +
                               std::to_string(phis.size()));
     return out;
   }
-  if (sigmas.size() < 4) {
+  if (distinct_sigma < 4) {
     out.problem = problem(FitProblem::npos, 1,
                           "at least 4 distinct sigma are needed to place sigma* and beta "
                           "between the two jamming fractions, the points have " +
-                              std::to_string(sigmas.size()));
+                              std::to_string(distinct_sigma));
     return out;
   }
 
@@ -129,7 +138,7 @@ WyartCatesOutcome fit_wyart_cates(const std::vector<FlowPoint>& points, FitWeigh
   };
   // Starts: sigma* at and between the stresses (and a decade beyond each end), three betas.
   std::vector<double> ln_sigma;
-  for (double v : sigmas) ln_sigma.push_back(std::log(v));
+  for (double v : levels) ln_sigma.push_back(std::log(v));
   std::vector<double> starts;
   starts.push_back(ln_sigma.front() - std::log(10.0));
   for (std::size_t i = 0; i < ln_sigma.size(); ++i) {
