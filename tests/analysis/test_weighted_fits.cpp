@@ -273,6 +273,11 @@ TEST(FlowTable, ReplicasArePooledAndAggregatedRowsAreTheOnesFitted) {
   ASSERT_EQ(in.points.size(), 1u);
   EXPECT_DOUBLE_EQ(in.points[0].eta_r, 11);
   EXPECT_TRUE(group_by_phi(r.points, {FlowWindow::By::kStress, 3, 4}).points.empty());
+  // A bound equal to an imposed stress holds its measured value, a few ulps below it.
+  TablePoint at_bound = r.points[0];
+  at_bound.sigma = 0.099999999999999784;
+  EXPECT_EQ(group_by_phi({at_bound}, {FlowWindow::By::kStress, 0.1, 0.3}).points.size(), 1u);
+  EXPECT_TRUE(group_by_phi({at_bound}, {FlowWindow::By::kStress, 0.1001, 0.3}).points.empty());
 
   const FlowTableRead bad = read_flow_table({"point", "eta_r_mean"}, {});
   EXPECT_FALSE(bad.ok);

@@ -112,7 +112,11 @@ PhiGroups group_by_phi(const std::vector<TablePoint>& points, const FlowWindow& 
   std::map<double, Acc> by_phi;
   for (const TablePoint& p : points) {
     const double x = window.by == FlowWindow::By::kStress ? p.sigma : p.rate;
-    if (!std::isfinite(x) || x < window.lo || x > window.hi) continue;
+    // The measured value of an imposed stress differs from it in the last digits (0.1 is
+    // measured 0.0999999999999998): a bound counts within a relative 1e-9.
+    if (!std::isfinite(x) || x < window.lo - 1e-9 * std::fabs(window.lo) ||
+        x > window.hi + 1e-9 * std::fabs(window.hi))
+      continue;
     Acc& a = by_phi[p.phi];
     a.sum += p.eta_r;
     if (std::isfinite(p.eta_r_se)) a.se2 += p.eta_r_se * p.eta_r_se;

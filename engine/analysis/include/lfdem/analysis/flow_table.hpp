@@ -63,7 +63,9 @@ struct PooledEstimate {
 };
 PooledEstimate pool_replicas(const std::vector<double>& means, const std::vector<double>& ses);
 
-// A window on the measured stress (kStress) or rate (kRate), inclusive.
+// A window on the measured stress (kStress) or rate (kRate), inclusive, each bound widened by
+// a relative 1e-9: an imposed stress of 0.1 is measured 0.0999999999999998, and a window
+// [0.1, 0.3] must hold it.
 struct FlowWindow {
   enum class By { kStress, kRate } by = By::kStress;
   double lo = 0, hi = std::numeric_limits<double>::infinity();
