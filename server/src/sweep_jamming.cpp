@@ -37,9 +37,9 @@ struct SweepRows {
 };
 
 Outcome<SweepRows> sweep_rows(const JobService& jobs, const json& body) {
-  if (!body["sweep"].is_string())
+  if (!body.contains("sweep") || !body.at("sweep").is_string())
     return Problem::bad_request("sweep must be a sweep id, e.g. \"s-000001\"", "sweep");
-  const std::string id = body["sweep"].get<std::string>();
+  const std::string id = body.at("sweep").get<std::string>();
   auto table = build_sweep_table(jobs, id);
   if (!table.ok()) {
     Problem p = table.problem();
@@ -89,7 +89,7 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
                                   "stress_max or rate_min, rate_max, and weights, exponent, "
                                   "prefactor, seed)", k);
   }
-  if (!body["sweep"].is_string())
+  if (!body.contains("sweep") || !body.at("sweep").is_string())
     return Problem::bad_request("sweep must be a sweep id, e.g. \"s-000001\"", "sweep");
   const bool by_rate = body.contains("rate_min") || body.contains("rate_max");
   if (by_rate && (body.contains("stress_min") || body.contains("stress_max")))
@@ -118,7 +118,7 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
   if (!options.ok()) return options.problem();
   auto rows = sweep_rows(jobs, body);
   if (!rows.ok()) return rows.problem();
-  const std::string id = body["sweep"].get<std::string>();
+  const std::string id = body.at("sweep").get<std::string>();
   const analysis::PhiGroups groups = analysis::group_by_phi(rows->read.points, window);
   if (groups.points.empty())
     return Problem::bad_request(
@@ -161,7 +161,8 @@ Outcome<json> sweep_wyart_cates(const JobService& jobs, const json& body) {
   auto reply = wyart_cates_reply(analysis::flow_points(pts), weights.value(), "sweep");
   if (!reply.ok()) return about_the_sweep(reply.problem());
   json doc = reply.value();
-  analysis::WyartCatesParams p{doc["phi_j0"], doc["phi_jmu"], doc["sigma_star"], doc["beta"]};
+  const analysis::WyartCatesParams p{doc.value("phi_j0", 0.0), doc.value("phi_jmu", 0.0),
+                                     doc.value("sigma_star", 0.0), doc.value("beta", 0.0)};
   json points = json::array();
   for (std::size_t i = 0; i < pts.size(); ++i)
     points.push_back({{"phi", pts[i].phi},
@@ -177,7 +178,7 @@ Outcome<json> sweep_wyart_cates(const JobService& jobs, const json& body) {
                       {"phi_j_fit", number_or_null(analysis::wyart_cates_phi_j(pts[i].sigma, p))},
                       {"job_ids", rows->job_ids[i]}});
   doc["points"] = std::move(points);
-  doc["sweep"] = body["sweep"];
+  doc["sweep"] = body.at("sweep");
   return doc;
 }
 
