@@ -100,7 +100,8 @@ std::optional<std::vector<std::vector<double>>> plain_columns(
     if (at < 0) {
       std::string all;
       for (const auto& r : required) all += (all.empty() ? "" : ", ") + r;
-      error = f.path + ":" + std::to_string(f.header_line) + ": the header has no column " + name + " (it needs " + all +
+      error = f.path + ":" + std::to_string(f.header_line) + ": the header has no column " +
+              name + " (it needs " + all +
               ", or is a sweep table from lfdemctl sweep table --csv)";
       return std::nullopt;
     }

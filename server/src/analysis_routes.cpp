@@ -1,5 +1,6 @@
 // The analysis routes and their OpenAPI entries: GET /v1/jobs/{id}/msd,
-// POST /v1/analysis/jamming-fit and POST /v1/analysis/wyart-cates. The logic is in analysis_service.cpp; this file only maps HTTP.
+// POST /v1/analysis/jamming-fit and POST /v1/analysis/wyart-cates. The logic is in
+// analysis_service.cpp and sweep_jamming.cpp; this file only maps HTTP.
 #include "lfdem/server/analysis_service.hpp"
 #include "lfdem/server/sweep_service.hpp"
 #include "openapi_paths.hpp"

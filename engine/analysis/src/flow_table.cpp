@@ -49,7 +49,8 @@ FlowTableRead read_flow_table(const std::vector<std::string>& columns,
     const auto& r = rows[k];
     if (aggregated) {
       if (!std::isfinite(cell(r, replicas))) continue;
-    } else if (state >= 0 && (static_cast<std::size_t>(state) >= r.size() || r[state] != "completed")) {
+    } else if (state >= 0 &&
+               (static_cast<std::size_t>(state) >= r.size() || r[state] != "completed")) {
       continue;
     }
     TablePoint p;

@@ -43,7 +43,8 @@ double chi2_curvature(const Data& d, const Law& law, double phi_j) {
     const double dx = phi / (phi_j * phi_j), d2x = -2 * phi / (phi_j * phi_j * phi_j);
     const double m = A * std::pow(x, -a);
     const double dm = -a * A * std::pow(x, -a - 1) * dx;
-    const double d2m = a * (a + 1) * A * std::pow(x, -a - 2) * dx * dx - a * A * std::pow(x, -a - 1) * d2x;
+    const double d2m = a * (a + 1) * A * std::pow(x, -a - 2) * dx * dx -
+                       a * A * std::pow(x, -a - 1) * d2x;
     const double w = 1 / (d.s[i] * d.s[i]);
     c += 2 * w * (dm * dm - (d.y[i] - m) * d2m);
   }

@@ -1,6 +1,6 @@
 // The analysis API's logic, free of HTTP: the jamming-fraction fit (POST
-// /v1/analysis/jamming-fit), the Wyart-Cates fit (POST /v1/analysis/wyart-cates) and a job's mean-square displacements (GET /v1/jobs/{id}/msd).
-// Each function returns the reply document or a Problem naming the field; the computations
+// /v1/analysis/jamming-fit), the Wyart-Cates fit (POST /v1/analysis/wyart-cates) and a job's
+// mean-square displacements (GET /v1/jobs/{id}/msd). Each function returns the reply document or a Problem naming the field; the computations
 // are lfdem_analysis's (fit_jamming, msd_slope). Stateless; thread-safe (the JobService it
 // reads through is). Units: phi a volume fraction, eta_r relative viscosity, MSD in a_s^2,
 // MSD slopes in a_s^2 per unit strain.

@@ -8,7 +8,8 @@
 // method (least squares on eta_r itself, so the points nearest jamming weigh most). kAuto picks
 // kStdError when every point has an error and kNone when none has; a mix is refused.
 //
-// Method. For each point alone the law has the exact root phi_J,i = phi_i / (1 - (A/eta_i)^(1/alpha)).
+// Method. For each point alone the law has the exact root
+// phi_J,i = phi_i / (1 - (A/eta_i)^(1/alpha)).
 // Every model value falls as phi_J grows, so below the smallest root all residuals have one
 // sign and above the largest the other: the minimum lies between the two (and above the
 // largest phi, where the law is finite). chi2 is scanned on a grid over that bracket and the
