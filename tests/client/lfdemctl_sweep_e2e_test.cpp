@@ -54,6 +54,18 @@ TEST(LfdemctlSweepArgs, SubCommandsAreParsedWithTheirOwnShapes) {
   EXPECT_FALSE(lfdemctl::parse_args({"sweep", "watch"}, "", "").error.empty());
   EXPECT_FALSE(lfdemctl::parse_args({"sweep", "status", "s", "--csv", "x"}, "", "").error.empty());
   EXPECT_NE(lfdemctl::usage_text().find("sweep submit FILE"), std::string::npos);
+  auto fit = lfdemctl::parse_args(
+      {"sweep", "fit-jamming", "s-000001", "--rate-min", "1", "--rate-max", "2", "--weights",
+       "none"}, "", "");
+  ASSERT_TRUE(fit.error.empty()) << fit.error;
+  EXPECT_EQ(fit.inv.command, "sweep fit-jamming");
+  EXPECT_EQ(fit.inv.get("--rate-max"), "2");
+  EXPECT_EQ(fit.inv.get("--weights"), "none");
+  EXPECT_NE(lfdemctl::parse_args({"sweep", "fit-jamming", "s", "--stress-min", "x"}, "", "")
+                .error.find("--stress-min"),
+            std::string::npos);
+  EXPECT_EQ(lfdemctl::parse_args({"sweep", "wyart-cates", "s-000001"}, "", "").inv.command,
+            "sweep wyart-cates");
 }
 
 TEST_F(LfdemctlSweepE2E, SubmitWatchStatusTableAdd) {
