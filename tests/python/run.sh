@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# The Python client's checks, as ctest runs them (tests/python/CMakeLists.txt):
+#   run.sh pytest   SOURCE_DIR WORK_DIR LFDEMD   pip-installs client/python into a venv (offline,
+#                                                Debian's setuptools) and runs its pytest suite
+#                                                from the installed copy against real lfdemds
+#   run.sh notebook SOURCE_DIR WORK_DIR LFDEMD   executes examples/flow_curve.ipynb with
+#                                                jupyter nbconvert against a real lfdemd
+# A missing Debian package is a skip (exit 77, with the package named) unless CI is set, where
+# it is a failure. Debian's /usr/bin/python3 throughout, not a pyenv one earlier on PATH.
+set -euo pipefail
+mode=$1 src=$2 work=$3 lfdemd=$4
+PY=/usr/bin/python3
+export PATH=/usr/bin:$PATH OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1 LFDEM_LFDEMD=$lfdemd
+
+need() {  # need MODULE DEBIAN_PACKAGE
+  if ! "$PY" -c "import $1" 2>/dev/null; then
+    if [ -n "${CI:-}" ]; then
+      echo "CI is set but Python module $1 is missing: apt-get install $2 (deploy/install-deps.sh)"
+      exit 1
+    fi
+    echo "SKIPPED: Python module $1 is missing (apt-get install $2; deploy/install-deps.sh lists it)"
+    exit 77
+  fi
+}
+
+rm -rf "$work" && mkdir -p "$work"
+case "$mode" in
+  pytest)
+    need pytest python3-pytest
+    need venv python3-venv
+    need setuptools python3-setuptools
+    # Build from a copy: setuptools writes build/ and *.egg-info beside the sources.
+    cp -r "$src/client/python" "$work/src"
+    rm -rf "$work/src/tests"
+    "$PY" -m venv --system-site-packages "$work/venv"
+    "$work/venv/bin/python" -m pip install --quiet --no-index --no-build-isolation "$work/src"
+    cd "$work"  # not the source tree: the tests must import the installed package
+    export LFDEM_EXPECT_INSTALLED="$work/venv"
+    set +e
+    "$work/venv/bin/python" -m pytest -p no:cacheprovider -v -rsx "$src/client/python/tests"
+    rc=$?
+    set -e
+    [ "$rc" -eq 5 ] && { echo "pytest collected no test"; exit 1; }
+    exit "$rc"
+    ;;
+  notebook)
+    need nbconvert jupyter-nbconvert
+    need ipykernel python3-ipykernel
+    need matplotlib python3-matplotlib
+    need pandas python3-pandas
+    export PYTHONPATH="$src/client/python${PYTHONPATH:+:$PYTHONPATH}"
+    exec "$PY" "$src/tests/python/run_notebook.py" "$src/examples/flow_curve.ipynb" "$work"
+    ;;
+  *) echo "unknown mode $mode"; exit 2 ;;
+esac
