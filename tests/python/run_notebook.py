@@ -20,7 +20,8 @@ def main():
     daemon = Daemon(os.path.join(work, "lfdemd"), ["--workers", "2"]).start()
     out_dir = os.path.join(work, "executed")
     try:
-        env = dict(os.environ, LFDEM_SERVER=daemon.url, MPLBACKEND="Agg")
+        env = dict(os.environ, LFDEM_SERVER=daemon.url, PYDEVD_DISABLE_FILE_VALIDATION="1")
+        env.pop("MPLBACKEND", None)  # the kernel's inline backend, so figures are outputs
         t0 = time.monotonic()
         rc = subprocess.call(["jupyter", "nbconvert", "--to", "notebook", "--execute",
                               "--ExecutePreprocessor.timeout=300",

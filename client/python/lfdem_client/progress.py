@@ -5,7 +5,7 @@ import sys
 import time
 
 try:  # optional
-    from tqdm.auto import tqdm as _tqdm
+    from tqdm import tqdm as _tqdm  # text bar (tqdm.auto wants ipywidgets in notebooks)
 except ImportError:  # pragma: no cover - depends on the machine
     _tqdm = None
 
