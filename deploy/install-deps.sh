@@ -13,4 +13,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libgtest-dev libgmock-dev libcli11-dev \
   clang libclang-rt-14-dev \
   libjs-chart.js chromium python3-h5py python3-matplotlib python3-ase python3-gsd \
+  python3-venv python3-setuptools python3-wheel python3-pytest python3-numpy python3-pandas python3-tqdm \
+  jupyter-nbconvert python3-ipykernel \
   slurm-wlm munge

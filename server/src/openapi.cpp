@@ -263,8 +263,9 @@ std::string openapi_document(const std::string& version) {
                      {"description", "Submit LF-DEM runs, follow them, fetch their results. "
                                      "With --token-file every operation but /healthz and the "
                                      "dashboard's static files needs the bearer token."},
-                     {"license", {{"name", "All rights reserved (the repository has no license file)"},
-                                  {"url", "https://spdx.org/licenses/"}}}}},
+                     // The repository's LICENSE file (tests/server: OpenApi.LicenseIsTheRepositorys).
+                     {"license", {{"name", "BSD-3-Clause"},
+                                  {"url", "https://spdx.org/licenses/BSD-3-Clause.html"}}}}},
            {"servers", json::array({json{{"url", "http://127.0.0.1:8080"},
                                          {"description", "the default --listen address"}}})},
            {"security", json::array({json{{"bearer", json::array()}}})},

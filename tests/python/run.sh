@@ -29,6 +29,7 @@ case "$mode" in
     need pytest python3-pytest
     need venv python3-venv
     need setuptools python3-setuptools
+    need wheel python3-wheel  # setuptools 66 builds wheels with it (bdist_wheel)
     # Build from a copy: setuptools writes build/ and *.egg-info beside the sources.
     cp -r "$src/client/python" "$work/src"
     rm -rf "$work/src/tests"

@@ -55,7 +55,8 @@ target_link_libraries(server_e2e_routes_tests PRIVATE lfdem_server_lib)
 # The route lists outside the code (server/README.md) against route_table().
 add_executable(server_route_docs_tests route_docs_test.cpp contract_test.cpp)
 target_link_libraries(server_route_docs_tests PRIVATE lfdem_server_lib GTest::gtest_main)
-target_compile_definitions(server_route_docs_tests PRIVATE LFDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(server_route_docs_tests PRIVATE LFDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           LFDEM_PROJECT_VERSION="${PROJECT_VERSION}")
 gtest_discover_tests(server_route_docs_tests DISCOVERY_TIMEOUT 30)
 
 # redocly lint of the OpenAPI document (label "lint"; installs @redocly/cli into the build tree).

@@ -81,3 +81,24 @@ TEST(RouteDocs, TheServedRunSpecSchemaIsTheTables) {
   }
   EXPECT_EQ(served, lfdem::run_spec_schema());
 }
+
+// The licence is one fact in three places: LICENSE, the OpenAPI info and CITATION.cff; and
+// CITATION.cff's version is the project's.
+TEST(RouteDocs, TheLicenceAndCitationAreTheRepositorys) {
+  const std::string root = LFDEM_SOURCE_DIR;
+  std::ifstream licence(root + "/LICENSE");
+  ASSERT_TRUE(licence) << "LICENSE not found under " << root;
+  std::string first;
+  std::getline(licence, first);
+  EXPECT_EQ(first, "BSD 3-Clause License");
+  const auto info = nlohmann::json::parse(lfdem::server::openapi_document("test"))["info"];
+  EXPECT_EQ(info["license"]["name"], "BSD-3-Clause");
+  std::ifstream cff(root + "/CITATION.cff");
+  ASSERT_TRUE(cff) << "CITATION.cff not found under " << root;
+  std::set<std::string> lines;
+  for (std::string line; std::getline(cff, line);) lines.insert(line);
+  EXPECT_TRUE(lines.count("license: BSD-3-Clause"));
+  EXPECT_TRUE(lines.count(std::string("version: \"") + LFDEM_PROJECT_VERSION + "\""))
+      << "CITATION.cff's version is not CMake's project version " << LFDEM_PROJECT_VERSION;
+  EXPECT_TRUE(lines.count("    title: \"Shear thickening in dense bidisperse suspensions\""));
+}

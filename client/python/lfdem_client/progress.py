@@ -22,7 +22,7 @@ class Progress:
         self._last = 0.0
         self._shown = -1.0
         if enabled and _tqdm is not None:
-            self._bar = _tqdm(total=1000, desc=label, unit="‰", leave=True,
+            self._bar = _tqdm(total=1000, desc=label, leave=True, mininterval=1.0,
                               bar_format="{desc}: {percentage:3.0f}%|{bar}|{postfix}")
 
     def update(self, fraction, note=""):
