@@ -150,6 +150,17 @@ class Job:
             f.write(data)
         return dest
 
+    def open_results(self, dest):
+        """Download results.h5 to path ``dest`` and open it read-only with h5py (the time
+        series are its ``/timeseries/<column>`` datasets; store/README.md). Needs h5py
+        (Debian: python3-h5py)."""
+        try:
+            import h5py
+        except ImportError:
+            raise ImportError("open_results needs h5py (Debian: python3-h5py); "
+                              "download('results.h5', path) works without it") from None
+        return h5py.File(self.download("results.h5", dest), "r")
+
     # --- snapshots (routes named by the contract; an older daemon lacks them) -------------
     def _need(self, operation_id):
         if not self.client.contract.has_route(operation_id):

@@ -141,6 +141,7 @@ def test_msd_and_download(client, tiny_spec, tmp_path):
     path = job.download("results.h5", str(tmp_path / "results.h5"))
     with open(path, "rb") as f:
         assert f.read(8) == b"\x89HDF\r\n\x1a\n"
-    h5py = pytest.importorskip("h5py")
-    with h5py.File(path, "r") as f:
-        assert len(f.keys()) > 0
+    pytest.importorskip("h5py")
+    eta = job.timeseries(["eta_r"], kind="lists")["eta_r"]
+    with job.open_results(str(tmp_path / "again.h5")) as f:
+        assert f["timeseries/eta_r"][()].tolist() == eta  # the same numbers, bit for bit
