@@ -41,9 +41,12 @@ class Transport:
         self.token = token
         self.timeout = timeout
         self.stream_timeout = stream_timeout
-        # No proxy from the environment: lfdemd is usually on loopback, and an http_proxy
-        # meant for the internet would swallow 127.0.0.1.
-        self._opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))
+        # A daemon on loopback is reached directly: an http_proxy meant for the internet
+        # would otherwise swallow 127.0.0.1. Elsewhere the environment's proxies apply.
+        host = urllib.parse.urlsplit(self.base_url).hostname or ""
+        loopback = host in ("localhost", "::1") or host.startswith("127.")
+        handlers = [urllib.request.ProxyHandler({})] if loopback else []
+        self._opener = urllib.request.build_opener(*handlers)
 
     def url(self, path, query=None):
         u = self.base_url + path
