@@ -17,7 +17,7 @@
 #include <memory>
 #include <string>
 
-#include "connection_guard.hpp"
+#include "http/connection_guard.hpp"
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"

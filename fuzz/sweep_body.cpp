@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lfdem/server/spec_bridge.hpp"
-#include "sweep_body.hpp"
+#include "parse/sweep_body.hpp"
 
 namespace {
 

@@ -41,65 +41,80 @@ add_custom_command(
   COMMENT "Embedding the dashboard into lfdemd"
   VERBATIM)
 
-# The parsing of request bodies and of the Slurm tools' output, free of HTTP and SQLite: a
-# library of its own so that the fuzz targets (fuzz/) link only this.
+# server/src is grouped by concern (ARCHITECTURE.md, "lfdemd's rooms"). Two rooms are targets of
+# their own because the direction of their dependencies matters:
+#   parse/  lfdem_server_parse: request bodies and the Slurm tools' output, with no HTTP, no
+#           SQLite and no HDF5 (it links the store's plain records only), so the fuzz targets
+#           (fuzz/) link just this;
+#   http/   lfdem_server_http: the connection guard, framing, stream and pool over cpp-httplib
+#           and OpenSSL, knowing nothing of jobs.
+# The other rooms (api/, jobs/, sweeps/, executors/, analysis/, daemon/) are lfdem_server_lib.
+# Private headers are included by their room: "parse/sweep_body.hpp", "http/connection_guard.hpp".
 add_library(lfdem_server_parse STATIC
-  src/problem.cpp
-  src/slurm_commands.cpp
-  src/spec_bridge.cpp
-  src/sweep_body.cpp
-  src/sweep_grid.cpp)
+  src/parse/problem.cpp
+  src/parse/slurm_commands.cpp
+  src/parse/spec_bridge.cpp
+  src/parse/sweep_body.cpp
+  src/parse/sweep_grid.cpp)
 target_include_directories(lfdem_server_parse PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_parse
-  PUBLIC lfdem_store lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json)
+  PUBLIC lfdem_store_records lfdem_spec lfdem_engine lfdem_analysis nlohmann_json::nlohmann_json)
 target_compile_options(lfdem_server_parse PRIVATE -Wall -Wextra)
 
+add_library(lfdem_server_http STATIC
+  src/http/connection_framing.cpp
+  src/http/connection_guard.cpp
+  src/http/connection_pool.cpp
+  src/http/connection_stream.cpp)
+target_include_directories(lfdem_server_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lfdem_server_http
+  PUBLIC lfdem_server_parse PkgConfig::LFDEM_HTTPLIB Threads::Threads
+  PRIVATE OpenSSL::SSL)
+target_compile_options(lfdem_server_http PRIVATE -Wall -Wextra)
+
 add_library(lfdem_server_lib STATIC
-  src/analysis_routes.cpp
-  src/analysis_service.cpp
-  src/connection_framing.cpp
-  src/structure_service.cpp
-  src/connection_guard.cpp
-  src/connection_pool.cpp
-  src/connection_stream.cpp
-  src/contract.cpp
-  src/control_board.cpp
-  src/daemon.cpp
-  src/event_route.cpp
-  src/from_job.cpp
-  src/job_documents.cpp
-  src/job_runner.cpp
-  src/job_service.cpp
-  src/local_executor.cpp
-  src/metrics.cpp
-  src/openapi.cpp
-  src/options.cpp
-  src/result_quantities.cpp
-  src/routes.cpp
-  src/routes_guard.cpp
-  src/routes_table.cpp
-  src/service_routes.cpp
-  src/slurm_executor.cpp
-  src/sweep_jamming.cpp
-  src/sweep_openapi.cpp
-  src/sweep_routes.cpp
-  src/sweep_service.cpp
-  src/sweep_table.cpp
-  src/stopping.cpp
-  src/web_routes.cpp
-  src/worker_pool.cpp
+  src/analysis/analysis_service.cpp
+  src/analysis/structure_service.cpp
+  src/api/analysis_routes.cpp
+  src/api/contract.cpp
+  src/api/event_route.cpp
+  src/api/openapi.cpp
+  src/api/routes.cpp
+  src/api/routes_guard.cpp
+  src/api/routes_table.cpp
+  src/api/service_routes.cpp
+  src/api/sweep_openapi.cpp
+  src/api/sweep_routes.cpp
+  src/api/web_routes.cpp
+  src/daemon/daemon.cpp
+  src/daemon/metrics.cpp
+  src/daemon/options.cpp
+  src/executors/job_runner.cpp
+  src/executors/local_executor.cpp
+  src/executors/slurm_executor.cpp
+  src/executors/worker_pool.cpp
+  src/jobs/control_board.cpp
+  src/jobs/from_job.cpp
+  src/jobs/job_documents.cpp
+  src/jobs/job_service.cpp
+  src/jobs/result_quantities.cpp
+  src/jobs/stopping.cpp
+  src/sweeps/sweep_jamming.cpp
+  src/sweeps/sweep_service.cpp
+  src/sweeps/sweep_table.cpp
   ${LFDEM_WEB_ASSETS_CPP})
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lfdem_server_lib
-  PUBLIC lfdem_server_parse lfdem_driver lfdem_store lfdem_spec lfdem_engine lfdem_analysis
-         nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC lfdem_server_parse lfdem_server_http lfdem_driver lfdem_store lfdem_spec lfdem_engine
+         lfdem_analysis nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11 OpenSSL::SSL)
 target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)
 
-add_executable(lfdemd src/main.cpp)
+add_executable(lfdemd src/daemon/main.cpp)
 target_link_libraries(lfdemd PRIVATE lfdem_server_lib)
 target_compile_options(lfdemd PRIVATE -Wall -Wextra)
 

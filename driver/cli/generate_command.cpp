@@ -58,13 +58,12 @@ int generate_command(const std::vector<std::string>& args) {
     return usage_error((flag != kFlagOfField.end() ? flag->second : e.field) + ": " + e.reason);
   }
 
-  Configuration c;
-  try {
-    c = generate_bidisperse(p);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+  Result<Configuration> made = generate_bidisperse(p);
+  if (!made.ok()) {
+    std::fprintf(stderr, "error: %s\n", made.error().message().c_str());
     return kExitFailed;
   }
+  const Configuration& c = *made;
   // Write beside the target and rename, so an interrupted run never leaves half a file.
   const std::string tmp = out + ".tmp";
   {

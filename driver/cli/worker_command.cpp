@@ -56,9 +56,8 @@ int run_job_dir(const std::string& dir) {
   opts.extra_top_level_keys = {"name", "priority"};
   const Result<RunSpec> spec = parse_run_spec_text(*text, opts);
   if (!spec.ok()) return fail("spec.json: " + spec.error().field + ": " + spec.error().reason);
-  driver::RunOptions o{env, dir, *text, LFDEM_VERSION};
+  auto o = driver::RunOptions::in_job_dir(env, dir, *text, LFDEM_VERSION);
   if (auto prev = store::read_worker_status(*env, dir); prev.ok()) o.previous_wall_seconds = prev->wall_seconds;
-  o.snapshot_dir = dir;
   driver::RunDriver run(*spec, host, o);
   if (Status s = run.prepare(); !s.ok()) return fail(s.message());
   std::string note;

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   for (int n : sizes) {
     const lfdem::GenerateParams g = paper_system(n);
     const auto g0 = std::chrono::steady_clock::now();
-    const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
+    const lfdem::Configuration conf = lfdem::generate_bidisperse(g).value();
     const double gen = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
     lfdem::RunConfig cfg;
     cfg.control = {lfdem::ControlMode::Stress, stress};

@@ -80,7 +80,12 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "runs at a time")->capture_default_str()->check(CLI::Range(1, 1024));
   app.add_option("--seed", g.seed, "random seed of the configuration")->capture_default_str();
   if (const std::optional<int> rc = parse_bench_args(app, argc, argv)) return *rc;
-  const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
+  lfdem::Result<lfdem::Configuration> made = lfdem::generate_bidisperse(g);
+  if (!made.ok()) {
+    std::fprintf(stderr, "lfdem_flow_curve: %s\n", made.error().message().c_str());
+    return 2;
+  }
+  const lfdem::Configuration conf = std::move(made).value();
   std::vector<Point> points(stresses.size());
   std::atomic<size_t> next{0};
   std::mutex log_mutex;

@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
     lfdem::RunConfig cfg;
     cfg.control = {lfdem::ControlMode::Stress, 10};
     const lfdem::detail::SimState state =
-        lfdem::detail::state_from_configuration(cfg, lfdem::generate_bidisperse(g));
+        lfdem::detail::state_from_configuration(cfg, lfdem::generate_bidisperse(g).value());
     lfdem::detail::Assembly assembly(cfg);
     assembly.assemble(state.particles, state.pairs);
     for (const Ordering& o : orderings) measure(assembly.matrix(), o, repeats, N);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <random>
 #include <sstream>
-#include <stdexcept>
 
 #include "relax_cell_grid.hpp"
 #include "relax_overlaps.hpp"
@@ -31,8 +30,8 @@ SpeciesCounts species_counts(const GenerateParams& p) {
   return c;
 }
 
-Configuration generate_bidisperse(const GenerateParams& p, const StopRequest& stop) {
-  if (const auto st = check(p); !st.ok()) throw std::invalid_argument(st.message());
+Result<Configuration> generate_bidisperse(const GenerateParams& p, const StopRequest& stop) {
+  if (const Status st = check(p); !st.ok()) return st.error();
   const SpeciesCounts counts = species_counts(p);
   const double side = counts.box_side;
   Configuration conf;
@@ -56,19 +55,19 @@ Configuration generate_bidisperse(const GenerateParams& p, const StopRequest& st
   for (double& a : inflated) a *= rp.deflation;
   const detail::RelaxResult res = detail::relax_overlaps(conf.positions, inflated, conf.box, rp, stop);
   if (res.interrupted)
-    throw std::runtime_error("interrupted by a stop request after " + std::to_string(res.chunks) +
-                             " relaxation chunks");
+    return Error::interrupted("interrupted by a stop request after " + std::to_string(res.chunks) +
+                              " relaxation chunks");
   if (!res.converged) {
     std::ostringstream msg;
     msg << "overlap relaxation did not converge after " << res.chunks
         << " chunks (min reduced gap " << res.min_xi << "); phi = " << p.phi
         << " is probably too dense for size_ratio " << p.size_ratio;
-    throw std::runtime_error(msg.str());
+    return Error::numerical(msg.str());
   }
   // The relaxation leaves positions in [0, L); the stop rule guarantees no overlap, and this
   // re-check keeps that promise even if the rule is ever changed.
   if (const std::string e = check_configuration(conf); !e.empty())
-    throw std::runtime_error("generated configuration unusable: " + e);
+    return Error::internal("generated configuration unusable: " + e);
   return conf;
 }
 

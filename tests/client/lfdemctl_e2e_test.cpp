@@ -112,7 +112,7 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   fs::create_directories(dir_.file("case"));
   {
     std::ofstream conf(dir_.file("case/conf.dat"));
-    write_text_configuration(conf, generate_bidisperse(g));
+    write_text_configuration(conf, generate_bidisperse(g).value());
   }
   json spec{{"configuration", {{"file", "conf.dat"}}},
             {"control", {{"stress", 1.0}}},

@@ -129,7 +129,7 @@ TEST_F(LfdemctlSweepE2E, AFileConfigurationIsResolvedAndRefusesReplicas) {
   std::filesystem::create_directories(dir_.file("case"));
   {
     std::ofstream conf(dir_.file("case/conf.dat"));
-    write_text_configuration(conf, generate_bidisperse(g));
+    write_text_configuration(conf, generate_bidisperse(g).value());
   }
   const json base{{"configuration", {{"file", "conf.dat"}}},
                   {"control", {{"stress", 1.0}}},

@@ -65,7 +65,7 @@ TEST(SpeciesCounts, MonodisperseLimits) {
 
 TEST(Generate, NoOverlapsAndRequestedPhi) {
   const GenerateParams p = params(200, 0.45, 1.4, 0.5, 7);
-  const Configuration c = generate_bidisperse(p);
+  const Configuration c = generate_bidisperse(p).value();
   ASSERT_EQ(c.size(), 200);
   EXPECT_EQ(check_configuration(c), "");
   EXPECT_NEAR(volume_fraction(c), 0.45, 1e-12);
@@ -76,9 +76,9 @@ TEST(Generate, NoOverlapsAndRequestedPhi) {
 }
 
 TEST(Generate, DeterministicInSeed) {
-  const Configuration a = generate_bidisperse(params(60, 0.4, 2, 0.5, 3));
-  const Configuration b = generate_bidisperse(params(60, 0.4, 2, 0.5, 3));
-  const Configuration c = generate_bidisperse(params(60, 0.4, 2, 0.5, 4));
+  const Configuration a = generate_bidisperse(params(60, 0.4, 2, 0.5, 3)).value();
+  const Configuration b = generate_bidisperse(params(60, 0.4, 2, 0.5, 3)).value();
+  const Configuration c = generate_bidisperse(params(60, 0.4, 2, 0.5, 4)).value();
   EXPECT_EQ(a.positions, b.positions);
   EXPECT_NE(a.positions, c.positions);
 }
@@ -87,19 +87,25 @@ TEST(Generate, DensePaperSystems) {
   // The paper's systems: N = 1000 at the dense end of its range, both size ratios. (Its speed
   // is reported by lfdem_bench, not asserted here.)
   for (const double delta : {3.0, 4.0}) {
-    const Configuration c = generate_bidisperse(params(1000, 0.60, delta, 0.5, 11));
+    const Configuration c = generate_bidisperse(params(1000, 0.60, delta, 0.5, 11)).value();
     EXPECT_EQ(check_configuration(c), "") << "delta " << delta;
     EXPECT_NEAR(volume_fraction(c), 0.60, 1e-12);
   }
 }
 
 TEST(Generate, RejectsInvalidParams) {
-  EXPECT_THROW(generate_bidisperse(params(1, 0.5, 1.4, 0.5)), std::invalid_argument);
-  EXPECT_THROW(generate_bidisperse(params(100, 0.8, 1.4, 0.5)), std::invalid_argument);
+  // An Error naming the parameter, never an exception (issue 15: the engine does not throw).
+  const Result<Configuration> one = generate_bidisperse(params(1, 0.5, 1.4, 0.5));
+  ASSERT_FALSE(one.ok());
+  EXPECT_EQ(one.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(one.error().field, "configuration.generate.particles");
+  const Result<Configuration> dense = generate_bidisperse(params(100, 0.8, 1.4, 0.5));
+  ASSERT_FALSE(dense.ok());
+  EXPECT_EQ(dense.error().field, "configuration.generate.phi");
 }
 
 TEST(TextFormat, RoundTripIsExact) {
-  Configuration c = generate_bidisperse(params(40, 0.3, 1.4, 0.5, 5));
+  Configuration c = generate_bidisperse(params(40, 0.3, 1.4, 0.5, 5)).value();
   c.lees_edwards_shift = 1.2345678901234567;
   std::stringstream s;
   write_text_configuration(s, c);
@@ -232,7 +238,7 @@ bool overlaps_all_pairs(const Configuration& c) {
 
 TEST(CheckConfiguration, CellSearchAgreesWithAllPairs) {
   // A large box (many cells) of small particles: a shift changes which pairs touch across z.
-  Configuration c = generate_bidisperse(params(3000, 0.45, 1.4, 0.5, 2));
+  Configuration c = generate_bidisperse(params(3000, 0.45, 1.4, 0.5, 2)).value();
   ASSERT_EQ(check_configuration(c), "");
   int overlapping = 0;
   for (int s = 0; s < 40; ++s) {

@@ -27,7 +27,7 @@ lfdem::Configuration dense_configuration() {
   g.size_ratio = 1.4;
   g.large_fraction = 0.5;
   g.seed = 4;
-  return lfdem::generate_bidisperse(g);
+  return lfdem::generate_bidisperse(g).value();
 }
 
 // Net force of the pairs and the drag on each particle, and the largest pair force seen.

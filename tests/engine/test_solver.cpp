@@ -21,7 +21,7 @@ lfdem::Configuration configuration(int n, double phi, std::uint64_t seed) {
   g.size_ratio = 1.4;
   g.large_fraction = 0.5;
   g.seed = seed;
-  return lfdem::generate_bidisperse(g);
+  return lfdem::generate_bidisperse(g).value();
 }
 
 lfdem::RunConfig stress_run(double stress) {

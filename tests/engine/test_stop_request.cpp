@@ -24,7 +24,7 @@ TEST(StopRequest, AdvanceReturnsInterruptedAfterTheStepThatSawIt) {
   lfdem::RunConfig cfg;
   cfg.target_strain = 1.0;
   cfg.output.every_strain = 1.0;  // one output point, hundreds of steps away
-  auto made = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(small_generate()));
+  auto made = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(small_generate()).value());
   ASSERT_TRUE(made.ok()) << made.error().message();
   lfdem::Simulation& sim = **made;
   const std::uint64_t rows = sim.export_state().output_index;  // the strain-0 row counts
@@ -45,14 +45,17 @@ TEST(StopRequest, GenerationStopsBetweenRelaxationChunks) {
   g.particles = 200;
   g.phi = 0.6;  // needs many chunks
   std::atomic<int> polls{0};
-  EXPECT_THROW(lfdem::generate_bidisperse(g, [&polls] { return ++polls >= 1; }), std::runtime_error);
+  const lfdem::Result<lfdem::Configuration> made =
+      lfdem::generate_bidisperse(g, [&polls] { return ++polls >= 1; });
+  ASSERT_FALSE(made.ok());
+  EXPECT_EQ(made.error().code, lfdem::ErrorCode::kInterrupted);
   EXPECT_EQ(polls.load(), 1);
 }
 
 TEST(SimulationFactory, ABadConfigIsAnErrorNamingTheField) {
   lfdem::RunConfig cfg;
   cfg.model.kn = -1;
-  auto made = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(small_generate()));
+  auto made = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(small_generate()).value());
   ASSERT_FALSE(made.ok());
   EXPECT_EQ(made.error().code, lfdem::ErrorCode::kInvalidArgument);
   EXPECT_EQ(made.error().field, "model.kn");

@@ -24,7 +24,7 @@ lfdem::Configuration dense_configuration(int n, double phi, double delta, std::u
   g.size_ratio = delta;
   g.large_fraction = 0.5;
   g.seed = seed;
-  return lfdem::generate_bidisperse(g);
+  return lfdem::generate_bidisperse(g).value();
 }
 
 lfdem::RunConfig stress_run(double stress) {

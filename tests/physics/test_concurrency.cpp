@@ -38,7 +38,7 @@ TEST(Concurrency, ParallelRunsEqualSequentialRuns) {
   g.phi = 0.57;
   g.size_ratio = 3;
   g.large_fraction = 0.5;
-  const lfdem::Configuration conf = lfdem::generate_bidisperse(g);
+  const lfdem::Configuration conf = lfdem::generate_bidisperse(g).value();
   const auto alone_a = run(conf, 0.5), alone_b = run(conf, 50);
   std::vector<lfdem::Sample> par_a, par_b;
   std::thread ta([&] { par_a = run(conf, 0.5); });

@@ -16,7 +16,7 @@ lfdem::Configuration configuration() {
   g.size_ratio = 1.4;
   g.large_fraction = 0.5;
   g.seed = 8;
-  return lfdem::generate_bidisperse(g);
+  return lfdem::generate_bidisperse(g).value();
 }
 
 TEST(ControlModes, RateControlAtTheFoundRateGivesTheImposedStress) {

@@ -28,7 +28,7 @@ Trajectory run(const lfdem::SolverParams& solver) {
   cfg.target_strain = 0.05;
   cfg.output.every_strain = 0.01;
   cfg.solver = solver;
-  auto sim_owned = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(g)).value();
+  auto sim_owned = lfdem::Simulation::create(cfg, lfdem::generate_bidisperse(g).value()).value();
   lfdem::Simulation& sim = *sim_owned;
   Trajectory t;
   t.rows.resize(1);

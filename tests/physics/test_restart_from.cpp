@@ -27,7 +27,7 @@ lfdem::Configuration configuration() {
   g.phi = 0.55;
   g.size_ratio = 1.4;
   g.seed = 6;
-  return lfdem::generate_bidisperse(g);
+  return lfdem::generate_bidisperse(g).value();
 }
 
 bool same(double a, double b) { return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(b)); }

@@ -28,9 +28,10 @@ target_link_libraries(server_options_tests PRIVATE lfdem_server_lib lfdem_e2e_ha
 add_dependencies(server_options_tests lfdemd)
 gtest_discover_tests(server_options_tests DISCOVERY_TIMEOUT 30)
 
-# The connection guard in-process (its header is internal to server/src).
+# The connection guard in-process (its header is internal to server/src/http), linked with the
+# http room alone: the HTTP edge needs nothing of jobs, SQLite or the engine's runs.
 add_executable(server_connection_guard_tests connection_guard_test.cpp)
-target_link_libraries(server_connection_guard_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
+target_link_libraries(server_connection_guard_tests PRIVATE lfdem_server_http GTest::gtest_main)
 target_include_directories(server_connection_guard_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 gtest_discover_tests(server_connection_guard_tests DISCOVERY_TIMEOUT 30)
 

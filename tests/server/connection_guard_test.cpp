@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "connection_guard.hpp"
+#include "http/connection_guard.hpp"
 
 namespace lfdem::server {
 namespace {

@@ -31,7 +31,7 @@ std::string configuration_text(int seed = 9) {
   g.size_ratio = 1.4;
   g.seed = static_cast<std::uint64_t>(seed);
   std::ostringstream out;
-  write_text_configuration(out, generate_bidisperse(g));
+  write_text_configuration(out, generate_bidisperse(g).value());
   return out.str();
 }
 

@@ -1,4 +1,4 @@
-// lfdemd's command line (CLI11, server/src/options.cpp): --help lists every flag with its
+// lfdemd's command line (CLI11, server/src/daemon/options.cpp): --help lists every flag with its
 // default, each bad value is refused with an error naming the flag, and the rules between flags
 // still hold after the parse. Pure parsing, plus the real lfdemd for --help and exit statuses.
 #include <gtest/gtest.h>

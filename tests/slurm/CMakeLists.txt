@@ -12,6 +12,8 @@ gtest_discover_tests(slurm_e2e_tests DISCOVERY_TIMEOUT 30
                      PROPERTIES LABELS slurm TIMEOUT 900 RESOURCE_LOCK slurm_cluster
                                 ENVIRONMENT "OMP_THREAD_LIMIT=1;OPENBLAS_NUM_THREADS=1")
 
+# The Slurm tools' output parsers live in server/src/parse (lfdem_server_parse): this binary
+# links that room alone, which keeps it free of HTTP, SQLite and HDF5.
 add_executable(slurm_commands_tests slurm_commands_test.cpp)
-target_link_libraries(slurm_commands_tests PRIVATE lfdem_server_lib GTest::gtest_main)
+target_link_libraries(slurm_commands_tests PRIVATE lfdem_server_parse GTest::gtest_main)
 gtest_discover_tests(slurm_commands_tests DISCOVERY_TIMEOUT 30)

@@ -29,7 +29,7 @@ std::string configuration_text() {
   g.phi = 0.4;
   g.size_ratio = 1.4;
   std::ostringstream out;
-  write_text_configuration(out, generate_bidisperse(g));
+  write_text_configuration(out, generate_bidisperse(g).value());
   return out.str();
 }
 

@@ -58,7 +58,7 @@ protected:
     g.phi = 0.4;
     g.size_ratio = 1.4;
     std::ostringstream text;
-    write_text_configuration(text, generate_bidisperse(g));
+    write_text_configuration(text, generate_bidisperse(g).value());
     conf_text_ = text.str();
     std::ofstream(dir_ / "conf.dat") << conf_text_;
   }

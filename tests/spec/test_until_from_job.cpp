@@ -104,7 +104,7 @@ TEST(RunSpecFromJob, ConfigurationRadiiAreTheGeneratorsWithoutRelaxing) {
     const RunSpec s = parse_ok(d);
     const Result<std::vector<double>> radii = configuration_radii(s);
     ASSERT_TRUE(radii.ok()) << radii.error().message();
-    EXPECT_EQ(*radii, generate_bidisperse(s.configuration.generate).radii) << "zeta " << zeta;
+    EXPECT_EQ(*radii, generate_bidisperse(s.configuration.generate).value().radii) << "zeta " << zeta;
   }
   json d = minimal();
   d["configuration"] = {{"from_job", "j-000004"}};

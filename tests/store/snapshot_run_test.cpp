@@ -25,7 +25,7 @@ TEST(SnapshotRun, FramesHoldTheEngineStateAndConvertToGsd) {
   cfg.control = {ControlMode::Stress, 5.0};
   cfg.target_strain = 0.06;
   cfg.output.every_strain = 0.02;
-  auto sim_owned = Simulation::create(cfg, generate_bidisperse(g)).value();
+  auto sim_owned = Simulation::create(cfg, generate_bidisperse(g).value()).value();
   Simulation& sim = *sim_owned;
   testing::TempDir dir;
   auto opened = SnapshotFile::open(make_posix_env(), dir.path(), {{"spec", "{}"}});

@@ -29,9 +29,10 @@ struct SpeciesCounts {
 SpeciesCounts species_counts(const GenerateParams& p);
 
 // Random bidisperse configuration with overlaps relaxed away (spec §9). Deterministic in seed.
-// Throws std::invalid_argument if p is invalid; std::runtime_error if the relaxation fails or
-// `stop` (polled between relaxation chunks, run_control.hpp) answered true.
-Configuration generate_bidisperse(const GenerateParams& p, const StopRequest& stop = {});
+// An Error when p is invalid (kInvalidArgument, naming the parameter), when the relaxation does
+// not converge (kNumerical: phi too dense for the size ratio), or when `stop` (polled between
+// relaxation chunks, run_control.hpp) answered true (kInterrupted). Never throws for its input.
+Result<Configuration> generate_bidisperse(const GenerateParams& p, const StopRequest& stop = {});
 
 // Reference-code text format: "# np1 np2 vf lx ly lz vf1 vf2 disp" header line, a line of those
 // values, then "x y z a" per particle. Throws std::runtime_error naming the line and the reason.

@@ -133,8 +133,14 @@ Result<Configuration> build_configuration(const RunSpec& spec, const StopRequest
   // The path is the caller's own input; what follows it is a line number and a reason only.
   const std::string where = src.kind == Kind::File ? src.file + ": " : std::string();
   if (src.loaded) return *src.loaded;
+  if (src.kind == Kind::Generate) {
+    Result<Configuration> made = generate_bidisperse(src.generate, stop);
+    // A parameter's own error names its field; an interrupt stays an interrupt.
+    if (made.ok() || made.error().code == ErrorCode::kInterrupted || !made.error().field.empty())
+      return made;
+    return error("failed: " + made.error().reason);
+  }
   try {
-    if (src.kind == Kind::Generate) return generate_bidisperse(src.generate, stop);
     Configuration c;
     if (src.kind == Kind::File) {
       const BoundedRead file = read_bounded_regular_file(src.file, kMaxConfigurationBytes);
@@ -146,8 +152,7 @@ Result<Configuration> build_configuration(const RunSpec& spec, const StopRequest
     if (const std::string e = check_configuration(c); !e.empty()) return error("is not usable: " + where + e);
     return c;
   } catch (const std::exception& e) {
-    return error(src.kind == Kind::Generate ? std::string("failed: ") + e.what()
-                                            : "cannot be read: " + where + e.what());
+    return error("cannot be read: " + where + e.what());
   }
 }
 

@@ -63,6 +63,18 @@ struct RunOptions {
   double target_strain = 0;
   double previous_wall_seconds = 0;  // of earlier attempts, for progress
   double stop_grace_seconds = kStopGraceSeconds;
+
+  // A job's run: checkpoints and snapshots in its directory (lfdemd's workers, lfdem worker).
+  static RunOptions in_job_dir(std::shared_ptr<store::Env> env, const std::string& dir,
+                               std::string spec_text, std::string code_version) {
+    RunOptions o;
+    o.env = std::move(env);
+    o.checkpoint_dir = dir;
+    o.snapshot_dir = dir;
+    o.spec_text = std::move(spec_text);
+    o.code_version = std::move(code_version);
+    return o;
+  }
 };
 
 enum class RunEnd {

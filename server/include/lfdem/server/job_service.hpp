@@ -49,6 +49,9 @@ class JobService {
   Outcome<Submitted> submit(const nlohmann::json& body,
                             const std::optional<std::string>& idempotency_key);
   Outcome<nlohmann::json> get(const std::string& id) const;
+  // The job's analysis.discard_strain (stored_discard_strain of its spec): the steady window
+  // of /result, /msd and /structure.
+  Outcome<double> discard_strain(const std::string& id) const;
   // state: "" or a state name; limit: "" or 1..1000; cursor: "" or a previous next_cursor.
   Outcome<nlohmann::json> list(const std::string& state, const std::string& limit,
                                const std::string& cursor) const;

@@ -1,5 +1,5 @@
 // The route table of lfdemd: every (method, path) the daemon serves, written once. install_routes
-// registers exactly these rows (server/src/routes_table.hpp's Router refuses a handler without a
+// registers exactly these rows (server/src/api/routes_table.hpp's Router refuses a handler without a
 // row and a row without a handler), openapi.cpp builds the document's paths and operations from
 // them (the per-operation details are keyed by operationId, never by path again), GET
 // /v1/contract lists them for the clients, the request checks decide token and 405 from them,

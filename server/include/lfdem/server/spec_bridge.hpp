@@ -55,16 +55,9 @@ Outcome<Submission> check_submission(const nlohmann::json& body);
 // the canonical text again.
 Outcome<std::string> pin_from_strain(const std::string& spec_text, double strain);
 
-struct RunPlan {
-  RunConfig config;  // config.target_strain: until.max_strain with until, else strain
-  double checkpoint_every_strain = kDefaultCheckpointEveryStrain;
-  double discard_strain = kDefaultDiscardStrain;
-  analysis::StopRule stop;            // when the run stops (stop_rule.hpp)
-  ConfigurationSource configuration;  // where its particles come from
-};
-
-// Parses a stored spec (no configuration is built).
-Outcome<RunPlan> plan_run(const std::string& spec_text);
+// analysis.discard_strain of a stored spec: the one lookup behind /result, /msd and /structure
+// (its default when the text does not parse, as a row stored by an older daemon may not).
+double stored_discard_strain(const std::string& spec_text);
 
 // Parses a stored spec once, for a worker: the typed value the run driver takes (a file or inline
 // configuration read and checked here, not again).
