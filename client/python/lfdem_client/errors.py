@@ -1,7 +1,7 @@
 """The one exception the client raises: ApiError.
 
 lfdemd answers every refusal with an RFC 9457 problem document (``type``, ``title``,
-``status``, ``detail`` and, when one field is to blame, ``field``; server/src/problem.cpp).
+``status``, ``detail`` and, when one field is to blame, ``field``; server/src/parse/problem.cpp).
 ApiError carries those members as attributes. A daemon that cannot be reached raises it
 too, with ``status`` None and the URL tried in the message, so a script needs one
 ``except`` clause for everything that can go wrong on the wire.
