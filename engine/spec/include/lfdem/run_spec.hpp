@@ -39,7 +39,7 @@
 namespace lfdem {
 
 // The defaults of the spec's own keys (not RunConfig's), written once: RunSpec, the daemon's
-// RunPlan and its documents take them from here.
+// The spec table and its documents take them from here.
 constexpr double kDefaultCheckpointEveryStrain = 1.0;  // output.checkpoint_every_strain
 constexpr double kDefaultDiscardStrain = 5.0;          // analysis.discard_strain
 constexpr double kDefaultSnapshotEveryStrain = 1.0;    // output.snapshot_every_strain
