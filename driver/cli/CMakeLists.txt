@@ -4,7 +4,7 @@
 add_executable(lfdem main.cpp run_command.cpp generate_command.cpp fit_jamming_command.cpp args.cpp
   fit_wyart_cates_command.cpp fit_input.cpp
   worker_command.cpp job_dir_host.cpp progress_printer.cpp
-  export_command.cpp fit_relaxation_command.cpp csv_table.cpp)
+  export_command.cpp fit_relaxation_command.cpp)
 target_link_libraries(lfdem PRIVATE lfdem_driver lfdem_spec lfdem_store lfdem_engine lfdem_analysis
   CLI11::CLI11 Threads::Threads)
 target_compile_definitions(lfdem PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")

@@ -84,6 +84,12 @@ bool has_column(const CsvFile& f, const std::string& name) {
   return false;
 }
 
+std::string column_list(const CsvFile& f) {
+  std::string out;
+  for (const std::string& c : f.header) out += (out.empty() ? "" : ", ") + c;
+  return out;
+}
+
 bool is_sweep_table(const CsvFile& f) {
   using C = analysis::FlowTableColumns;
   return has_column(f, C::kPhi) && has_column(f, C::kEta);
@@ -131,7 +137,7 @@ std::optional<std::vector<std::vector<double>>> plain_columns(
       const auto x = to_double(cell);
       if (!x) {
         error = f.path + ":" + std::to_string(f.lines[r]) + ": column " + name + ": '" + cell +
-                "' is not a number";
+                "' is not a finite number";
         return std::nullopt;
       }
       v.push_back(*x);

@@ -1,6 +1,7 @@
-// The input files of lfdem fit-jamming and fit-wyart-cates: a CSV with a header line, either a
-// sweep table as `lfdemctl sweep table --csv` (GET /v1/sweeps/{id}/table?format=csv) writes it
-// or a plain file of the named columns. Blank lines and lines starting with '#' are skipped;
+// The input files of lfdem fit-jamming, fit-wyart-cates and fit-relaxation (the one CSV reader
+// of driver/cli): a CSV with a header line, either a sweep table as `lfdemctl sweep table --csv`
+// (GET /v1/sweeps/{id}/table?format=csv) writes it, lfdem's timeseries.csv, or a plain file of
+// the named columns. Blank lines and lines starting with '#' are skipped;
 // cells may be quoted ("a,b", "" for a quote), as the sweep table quotes its error cells.
 #pragma once
 
@@ -24,6 +25,8 @@ struct CsvFile {
 std::optional<CsvFile> read_csv(const std::string& path, std::string& error);
 
 bool has_column(const CsvFile& f, const std::string& name);
+// "strain, time, ..." for messages.
+std::string column_list(const CsvFile& f);
 // True for a sweep table (it has configuration.generate.phi and eta_r_mean).
 bool is_sweep_table(const CsvFile& f);
 

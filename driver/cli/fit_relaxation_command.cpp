@@ -14,7 +14,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
-#include "csv_table.hpp"
+#include "fit_input.hpp"
 #include "lfdem/analysis/relaxation_fit.hpp"
 
 namespace lfdem::cli {
@@ -54,27 +54,24 @@ int fit_relaxation_command(const std::vector<std::string>& args) {
     return input_error("--strain-min: " + number(strain_min) + " is above --strain-max " + number(strain_max));
 
   std::string error;
-  const std::optional<CsvTable> table = CsvTable::read(path, error);
+  const std::optional<CsvFile> table = read_csv(path, error);
   if (!table) return input_error(error);
-  const std::optional<std::size_t> strain_col = table->column("strain");
-  if (!strain_col)
-    return input_error(path + ": no column strain (the columns: " + table->column_list() + ")");
-  const std::optional<std::size_t> value_col = table->column(column);
-  if (!value_col)
+  if (!has_column(*table, "strain"))
+    return input_error(path + ": no column strain (the columns: " + column_list(*table) + ")");
+  if (!has_column(*table, column))
     return input_error("--column: " + path + " has no column '" + column + "' (the columns: " +
-                       table->column_list() + ")");
+                       column_list(*table) + ")");
+  const auto rows = plain_columns(*table, {"strain", column}, {}, error);
+  if (!rows) return input_error(error);
 
   std::vector<double> strain, value;
   std::vector<int> line_of;
-  for (std::size_t r = 0; r < table->rows(); ++r) {
-    const std::optional<double> s = table->number(r, *strain_col, error);
-    if (!s) return input_error(error);
-    if (*s < strain_min || *s > strain_max) continue;
-    const std::optional<double> v = table->number(r, *value_col, error);
-    if (!v) return input_error(error);
-    strain.push_back(*s);
-    value.push_back(*v);
-    line_of.push_back(table->line_of(r));
+  for (std::size_t r = 0; r < rows->size(); ++r) {
+    const double s = (*rows)[r][0];
+    if (s < strain_min || s > strain_max) continue;
+    strain.push_back(s);
+    value.push_back((*rows)[r][1]);
+    line_of.push_back(table->lines[r]);
   }
   const analysis::RelaxationFitOutcome o = analysis::fit_relaxation(strain, value);
   if (!o.ok) {

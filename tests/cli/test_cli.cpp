@@ -189,8 +189,8 @@ TEST_F(Cli, FitJammingOfTableIIAndItsInputErrors) {
   const Bad bad[] = {
       {"phi,eta\n0.5,20\n0.6,80\n", "bad.csv:1: the header has no column eta_r"},
       {"eta_r\n20\n80\n", "bad.csv:1: the header has no column phi"},
-      {"phi,eta_r\n0.5,20\n0.55,x\n", "bad.csv:3: column eta_r: 'x' is not a number"},
-      {"phi,eta_r\n0.5,20\n,40\n", "bad.csv:3: column phi: '' is not a number"},
+      {"phi,eta_r\n0.5,20\n0.55,x\n", "bad.csv:3: column eta_r: 'x' is not a finite number"},
+      {"phi,eta_r\n0.5,20\n,40\n", "bad.csv:3: column phi: '' is not a finite number"},
       {"phi,eta_r\n0.5,20\n0.55,0.5\n", "bad.csv:3: column eta_r: eta_r must be"},
       {"phi,eta_r\n#\n1.5,20\n0.55,30\n", "bad.csv:3: column phi: phi must be"},
       {"phi,eta_r\n0.5,20\n0.55\n", "bad.csv:3: 1 cells, the header has 2"},
