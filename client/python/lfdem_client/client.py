@@ -137,5 +137,30 @@ class Client:
                 body["stress_max"] = stress_max
         return self._call("fitJamming", body=body)
 
+    def relaxation_fit(self, job=None, column="eta_r", strain_min=None, strain_max=None,
+                       points=None):
+        """Fit y = A exp(-B strain) + C (POST /v1/analysis/relaxation-fit) to a job's column in a
+        strain window, or to ``points`` ([[strain, value], ...]). Returns A, B, C, std_errors,
+        rss, points."""
+        if (points is None) == (job is None):
+            raise ValueError("give exactly one of job or points")
+        if points is not None:
+            body = {"points": [list(p) for p in points]}
+        else:
+            body = {"job": job.id if isinstance(job, Job) else job, "column": column}
+            if strain_min is not None:
+                body["strain_min"] = strain_min
+            if strain_max is not None:
+                body["strain_max"] = strain_max
+        return self._call("fitRelaxation", body=body)
+
+    def wyart_cates(self, sweep=None, points=None):
+        """Fit the Wyart-Cates phi_J0, phi_Jmu, sigma*, beta (POST /v1/analysis/wyart-cates) to
+        a whole sweep or to ``points`` ([[phi, sigma, eta_r, eta_r_se], ...])."""
+        if (points is None) == (sweep is None):
+            raise ValueError("give exactly one of sweep or points")
+        body = {"points": [list(p) for p in points]} if points is not None else {"sweep": sweep}
+        return self._call("fitWyartCates", body=body)
+
     def msd(self, job_id):
         return Job(self, job_id).msd()

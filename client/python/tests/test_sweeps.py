@@ -67,3 +67,27 @@ def test_jamming_fit_of_points(client):
     with pytest.raises(lfdem_client.ApiError) as e:
         client.jamming_fit(points=[[0.5, 10.0], [0.55, 0.5]])
     assert e.value.status == 400 and e.value.field == "points[1][1]"
+
+
+def test_relaxation_fit_of_points(client):
+    # Points on A exp(-B strain) + C with Fig. 8's A, B, C: the fit gives them back.
+    pts = [[g, 12 * math.exp(-0.15 * g) + 13] for g in [0.5 * k for k in range(40)]]
+    fit = client.relaxation_fit(points=pts)
+    assert math.isclose(fit["B"], 0.15, rel_tol=1e-6)
+    assert math.isclose(fit["A"], 12, rel_tol=1e-6) and math.isclose(fit["C"], 13, rel_tol=1e-6)
+    with pytest.raises(ValueError):
+        client.relaxation_fit()
+
+
+def test_wyart_cates_of_points(client):
+    # Points on the Wyart-Cates law: the four parameters come back.
+    law = {"phi_j0": 0.64, "phi_jmu": 0.58, "sigma_star": 1.0, "beta": 1.0}
+    pts = []
+    for sigma in (0.1, 0.3, 1, 3, 10, 30):
+        f = math.exp(-((law["sigma_star"] / sigma) ** law["beta"]))
+        phi_j = f * law["phi_jmu"] + (1 - f) * law["phi_j0"]
+        for phi in (0.50, 0.53, 0.55):
+            pts.append([phi, sigma, (1 - phi / phi_j) ** -2])
+    fit = client.wyart_cates(points=pts)
+    for key, value in law.items():
+        assert math.isclose(fit[key], value, rel_tol=1e-4), key
