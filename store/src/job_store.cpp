@@ -255,7 +255,7 @@ Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path, std::s
   auto lease = pool->acquire();
   if (!lease.ok()) return refuse(path, lease.status().message());
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   static_assert(kSchemaVersion > 0);
   if (latest_schema_version() != kSchemaVersion)
@@ -276,7 +276,7 @@ Result<CreateResult> JobStore::create(const NewJob& nj) {
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
 
   if (nj.idempotency_key) {
@@ -350,7 +350,7 @@ Result<std::optional<Job>> JobStore::claim_next(const std::string& worker,
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   // The claim's source and target states are the table's (job_states.def).
   const JobState from = JobState::kQueued;
@@ -382,7 +382,7 @@ Status JobStore::update_progress(const std::string& id, const std::string& worke
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   // Only the owner of a running job (the state a worker's actions start from) reports.
   const std::string q = "UPDATE jobs SET strain = ?1, eta_r = ?2, wall_seconds = ?3, "

@@ -12,11 +12,15 @@
 
 namespace lfdem::store {
 
-// Hands out one connection per calling thread at a time; idle ones are kept for reuse.
+// Hands out one connection per calling thread at a time; idle ones are kept for reuse. Owns
+// the write gate every write transaction of this store takes its turn at (sql::WriteGate).
 // Thread-safe (mu_ guards idle_).
 class JobStore::Pool {
  public:
-  Pool(std::string path, StoreOptions options) : path_(std::move(path)), options_(options) {}
+  Pool(std::string path, StoreOptions options)
+      : path_(std::move(path)),
+        options_(options),
+        gate_(std::chrono::milliseconds(3 * static_cast<long>(options.busy_timeout_ms))) {}
   ~Pool();
 
   // Returns the connection to the pool on destruction.
@@ -30,6 +34,7 @@ class JobStore::Pool {
       if (db_) pool_->release(db_);
     }
     sqlite3* get() const { return db_; }
+    sql::WriteGate* gate() const { return &pool_->gate_; }
 
    private:
     Pool* pool_;
@@ -47,6 +52,7 @@ class JobStore::Pool {
   StoreOptions options_;
   std::mutex mu_;
   std::vector<sqlite3*> idle_;
+  sql::WriteGate gate_;
 };
 
 // The column list every job SELECT uses, in the order row_to_job reads it.

@@ -51,7 +51,7 @@ Result<Job> JobStore::update_job(const std::string& id,
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   auto job = load_job(db, id);
   if (!job.ok()) return job.status();
@@ -168,7 +168,7 @@ Status JobStore::record_checkpoint(const CheckpointRecord& r) {
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   sql::Stmt q(db, "SELECT state FROM jobs WHERE id = ?1");
   q.bind(1, r.job_id);
@@ -201,7 +201,7 @@ Result<std::vector<std::string>> JobStore::requeue_orphans(const std::string& ke
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   std::vector<std::string> ids;
   // Every state the system's requeue leads from (running), to where it leads (queued).

@@ -103,7 +103,39 @@ std::optional<double> Stmt::opt_real(int col) const {
   return real(col);
 }
 
-Tx::Tx(sqlite3* db) : db_(db) {
+bool WriteGate::enter() {
+  std::unique_lock<std::mutex> lock(mu_);
+  if (!held_ && waiting_.empty()) {
+    held_ = true;
+    return true;
+  }
+  auto me = waiting_.insert(waiting_.end(), false);
+  const bool granted = cv_.wait_for(lock, timeout_, [&] { return *me; });
+  waiting_.erase(me);
+  return granted;
+}
+
+void WriteGate::leave() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (waiting_.empty()) {
+      held_ = false;
+      return;
+    }
+    // The turn passes straight to the oldest waiter (held_ stays true), so a writer that
+    // leaves and enters again at once queues behind it.
+    waiting_.front() = true;
+  }
+  cv_.notify_all();
+}
+
+Tx::Tx(sqlite3* db, WriteGate* gate) : db_(db), gate_(gate) {
+  if (gate_ && !gate_->enter()) {
+    gate_ = nullptr;
+    status_ = Status::busy("database is locked: no turn at the write lock within " +
+                           std::to_string(gate->timeout().count()) + " ms");
+    return;
+  }
   // The busy handler already waits busy_timeout for the lock; a few more rounds cover a
   // writer that holds it unusually long (a slow fsync) without surfacing "database is locked".
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -111,16 +143,26 @@ Tx::Tx(sqlite3* db) : db_(db) {
     if (status_.code() != ErrorCode::kBusy) break;
   }
   open_ = status_.ok();
+  if (!open_) leave_gate();
 }
 
 Tx::~Tx() {
   if (open_) (void)exec(db_, "ROLLBACK");
+  leave_gate();
+}
+
+void Tx::leave_gate() {
+  if (gate_) gate_->leave();
+  gate_ = nullptr;
 }
 
 Status Tx::commit() {
   if (!open_) return status_.ok() ? Status::internal("commit without transaction") : status_;
   Status s = exec(db_, "COMMIT");
-  if (s.ok()) open_ = false;
+  if (s.ok()) {
+    open_ = false;
+    leave_gate();
+  }
   return s;
 }
 

@@ -4,7 +4,11 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <list>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -53,11 +57,33 @@ class Stmt {
   Status status_;
 };
 
-// BEGIN IMMEDIATE on construction (waiting up to the busy timeout for the write lock);
-// ROLLBACK on destruction unless commit() succeeded.
+// First come, first served turns at one database's write lock for the connections of this
+// process. SQLite's busy handler makes a waiting writer sleep and retry, so a writer that
+// commits and begins again at once (a sweep's batches) keeps winning: a submit waited 22.7 s
+// behind a 10 000-point insert made of 100-point transactions. A Tx takes its turn here before
+// BEGIN IMMEDIATE and hands it to the oldest waiter at COMMIT or ROLLBACK.
+// Thread-safe; the JobStore's connection pool owns one.
+class WriteGate {
+ public:
+  explicit WriteGate(std::chrono::milliseconds timeout) : timeout_(timeout) {}
+  // False when no turn came within the timeout (the caller reports the database busy).
+  bool enter();
+  void leave();
+  std::chrono::milliseconds timeout() const { return timeout_; }
+
+ private:
+  const std::chrono::milliseconds timeout_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool held_ = false;
+  std::list<bool> waiting_;  // oldest first; true once the turn was handed to it
+};
+
+// BEGIN IMMEDIATE on construction (waiting up to the busy timeout for the write lock, after
+// its turn at `gate` when given); ROLLBACK on destruction unless commit() succeeded.
 class Tx {
  public:
-  explicit Tx(sqlite3* db);
+  explicit Tx(sqlite3* db, WriteGate* gate = nullptr);
   ~Tx();
   Tx(const Tx&) = delete;
   Tx& operator=(const Tx&) = delete;
@@ -65,7 +91,10 @@ class Tx {
   Status commit();
 
  private:
+  void leave_gate();
+
   sqlite3* db_;
+  WriteGate* gate_;
   Status status_;
   bool open_ = false;
 };

@@ -170,14 +170,15 @@ std::size_t first_batch_end(const std::vector<NewSweepPoint>& points) {
 // Inserts points[from, end) of sweep `id`, kSweepPointsPerTransaction per transaction, each
 // taking the next indices and checking the cap again (another call may have added points since
 // the first transaction's check).
-Status insert_remaining_points(sqlite3* db, Env& env, const std::string& data_dir,
+Status insert_remaining_points(sqlite3* db, sql::WriteGate* gate, Env& env,
+                               const std::string& data_dir,
                                const std::string& id, const std::vector<NewSweepPoint>& points,
                                std::size_t from, const std::string& now,
                                std::vector<int>* added, int* jobs_created) {
   while (from < points.size()) {
     const std::size_t to =
         std::min(points.size(), from + static_cast<std::size_t>(kSweepPointsPerTransaction));
-    sql::Tx tx(db);
+    sql::Tx tx(db, gate);
     if (!tx.status().ok()) return tx.status();
     std::int64_t held = 0;
     int next = 0;
@@ -227,7 +228,7 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   if (ns.idempotency_key) {
     sql::Stmt q(db, "SELECT id, body_hash FROM sweeps WHERE idempotency_key = ?1");
@@ -254,12 +255,18 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
   const std::int64_t seq = sqlite3_last_insert_rowid(db);
   sql::Stmt name(db, "UPDATE sweeps SET id = printf('s-%06d', seq) WHERE seq = ?1");
   if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
-  sql::Stmt idq(db, "SELECT id FROM sweeps WHERE seq = ?1");
-  idq.bind(1, seq);
-  Result<bool> r = idq.step();
-  if (!r.ok()) return r.status();
-  if (!*r) return Status::internal("lost the sweep just inserted");
-  const std::string id = idq.text(0);
+  std::string id;
+  {
+    // Finalized before the first batch commits: a statement left on its row pins its read
+    // snapshot, and once another writer has had its turn (sql::WriteGate) the next batch's
+    // BEGIN IMMEDIATE fails at once (SQLITE_BUSY_SNAPSHOT).
+    sql::Stmt idq(db, "SELECT id FROM sweeps WHERE seq = ?1");
+    idq.bind(1, seq);
+    Result<bool> r = idq.step();
+    if (!r.ok()) return r.status();
+    if (!*r) return Status::internal("lost the sweep just inserted");
+    id = idq.text(0);
+  }
   if (Status s = check_cap(db, id, 0, ns.points); !s.ok()) return s;
   int jobs_created = 0;
   const std::size_t first = first_batch_end(ns.points);
@@ -268,8 +275,8 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
       !s.ok())
     return s;
   if (Status s = tx.commit(); !s.ok()) return s;
-  if (Status s = insert_remaining_points(db, *env_, data_dir_, id, ns.points, first, now,
-                                         nullptr, &jobs_created);
+  if (Status s = insert_remaining_points(db, lease->gate(), *env_, data_dir_, id, ns.points,
+                                         first, now, nullptr, &jobs_created);
       !s.ok())
     return s;
   auto sweep = load_sweep(db, id);
@@ -307,7 +314,7 @@ Result<Sweep> JobStore::add_sweep_points(const std::string& id, const std::strin
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   sql::Stmt up(db, "UPDATE sweeps SET axes = ?1, updated_at = ?2 WHERE id = ?3");
   const std::string now = format_utc(env_->now());
@@ -323,8 +330,8 @@ Result<Sweep> JobStore::add_sweep_points(const std::string& id, const std::strin
       !s.ok())
     return s;
   if (Status s = tx.commit(); !s.ok()) return s;
-  if (Status s = insert_remaining_points(db, *env_, data_dir_, id, points, first, now, added,
-                                         nullptr);
+  if (Status s = insert_remaining_points(db, lease->gate(), *env_, data_dir_, id, points,
+                                         first, now, added, nullptr);
       !s.ok())
     return s;
   return load_sweep(db, id);
@@ -335,7 +342,7 @@ Status JobStore::set_point_error(const std::string& sweep_id, int index,
   auto lease = pool_->acquire();
   if (!lease.ok()) return lease.status();
   sqlite3* db = lease->get();
-  sql::Tx tx(db);
+  sql::Tx tx(db, lease->gate());
   if (!tx.status().ok()) return tx.status();
   sql::Stmt up(db, "UPDATE sweep_points SET error = ?1 WHERE sweep_id = ?2 AND idx = ?3");
   if (Status s = up.bind(1, error).bind(2, sweep_id).bind(3, index).run(); !s.ok()) return s;

@@ -4,8 +4,13 @@
 // holds the write lock for long).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lfdem/store/job_store.hpp"
@@ -110,6 +115,55 @@ TEST_F(SweepBatchesTest, PointsGoInSeveralTransactions) {
   ASSERT_EQ(sweeps->size(), 1u);
   EXPECT_EQ(sweeps->front().points.size(),
             static_cast<std::size_t>(kSweepPointsPerTransaction));
+}
+
+TEST_F(SweepBatchesTest, ASubmitDuringATenThousandPointInsertIsNotStarved) {
+  // The sweep's batches commit and begin again at once; SQLite's busy handler
+  // makes a waiting writer sleep and retry, so without a first-come turn at
+  // the write lock a submit waited behind the whole insert (22.7 s measured).
+  // With it, a submit waits for one batch at most.
+  using Clock = std::chrono::steady_clock;
+  std::atomic<bool> inserting{true};
+  double insert_s = 0;
+  std::thread sweep([&] {
+    const auto t0 = Clock::now();
+    auto made = store_->create_sweep(sweep_of(points(0, kMaxPointsPerSweep)));
+    insert_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    EXPECT_TRUE(made.ok()) << made.status().to_string();
+    inserting = false;
+  });
+  // Submits while the insert runs (after its first batch is in).
+  while (inserting) {
+    auto sweeps = store_->list_sweeps();
+    if (sweeps.ok() && !sweeps->empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  double max_wait_s = 0;
+  int submits = 0;
+  for (int i = 0; inserting; ++i) {
+    NewJob nj;
+    nj.name = "concurrent";
+    nj.spec = R"({"control":{"stress":)" + std::to_string(1e6 + i) + "}}";
+    nj.target_strain = 1;
+    const auto t0 = Clock::now();
+    auto r = store_->create(nj);
+    const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
+    ASSERT_TRUE(r.ok()) << r.status().to_string();
+    max_wait_s = std::max(max_wait_s, waited);
+    ++submits;
+  }
+  sweep.join();
+  std::printf("[figure] %d points in %.2f s (%.1f ms per transaction of %d); "
+              "%d concurrent submits, longest %.3f s\n",
+              kMaxPointsPerSweep, insert_s,
+              1e3 * insert_s / (kMaxPointsPerSweep / kSweepPointsPerTransaction),
+              kSweepPointsPerTransaction, submits, max_wait_s);
+  // Each submit waits for one batch at most, so many fit into the insert; a
+  // starved one waits for most of it (1 submit, 1.7 s of 1.8 s, before the
+  // turn was fair).
+  EXPECT_LT(max_wait_s, 2.0) << "a submit waited behind the sweep's insert";
+  EXPECT_LT(max_wait_s, insert_s / 4) << "a submit waited behind most of it";
+  EXPECT_GE(submits, 10) << "submits did not get turns during the insert";
 }
 
 } // namespace
