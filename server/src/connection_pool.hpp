@@ -4,7 +4,8 @@
 // stops answering. This pool starts with `base` threads and adds one whenever a connection
 // arrives and no thread is idle, up to `max` (--max-connections); beyond that connections wait
 // in order. A thread beyond `base` that has been idle for `idle_exit` ends, and is joined by the
-// next enqueue or by shutdown, so a burst of clients leaves no threads behind.
+// next thread to end, the next enqueue or shutdown, so a burst of clients leaves no threads (and
+// no thread stacks) behind. When the pool goes idle it gives the allocator's free memory back.
 // enqueue and shutdown are thread-safe.
 #pragma once
 
@@ -25,6 +26,8 @@ class ConnectionPool final : public httplib::TaskQueue {
  public:
   // How long a thread beyond `base` waits for a connection before it ends.
   static constexpr std::chrono::milliseconds kIdleExit{5000};
+  // The least time between two trims of the allocator's free memory when the pool goes idle.
+  static constexpr std::chrono::milliseconds kTrimInterval{1000};
 
   ConnectionPool(int base, int max, std::chrono::milliseconds idle_exit = kIdleExit);
   ~ConnectionPool() override;
@@ -46,6 +49,7 @@ class ConnectionPool final : public httplib::TaskQueue {
   std::vector<std::thread> finished_;  // ended for idleness, not yet joined
   int idle_ = 0;
   bool stopping_ = false;
+  std::chrono::steady_clock::time_point last_trim_{};
 };
 
 }  // namespace lfdem::server

@@ -12,6 +12,7 @@
 // checks hold, 1 otherwise, 2 on bad arguments.
 //
 //   lfdemd_soak --lfdemd PATH [--clients 200] [--seconds 60] [--workers 1] [--settle 30]
+//   lfdemd_soak --lfdemd PATH --jobs 0,2000,10000,35000   (RSS against jobs stored: soak_jobs.hpp)
 #include <httplib.h>
 #include <signal.h>
 #include <sqlite3.h>
@@ -35,6 +36,7 @@
 #include <nlohmann/json.hpp>
 
 #include "soak_client.hpp"
+#include "soak_jobs.hpp"
 
 namespace {
 
@@ -49,6 +51,7 @@ struct Args {
   int workers = 1;
   double settle_s = 30;
   double tolerance = 0.10;
+  std::vector<long> jobs;  // --jobs: the memory-against-jobs mode instead of the soak
 };
 
 long proc_value(pid_t pid, const std::string& key) {
@@ -119,6 +122,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(0.0, 600.0));
   app.add_option("--tolerance", a.tolerance, "allowed growth of RSS and threads (fraction)")
       ->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  app.add_option("--jobs", a.jobs,
+                 "instead of the soak: print the daemon's RSS at each of these job counts")
+      ->delimiter(',')->check(CLI::Range(0L, 200000L));
   CLI11_PARSE(app, argc, argv);
 
   std::string templ = (fs::temp_directory_path() / "lfdemd-soak-XXXXXX").string();
@@ -129,6 +135,15 @@ int main(int argc, char** argv) {
   if (pid <= 0) {
     std::cerr << "lfdemd did not start (see " << dir << "/lfdemd.log)\n";
     return 1;
+  }
+  if (!a.jobs.empty()) {
+    const bool measured = soak::measure_jobs_rss(
+        port, a.jobs, [pid](const std::string& key) { return proc_value(pid, key); });
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (measured) fs::remove_all(dir);
+    return measured ? 0 : 1;
   }
   // The baseline after one request of each kind, so first-use allocations are not counted.
   soak::Totals warm;

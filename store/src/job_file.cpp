@@ -9,9 +9,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <system_error>
 
 #include "lfdem/store/layout.hpp"
+#include "lfdem/store/results_file.hpp"
 
 namespace lfdem::store {
 
@@ -71,6 +73,35 @@ Result<JobFile> open_job_file(const std::string &data_dir, const Job &job,
     ::close(fd);
     return Status::conflict(shown +
                             " is not a regular file, which is never served");
+  }
+  return JobFile(fd, static_cast<std::uint64_t>(st.st_size));
+}
+
+Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
+                                  const std::string &data_dir, const Job &job) {
+  auto own = open_job_file(data_dir, job, kResultsFileName);
+  if (!own.ok())
+    return own.status();
+  const std::string dir = job_dir(data_dir, job.id);
+  std::string path = join_path(dir, ".download-XXXXXX");
+  const int made = ::mkstemp(path.data());
+  if (made < 0)
+    return Status::io_error("jobs/" + job.id + ": cannot make a download copy: " +
+                            std::generic_category().message(errno));
+  ::close(made);
+  Status s = write_results_copy(env, dir, job.spec, path);
+  const int fd = s.ok() ? ::open(path.c_str(), O_RDONLY | O_CLOEXEC) : -1;
+  const int open_errno = errno;
+  ::unlink(path.c_str());
+  if (!s.ok())
+    return s;
+  if (fd < 0)
+    return Status::io_error("jobs/" + job.id + ": cannot open its download copy: " +
+                            std::generic_category().message(open_errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    ::close(fd);
+    return Status::io_error("jobs/" + job.id + ": fstat of its download copy failed");
   }
   return JobFile(fd, static_cast<std::uint64_t>(st.st_size));
 }

@@ -346,4 +346,26 @@ Result<std::vector<Sample>> read_timeseries(Env& env, const std::string& dir, do
   return results_log::to_samples(*log, first);
 }
 
+Status write_results_copy(std::shared_ptr<Env> env, const std::string& dir,
+                          const std::string& spec, const std::string& out_path) {
+  h5::QuietErrors quiet;
+  const std::string log_path = join_path(dir, kResultsLogName);
+  auto log = read_log(*env, log_path);
+  if (!log.ok()) return log.status();
+  ResultsFile::Impl m;
+  m.env = env;
+  m.h5_path = out_path;
+  m.spec = spec;
+  m.columns = results_log::current_columns();
+  if (log->columns != m.columns)
+    return Status::conflict(std::string(kResultsLogName) +
+                            ": written with other columns than this build's");
+  if (Status s = m.create_empty(out_path); !s.ok()) return s;
+  auto rows = m.open_h5();
+  if (!rows.ok()) return rows.status();
+  if (Status s = m.h5_append(log->values, 0, log->rows); !s.ok()) return s;
+  m.close_h5();
+  return {};
+}
+
 }  // namespace lfdem::store

@@ -16,6 +16,8 @@
 #include <string>
 #include <thread>
 
+#include <httplib.h>
+
 #include "harness.hpp"
 
 namespace lfdem::testing {
@@ -99,6 +101,71 @@ TEST(JobFilesE2E, SymlinksAndFifosInAJobDirectoryAreNeverServed) {
     HttpReply fifo = http.get("/v1/jobs/" + id + "/files/results.h5");
     ASSERT_EQ(fifo.status, 403) << fifo.body;
   }
+  EXPECT_EQ(http.get("/healthz").status, 200) << d.log();
+}
+
+// The strain column of an HDF5 results file as h5dump prints it (empty when
+// h5dump cannot read the file).
+std::string strain_dump(const std::string &path) {
+  const std::string cmd =
+      "h5dump -d /timeseries/strain -y -w 0 '" + path + "' 2>/dev/null";
+  FILE *p = popen(cmd.c_str(), "r");
+  if (!p)
+    return "";
+  std::string out;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0)
+    out.append(buf, n);
+  const int st = pclose(p);
+  if (st != 0)
+    return "";
+  const auto data = out.find("DATA {");
+  return data == std::string::npos ? "" : out.substr(data);
+}
+
+TEST(JobFilesE2E, AResultsFileWithFlippedBytesIsNeverServed) {
+  if (std::system("h5dump --version >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "h5dump is not installed (hdf5-tools)";
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  std::string id;
+  json done = completed_job(http, d, 0.05, id);
+  ASSERT_EQ(done["state"], "completed") << done.dump() << d.log();
+  const fs::path h5 = fs::path(dir.file("data")) / "jobs" / id / "results.h5";
+  const std::string good = strain_dump(h5.string());
+  ASSERT_FALSE(good.empty()) << "h5dump cannot read the job's results.h5";
+
+  // Flip every byte of the file past its superblock: the metadata and the
+  // data of the datasets.
+  std::string bytes;
+  {
+    std::ifstream in(h5, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 4096u);
+  for (std::size_t i = 96; i < bytes.size(); ++i)
+    bytes[i] = static_cast<char>(~bytes[i]);
+  { std::ofstream(h5, std::ios::binary | std::ios::trunc) << bytes; }
+  ASSERT_TRUE(strain_dump(h5.string()).empty())
+      << "the flipped file still reads: the test corrupts nothing";
+
+  HttpReply r = http.get("/v1/jobs/" + id + "/files/results.h5");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(r.body != bytes) << "the flipped bytes were served";
+  const std::string served = dir.file("served.h5");
+  { std::ofstream(served, std::ios::binary) << r.body; }
+  EXPECT_EQ(strain_dump(served), good)
+      << "the served results.h5 does not hold the job's rows";
+  // A range of it is of the same copy.
+  httplib::Client raw("127.0.0.1", d.port());
+  auto part = raw.Get("/v1/jobs/" + id + "/files/results.h5",
+                      {{"Range", "bytes=0-99"}});
+  ASSERT_TRUE(part);
+  EXPECT_EQ(part->status, 206);
+  EXPECT_TRUE(part->body == r.body.substr(0, 100));
   EXPECT_EQ(http.get("/healthz").status, 200) << d.log();
 }
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
 #include "lfdem/store/status.hpp"
 
@@ -39,5 +40,13 @@ bool is_recorded_job_file(const Job &job, const std::string &name);
 // directory.
 Result<JobFile> open_job_file(const std::string &data_dir, const Job &job,
                               const std::string &name);
+
+// results.h5 for a download: after open_job_file's checks on the job's own
+// file, a copy made afresh from results.log (write_results_copy), written to a
+// temporary file in the job directory that is unlinked once open. So a
+// results.h5 with flipped bytes is never served, and the daemon never parses
+// it. Errors as open_job_file's.
+Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
+                                  const std::string &data_dir, const Job &job);
 
 } // namespace lfdem::store

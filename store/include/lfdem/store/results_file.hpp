@@ -36,6 +36,9 @@ namespace lfdem::store {
 
 inline constexpr int kResultsFormatVersion = 1;
 
+Status write_results_copy(std::shared_ptr<Env> env, const std::string& job_dir,
+                          const std::string& spec, const std::string& out_path);
+
 struct ResultsRecovery {
   bool rebuilt_h5 = false;          // results.h5 was recreated from the log
   std::uint64_t rows_replayed = 0;  // rows copied from the log into results.h5 on open
@@ -77,6 +80,8 @@ class ResultsFile {
  private:
   struct Impl;
   explicit ResultsFile(std::unique_ptr<Impl> impl);
+  friend Status write_results_copy(std::shared_ptr<Env> env, const std::string& job_dir,
+                                   const std::string& spec, const std::string& out_path);
 
   mutable std::mutex mu_;
   std::unique_ptr<Impl> impl_;
@@ -88,5 +93,12 @@ class ResultsFile {
 Result<std::vector<Sample>> read_timeseries(
     Env& env, const std::string& job_dir,
     double from_strain = -std::numeric_limits<double>::infinity());
+
+// Writes to `out_path` a results.h5 made afresh from the job's results.log (checksummed, the
+// authoritative copy), with `spec` as its attribute: what a download serves, so a results.h5
+// whose bytes changed on disk is never sent (and never parsed by the daemon). Safe while a
+// ResultsFile appends in another thread (its unacknowledged tail is left out).
+Status write_results_copy(std::shared_ptr<Env> env, const std::string& job_dir,
+                          const std::string& spec, const std::string& out_path);
 
 }  // namespace lfdem::store
