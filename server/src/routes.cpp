@@ -11,6 +11,7 @@
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
+#include "lfdem/store/layout.hpp"
 #include "route_helpers.hpp"
 
 namespace lfdem::server {
@@ -118,6 +119,17 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
                     Counters& counters, const RouteConfig& cfg) {
   Router router(http, cfg);
   install_request_guard(http);
+  // A problem shows paths below the data directory, never where it is: the store's messages
+  // name a file with the path it used (issue 14). Here, so that every problem passes it.
+  http.set_post_routing_handler(
+      [data_dir = service.data_dir()](const httplib::Request&, httplib::Response& res) {
+        if (res.get_header_value("Content-Type") != "application/problem+json") return;
+        std::string shown = store::relative_to_data_dir(res.body, data_dir);
+        if (shown == res.body) return;
+        res.body = std::move(shown);
+        res.headers.erase("Content-Length");
+        res.set_header("Content-Length", std::to_string(res.body.size()));
+      });
   install_service_routes(http, router, service, board, counters, cfg);
   install_event_route(router, service, board, counters, cfg);
   install_sweep_routes(router, service, board, counters, cfg);

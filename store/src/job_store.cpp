@@ -163,7 +163,7 @@ Result<std::string> insert_job(sqlite3* db, Env& env, const std::string& data_di
   // checkpoints and rows; serving them as this job's would be silent corruption.
   const std::string dir = job_dir(data_dir, id);
   if (env.file_exists(dir))
-    return Status::conflict("job directory " + dir + " already exists but jobs.db has no job " +
+    return Status::conflict("job directory jobs/" + id + " already exists but jobs.db has no job " +
                             id + "; refusing to reuse it (was jobs.db replaced?)");
   return id;
 }

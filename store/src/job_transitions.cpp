@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "job_store_internal.hpp"
+#include "lfdem/store/layout.hpp"
 #include "lfdem/store/checksum.hpp"
 
 namespace lfdem::store {
@@ -85,7 +86,10 @@ Result<Job> JobStore::change_state(const std::string& id, std::optional<JobActio
                           " THEN ?2 ELSE finished_at END, error = COALESCE(?3, error) "
                           "WHERE id = ?4 AND state = ?5";
     sql::Stmt up(db, q.c_str());
-    up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, error).bind(4, id);
+    // Every client reads the error: paths in it are shown below the data directory.
+    std::optional<std::string> shown;
+    if (error) shown = relative_to_data_dir(*error, data_dir_);
+    up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, shown).bind(4, id);
     up.bind(5, std::string(job_state_name(job.state)));
     if (Status s = up.run(); !s.ok()) return s;
     if (sqlite3_changes(db) != 1)

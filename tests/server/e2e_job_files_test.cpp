@@ -169,6 +169,22 @@ TEST(JobFilesE2E, AResultsFileWithFlippedBytesIsNeverServed) {
   EXPECT_EQ(http.get("/healthz").status, 200) << d.log();
 }
 
+TEST(JobFilesE2E, ProblemsShowPathsBelowTheDataDirectoryOnly) {
+  // A job directory left in the way of the next id is refused (409); the
+  // reason names it below the data directory, never with its absolute path.
+  TempDir dir;
+  const std::string data = fs::absolute(dir.file("data")).string();
+  DaemonProcess d(data);
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  fs::create_directories(fs::path(data) / "jobs" / "j-000001");
+  HttpReply r = http.post("/v1/jobs", small_spec(0.02, 0.02, 40, 5).dump());
+  EXPECT_EQ(r.status, 409) << r.body;
+  EXPECT_EQ(r.body.find(data), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("jobs/j-000001"), std::string::npos) << r.body;
+  EXPECT_TRUE(r.json().is_object()) << "the rewritten reply is not whole: " << r.body;
+}
+
 // A tmpfs of `size` mounted at `dir` for the test's life (root only: CI runs as
 // root).
 class SmallDisk {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
 #include "lfdem/store/fault_env.hpp"
@@ -300,6 +301,35 @@ TEST_F(JobStoreTest, TimestampsComeFromTheEnvClock) {
   Job j = make("t");
   EXPECT_EQ(j.created_at, "2023-11-14T22:13:20.123Z");
   EXPECT_EQ(j.updated_at, j.created_at);
+}
+
+TEST_F(JobStoreTest, AJobsErrorShowsPathsRelativeToTheDataDirectory) {
+  // A worker's reason names the files it failed on with the paths it used; the
+  // job's error, which every client reads, shows them below the data directory.
+  Job j = make("paths");
+  auto c = store_->claim_next("w1");
+  ASSERT_TRUE(c.ok() && c->has_value());
+  const std::string abs = std::filesystem::absolute(dir_.path()).string();
+  auto failed = store_->fail(j.id, "w1",
+                             "write " + job_dir(abs, j.id) + "/results.log: Input/output error");
+  ASSERT_TRUE(failed.ok()) << failed.status().to_string();
+  ASSERT_TRUE(failed->error.has_value());
+  EXPECT_EQ(*failed->error, "write jobs/" + j.id + "/results.log: Input/output error");
+  auto again = store_->get(j.id);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->error, failed->error);
+  // The store's own refusals too: a job directory in the way of the next id.
+  std::filesystem::create_directories(job_dir(dir_.path(), "j-000002"));
+  NewJob nj;
+  nj.name = "blocked";
+  nj.spec = R"({"strain": 1, "control": {"stress": 2}})";
+  nj.target_strain = 1;
+  auto blocked = store_->create(nj);
+  ASSERT_FALSE(blocked.ok());
+  EXPECT_EQ(blocked.status().message().find(abs), std::string::npos)
+      << blocked.status().message();
+  EXPECT_NE(blocked.status().message().find("jobs/j-000002"), std::string::npos)
+      << blocked.status().message();
 }
 
 }  // namespace

@@ -15,6 +15,10 @@ std::string job_dir(const std::string& data_dir, const std::string& job_id);
 inline constexpr const char* kResultsFileName = "results.h5";
 inline constexpr const char* kResultsLogName = "results.log";
 
+// `text` with every path below `data_dir` (as given, and made absolute) shown relative to it:
+// what a job's error and an HTTP problem say, so no reply shows where the data directory is.
+std::string relative_to_data_dir(std::string text, const std::string& data_dir);
+
 // True for names a download may serve: "results.h5" and "ckpt-*.h5" (no slashes, no "..").
 bool is_servable_file_name(const std::string& name);
 
