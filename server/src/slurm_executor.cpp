@@ -70,6 +70,7 @@ class SlurmExecutor : public Executor {
  private:
   void loop();
   void poll();
+  void cancel_requested();
   bool squeue(std::vector<SlurmJobEntry>& out);
   void follow(const store::Job& job);
   void follow_tracked(const std::string& id, Tracked& t, bool& erase);
@@ -122,8 +123,13 @@ Done SlurmExecutor::start() {
 }
 
 void SlurmExecutor::loop() {
+  std::uint64_t acted = ctx_.board->request_count();
   while (!stopping_ && !ctx_.board->stopping()) {
     const std::uint64_t requests = ctx_.board->request_count();
+    // A cancel accepted since the last pass: scancel its Slurm job now, before squeue (which
+    // can take seconds on a loaded controller) and the rest of the poll.
+    if (requests != acted) cancel_requested();
+    acted = requests;
     poll();
     // A pause or cancel accepted meanwhile is acted on now (scancel), not at the next poll:
     // a cancelled job held its allocation for up to poll_seconds.
@@ -132,6 +138,17 @@ void SlurmExecutor::loop() {
     while (!stopping_ && !ctx_.board->stopping() && Clock::now() < until &&
            ctx_.board->request_count() == requests)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+void SlurmExecutor::cancel_requested() {
+  for (auto& [id, t] : tracked_) {
+    if (t.cancel_sent || t.slurm_id.empty()) continue;
+    auto job = ctx_.store->get(id);
+    if (!job.ok() || job->state != store::JobState::kCancelled) continue;
+    log("job " + id + " cancelled: scancel " + t.slurm_id);
+    scancel({}, t.slurm_id);
+    t.cancel_sent = true;
   }
 }
 

@@ -160,6 +160,34 @@ TEST(SlurmE2E, ScancelFromOutsideCancelsTheJobWithTheReason) {
   std::printf("[figure] scancel case took %.1f s\n", seconds_since(t0));
 }
 
+TEST(SlurmE2E, ApiCancelScancelsAtOnceNotAtTheNextPoll) {
+  // With a 30 s poll, a cancel that waited for the next poll held its Slurm
+  // allocation for up to 30 s (10.3 s measured at the default interval).
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--executor", "slurm", "--slurm-poll-seconds", "30",
+                                     "--slurm-worker", LFDEM_PATH});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const std::string id = submit(http, small_spec(50.0, 0.05));
+  json doc = wait_running_in_slurm(http, id, 120s, 0);
+  ASSERT_EQ(doc["state"], "running") << doc.dump() << d.log();
+  const std::string sid = sid_of(doc);
+  ASSERT_EQ(slurm_state(sid), "RUNNING");
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(http.post_json("/v1/jobs/" + id + "/cancel", json::object()).status, 200);
+  const auto deadline = t0 + 20s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         (slurm_state(sid) == "RUNNING" || slurm_state(sid) == "PENDING"))
+    std::this_thread::sleep_for(100ms);
+  const double took = seconds_since(t0);
+  std::printf("[figure] API cancel to Slurm job %s leaving RUNNING: %.2f s (poll 30 s)\n",
+              sid.c_str(), took);
+  EXPECT_LT(took, 5.0) << "scancel waited for the next poll\n" << d.log();
+  EXPECT_EQ(http.get("/v1/jobs/" + id).json()["state"], "cancelled");
+}
+
 TEST(SlurmE2E, ApiPauseCheckpointsAndResumeSubmitsAgain) {
   SlurmCluster cluster;
   LFDEM_REQUIRE_SLURM(cluster);
