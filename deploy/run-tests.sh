@@ -2,7 +2,7 @@
 # Installs the dependencies, builds lfdem and runs the whole test suite.
 #   deploy/run-tests.sh            default suite (unit, physics, end-to-end)
 #   LFDEM_BUILD_DIR=dir ...        build somewhere other than ./build
-#   (the kill -9 soak runs as ctest label `soak`; the fuzz smoke after ctest)
+#   (the kill -9 soak and lfdemd_soak run as ctest label `soak`; the fuzz smoke after ctest)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/install-deps.sh

@@ -3,8 +3,9 @@
 // mixing submits, reads, event streams, cancels and malformed requests (the framing refusals of
 // connection_framing.hpp, an undecodable path, a foreign Host), then checks:
 //   - every acknowledged submit (202) is there (GET /v1/jobs/{id} is 200);
-//   - the daemon's RSS and thread count come back within --tolerance of their start (waited
-//     for up to --settle seconds: threads beyond --http-threads end after 5 s idle);
+//   - the daemon's RSS and thread count come back within --tolerance of their start, measured
+//     after a --warmup burst of the same load has settled (waited for up to --settle seconds:
+//     threads beyond --http-threads end after 5 s idle);
 //   - the daemon answered every request (no connection refused or reset once it was up), and
 //     a malformed request got exactly one answer;
 //   - after SIGTERM, PRAGMA quick_check on jobs.db is ok.
@@ -51,6 +52,7 @@ struct Args {
   int workers = 1;
   double settle_s = 30;
   double tolerance = 0.10;
+  double warmup_s = 5;
   std::vector<long> jobs;  // --jobs: the memory-against-jobs mode instead of the soak
 };
 
@@ -120,6 +122,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--settle", a.settle_s, "seconds to wait for RSS and threads to come back")
       ->capture_default_str()->check(CLI::Range(0.0, 600.0));
+  app.add_option("--warmup", a.warmup_s, "seconds of the same load before the baseline")
+      ->capture_default_str()->check(CLI::Range(0.0, 600.0));
   app.add_option("--tolerance", a.tolerance, "allowed growth of RSS and threads (fraction)")
       ->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--jobs", a.jobs,
@@ -145,10 +149,28 @@ int main(int argc, char** argv) {
     if (measured) fs::remove_all(dir);
     return measured ? 0 : 1;
   }
-  // The baseline after one request of each kind, so first-use allocations are not counted.
-  soak::Totals warm;
-  soak::Client(port, 1).run_once(warm);
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  // The baseline after a warm-up burst of the same load (--warmup seconds, all clients) and its
+  // settling: first-use costs (the allocator's per-thread arenas, a simulation's first
+  // factorisation, SQLite's caches) are paid once in a process's life and are not what the
+  // soak looks for, which is growth under sustained load. The cold figure is printed too.
+  const long rss_cold = proc_value(pid, "VmRSS:"), threads_cold = proc_value(pid, "Threads:");
+  {
+    soak::Totals warm;
+    std::atomic<bool> warm_stop{false};
+    std::vector<std::thread> warmers;
+    for (int i = 0; i < a.clients; ++i)
+      warmers.emplace_back([&, i] {
+        soak::Client c(port, static_cast<unsigned>(100000 + i));
+        while (!warm_stop) c.run_once(warm);
+      });
+    std::this_thread::sleep_for(std::chrono::duration<double>(a.warmup_s));
+    warm_stop = true;
+    for (auto& t : warmers) t.join();
+    const auto until = Clock::now() + std::chrono::duration<double>(a.settle_s);
+    while (proc_value(pid, "Threads:") > threads_cold && Clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+  }
   const long rss0 = proc_value(pid, "VmRSS:"), threads0 = proc_value(pid, "Threads:");
 
   soak::Totals totals;
@@ -209,8 +231,9 @@ int main(int argc, char** argv) {
               {"transport_errors", s.transport_errors},
               {"server_errors_5xx", s.server_errors},
               {"malformed_not_one_answer", s.malformed_bad},
-              {"rss_kb", {{"start", rss0}, {"peak", peak_rss}, {"end", rss1}}},
-              {"threads", {{"start", threads0}, {"peak", peak_threads}, {"end", threads1}}},
+              {"rss_kb", {{"cold", rss_cold}, {"start", rss0}, {"peak", peak_rss}, {"end", rss1}}},
+              {"threads",
+               {{"cold", threads_cold}, {"start", threads0}, {"peak", peak_threads}, {"end", threads1}}},
               {"quick_check", check},
               {"exit_status", WIFEXITED(status) ? WEXITSTATUS(status) : -1},
               {"data_dir", dir},
