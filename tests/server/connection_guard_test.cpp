@@ -5,13 +5,22 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "connection_guard.hpp"
+#include "connection_pool.hpp"
 
 namespace lfdem::server {
 namespace {
@@ -60,6 +69,61 @@ TEST(ConnectionGuard, AFramingRefusalNeedsNoHandler) {
   const std::string got = serve(http, "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: chunked\r\n\r\n");
   EXPECT_EQ(got.rfind("HTTP/1.1 400 ", 0), 0u) << got;
   EXPECT_NE(got.find("X-Frame-Options: DENY"), std::string::npos) << got;
+}
+
+// Anonymous read-write mappings of a thread stack's size (RLIMIT_STACK, 8 MiB by default) in
+// this process: one per live thread, and one per ended thread nobody has joined yet.
+int stack_sized_mappings() {
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  int n = 0;
+  while (std::getline(maps, line)) {
+    std::istringstream in(line);
+    std::string range, perms, offset, dev, inode, name;
+    in >> range >> perms >> offset >> dev >> inode >> name;
+    if (perms != "rw-p" || !name.empty()) continue;
+    const auto dash = range.find('-');
+    const unsigned long lo = std::stoul(range.substr(0, dash), nullptr, 16);
+    const unsigned long hi = std::stoul(range.substr(dash + 1), nullptr, 16);
+    const unsigned long kib = (hi - lo) / 1024;
+    if (kib >= 8000 && kib <= 8200) ++n;
+  }
+  return n;
+}
+
+TEST(ConnectionPool, ABurstsThreadsLeaveNoStacksBehindWhenNoRequestFollows) {
+  // Threads beyond the base that end for idleness were joined only by the next enqueue: after
+  // a burst and no further request, 256 ended threads kept their stacks (29 MB resident).
+  const int before = stack_sized_mappings();
+  {
+    ConnectionPool pool(1, 64, std::chrono::milliseconds(100));
+    std::mutex m;
+    std::condition_variable cv;
+    int running = 0;
+    bool release = false;
+    for (int i = 0; i < 32; ++i)
+      pool.enqueue([&] {
+        std::unique_lock<std::mutex> lock(m);
+        ++running;
+        cv.notify_all();
+        cv.wait(lock, [&] { return release; });
+      });
+    {
+      std::unique_lock<std::mutex> lock(m);
+      ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(10), [&] { return running == 32; }));
+      release = true;
+    }
+    cv.notify_all();
+    const int burst = stack_sized_mappings() - before;
+    EXPECT_GE(burst, 16) << "the burst did not run on its own threads";
+    // Every thread beyond the base ends after 100 ms idle; no request follows.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    const int left = stack_sized_mappings() - before;
+    std::printf("[figure] stack mappings: %d during the burst, %d after\n", burst, left);
+    // The base thread, the last one to end (joined by the next enqueue or shutdown) and the
+    // few stacks glibc caches for reuse (40 MiB of them) may stay.
+    EXPECT_LE(left, 8) << "ended threads were never joined";
+  }
 }
 
 }  // namespace
