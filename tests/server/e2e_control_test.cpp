@@ -5,6 +5,8 @@
 #include <httplib.h>
 
 #include <atomic>
+#include <cmath>
+#include <cstring>
 #include <thread>
 
 #include "harness.hpp"
@@ -20,6 +22,11 @@ void expect_regular(const json& ts, double target) {
   for (std::size_t i = 1; i < rows.size(); ++i)
     ASSERT_NEAR(rows[i][0] - rows[i - 1][0], 0.01, 1e-9) << "row " << i;
   EXPECT_NEAR(rows.back()[0], target, 1e-9);
+}
+
+// Equal to the last bit (two NaNs of a column that has no value are equal).
+bool same_bits(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 TEST(ControlE2E, PauseResumeExtendCancel) {
@@ -197,6 +204,59 @@ TEST(ControlE2E, TwoWorkersWithAPollingClientNeverSeeAnError) {
   const std::string log = d.log();
   EXPECT_EQ(log.find("database is locked"), std::string::npos) << log;
   EXPECT_EQ(log.find("failed"), std::string::npos) << log;
+}
+
+// A pause is answered at once while the worker runs on to its next output point (up to the
+// driver's stop grace) and writes the pause's checkpoint. A resume at once, with a second worker
+// idle, used to let that worker claim the job while the first still ran it: the two wrote the
+// same time series (rows 0.2, 0.38, 0.22, 0.4, or 0.24 twice). A job has one worker at a time:
+// the rows are the every_strain grid with no gap or duplicate, bit for bit those of an
+// uninterrupted run. Three pauses, each at a different strain, in one run.
+TEST(ControlE2E, ResumeAtOnceAfterPauseNeverRunsTheJobTwice) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"), {"--workers", "2"});
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json spec = small_spec(0.8, 0.1, 60, 3);
+  spec["output"]["every_strain"] = 0.02;
+  const std::string id = submit(http, spec);
+  ASSERT_FALSE(id.empty());
+  for (double at : {0.15, 0.35, 0.55}) {
+    json running = wait_for_job(
+        http, id,
+        [at](const json& j) {
+          return is_terminal(j) ||
+                 (j["state"] == "running" && j["progress"]["strain"].get<double>() > at);
+        },
+        std::chrono::seconds(60), std::chrono::milliseconds(5));
+    ASSERT_EQ(running["state"], "running") << running.dump() << d.log();
+    HttpReply p = http.post("/v1/jobs/" + id + "/pause", "");
+    ASSERT_EQ(p.status, 200) << p.body;
+    EXPECT_EQ(p.json()["state"], "paused");  // the reply's contract: paused at once
+    HttpReply r = http.post("/v1/jobs/" + id + "/resume", "");
+    ASSERT_EQ(r.status, 200) << r.body;
+    EXPECT_EQ(r.json()["state"], "queued");
+  }
+  json done = wait_for_job(http, id, is_terminal, std::chrono::seconds(120));
+  ASSERT_EQ(done["state"], "completed") << done.dump() << d.log();
+  const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
+  const double every = 0.02;
+  ASSERT_FALSE(rows.empty());
+  const auto expected = run_engine_directly(spec);
+  ASSERT_FALSE(expected.empty());
+  const double first = expected.front()[0];  // the grid's first row (strain 0 or every)
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    ASSERT_NEAR(rows[i][0], first + every * static_cast<double>(i), 1e-9)
+        << "row " << i << ": a gap, a duplicate or an interleaved row\n" << d.log();
+  ASSERT_NEAR(rows.back()[0], 0.8, 1e-9);
+  ASSERT_EQ(rows.size(), expected.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), expected[i].size());
+    for (std::size_t c = 0; c < rows[i].size(); ++c)
+      EXPECT_TRUE(same_bits(rows[i][c], expected[i][c]))
+          << "row " << i << " column " << engine_columns()[c] << ": " << rows[i][c] << " vs "
+          << expected[i][c] << " of the uninterrupted run";
+  }
 }
 
 }  // namespace
