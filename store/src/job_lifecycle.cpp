@@ -100,6 +100,8 @@ bool is_plain_action(JobAction a) {
   return false;
 }
 
+bool action_keeps_owner(JobAction a) { return job_action_actor(a) == JobActor::kUser; }
+
 const char* job_actor_name(JobActor a) {
   switch (a) {
     case JobActor::kUser: return "user";

@@ -355,8 +355,11 @@ Result<std::optional<Job>> JobStore::claim_next(const std::string& worker,
   // The claim's source and target states are the table's (job_states.def).
   const JobState from = JobState::kQueued;
   const std::string to = job_state_sql(*transition_target(JobAction::kClaim, from));
+  // Only a job nobody holds: a job paused (or cancelled) while running stays its worker's until
+  // that worker has stopped and let go (job_states.def, "The owner"); taking it sooner ran it
+  // on two workers at once.
   const std::string pick_q = "SELECT id FROM jobs WHERE state = " + job_state_sql(from) +
-                             " ORDER BY priority DESC, seq LIMIT 1";
+                             " AND owner IS NULL ORDER BY priority DESC, seq LIMIT 1";
   sql::Stmt pick(db, pick_q.c_str());
   Result<bool> row = pick.step();
   if (!row.ok()) return row.status();
@@ -367,7 +370,8 @@ Result<std::optional<Job>> JobStore::claim_next(const std::string& worker,
       "UPDATE jobs SET state = " + to + ", owner = ?1, attempts = attempts + 1, "
       "started_at = COALESCE(started_at, ?2), updated_at = ?2, "
       "strain = COALESCE((SELECT MAX(strain) FROM checkpoints WHERE job_id = ?3), 0), "
-      "executor = ?4, slurm_job_id = NULL WHERE id = ?3 AND state = " + job_state_sql(from);
+      "executor = ?4, slurm_job_id = NULL WHERE id = ?3 AND owner IS NULL AND state = " +
+      job_state_sql(from);
   sql::Stmt up(db, up_q.c_str());
   if (Status s = up.bind(1, worker).bind(2, now).bind(3, id).bind(4, executor).run(); !s.ok())
     return s;

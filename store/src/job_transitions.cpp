@@ -27,6 +27,18 @@ std::string sources_of(JobAction a) {
   return "a " + out + " job";
 }
 
+// Whether the job's worker still holds it after this change (job_states.def, "The owner"):
+// only a user's action keeps it. A change a worker makes (`worker` given) is that worker's.
+bool keeps_owner(std::optional<JobAction> action, JobState from, JobState to,
+                 const std::optional<std::string>& worker) {
+  if (worker) return false;
+  if (action) return action_keeps_owner(*action);
+  for (const JobTransition& t : job_transitions())
+    if (t.from == from && t.to == to && is_plain_action(t.action) && action_keeps_owner(t.action))
+      return true;
+  return false;
+}
+
 Status not_applicable(const Job& job, JobAction a) {
   return Status::conflict("job " + job.id + " is " + job_state_name(job.state) + ", only " +
                           sources_of(a) + " can " + job_action_name(a));
@@ -80,13 +92,14 @@ Result<Job> JobStore::change_state(const std::string& id, std::optional<JobActio
       return Status::conflict("job " + id + " is not running under " + *worker);
     const std::string now = format_utc(env_->now());
     // The WHERE repeats the state read above: the update applies to that state or not at all.
-    const std::string q = "UPDATE jobs SET state = ?1, updated_at = ?2, owner = NULL, "
-                          "finished_at = CASE WHEN ?1 IN " + job_state_sql_list(is_closed) +
+    const std::string q = "UPDATE jobs SET state = ?1, updated_at = ?2, owner = CASE WHEN ?6 "
+                          "THEN owner ELSE NULL END, finished_at = CASE WHEN ?1 IN " + job_state_sql_list(is_closed) +
                           " THEN ?2 ELSE finished_at END, error = COALESCE(?3, error) "
                           "WHERE id = ?4 AND state = ?5";
     sql::Stmt up(db, q.c_str());
     up.bind(1, std::string(job_state_name(to))).bind(2, now).bind(3, error).bind(4, id);
     up.bind(5, std::string(job_state_name(job.state)));
+    up.bind(6, static_cast<std::int64_t>(keeps_owner(action, job.state, to, worker) ? 1 : 0));
     if (Status s = up.run(); !s.ok()) return s;
     if (sqlite3_changes(db) != 1)
       return Status::internal("job " + id + " changed under a write lock");
@@ -136,6 +149,18 @@ Result<Job> JobStore::release(const std::string& id, const std::string& worker) 
 Result<Job> JobStore::release_with_error(const std::string& id, const std::string& worker,
                                          const std::string& error) {
   return apply(id, JobAction::kRelease, worker, error);
+}
+
+Status JobStore::let_go(const std::string& id, const std::string& worker) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  // Not from the claim's state: a running job leaves its worker by that worker's action.
+  const JobState held = *transition_target(JobAction::kClaim, JobState::kQueued);
+  const std::string q = "UPDATE jobs SET owner = NULL WHERE id = ?1 AND owner = ?2 AND state != " +
+                        job_state_sql(held);
+  sql::Stmt up(db, q.c_str());
+  return up.bind(1, id).bind(2, worker).run();
 }
 
 Result<Job> JobStore::extend(const std::string& id, double new_target_strain,
@@ -223,6 +248,12 @@ Result<std::vector<std::string>> JobStore::requeue_orphans(const std::string& ke
   sql::Stmt up(db, change.c_str());
   if (Status s = up.bind(1, format_utc(env_->now())).bind(2, keep_owner).run(); !s.ok())
     return s;
+  // A paused, queued or closed job still held by a worker of the dead process (it was paused
+  // or cancelled while running): that worker is gone, so its hold is.
+  const std::string unhold = "UPDATE jobs SET owner = NULL WHERE owner IS NOT NULL AND "
+                             "owner != ?1 AND state NOT IN " + job_state_sql_list(from);
+  sql::Stmt free_held(db, unhold.c_str());
+  if (Status s = free_held.bind(1, keep_owner).run(); !s.ok()) return s;
   if (Status s = tx.commit(); !s.ok()) return s;
   return ids;
 }

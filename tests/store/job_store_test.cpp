@@ -231,11 +231,73 @@ TEST_F(JobStoreTest, PauseOfRunningJobAndRelease) {
   ASSERT_TRUE(store_->claim_next("w2")->has_value());
   auto paused = store_->pause(a.id);
   LFDEM_ASSERT_OK(paused);
-  EXPECT_FALSE(paused->owner.has_value());
+  EXPECT_EQ(paused->owner, "w1");  // w1 runs on to the pause's checkpoint, then lets go
   auto released = store_->release(b.id, "w2");
   LFDEM_ASSERT_OK(released);
   EXPECT_EQ(released->state, JobState::kQueued);
+  EXPECT_FALSE(released->owner.has_value());
   EXPECT_EQ(store_->release(b.id, "w2").status().code(), ErrorCode::kConflict);
+}
+
+// A job paused while running and resumed at once is held by its worker until that worker lets
+// go: no claim takes it meanwhile (two workers ran it at once), the next claim after does.
+TEST_F(JobStoreTest, ClaimWaitsForTheWorkerOfAPausedJobToLetGo) {
+  Job a = make("a");
+  ASSERT_TRUE(store_->claim_next("w1")->has_value());
+  LFDEM_ASSERT_OK(store_->pause(a.id));
+  auto resumed = store_->resume(a.id);
+  LFDEM_ASSERT_OK(resumed);
+  EXPECT_EQ(resumed->state, JobState::kQueued);
+  EXPECT_EQ(resumed->owner, "w1");
+  auto none = store_->claim_next("w2");
+  LFDEM_ASSERT_OK(none);
+  EXPECT_FALSE(none->has_value()) << "claimed while w1 still holds it";
+  // w1's late progress is refused (the job is not running under it), its checkpoint is kept.
+  EXPECT_EQ(store_->update_progress(a.id, "w1", Progress{}).code(), ErrorCode::kConflict);
+  CheckpointRecord r{a.id, 0.5, "ckpt-pause.h5", "", 1, "fnv1a64:0000000000000000"};
+  LFDEM_ASSERT_OK(store_->record_checkpoint(r));
+  LFDEM_ASSERT_OK(store_->let_go(a.id, "w2"));  // not w2's: nothing changes
+  EXPECT_EQ(store_->get(a.id)->owner, "w1");
+  LFDEM_ASSERT_OK(store_->let_go(a.id, "w1"));
+  EXPECT_FALSE(store_->get(a.id)->owner.has_value());
+  auto next = store_->claim_next("w2");
+  ASSERT_TRUE(next.ok() && next->has_value());
+  EXPECT_EQ((*next)->owner, "w2");
+  EXPECT_EQ((*next)->progress.strain, 0.5);  // from the pause's checkpoint
+  // let_go never takes a running job from its worker: its end is the worker's action.
+  LFDEM_ASSERT_OK(store_->let_go(a.id, "w2"));
+  EXPECT_EQ(store_->get(a.id)->state, JobState::kRunning);
+  EXPECT_EQ(store_->get(a.id)->owner, "w2");
+  // A cancel keeps the hold too; the worker's release after it is refused, its let_go clears.
+  auto cancelled = store_->cancel(a.id);
+  LFDEM_ASSERT_OK(cancelled);
+  EXPECT_EQ(cancelled->owner, "w2");
+  EXPECT_EQ(store_->release(a.id, "w2").status().code(), ErrorCode::kConflict);
+  LFDEM_ASSERT_OK(store_->let_go(a.id, "w2"));
+  EXPECT_FALSE(store_->get(a.id)->owner.has_value());
+}
+
+// A daemon killed while a worker held a paused job: the next start clears the hold (that
+// worker is gone) and the job is claimed once resumed; a hold by the kept owner stays.
+TEST_F(JobStoreTest, RequeueOrphansClearsTheHoldsOfADeadProcess) {
+  Job a = make("a");
+  Job b = make("b");
+  ASSERT_TRUE(store_->claim_next("w0-pid1")->has_value());
+  ASSERT_TRUE(store_->claim_next("slurm", "slurm")->has_value());
+  LFDEM_ASSERT_OK(store_->pause(a.id));
+  LFDEM_ASSERT_OK(store_->pause(b.id));
+  auto ids = store_->requeue_orphans("slurm");
+  LFDEM_ASSERT_OK(ids);
+  EXPECT_TRUE(ids->empty());  // nothing was running
+  EXPECT_FALSE(store_->get(a.id)->owner.has_value());
+  EXPECT_EQ(store_->get(b.id)->owner, "slurm");
+  EXPECT_EQ(store_->get(a.id)->state, JobState::kPaused);
+  LFDEM_ASSERT_OK(store_->resume(a.id));
+  LFDEM_ASSERT_OK(store_->resume(b.id));
+  auto next = store_->claim_next("w0-pid2");
+  ASSERT_TRUE(next.ok() && next->has_value());
+  EXPECT_EQ((*next)->id, a.id);
+  EXPECT_FALSE(store_->claim_next("w1-pid2")->has_value());  // b is still slurm's
 }
 
 TEST_F(JobStoreTest, CheckpointsAreListedByStrainAndResetClaimStrain) {

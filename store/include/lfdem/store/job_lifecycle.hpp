@@ -48,6 +48,9 @@ std::optional<JobAction> parse_job_action(std::string_view name);
 const std::vector<JobAction>& all_job_actions();  // in job_states.def order
 JobActor job_action_actor(JobAction a);
 bool is_plain_action(JobAction a);  // JobStore::set_state may make it
+// The job's worker, if any, still holds it after the action: a user's action (a pause or a
+// cancel) never takes a job from the worker running it; the worker lets go once it has stopped.
+bool action_keeps_owner(JobAction a);
 
 const char* job_actor_name(JobActor a);    // "user", "worker", "system"
 const char* job_follow_name(JobFollow f);  // "follow", "stop_ok", "stop_error"

@@ -62,7 +62,10 @@ struct Job {
   std::optional<std::string> finished_at;  // entering completed, failed or cancelled
   int attempts = 0;                         // claims so far
   std::optional<std::string> error;         // why it failed (set by fail())
-  std::optional<std::string> owner;         // worker id while running
+  // The worker holding the job: set by a claim, cleared by that worker's end of the run
+  // (complete, fail, release) or, after a user's pause or cancel, by its let_go once it has
+  // stopped (job_states.def, "The owner"). No claim takes a job that has one.
+  std::optional<std::string> owner;
   std::optional<std::string> executor;      // "local" or "slurm": who ran the latest claim
   std::optional<std::string> slurm_job_id;  // the latest sbatch's job id (slurm executor)
   std::vector<CheckpointRecord> checkpoints;  // oldest (lowest strain) first
@@ -117,7 +120,8 @@ class JobStore {
   Result<Job> get(const std::string& id);
   Result<JobPage> list(const ListOptions& options);
 
-  // Atomically takes the best queued job (highest priority, then oldest): state -> running,
+  // Atomically takes the best queued job that no worker holds (owner empty: highest priority,
+  // then oldest): state -> running,
   // owner = worker, attempts + 1, started_at set on the first claim, progress.strain reset to
   // the newest recorded checkpoint's strain (0 without one). std::nullopt when none is queued.
   // `executor` is recorded on the job (and slurm_job_id cleared: a new claim, a new sbatch).
@@ -152,6 +156,10 @@ class JobStore {
   Result<Job> fail(const std::string& id, const std::string& worker, const std::string& error);
   // running (owned by worker) -> queued: a clean shutdown hands the job back.
   Result<Job> release(const std::string& id, const std::string& worker);
+  // The worker's run has returned: it lets go of the job it held (owner cleared) when a user's
+  // pause or cancel left the job in its hands. Nothing changes when `worker` does not hold the
+  // job, or holds it running (its end is recorded by complete, fail or release).
+  Status let_go(const std::string& id, const std::string& worker);
   // completed -> queued with a larger total strain; sets progress.target_strain and the spec's
   // top-level "strain" member to `new_target_strain` (kInvalidArgument unless it exceeds the
   // strain reached). `check`, when given, sees the new spec text inside the transaction and
@@ -178,8 +186,9 @@ class JobStore {
   Result<std::vector<CheckpointRecord>> list_checkpoints(const std::string& id);  // by strain
 
   // Jobs a dead process left running go back to queued (owner cleared) so that a worker
-  // resumes them from their last checkpoint. Call once at daemon start, before any worker
-  // claims. Returns the ids requeued.
+  // resumes them from their last checkpoint, and its workers' holds on jobs in other states
+  // (paused or cancelled while running) are cleared. Call once at daemon start, before any
+  // worker claims. Returns the ids requeued.
   // Jobs whose owner is `keep_owner` are left alone (the slurm executor adopts its own).
   Result<std::vector<std::string>> requeue_orphans(const std::string& keep_owner = "");
 
