@@ -1,8 +1,9 @@
 // lfdemd's host of the run driver (lfdem/driver/run_host.hpp) for one claimed job: the SQLite
 // job store is the job record (checkpoints found and recorded there, progress, the end state
 // through the store's transitions), the control board gives pause, cancel and shutdown.
-// A store call that refuses the worker's update (kConflict: the job is no longer this worker's)
-// stops the run: checkpointed when the job is now paused, dropped otherwise.
+// A store call that refuses the worker's update (kConflict: the job is no longer running under
+// this worker) stops the run: checkpointed when the job is open (paused, or already resumed: it
+// waits for this worker to let go and resumes from that checkpoint), dropped when it is closed.
 // Used by the one worker thread that runs the job; stop_requested() reads the thread-safe board.
 #pragma once
 
@@ -107,7 +108,7 @@ class StoreHost final : public driver::RunHost {
  private:
   void lost() {
     auto now = ctx_.store->get(job_.id);
-    lost_ = now.ok() && now->state == store::JobState::kPaused ? driver::StopKind::kPause : driver::StopKind::kCancel;
+    lost_ = now.ok() && !store::is_closed(now->state) ? driver::StopKind::kPause : driver::StopKind::kCancel;
   }
 
   const store::Job& job_;

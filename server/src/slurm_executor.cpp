@@ -15,6 +15,9 @@
 //                                                              times, then failed with why
 // A job paused or cancelled through the API while its Slurm job lives is "tracked": pause
 // sends USR1 to the batch step, waits for the checkpoint, then scancel; cancel is scancel.
+// The job stays held by "slurm" (owner, job_states.def) until its Slurm job has left squeue,
+// so a job resumed meanwhile is not claimed and submitted again while the old one still runs;
+// a restarted daemon picks these holds up from jobs.db (adopt_held).
 // When squeue itself fails nothing is decided from absence: the poll is skipped. A Slurm job
 // seen ended (or missing) is acted on only when two consecutive polls see it so, because Slurm
 // shows a job it is requeueing as FAILED for a moment.
@@ -73,6 +76,7 @@ class SlurmExecutor : public Executor {
   bool squeue(std::vector<SlurmJobEntry>& out);
   void follow(const store::Job& job);
   void follow_tracked(const std::string& id, Tracked& t, bool& erase);
+  store::Status adopt_held();
   void sync_files(const store::Job& job, const std::string& slurm_id);
   bool submit(const store::Job& job);
   void scancel(const std::vector<std::string>& extra, const std::string& slurm_id);
@@ -114,11 +118,36 @@ Done SlurmExecutor::start() {
   auto orphans = ctx_.store->requeue_orphans(kOwner);
   if (!orphans.ok()) return Problem::internal("requeue: " + orphans.status().to_string());
   for (const auto& id : orphans.value()) log("requeued job " + id + " left running locally");
+  if (store::Status s = adopt_held(); !s.ok()) return Problem::internal("adopt: " + s.to_string());
   stopping_ = false;
   thread_ = std::thread([this] { loop(); });
   log("following Slurm jobs every " + std::to_string(o_.poll_seconds) + " s, at most " +
       std::to_string(o_.max_jobs) + " at once, worker " + o_.worker_command);
   return done();
+}
+
+// Jobs a previous daemon's executor still held when it stopped (paused or cancelled while
+// their Slurm job lived): tracked again, so that the next polls finish the pause (or the
+// cancel) and let go once the Slurm job is gone. One without a Slurm job id is let go now.
+store::Status SlurmExecutor::adopt_held() {
+  store::ListOptions lo;
+  lo.limit = 1000;
+  for (;;) {
+    auto page = ctx_.store->list(lo);
+    if (!page.ok()) return page.status();
+    for (const store::Job& j : page->jobs) {
+      if (j.owner != std::string(kOwner) || j.state == store::JobState::kRunning) continue;
+      if (!j.slurm_job_id || j.slurm_job_id->empty()) {
+        (void)ctx_.store->let_go(j.id, kOwner);
+        continue;
+      }
+      log("job " + j.id + " (" + store::job_state_name(j.state) + "): following Slurm job " +
+          *j.slurm_job_id + " until it ends");
+      tracked_[j.id].slurm_id = *j.slurm_job_id;
+    }
+    if (page->next_cursor.empty()) return {};
+    lo.cursor = page->next_cursor;
+  }
 }
 
 void SlurmExecutor::loop() {
@@ -320,10 +349,14 @@ void SlurmExecutor::follow_tracked(const std::string& id, Tracked& t, bool& eras
   const SlurmJobEntry* e = by_id(t.slurm_id);
   if (!job.ok() || !e || !slurm_state_alive(e->state)) {
     if (job.ok()) sync_files(*job, t.slurm_id);  // the pause's checkpoint
+    // Its Slurm job is gone: the job may be claimed again (a resume waited for this).
+    if (job.ok() && !ctx_.store->let_go(id, kOwner).ok()) return;  // the next poll tries again
     erase = true;
     return;
   }
-  if (job->state == store::JobState::kPaused && e->state == "RUNNING") {
+  // Open (paused, or resumed already and waiting for this Slurm job): finish the pause's
+  // checkpoint; closed (cancelled): scancel.
+  if (!store::is_closed(job->state) && e->state == "RUNNING") {
     if (!t.signalled) {
       log("job " + id + " paused: USR1 to Slurm job " + t.slurm_id);
       scancel({"--signal=USR1", "--batch"}, t.slurm_id);

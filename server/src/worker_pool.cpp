@@ -6,7 +6,9 @@
 // times a second until it was freed. After each run the worker checks that the job left its
 // hands: a runner that could not record how the run ended (the same full disk refuses the
 // failure too) leaves it running with no worker, so the worker queues it again with the reason
-// as soon as the store takes the write.
+// as soon as the store takes the write. Then it lets go of the job (JobStore::let_go): a job
+// paused or cancelled during the run stayed in this worker's hands until now, so that no other
+// worker could claim it (resumed at once) while this one ran on to the pause's checkpoint.
 #include "lfdem/server/worker_pool.hpp"
 
 #include <unistd.h>
@@ -47,14 +49,21 @@ std::string seconds(std::chrono::milliseconds ms) {
 }
 
 // The runner returned: a job still running under this worker was left there because its end
-// could not be recorded. Queue it again (it resumes from its last checkpoint), retrying until
-// the store takes it or the daemon stops (then requeue_orphans at the next start does it).
+// could not be recorded. Queue it again (it resumes from its last checkpoint), and let go of a
+// job the worker still holds in another state (a user paused or cancelled it), retrying until
+// the store takes it or the daemon stops (then requeue_orphans at the next start does both).
+// One try even when stopping: a shutdown's paused job must not wait for the next start.
 void settle(const std::string& id, const std::string& worker, RunnerContext& ctx) {
   Backoff backoff;
-  while (!ctx.board->stopping()) {
+  for (bool first = true; first || !ctx.board->stopping(); first = false) {
     auto job = ctx.store->get(id);
-    if (job.ok() && (job->state != store::JobState::kRunning || job->owner != worker)) return;
-    if (job.ok()) {
+    if (job.ok() && job->owner != worker) return;
+    if (job.ok() && job->state != store::JobState::kRunning) {
+      if (ctx.store->let_go(id, worker).ok()) {
+        ctx.board->notify_work();  // a resumed job waited for this
+        return;
+      }
+    } else if (job.ok()) {
       auto r = ctx.store->release_with_error(
           id, worker, "the worker could not record how its run ended (" +
                           job->error.value_or("a write failed") + "): queued again");
@@ -66,7 +75,7 @@ void settle(const std::string& id, const std::string& worker, RunnerContext& ctx
     bool log = false;
     const auto wait = backoff.next(log);
     if (log)
-      ctx.log("job " + id + ": still running with no worker, cannot queue it again (" +
+      ctx.log("job " + id + ": its run ended, cannot queue it again or let go of it (" +
               (job.ok() ? std::string("the store refused the write") : job.status().to_string()) +
               "); next try in " + seconds(wait));
     ctx.board->wait_for_stop(wait);

@@ -240,9 +240,15 @@ TEST(ControlE2E, ResumeAtOnceAfterPauseNeverRunsTheJobTwice) {
   json done = wait_for_job(http, id, is_terminal, std::chrono::seconds(120));
   ASSERT_EQ(done["state"], "completed") << done.dump() << d.log();
   const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
+  // The same spec run by the same daemon without a pause: the reference to the last bit (the
+  // engine run inside this test agrees with the daemon's to round-off only, hence the 1e-10
+  // of the tests above).
+  const std::string ref = submit(http, spec);
+  json ref_done = wait_for_job(http, ref, is_terminal, std::chrono::seconds(120));
+  ASSERT_EQ(ref_done["state"], "completed") << ref_done.dump() << d.log();
+  EXPECT_EQ(ref_done["attempts"], 1);
+  const auto expected = rows_of(http.get("/v1/jobs/" + ref + "/timeseries").json());
   const double every = 0.02;
-  ASSERT_FALSE(rows.empty());
-  const auto expected = run_engine_directly(spec);
   ASSERT_FALSE(expected.empty());
   const double first = expected.front()[0];  // the grid's first row (strain 0 or every)
   for (std::size_t i = 0; i < rows.size(); ++i)
