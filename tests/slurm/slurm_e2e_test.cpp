@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -184,6 +185,67 @@ TEST(SlurmE2E, ApiPauseCheckpointsAndResumeSubmitsAgain) {
   EXPECT_NE(sid_of(doc), first);  // resume is a new sbatch
   const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
   EXPECT_LE(max_relative_difference(rows, run_engine_directly(spec)), 1e-10);
+}
+
+// How many of the job's Slurm jobs (lfdem-<id>-<attempt>) Slurm runs now.
+int live_slurm_jobs_of(const std::string& id) {
+  std::istringstream names(
+      shell("squeue --noheader --states=RUNNING,COMPLETING --format=%j").out);
+  int n = 0;
+  for (std::string name; std::getline(names, name);) n += name.rfind("lfdem-" + id + "-", 0) == 0;
+  return n;
+}
+
+// A job paused and resumed at once is not submitted again while its Slurm job still runs to
+// the pause's checkpoint, neither by the daemon that paused it nor by one restarted (kill -9)
+// right after the pause: the job stays held by the slurm executor (jobs.db) until its Slurm
+// job has left squeue. Never two of its Slurm jobs running; the rows are those of an
+// uninterrupted run.
+TEST(SlurmE2E, ResumeAtOnceAfterPauseWaitsForTheFirstSlurmJob) {
+  SlurmCluster cluster;
+  LFDEM_REQUIRE_SLURM(cluster);
+  TempDir dir;
+  const std::string data = dir.file("data");
+  const json spec = small_spec(0.5, 0.05, 60, 7);
+  auto d = std::make_unique<DaemonProcess>(data, slurm_flags());
+  ASSERT_TRUE(d->start()) << d->log();
+  auto http = std::make_unique<Http>(d->port());
+  const std::string id = submit(*http, spec);
+  int most = 0;
+  for (int round = 0; round < 2; ++round) {
+    json doc = wait_running_in_slurm(*http, id, 120s, round + 1);
+    ASSERT_EQ(doc["state"], "running") << doc.dump() << d->log();
+    ASSERT_EQ(http->post_json("/v1/jobs/" + id + "/pause", json::object()).status, 200);
+    if (round == 1) {  // the daemon dies before it even signalled the Slurm job
+      d->kill9();
+      http.reset();
+      d = std::make_unique<DaemonProcess>(data, slurm_flags());
+      ASSERT_TRUE(d->start()) << d->log();
+      http = std::make_unique<Http>(d->port());
+    }
+    ASSERT_EQ(http->post_json("/v1/jobs/" + id + "/resume", json::object()).status, 200);
+    // Until the resumed job runs again, at most one of its Slurm jobs is alive at any moment.
+    const auto deadline = std::chrono::steady_clock::now() + 120s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      most = std::max(most, live_slurm_jobs_of(id));
+      doc = http->get("/v1/jobs/" + id).json();
+      if (is_terminal(doc) || (doc["state"] == "running" && sid_of(doc) != "" &&
+                               slurm_state(sid_of(doc)) == "RUNNING" && most > 0))
+        break;
+      std::this_thread::sleep_for(100ms);
+    }
+  }
+  json done = wait_for_job(*http, id, is_terminal, 180s, 200ms);
+  ASSERT_EQ(done["state"], "completed") << done.dump() << d->log();
+  // The restarted daemon took the paused job's hold up from jobs.db (adopt_held).
+  EXPECT_NE(d->log().find("until it ends"), std::string::npos) << d->log();
+  EXPECT_LE(most, 1) << "two Slurm jobs of one job ran at once\n" << d->log();
+  const auto rows = rows_of(http->get("/v1/jobs/" + id + "/timeseries").json());
+  const auto expected = run_engine_directly(spec);
+  ASSERT_EQ(rows.size(), expected.size()) << d->log();
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    ASSERT_NEAR(rows[i][0] - rows[i - 1][0], 0.01, 1e-9) << "row " << i;
+  EXPECT_LE(max_relative_difference(rows, expected), 1e-10);
 }
 
 TEST(SlurmE2E, Kill9OfTheDaemonThenRestartAdoptsBothJobs) {
