@@ -37,6 +37,28 @@ target_include_directories(lfdem_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR}
 target_link_libraries(lfdem_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
 
 set(LFDEM_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The code version, written once for every binary (lfdem_build_info: lfdem/build_info.hpp):
+# `git describe --always --dirty` at configure time, else the release number alone.
+find_package(Git QUIET)
+set(LFDEM_GIT_DESCRIBE "")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE LFDEM_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE LFDEM_GIT_RC ERROR_QUIET)
+  if(NOT LFDEM_GIT_RC EQUAL 0)
+    set(LFDEM_GIT_DESCRIBE "")
+  endif()
+endif()
+if(LFDEM_GIT_DESCRIBE STREQUAL "")
+  set(LFDEM_CODE_VERSION "${PROJECT_VERSION}")
+else()
+  set(LFDEM_CODE_VERSION "${PROJECT_VERSION}+${LFDEM_GIT_DESCRIBE}")
+endif()
+configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/lfdem/build_info.hpp @ONLY)
+add_library(lfdem_build_info INTERFACE)
+target_include_directories(lfdem_build_info INTERFACE ${CMAKE_BINARY_DIR}/generated)
 # The shared reference data sit beside the checkout; tests that need them skip when absent.
 get_filename_component(LFDEM_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)
 

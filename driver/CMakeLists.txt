@@ -2,6 +2,7 @@
 # worker threads, `lfdem worker` (Slurm) and `lfdem run`. It sits between store/ and its callers.
 add_library(lfdem_driver STATIC
   src/output_writers.cpp
+  src/provenance.cpp
   src/run_driver.cpp
   src/staged_parent.cpp
   src/store_errors.cpp)

@@ -96,7 +96,7 @@ target_link_libraries(lfdem_server_lib
   PUBLIC lfdem_server_parse lfdem_driver lfdem_store lfdem_spec lfdem_engine lfdem_analysis
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::LFDEM_HTTPLIB CLI11::CLI11 OpenSSL::SSL)
-target_compile_definitions(lfdem_server_lib PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(lfdem_server_lib PRIVATE lfdem_build_info)
 target_compile_options(lfdem_server_lib PRIVATE -Wall -Wextra)
 
 add_executable(lfdemd src/main.cpp)

@@ -2,6 +2,13 @@
 #include "api.hpp"
 
 #include <httplib.h>
+#include <netdb.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -14,10 +21,71 @@ httplib::Headers base_headers(const std::string& token) {
   return h;
 }
 
-ApiResponse from_result(const httplib::Result& res) {
+// Why a connection to base_url failed, in words: httplib says only "Connection", so resolve the
+// host and connect once more by hand to learn which (no such host, refused, timed out).
+std::string connection_reason(const std::string& base_url) {
+  std::string rest = base_url;
+  std::string port = "80";
+  if (auto s = rest.find("://"); s != std::string::npos) {
+    if (rest.compare(0, s, "https") == 0) port = "443";
+    rest = rest.substr(s + 3);
+  }
+  rest = rest.substr(0, rest.find('/'));
+  std::string host = rest;
+  if (!rest.empty() && rest[0] == '[') {
+    const auto close = rest.find(']');
+    host = rest.substr(1, close == std::string::npos ? std::string::npos : close - 1);
+    if (close != std::string::npos && close + 1 < rest.size() && rest[close + 1] == ':')
+      port = rest.substr(close + 2);
+  } else if (auto colon = rest.rfind(':'); colon != std::string::npos) {
+    host = rest.substr(0, colon);
+    port = rest.substr(colon + 1);
+  }
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(host.c_str(), port.c_str(), &hints, &found) != 0 || !found)
+    return "no such host (" + host + " does not resolve)";
+  int err = 0;
+  const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_NONBLOCK, found->ai_protocol);
+  if (fd < 0) {
+    err = errno;
+  } else {
+    if (::connect(fd, found->ai_addr, found->ai_addrlen) != 0) {
+      err = errno;
+      if (err == EINPROGRESS) {
+        pollfd p{fd, POLLOUT, 0};
+        if (::poll(&p, 1, 5000) <= 0) {
+          err = ETIMEDOUT;
+        } else {
+          socklen_t len = sizeof err;
+          getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len);
+        }
+      }
+    }
+    ::close(fd);
+  }
+  freeaddrinfo(found);
+  if (err == ECONNREFUSED) return "connection refused (nothing listens on port " + port + ")";
+  if (err == ETIMEDOUT) return "timed out (no answer from " + host + ":" + port + ")";
+  if (err == 0) return "the connection failed, then worked on a second try: try again";
+  return std::strerror(err);
+}
+
+std::string unreachable(const std::string& base_url, httplib::Error e) {
+  std::string reason;
+  if (e == httplib::Error::Connection) reason = connection_reason(base_url);
+  else if (e == httplib::Error::ConnectionTimeout) reason = "timed out";
+  else if (e == httplib::Error::Read) reason = "the connection closed before the reply";
+  else reason = httplib::to_string(e);
+  return "cannot reach the server at " + base_url + ": " + reason +
+         ". Start lfdemd, or pass --server URL or set LFDEM_SERVER to the daemon's address";
+}
+
+ApiResponse from_result(const httplib::Result& res, const std::string& base_url) {
   ApiResponse r;
   if (!res) {
-    r.transport_error = httplib::to_string(res.error());
+    r.transport_error = unreachable(base_url, res.error());
     return r;
   }
   r.status = res->status;
@@ -48,14 +116,14 @@ ApiClient::ApiClient(const std::string& base_url, std::string token)
 ApiClient::~ApiClient() = default;
 
 ApiResponse ApiClient::get(const std::string& path) {
-  return from_result(http_->Get(path, base_headers(token_)));
+  return from_result(http_->Get(path, base_headers(token_)), base_url_);
 }
 
 ApiResponse ApiClient::post(const std::string& path, const std::string& json_body,
                             const std::vector<std::pair<std::string, std::string>>& headers) {
   httplib::Headers h = base_headers(token_);
   for (const auto& kv : headers) h.emplace(kv.first, kv.second);
-  return from_result(http_->Post(path, h, json_body, "application/json"));
+  return from_result(http_->Post(path, h, json_body, "application/json"), base_url_);
 }
 
 ApiResponse ApiClient::download(const std::string& path, std::ostream& out) {
@@ -74,7 +142,7 @@ ApiResponse ApiClient::download(const std::string& path, std::ostream& out) {
           error_body.append(data, n);
         return static_cast<bool>(out);
       });
-  ApiResponse r = from_result(res);
+  ApiResponse r = from_result(res, base_url_);
   if (r.transport_error.empty()) r.body = error_body;
   return r;
 }
@@ -125,13 +193,13 @@ ApiResponse ApiClient::events(
     r.status = 200;
     return r;
   }
-  r = from_result(res);
+  r = from_result(res, base_url_);
   if (r.transport_error.empty()) r.body = error_body;
   return r;
 }
 
 std::string describe_failure(const ApiResponse& r) {
-  if (!r.transport_error.empty()) return "error: cannot reach the server: " + r.transport_error;
+  if (!r.transport_error.empty()) return "error: " + r.transport_error;
   std::string msg = "error: HTTP " + std::to_string(r.status);
   auto j = nlohmann::json::parse(r.body, nullptr, false);
   if (j.is_object()) {

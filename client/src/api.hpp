@@ -20,7 +20,8 @@ struct ApiResponse {
   std::string body;
   std::string content_type;
   std::string location;
-  std::string transport_error;  // connection refused, timeout... (status is then 0)
+  // "cannot reach the server at URL: reason. hint" (status is then 0)
+  std::string transport_error;
   bool ok() const { return transport_error.empty() && status >= 200 && status < 300; }
 };
 

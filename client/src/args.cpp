@@ -45,7 +45,7 @@ const std::vector<CommandDef>& commands() {
         {"--priority", "P", Check::kInteger, "priority (higher runs first)"},
         {"--idempotency-key", "K", Check::kText, "a retried submit with the same key is one job"}},
        {{"--wait", "follow the job to its end"}},
-       "submit a run spec (a relative configuration.file is made absolute)"},
+       "submit a run spec (a configuration.file is read here and sent inline)"},
       {"list",
        {},
        {{"--state", "S", Check::kText, "only jobs in this state"},

@@ -240,6 +240,10 @@ int cmd_download(Ctx& c) {
 
 bool load_spec_for_submit(const std::string& path, json& spec, std::string& error) {
   if (!read_json_object_file(path, "spec", spec, error)) return false;
+  if (spec.contains("base") && spec.contains("axes")) {
+    error = path + ": this is a sweep body (base and axes): use `lfdemctl sweep submit " + path + "`";
+    return false;
+  }
   auto conf = spec.find("configuration");
   if (conf != spec.end()) return inline_configuration_file(*conf, path, error);
   return true;
@@ -248,6 +252,12 @@ bool load_spec_for_submit(const std::string& path, json& spec, std::string& erro
 int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::ostream& err) {
   Ctx c{inv, api, out, err};
   const std::string& cmd = inv.command;
+  if (cmd.rfind("sweep ", 0) != 0 && cmd != "submit" && !inv.positional.empty() &&
+      inv.positional[0].rfind("s-", 0) == 0) {
+    err << "error: that is a sweep id: use `lfdemctl sweep "
+        << (cmd == "status" ? "status " + inv.positional[0] : std::string("--help")) << "`\n";
+    return kExitUsage;
+  }
   if (cmd == "submit") return cmd_submit(c);
   if (cmd == "list") return cmd_list(c);
   if (cmd == "status")

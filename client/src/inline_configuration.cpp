@@ -73,9 +73,18 @@ bool read_json_object_file(const std::string& path, const char* what, Json& out,
     error = std::string("cannot read ") + what + " file: " + error;
     return false;
   }
-  out = Json::parse(text, nullptr, false);
-  if (out.is_discarded() || !out.is_object()) {
-    error = path + " is not a JSON object";
+  try {
+    out = Json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
+    std::string what = e.what();
+    if (auto at = what.find("] "); what.rfind("[json.exception", 0) == 0 && at != std::string::npos)
+      what = what.substr(at + 2);
+    error = path + " is not valid JSON: " + what;
+    return false;
+  }
+  if (!out.is_object()) {
+    error = path + " is not a JSON object (it holds " + std::string(out.type_name()) + ")";
     return false;
   }
   return true;

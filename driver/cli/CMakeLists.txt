@@ -5,5 +5,5 @@ add_executable(lfdem main.cpp run_command.cpp generate_command.cpp fit_jamming_c
   worker_command.cpp job_dir_host.cpp progress_printer.cpp)
 target_link_libraries(lfdem PRIVATE lfdem_driver lfdem_spec lfdem_store lfdem_engine lfdem_analysis
   CLI11::CLI11 Threads::Threads)
-target_compile_definitions(lfdem PRIVATE LFDEM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(lfdem PRIVATE lfdem_build_info)
 target_compile_options(lfdem PRIVATE -Wall -Wextra)

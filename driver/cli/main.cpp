@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "lfdem/build_info.hpp"
 #include "lfdem/threads.hpp"
 
 namespace {
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
     return lfdem::cli::kExitOk;
   }
   if (cmd == "--version") {
-    std::printf("lfdem %s\n", LFDEM_VERSION);
+    std::printf("%s\n", lfdem::build::version_line("lfdem").c_str());
     return lfdem::cli::kExitOk;
   }
   if (cmd == "run") return lfdem::cli::run_command(args);

@@ -10,7 +10,11 @@ ProgressPrinter::ProgressPrinter(std::function<LiveProgress()> live, double targ
 
 void ProgressPrinter::post(double strain, double eta_r) {
   std::lock_guard<std::mutex> lock(m_);
-  if (!started_) start_steps_ = live_().steps;
+  if (!started_) {
+    const LiveProgress now = live_();
+    start_steps_ = now.steps;
+    start_strain_ = now.strain;
+  }
   started_ = true;
   row_strain_ = strain;
   eta_r_ = eta_r;
@@ -46,8 +50,17 @@ void ProgressPrinter::print_locked() const {
   if (elapsed > 0) std::snprintf(rate, sizeof rate, "%.1f", (live.steps - start_steps_) / elapsed);
   char age[48] = "";
   if (elapsed - at > 2.5) std::snprintf(age, sizeof age, "  (eta_r of strain %.6g)", row_strain_);
-  std::fprintf(stderr, "strain %.6g / %.6g  eta_r %.6g  steps/s %s  elapsed %.1f s%s\n",
-               live.strain, target_, eta_r_, rate, elapsed, age);
+  // ETA at the pace so far; an "until" run may stop sooner (the target is its max_strain).
+  char eta[32] = "ETA -";
+  const double pace = elapsed > 0 ? (live.strain - start_strain_) / elapsed : 0;
+  if (pace > 0 && live.strain <= target_) {
+    const double left = (target_ - live.strain) / pace;
+    if (left < 120) std::snprintf(eta, sizeof eta, "ETA %.0f s", left);
+    else if (left < 7200) std::snprintf(eta, sizeof eta, "ETA %.1f min", left / 60);
+    else std::snprintf(eta, sizeof eta, "ETA %.1f h", left / 3600);
+  }
+  std::fprintf(stderr, "strain %.6g / %.6g  eta_r %.6g  steps/s %s  elapsed %.1f s  %s%s\n",
+               live.strain, target_, eta_r_, rate, elapsed, eta, age);
   std::fflush(stderr);
 }
 

@@ -1,6 +1,7 @@
 // `lfdem run`'s progress line on stderr, every period from a thread of its own (one output
 // point can take longer than the period for large N): the live strain and steps of the engine
-// and the latest row's eta_r, with the row's age when rows are far apart.
+// and the latest row's eta_r, with the row's age when rows are far apart, and the time left to
+// the target strain at the pace so far (ETA).
 // post() from the run's thread, the rest from the reporter's: one mutex between them.
 #pragma once
 
@@ -34,6 +35,7 @@ class ProgressPrinter {
   double row_strain_ = 0, eta_r_ = 0;
   bool started_ = false;
   std::uint64_t start_steps_ = 0;
+  double start_strain_ = 0;
   Clock::time_point last_at_ = start_;
   bool done_ = false;
 };

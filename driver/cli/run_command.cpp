@@ -6,10 +6,14 @@
 #include <fstream>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "lfdem/build_info.hpp"
+#include "lfdem/analysis/steady_state.hpp"
 #include "lfdem/driver/run_driver.hpp"
+#include "lfdem/number_text.hpp"
 #include "lfdem/spec_docs.hpp"
 #include "progress_printer.hpp"
 
@@ -32,6 +36,55 @@ class ForegroundHost final : public driver::RunHost {
   driver::StopKind stop_requested() override { return driver::StopKind::kNone; }
   void log(const std::string& m) override { std::fprintf(stderr, "%s\n", m.c_str()); }
 };
+
+// Keeps the rows for the closing summary (timeseries.csv is written by its own writer).
+class RowKeeper final : public driver::OutputWriter {
+ public:
+  std::vector<Sample> kept_rows;
+  Status rewind(std::uint64_t, double) override { return {}; }
+  Status write(const Sample& row, const Simulation&) override {
+    kept_rows.push_back(row);
+    return {};
+  }
+  std::uint64_t rows() const override { return kept_rows.size(); }
+};
+
+// The closing summary: the steady means +- blocking errors over strain >= discard_strain of the
+// quantities /result reports first, with steps and wall time. Significant digits throughout.
+void print_summary(const RunSpec& spec, const std::vector<Sample>& rows, double wall_seconds) {
+  std::vector<double> strain;
+  for (const Sample& s : rows) strain.push_back(s.strain);
+  const double steps = rows.empty() ? 0 : rows.back().steps;
+  std::fprintf(stderr, "summary: %zu rows to strain %s, %s steps, wall %s s\n", rows.size(),
+               significant_text(strain.empty() ? 0 : strain.back()).c_str(),
+               shortest_text(steps).c_str(), significant_text(wall_seconds, 3).c_str());
+  struct Quantity {
+    const char* name;
+    double Sample::*member;
+  };
+  const Quantity quantities[] = {{"eta_r", &Sample::eta_r},
+                                 {"N1", &Sample::N1},
+                                 {"N2", &Sample::N2},
+                                 {"pressure", &Sample::pressure},
+                                 {"contacts_per_particle", &Sample::contacts_per_particle}};
+  bool any = false;
+  for (const Quantity& q : quantities) {
+    std::vector<double> v;
+    for (const Sample& s : rows) v.push_back(s.*(q.member));
+    const analysis::SteadyEstimate e = analysis::steady_estimate(strain, v, spec.discard_strain);
+    if (!e.valid()) continue;
+    if (!any)
+      std::fprintf(stderr, "steady state (strain >= %s, %zu rows):\n",
+                   significant_text(spec.discard_strain).c_str(), e.samples);
+    any = true;
+    std::fprintf(stderr, "  %-22s %s +- %s%s\n", q.name, significant_text(e.mean).c_str(),
+                 e.has_error() ? significant_text(e.std_error, 2).c_str() : "? (too few rows)",
+                 e.has_error() && e.drift ? "  (drifting)" : "");
+  }
+  if (!any)
+    std::fprintf(stderr, "steady state: no row at strain >= analysis.discard_strain (%s)\n",
+                 significant_text(spec.discard_strain).c_str());
+}
 
 int error_exit(const Error& e, int code) {
   std::fprintf(stderr, "error: %s%s%s\n", e.field.c_str(), e.field.empty() ? "" : ": ", e.reason.c_str());
@@ -61,7 +114,8 @@ int run_command(const std::vector<std::string>& args) {
   ForegroundHost host;
   driver::RunOptions o;
   o.snapshot_dir = out_dir;  // snapshots.h5 beside timeseries.csv
-  o.code_version = LFDEM_VERSION;
+  o.code_version = build::kCodeVersion;
+  o.executor = "lfdem run";
   driver::RunDriver run(spec, host, o);
   if (Status s = run.prepare(); !s.ok())
     return error_exit(s.error(), s.error().code == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailed);
@@ -76,6 +130,11 @@ int run_command(const std::vector<std::string>& args) {
   std::ofstream csv(csv_path);
   if (!csv) return error_exit(Error::io("cannot write " + csv_path), kExitFailed);
   run.add_writer(driver::make_csv_writer(csv, csv_path));
+  auto keeper = std::make_unique<RowKeeper>();
+  const RowKeeper& kept = *keeper;
+  run.add_writer(std::move(keeper));
+  for (const std::string& w : spec_warnings(spec)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  const auto wall_start = std::chrono::steady_clock::now();
   std::fprintf(stderr, "running to strain %.6g", spec.strain);
   if (spec.until)
     std::fprintf(stderr, ", then until the relative error of eta_r is <= %.3g (at most strain %.6g)",
@@ -90,6 +149,8 @@ int run_command(const std::vector<std::string>& args) {
   reporter.join();
   printer.print_final();
   if (out.end != driver::RunEnd::kCompleted) return error_exit(out.error, kExitFailed);
+  print_summary(spec, kept.kept_rows,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
   if (spec.until) {
     const analysis::SteadyEstimate e = run.stop_tracker().estimate();
     std::fprintf(stderr,

@@ -19,6 +19,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "lfdem/build_info.hpp"
 #include "lfdem/driver/run_driver.hpp"
 #include "job_dir_host.hpp"
 #include "lfdem/store/worker_files.hpp"
@@ -42,6 +43,12 @@ void watch_signals() {
   }).detach();
 }
 
+// lfdemd names a job's directory after the job (<data-dir>/jobs/<id>, store/layout.hpp).
+std::string job_id_of_dir(std::string dir) {
+  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+  return dir.substr(dir.rfind('/') + 1);
+}
+
 int run_job_dir(const std::string& dir) {
   auto env = store::make_posix_env();
   JobDirHost host(env, dir, [] { return g_signal.load() != 0; });
@@ -56,7 +63,9 @@ int run_job_dir(const std::string& dir) {
   opts.extra_top_level_keys = {"name", "priority"};
   const Result<RunSpec> spec = parse_run_spec_text(*text, opts);
   if (!spec.ok()) return fail("spec.json: " + spec.error().field + ": " + spec.error().reason);
-  driver::RunOptions o{env, dir, *text, LFDEM_VERSION};
+  driver::RunOptions o{env, dir, *text, build::kCodeVersion};
+  o.executor = "slurm";
+  o.job_id = job_id_of_dir(dir);
   if (auto prev = store::read_worker_status(*env, dir); prev.ok()) o.previous_wall_seconds = prev->wall_seconds;
   o.snapshot_dir = dir;
   driver::RunDriver run(*spec, host, o);

@@ -1,6 +1,8 @@
 // The time-series writers (output_writer.hpp): results.log + results.h5, and timeseries.csv.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <utility>
 
 #include "lfdem/driver/output_writer.hpp"
@@ -28,6 +30,9 @@ class ResultsWriter final : public OutputWriter {
     return std::move(kept).value();
   }
   std::uint64_t rows() const override { return file_->rows(); }
+  Status stamp(const Provenance& p) override {
+    return from_store(file_->set_attributes(p.attributes()), "cannot write the results' provenance");
+  }
   Status close() override { return from_store(file_->close(), "cannot close the results"); }
 
  private:
@@ -48,6 +53,17 @@ class CsvWriter final : public OutputWriter {
     return {};
   }
   std::uint64_t rows() const override { return rows_; }
+  // provenance.json beside the CSV, replaced whole (temporary file, rename).
+  Status stamp(const Provenance& p) override {
+    const std::string side = sidecar_path();
+    const std::string tmp = side + ".tmp";
+    {
+      std::ofstream f(tmp, std::ios::trunc);
+      if (!(f << p.json_text()) || !f.flush()) return Error::io("cannot write " + tmp);
+    }
+    if (std::rename(tmp.c_str(), side.c_str()) != 0) return Error::io("cannot write " + side);
+    return {};
+  }
   Status close() override {
     out_.flush();
     if (!out_) return Error::io("cannot write " + path_);
@@ -55,6 +71,10 @@ class CsvWriter final : public OutputWriter {
   }
 
  private:
+  std::string sidecar_path() const {
+    const auto slash = path_.rfind('/');
+    return (slash == std::string::npos ? std::string() : path_.substr(0, slash + 1)) + "provenance.json";
+  }
   TimeseriesCsvWriter csv_;
   std::ostream& out_;
   std::string path_;
@@ -86,6 +106,9 @@ class SnapshotWriter final : public OutputWriter {
     return from_store(file_->append(frame), "cannot append a snapshot");
   }
   std::uint64_t rows() const override { return file_->frames(); }
+  Status stamp(const Provenance& p) override {
+    return from_store(file_->set_attributes(p.attributes()), "cannot write the snapshots' provenance");
+  }
   Status close() override { return from_store(file_->close(), "cannot close the snapshots"); }
 
  private:

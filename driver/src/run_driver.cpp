@@ -138,8 +138,10 @@ Status RunDriver::start_rows() {
 bool RunDriver::checkpoint() {
   if (o_.checkpoint_dir.empty()) return true;
   if (std::fabs(sim_->strain() - last_checkpoint_strain_) < 1e-12) return true;
+  Provenance p = provenance_;
+  p.finished_at = utc_now();  // a checkpoint's: when it was written
   auto w = store::write_checkpoint(*o_.env, o_.checkpoint_dir, sim_->export_state(), o_.spec_text,
-                                   o_.code_version);
+                                   o_.code_version, p.attributes());
   if (!w.ok()) {
     host_.log("checkpoint failed: " + w.status().to_string());
     return false;
@@ -185,23 +187,32 @@ RunOutcome RunDriver::failed(Error e) {
   return out;
 }
 
+Status RunDriver::stamp_writers() {
+  for (auto& w : writers_)
+    if (Status s = w->stamp(provenance_); !s.ok()) return s;
+  return {};
+}
+
 RunOutcome RunDriver::run() {
   started_ = Clock::now();
   if (!sim_) return failed(Error::internal("run() before a successful prepare()"));
   if (writers_.empty()) return failed(Error::internal("a run needs its series of record"));
+  provenance_ = Provenance{o_.code_version, o_.job_id, spec_hash(spec_), host_name(),
+                           o_.executor, utc_now(), ""};
   if (!o_.snapshot_dir.empty()) {
     std::string note;
     auto env = o_.env ? o_.env : store::make_posix_env();
-    auto snapshots = open_snapshot_writer(env, o_.snapshot_dir, spec_,
-                                          {{"spec", o_.spec_text.empty() ? spec_.canonical.dump() : o_.spec_text},
-                                           {"code_version", o_.code_version}},
-                                          &note);
+    store::FileAttributes attributes{
+        {"spec", o_.spec_text.empty() ? spec_.canonical.dump() : o_.spec_text}};
+    for (auto& a : provenance_.attributes()) attributes.push_back(std::move(a));
+    auto snapshots = open_snapshot_writer(env, o_.snapshot_dir, spec_, attributes, &note);
     if (!snapshots.ok()) return failed(snapshots.error());
     if (!note.empty()) host_.log("snapshots repaired: " + note);
     if (*snapshots) writers_.push_back(std::move(snapshots).value());
     o_.snapshot_dir.clear();  // once per driver
   }
   if (Status s = start_rows(); !s.ok()) return failed(s.error());
+  if (Status s = stamp_writers(); !s.ok()) return failed(s.error());
   start_strain_ = sim_->strain();
   start_steps_ = have_last_ ? last_.steps : 0;
   next_checkpoint_ = next_checkpoint_strain(start_strain_, every_);
@@ -233,6 +244,8 @@ RunOutcome RunDriver::run() {
   // The last checkpoint lets an extend (or a from_job run) continue from the end.
   if (!checkpoint() && !o_.checkpoint_dir.empty())
     return failed(Error::io("the final checkpoint failed"));
+  provenance_.finished_at = utc_now();
+  if (Status s = stamp_writers(); !s.ok()) return failed(s.error());
   for (auto& w : writers_)
     if (Status s = w->close(); !s.ok()) return failed(s.error());
   report(true);

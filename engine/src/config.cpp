@@ -161,14 +161,26 @@ Status check(const GenerateParams &p) {
   // touch its own image, i.e. when the box is wider than two of the largest
   // diameters.
   const SpeciesCounts counts = species_counts(p);
+  auto fits = [](const SpeciesCounts& c, double size_ratio) {
+    return c.box_side > 4 * (c.large > 0 ? size_ratio : 1.0);
+  };
   const double largest_radius = counts.large > 0 ? p.size_ratio : 1.0;
-  if (!(counts.box_side > 4 * largest_radius))
+  if (!fits(counts, p.size_ratio)) {
+    // The box grows as N^(1/3) at fixed phi and size ratio: the first N that fits is near.
+    GenerateParams q = p;
+    std::string smallest;
+    for (q.particles = p.particles + 1; q.particles <= 100 * p.particles + 100000; ++q.particles)
+      if (fits(species_counts(q), q.size_ratio)) {
+        smallest = "; the smallest that fits is " + std::to_string(q.particles);
+        break;
+      }
     return Error::invalid(
         "configuration.generate.particles",
         "is too small for this phi and size_ratio: the box side " +
             format_number(counts.box_side) +
             " must exceed two largest diameters (" +
-            format_number(4 * largest_radius) + ")");
+            format_number(4 * largest_radius) + ")" + smallest);
+  }
   return {};
 }
 

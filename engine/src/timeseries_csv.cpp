@@ -1,6 +1,6 @@
 #include "lfdem/timeseries_csv.hpp"
 
-#include <cstdio>
+#include "lfdem/number_text.hpp"
 
 namespace lfdem {
 
@@ -15,11 +15,9 @@ std::string timeseries_csv_header() {
 
 std::string timeseries_csv_row(const Sample& s) {
   std::string row;
-  char buf[32];
   for (const SampleColumn& c : sample_columns()) {
     if (!row.empty()) row += ',';
-    std::snprintf(buf, sizeof buf, "%.17g", s.*(c.member));
-    row += buf;
+    row += shortest_text(s.*(c.member));
   }
   return row;
 }

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <httplib.h>
 #include <sys/file.h>
+#include <netdb.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -26,9 +27,7 @@
 #include "lfdem/store/job_store.hpp"
 #include "lfdem/store/layout.hpp"
 
-#ifndef LFDEM_VERSION
-#define LFDEM_VERSION "0.0.0"
-#endif
+#include "lfdem/build_info.hpp"
 
 namespace lfdem::server {
 
@@ -45,9 +44,53 @@ void listen_socket_options(socket_t sock) {
   setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
 }
 
+// Why host:port cannot be bound, in words: httplib only says that it failed, so bind a plain
+// socket there the same way (SO_REUSEADDR) and read errno.
+std::string bind_reason(const std::string& host, int port) {
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found) != 0 || !found)
+    return "no such address (" + host + " does not resolve)";
+  int err = 0;
+  const int fd = ::socket(found->ai_family, found->ai_socktype, found->ai_protocol);
+  if (fd < 0) {
+    err = errno;
+  } else {
+    int yes = 1;
+    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    if (::bind(fd, found->ai_addr, found->ai_addrlen) != 0) err = errno;
+    ::close(fd);
+  }
+  freeaddrinfo(found);
+  switch (err) {
+    case EADDRINUSE:
+      return "address in use (another program listens there: stop it, or pick another --listen "
+             "port; port 0 takes a free one)";
+    case EACCES:
+      return "no permission (ports below 1024 need root: use a port above 1024)";
+    case EADDRNOTAVAIL:
+      return "address not available (" + host + " is not an address of this machine)";
+    case 0:
+      return "the bind failed, then worked on a second try: start lfdemd again";
+    default:
+      return std::strerror(err);
+  }
+}
+
 }  // namespace
 
-std::string code_version() { return LFDEM_VERSION; }
+std::string code_version() { return build::kCodeVersion; }
+
+nlohmann::json build_document() {
+  return nlohmann::json{{"version", build::kVersion},
+                        {"git", build::kGit},
+                        {"build_type", build::kBuildType},
+                        {"compiler", build::kCompiler}};
+}
+
+std::string version_line() { return build::version_line("lfdemd"); }
 
 namespace {
 // The lfdem binary next to this lfdemd (both land in the build directory and in bin/), else
@@ -165,11 +208,13 @@ Done Daemon::start() {
 
   if (options_.port == 0) {
     port_ = http_->bind_to_any_port(options_.host);
-    if (port_ <= 0) return Problem::internal("cannot bind " + options_.host);
+    if (port_ <= 0)
+      return Problem::internal("cannot bind " + options_.host + ": " + bind_reason(options_.host, 0));
   } else {
     if (!http_->bind_to_port(options_.host, options_.port))
       return Problem::internal("cannot bind " + options_.host + ":" +
-                               std::to_string(options_.port));
+                               std::to_string(options_.port) + ": " +
+                               bind_reason(options_.host, options_.port));
     port_ = options_.port;
   }
   // httplib listened with a backlog of 5; listening again on the bound socket raises it.

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "lfdem/number_text.hpp"
 #include "lfdem/server/job_service.hpp"
 
 namespace lfdem::server {
@@ -27,12 +28,10 @@ std::string Table::to_csv() const {
   std::string out;
   for (std::size_t i = 0; i < columns.size(); ++i) out += (i ? "," : "") + columns[i];
   out += "\n";
-  char buf[40];
   for (const auto& row : rows) {
     for (std::size_t i = 0; i < row.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%.17g", row[i]);
       if (i) out += ',';
-      out += buf;
+      out += shortest_text(row[i]);
     }
     out += "\n";
   }

@@ -15,6 +15,8 @@ void run_job(const store::Job& job, StoreHost& host, RunnerContext& ctx) {
   auto spec = parse_stored_spec(job.spec);
   if (!spec.ok()) return host.fail(spec.problem().detail);
   driver::RunOptions o{ctx.env, store::job_dir(ctx.data_dir, job.id), job.spec, ctx.code_version};
+  o.job_id = job.id;
+  o.executor = "local";
   o.target_strain = job.progress.target_strain;
   o.previous_wall_seconds = job.progress.wall_seconds;
   o.snapshot_dir = o.checkpoint_dir;

@@ -1,6 +1,8 @@
 // The job API's operations over the store.
 #include "lfdem/server/job_service.hpp"
 
+#include "lfdem/sample_docs.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -127,7 +129,9 @@ Outcome<Submitted> JobService::submit(const json& body,
     counters_.jobs_submitted++;
     board_.notify_work();
   }
-  return Submitted{job_document(created->job), created->created};
+  Submitted out{job_document(created->job), created->created};
+  if (!sub->warnings.empty()) out.job["warnings"] = sub->warnings;
+  return out;
 }
 
 Outcome<json> JobService::get(const std::string& id) const {
@@ -227,7 +231,7 @@ Outcome<Table> JobService::timeseries(const std::string& id, const std::string& 
     cols.push_back(find_column("strain"));
     for (const auto& name : split_commas(columns)) {
       const SampleColumn* c = find_column(name);
-      if (!c) return Problem::bad_request("unknown column " + name, "columns");
+      if (!c) return Problem::bad_request(unknown_column_reason(name), "columns");
       if (name != "strain") cols.push_back(c);
     }
   }

@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
     std::cout << lfdem::server::usage_text();
     return 0;
   }
+  if (parsed.version) {
+    std::cout << lfdem::server::version_line() << "\n";
+    return 0;
+  }
   if (!parsed.error.empty()) {
     std::cerr << "lfdemd: " << parsed.error << "\n" << lfdem::server::usage_text();
     return 2;

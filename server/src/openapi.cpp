@@ -82,7 +82,10 @@ json schemas() {
         {"created_at", str}, {"started_at", nstr}, {"updated_at", str}, {"finished_at", nstr},
         {"attempts", {{"type", "integer"}}},
         {"checkpoints", {{"type", "array"}, {"items", ref("Checkpoint")}}}, {"error", nstr},
-        {"links", {{"type", "object"}, {"additionalProperties", str}}}}}};
+        {"links", {{"type", "object"}, {"additionalProperties", str}}},
+        {"warnings", {{"type", "array"}, {"items", str},
+                      {"description", "In the submit response only: what the spec likely does "
+                                      "not mean (analysis.discard_strain beyond the run's strain)"}}}}}};
   s["JobPage"] = {{"type", "object"},
                   {"properties", {{"jobs", {{"type", "array"}, {"items", ref("Job")}}},
                                   {"next_cursor", nstr}}}};
@@ -125,6 +128,16 @@ json schemas() {
                                    {"columns", objects},
                                    {"spec_keys", {{"type", "array"}, {"items", str}}}}}};
   s["Extend"] = {{"type", "object"}, {"required", {"strain"}}, {"properties", {{"strain", num}}}};
+  s["Version"] = {{"type", "object"},
+                  {"description", "The build serving: code_version in every output file is "
+                                  "version+git (the release number alone outside a git checkout)"},
+                  {"required", {"version", "git", "build_type", "compiler"}},
+                  {"properties", {{"version", {{"type", "string"}, {"example", "0.1.0"}}},
+                                  {"git", {{"type", "string"},
+                                           {"description", "git describe --always --dirty at "
+                                                           "configure time; empty outside git"}}},
+                                  {"build_type", {{"type", "string"}, {"example", "Release"}}},
+                                  {"compiler", {{"type", "string"}, {"example", "GNU 12.2.0"}}}}}};
   return s;
 }
 
@@ -191,6 +204,8 @@ json operation_details() {
                                                  {"404", problem_response("No such file")}}}};
   ops["getContract"] = {{"summary", "The API contract"},
                                     {"responses", {{"200", described("The contract")}}}};
+  ops["getVersion"] = {{"summary", "The build"},
+                       {"responses", {{"200", {{"description", "Release, git commit, build type, compiler"}}}}}};
   ops["getOpenApi"] = {{"summary", "This document"},
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}};
   sweep_openapi_operations(ops);

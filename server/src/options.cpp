@@ -73,6 +73,7 @@ std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
   // A flag given twice takes its last value, as the hand-written parser did (wrappers and the
   // test harness append to a default command line).
   app->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app->set_version_flag("--version", std::string(), "the version, git commit, build type and compiler");
   auto text = [&](const char* name, std::string& into, const char* help, const char* what) {
     return app->add_option(name, into, help)->check(non_empty(what))->capture_default_str();
   };
@@ -246,6 +247,9 @@ ParseOutcome parse_flags(const std::vector<std::string>& args) {
     app->parse(reversed);
   } catch (const CLI::CallForHelp&) {
     r.help = true;
+    return r;
+  } catch (const CLI::CallForVersion&) {
+    r.version = true;
     return r;
   } catch (const CLI::ParseError& e) {
     r.error = e.what();

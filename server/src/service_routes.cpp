@@ -2,6 +2,7 @@
 #include <exception>
 
 #include "lfdem/server/control_board.hpp"
+#include "lfdem/server/daemon.hpp"
 #include "lfdem/server/job_service.hpp"
 #include "lfdem/server/metrics.hpp"
 #include "connection_guard.hpp"
@@ -124,6 +125,10 @@ void install_service_routes(httplib::Server& http, Router& router, JobService& s
   router.handle("GET", "/metrics", [&service, cfg](const httplib::Request&, httplib::Response& res) {
     res.status = 200;
     res.set_content(service.metrics_text(cfg.workers), "text/plain; version=0.0.4");
+  });
+
+  router.handle("GET", "/v1/version", [](const httplib::Request&, httplib::Response& res) {
+    send_json(res, 200, build_document());
   });
 
   const std::string openapi = openapi_document(cfg.version);

@@ -67,6 +67,7 @@ Outcome<Submission> check_submission(const json& body) {
   if (!parsed.ok()) return spec_problem(parsed.error());
   sub.spec_text = parsed->canonical.dump();
   sub.target_strain = parsed->run.target_strain;
+  sub.warnings = spec_warnings(*parsed);
   const ConfigurationSource& src = parsed->configuration;
   if (src.kind == ConfigurationSource::Kind::FromJob) {
     sub.from_job = src.from_job;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "lfdem/server/result_quantities.hpp"
+#include "lfdem/number_text.hpp"
 #include "lfdem/server/sweep_service.hpp"
 #include "sweep_grid.hpp"
 
@@ -22,11 +23,7 @@ const char* const kQuantityCells[] = {"mean", "std_error", "drift"};
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
   if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
-  if (v.is_number_float()) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v.get<double>());
-    return buf;
-  }
+  if (v.is_number_float()) return shortest_text(v.get<double>());
   if (v.is_number()) return v.dump();
   const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;

@@ -157,6 +157,10 @@ Result<std::string> build_image(const CheckpointData& c, const std::string& name
        }) {
     if (!st.ok()) return st;
   }
+  for (const auto& [name, value] : c.provenance) {
+    if (name == "code_version") continue;  // written above, and inside the content checksum
+    if (Status st = h5::write_attr(f, name.c_str(), value); !st.ok()) return st;
+  }
   Status written;
   for_each_state_field(s, [&](const StateFieldInfo& info, const auto& v) {
     if (written.ok()) written = write_field(f, info, v, n, p);
@@ -212,6 +216,12 @@ Result<CheckpointData> parse_checkpoint_hdf5_unverified(std::string image,
   LFDEM_READ(checksum, h5::read_attr_string(f, "content_checksum"));
   LFDEM_READ(state_version, h5::read_attr_int64(f, "state_version"));
 #undef LFDEM_READ
+  for (const char* name : kProvenanceNames) {
+    if (std::string(name) == "code_version" || H5Aexists(f, name) <= 0) continue;
+    auto v = h5::read_attr_string(f, name);
+    if (!v.ok()) return v.status();
+    c.provenance.emplace_back(name, std::move(*v));
+  }
   Status read;
   for_each_state_field(s, [&](const StateFieldInfo& info, auto& v) {
     if (read.ok()) read = read_field(f, info, v);
@@ -239,8 +249,9 @@ std::string checkpoint_file_name(double strain) {
 
 Result<CheckpointWritten> write_checkpoint(Env& env, const std::string& dir,
                                            const EngineState& state, const std::string& spec,
-                                           const std::string& code_version) {
-  CheckpointData c{state, spec, code_version, state.strain, kCheckpointFormatVersion};
+                                           const std::string& code_version,
+                                           const FileAttributes& provenance) {
+  CheckpointData c{state, spec, code_version, state.strain, kCheckpointFormatVersion, provenance};
   CheckpointWritten out;
   out.file = checkpoint_file_name(state.strain);
   out.path = join_path(dir, out.file);

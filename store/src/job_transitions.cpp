@@ -28,8 +28,12 @@ std::string sources_of(JobAction a) {
 }
 
 Status not_applicable(const Job& job, JobAction a) {
+  std::string hint;
+  if (a == JobAction::kResume && job.state == JobState::kCompleted)
+    hint = "; a completed job runs further with extend: `lfdemctl extend " + job.id +
+           " --strain S` (POST /v1/jobs/" + job.id + "/extend {\"strain\": S}, S the new total strain)";
   return Status::conflict("job " + job.id + " is " + job_state_name(job.state) + ", only " +
-                          sources_of(a) + " can " + job_action_name(a));
+                          sources_of(a) + " can " + job_action_name(a) + hint);
 }
 
 }  // namespace

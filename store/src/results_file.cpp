@@ -315,6 +315,18 @@ std::optional<double> ResultsFile::last_strain() const {
   return impl_->strains.back();
 }
 
+Status ResultsFile::set_attributes(const FileAttributes& attributes) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Impl& m = *impl_;
+  if (m.closed) return Status::conflict("results file is closed");
+  if (!m.h5_ok) return {};  // results.h5 is rebuilt on the next open
+  h5::QuietErrors quiet;
+  for (const auto& [name, value] : attributes)
+    if (Status s = h5::write_attr(m.file.get(), name.c_str(), value); !s.ok()) return s;
+  if (H5Fflush(m.file.get(), H5F_SCOPE_LOCAL) < 0) return h5::error("flush " + m.h5_path);
+  return {};
+}
+
 Status ResultsFile::close() {
   std::lock_guard<std::mutex> lock(mu_);
   Impl& m = *impl_;

@@ -1,6 +1,7 @@
 // SnapshotFile: snapshots.log (authoritative) + snapshots.h5 (derived, in place).
 #include "lfdem/store/snapshot_file.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "h5_util.hpp"
@@ -243,6 +244,23 @@ std::uint64_t SnapshotFile::frames() const { return impl_->records.size(); }
 std::optional<double> SnapshotFile::last_strain() const {
   if (impl_->records.empty()) return std::nullopt;
   return impl_->records.back().strain;
+}
+
+Status SnapshotFile::set_attributes(const FileAttributes& attributes) {
+  Impl& m = *impl_;
+  if (m.closed) return Status::conflict("snapshot file is closed");
+  for (const auto& a : attributes) {
+    auto same = std::find_if(m.attributes.begin(), m.attributes.end(),
+                             [&](const auto& b) { return b.first == a.first; });
+    if (same == m.attributes.end()) m.attributes.push_back(a);
+    else same->second = a.second;
+  }
+  if (!m.h5_ok) return {};  // written when the file is rebuilt
+  h5::QuietErrors quiet;
+  for (const auto& [name, value] : attributes)
+    if (Status s = h5::write_text(m.file.get(), name.c_str(), value); !s.ok()) return s;
+  if (H5Fflush(m.file.get(), H5F_SCOPE_LOCAL) < 0) return h5::error("flush " + m.h5_path);
+  return {};
 }
 
 const std::string& SnapshotFile::recovery_note() const { return impl_->note; }

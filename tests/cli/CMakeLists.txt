@@ -1,6 +1,7 @@
 # End-to-end tests of the real lfdem binary and the command lines of the engine benchmarks.
 add_executable(lfdem_cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp
-                               ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_flags.cpp)
+                               ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_flags.cpp
+                               ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_provenance.cpp)
 target_link_libraries(lfdem_cli_tests PRIVATE lfdem_spec lfdem_store GTest::gtest_main)
 target_compile_definitions(lfdem_cli_tests PRIVATE LFDEM_BINARY="$<TARGET_FILE:lfdem>"
   LFDEM_BENCH_BINARY="$<TARGET_FILE:lfdem_bench>"

@@ -1,6 +1,7 @@
 // Writes Samples as CSV: a header of sample_columns() names, then one row per Sample.
 //
-// Values are printed with %.17g so that a row read back gives the same doubles bit for bit,
+// Values are printed as the shortest text that reads back to the same double, bit for bit
+// (lfdem/number_text.hpp),
 // and every row is flushed so that a reader (or a crash) sees each output point as it is made.
 // The writer holds a reference to the stream; it is not thread-safe.
 #pragma once

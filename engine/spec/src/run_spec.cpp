@@ -220,6 +220,21 @@ std::uint64_t fnv1a64(const std::string& bytes) {
   return h;
 }
 
+std::vector<std::string> spec_warnings(const RunSpec& spec) {
+  std::vector<std::string> out;
+  const double reach = spec.until ? spec.until->max_strain : spec.strain;
+  if (spec.discard_strain >= reach) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "analysis.discard_strain (%g) >= the run's %s (%g): every row falls in the "
+                  "discarded transient and the result will have no steady-state estimate; lower "
+                  "analysis.discard_strain or run longer",
+                  spec.discard_strain, spec.until ? "until.max_strain" : "strain", reach);
+    out.push_back(buf);
+  }
+  return out;
+}
+
 std::string spec_hash(const RunSpec& spec) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(spec.canonical.dump())));

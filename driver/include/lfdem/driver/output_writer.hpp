@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "lfdem/driver/provenance.hpp"
 #include "lfdem/error.hpp"
 #include "lfdem/sample.hpp"
 #include "lfdem/simulation.hpp"
@@ -37,6 +38,9 @@ class OutputWriter {
   // The rows kept, for the series of record (others: an empty list).
   virtual Result<std::vector<Sample>> rows_kept() { return std::vector<Sample>{}; }
   virtual std::uint64_t rows() const = 0;
+  // The run's provenance (provenance.hpp), given after rewind() and again, with finished_at,
+  // before close() when the run completes.
+  virtual Status stamp(const Provenance&) { return {}; }
   // The run ended, however: flush and close (errors fail a run that would otherwise complete).
   virtual Status close() { return {}; }
 };
@@ -57,7 +61,7 @@ Result<std::unique_ptr<OutputWriter>> open_snapshot_writer(std::shared_ptr<store
                                                            std::string* note);
 
 // timeseries.csv (lfdem/timeseries_csv.hpp) on a stream the caller keeps open; a fresh series
-// only (rewind(n > 0) is an error).
+// only (rewind(n > 0) is an error). Its provenance goes to provenance.json beside `path`.
 std::unique_ptr<OutputWriter> make_csv_writer(std::ostream& out, std::string path);
 
 }  // namespace lfdem::driver

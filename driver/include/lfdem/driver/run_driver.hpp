@@ -55,7 +55,9 @@ struct RunOptions {
   // Where checkpoints are written (ckpt-<strain>.h5); empty: the run writes none.
   std::string checkpoint_dir;
   std::string spec_text;     // stored inside every checkpoint (and on snapshots.h5)
-  std::string code_version;  // likewise
+  std::string code_version;  // likewise, and on every output (provenance.hpp)
+  std::string job_id;        // provenance: lfdemd's job id, "" for `lfdem run`
+  std::string executor;      // provenance: "local", "slurm" or "lfdem run"
   // Where the particle snapshots go (snapshots.h5, output.snapshot_every_strain); empty: none.
   // The driver adds their writer itself, after the host's, so every host writes them alike.
   std::string snapshot_dir;
@@ -110,10 +112,12 @@ class RunDriver {
   RunOutcome finish(RunEnd end, std::string reason = {});
   RunOutcome failed(Error e);
   Status write_row(const Sample& row);
+  Status stamp_writers();
 
   const RunSpec& spec_;
   RunHost& host_;
   RunOptions o_;
+  Provenance provenance_;  // started_at set by run(), finished_at at its end
   double every_ = 1;
   double target_ = 0;
   std::unique_ptr<Simulation> sim_;

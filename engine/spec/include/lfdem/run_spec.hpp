@@ -127,6 +127,11 @@ Result<std::vector<double>> configuration_radii(const RunSpec& spec);
 // hex digits. Equal specs (after defaults) give equal hashes, whatever their key order or the
 // extra keys they carried.
 std::string spec_hash(const RunSpec& spec);
+
+// What a valid spec is likely not to mean, one sentence each (said at submit: the 202 body's
+// "warnings", `lfdem run`'s "warning:" lines). Today: analysis.discard_strain at or beyond the
+// most strain the run can reach, which leaves no row for the steady-state averages.
+std::vector<std::string> spec_warnings(const RunSpec& spec);
 std::uint64_t fnv1a64(const std::string& bytes);
 
 }  // namespace lfdem

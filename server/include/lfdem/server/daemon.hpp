@@ -15,6 +15,8 @@
 #include <string>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "lfdem/server/options.hpp"
 #include "lfdem/server/problem.hpp"
 
@@ -68,7 +70,11 @@ class Daemon {
   bool stopped_ = false;
 };
 
-// The code version recorded in checkpoints and shown by /healthz.
+// The code version recorded in checkpoints and every output file and shown by /healthz
+// (lfdem/build_info.hpp's kCodeVersion).
 std::string code_version();
+// GET /v1/version and `lfdemd --version`: {"version", "git", "build_type", "compiler"}.
+nlohmann::json build_document();
+std::string version_line();
 
 }  // namespace lfdem::server

@@ -50,6 +50,7 @@ struct ParseOutcome {
   ServerOptions options;
   std::string error;  // empty on success
   bool help = false;  // --help was given
+  bool version = false;  // --version was given
 };
 
 // Parses argv[1..argc-1]. Never exits and never prints.

@@ -41,6 +41,7 @@ struct Submission {
   // configuration.inline, when the particles came in the body: the daemon also keeps it as
   // kInlineConfigurationFile in the job's directory.
   std::optional<std::string> inline_configuration;
+  std::vector<std::string> warnings;  // spec_warnings(): the 202 body's "warnings"
 };
 
 // The name of an inline configuration's copy in the job's directory.

@@ -39,7 +39,7 @@ struct SweepTable {
   std::vector<std::string> columns;
   std::vector<std::vector<nlohmann::json>> rows;
   nlohmann::ordered_json to_json() const;
-  std::string to_csv() const;  // header line; null -> empty; bool -> 0/1; numbers %.17g
+  std::string to_csv() const;  // header line; null -> empty; bool -> 0/1; numbers in their shortest round-trip text
 };
 
 // The table's columns for these axis paths, in order: point, the axes, replica, job_id, state,

@@ -10,7 +10,9 @@
 //               libhdf5 (which a corrupt image can drive to allocate gigabytes).
 //   attributes  format_version, code_version, spec, strain, content_checksum,
 //               state_version, lees_edwards_shift, state_strain, time, dt, shear_rate,
-//               max_contact_velocity, steps, output_index, rng_state
+//               max_contact_velocity, steps, output_index, rng_state; the provenance:
+//               job_id, spec_hash, host, executor, started_at, finished_at (the time this
+//               checkpoint was written)
 //   datasets    positions (N,3), radii (N), displacement (N,3), box (3),
 //               pair_i (P), pair_j (P), pair_contact (P), pair_stretch (P,3)
 //
@@ -28,6 +30,7 @@
 #include "lfdem/state.hpp"
 #include "lfdem/store/checksum.hpp"
 #include "lfdem/store/env.hpp"
+#include "lfdem/store/file_attributes.hpp"
 #include "lfdem/store/job_store.hpp"
 #include "lfdem/store/status.hpp"
 
@@ -41,6 +44,10 @@ struct CheckpointData {
   std::string code_version;  // e.g. "0.1.0+<git>"
   double strain = 0;         // equals state.strain
   int format_version = kCheckpointFormatVersion;
+  // The run's provenance (file_attributes.hpp), root text attributes outside the content
+  // checksum (the header's checksum covers them); code_version is the member above. A file
+  // written before they existed reads back without them.
+  FileAttributes provenance;
 };
 
 struct CheckpointWritten {
@@ -58,7 +65,8 @@ std::string checkpoint_file_name(double strain);
 // On error nothing has replaced an existing file of the same name.
 Result<CheckpointWritten> write_checkpoint(Env& env, const std::string& job_dir,
                                            const EngineState& state, const std::string& spec,
-                                           const std::string& code_version);
+                                           const std::string& code_version,
+                                           const FileAttributes& provenance = {});
 
 // Reads and validates, in order: when `expected_checksum` is given (the one recorded in the
 // job store), the whole-file checksum; the header (magic, version, length, checksum of the

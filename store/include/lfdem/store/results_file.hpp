@@ -30,6 +30,7 @@
 
 #include "lfdem/sample.hpp"
 #include "lfdem/store/env.hpp"
+#include "lfdem/store/file_attributes.hpp"
 #include "lfdem/store/status.hpp"
 
 namespace lfdem::store {
@@ -71,6 +72,9 @@ class ResultsFile {
   std::optional<double> last_strain() const;
   const ResultsRecovery& recovery() const { return recovery_; }
 
+  // Writes (or replaces) root text attributes of results.h5 (the provenance); a rebuild from the
+  // log loses them until they are set again (the run driver sets them on every open).
+  Status set_attributes(const FileAttributes& attributes);
   // Flushes and closes results.h5 and marks it clean. Further calls fail with kConflict.
   Status close();
 

@@ -28,6 +28,7 @@
 
 #include "lfdem/frame.hpp"
 #include "lfdem/store/env.hpp"
+#include "lfdem/store/file_attributes.hpp"
 #include "lfdem/store/status.hpp"
 
 namespace lfdem::store {
@@ -36,8 +37,6 @@ inline constexpr int kSnapshotsFormatVersion = 1;
 inline constexpr const char* kSnapshotsFileName = "snapshots.h5";
 inline constexpr const char* kSnapshotsLogName = "snapshots.log";
 
-// Root attributes of snapshots.h5 as (name, text) pairs: "spec", "code_version", ...
-using FileAttributes = std::vector<std::pair<std::string, std::string>>;
 
 struct SnapshotInfo {
   std::uint64_t index = 0;  // position in the file, from 0
@@ -55,6 +54,8 @@ class SnapshotFile {
   // Log + fsync (the acknowledgement point), then snapshots.h5 + flush. kInvalidArgument,
   // nothing written, unless the frame's strain exceeds the last one's.
   Status append(const Frame& frame);
+  // Writes (or replaces) root attributes of snapshots.h5; a rebuild from the log writes them too.
+  Status set_attributes(const FileAttributes& attributes);
   // Keeps the first `keep` frames (resume: the frames a lost run wrote after its checkpoint).
   Status truncate_frames(std::uint64_t keep);
   // Keeps the frames with strain <= strain.

@@ -1,0 +1,44 @@
+// Number formatting (number_text.hpp).
+#include "lfdem/number_text.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+namespace lfdem {
+
+std::string shortest_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string significant_text(double v, int digits) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  if (v == 0) return "0";
+  // Trailing zeros of the digits (and a bare point) are dropped in both notations.
+  auto trim = [](std::string s) {
+    const auto e = s.find('e');
+    std::string tail = e == std::string::npos ? "" : s.substr(e);
+    s = s.substr(0, e);
+    if (s.find('.') != std::string::npos) {
+      while (s.back() == '0') s.pop_back();
+      if (s.back() == '.') s.pop_back();
+    }
+    return s + tail;
+  };
+  char buf[48];
+  const int exponent = static_cast<int>(std::floor(std::log10(std::fabs(v))));
+  if (exponent < -4 || exponent >= digits + 2) {
+    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, v);
+    return trim(buf);
+  }
+  // Fixed notation with as many decimals as the significant digits need, so 110 never turns
+  // into 1.1e+02 beside 496.7.
+  const int decimals = std::max(0, digits - 1 - exponent);
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return trim(buf);
+}
+
+}  // namespace lfdem
