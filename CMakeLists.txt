@@ -62,6 +62,7 @@ target_include_directories(lfdem_build_info INTERFACE ${CMAKE_BINARY_DIR}/genera
 # The shared reference data sit beside the checkout; tests that need them skip when absent.
 get_filename_component(LFDEM_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)
 
+add_subdirectory(common)
 add_subdirectory(engine)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/store/CMakeLists.txt)
   add_subdirectory(store)

@@ -17,7 +17,7 @@ add_dependencies(lfdemctl_lib lfdem_contract)
 target_include_directories(lfdemctl_lib PUBLIC ${LFDEM_CONTRACT_DIR})
 target_link_libraries(lfdemctl_lib PUBLIC PkgConfig::LFDEM_HTTPLIB nlohmann_json::nlohmann_json
                                           Threads::Threads)
-target_link_libraries(lfdemctl_lib PRIVATE CLI11::CLI11)
+target_link_libraries(lfdemctl_lib PRIVATE CLI11::CLI11 lfdem_text)
 target_compile_options(lfdemctl_lib PRIVATE -Wall -Wextra)
 
 add_executable(lfdemctl src/main.cpp)

@@ -3,7 +3,7 @@ file(GLOB LFDEM_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_library(lfdem_engine STATIC ${LFDEM_ENGINE_SOURCES})
 target_include_directories(lfdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(lfdem_engine PUBLIC Eigen3::Eigen PRIVATE lfdem_cholmod)
+target_link_libraries(lfdem_engine PUBLIC Eigen3::Eigen lfdem_text PRIVATE lfdem_cholmod)
 target_compile_options(lfdem_engine PRIVATE -Wall -Wextra)
 # The single-precision factor's kernels vectorise their reductions with `omp simd` (no OpenMP
 # runtime involved).

@@ -127,10 +127,24 @@ int cmd_list(Ctx& c) {
     if (!next.is_string() || c.inv.has("--limit")) break;
     cursor = next.get<std::string>();
   }
-  if (c.inv.json)
+  if (c.inv.json) {
     c.out << json{{"jobs", all}}.dump(2) << "\n";
-  else
-    c.out << format_job_table(all);
+    return kExitOk;
+  }
+  // The table shows the steady mean of eta_r (/result, strain >= analysis.discard_strain), not
+  // the last row's value: asked only of jobs already past their discard strain.
+  for (json& j : all) {
+    const double strain = j.value("progress", json::object()).value("strain", 0.0);
+    const json& spec = j.value("spec", json::object());
+    const double discard = spec.value("analysis", json::object()).value("discard_strain", 0.0);
+    if (!(strain >= discard) || !j.contains("id")) continue;
+    ApiResponse r = c.api.get(route_path(route::getJobResult, id_string(j["id"])));
+    if (!r.ok()) continue;
+    const json res = json::parse(r.body, nullptr, false);
+    if (res.is_object() && res.contains("quantities") && res["quantities"].contains("eta_r"))
+      j["steady_eta_r"] = res["quantities"]["eta_r"];
+  }
+  c.out << format_job_table(all);
   return kExitOk;
 }
 

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "lfdem/number_text.hpp"
+
 namespace lfdemctl {
 namespace {
 
@@ -82,12 +84,22 @@ std::string format_job(const json& job) {
 
 std::string format_job_table(const json& jobs) {
   std::ostringstream o;
-  o << pad("ID", 8) << pad("STATE", 11) << pad("STRAIN", 20) << pad("ETA_R", 12) << "NAME\n";
+  o << pad("ID", 8) << pad("STATE", 11) << pad("STRAIN", 20) << pad("ETA_R (STEADY)", 22)
+    << "NAME\n";
   for (const auto& job : jobs) {
     const json& p = job.value("progress", json::object());
+    // The steady mean +- its error when the caller fetched it (steady_eta_r, a /result
+    // estimate), else "-": the last row's value is no estimate of eta_r.
+    std::string eta = "-";
+    const json& e = job.value("steady_eta_r", json::object());
+    if (e.value("mean", json()).is_number()) {
+      eta = lfdem::significant_text(num(e, "mean"), 4);
+      if (e.value("std_error", json()).is_number())
+        eta += " +- " + lfdem::significant_text(num(e, "std_error"), 2);
+    }
     o << pad(id_string(job.value("id", json())), 8) << pad(str(job, "state"), 11)
       << pad(fmt(num(p, "strain"), "%.4g") + "/" + fmt(num(p, "target_strain"), "%.4g"), 20)
-      << pad(fmt(num(p, "eta_r"), "%.5g"), 12) << str(job, "name") << "\n";
+      << pad(eta, 22) << str(job, "name") << "\n";
   }
   return o.str();
 }
@@ -102,8 +114,12 @@ std::string format_result(const json& r) {
   o << pad("quantity", 36) << pad("mean", 16) << pad("std_error", 14) << pad("blocks", 8) << "drift\n";
   const json quantities = r.value("quantities", json::object());
   for (const auto& [name, q] : quantities.items()) {
-    o << pad(name, 36) << pad(fmt(num(q, "mean"), "%.8g"), 16)
-      << pad(fmt(num(q, "std_error"), "%.3g"), 14) << pad(str(q, "blocks"), 8)
+    // Significant digits in one notation per magnitude (lfdem/number_text.hpp): no 1.1e+02
+    // beside 496.7.
+    const bool has_mean = q.value("mean", json()).is_number();
+    const bool has_error = q.value("std_error", json()).is_number();
+    o << pad(name, 36) << pad(has_mean ? lfdem::significant_text(num(q, "mean"), 8) : "-", 16)
+      << pad(has_error ? lfdem::significant_text(num(q, "std_error"), 3) : "-", 14) << pad(str(q, "blocks"), 8)
       << (q.contains("drift") && q["drift"].is_boolean() ? (q["drift"].get<bool>() ? "yes" : "no") : "-") << "\n";
   }
   const json links = r.value("links", json::object());

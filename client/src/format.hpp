@@ -15,7 +15,8 @@ std::string id_string(const nlohmann::json& id);
 std::string state_of(const nlohmann::json& job);
 
 std::string format_job(const nlohmann::json& job);
-std::string format_job_table(const nlohmann::json& jobs);  // array of job documents
+// Array of job documents; a job's "steady_eta_r" (its /result eta_r estimate) fills ETA_R.
+std::string format_job_table(const nlohmann::json& jobs);
 std::string format_result(const nlohmann::json& result);
 std::string format_timeseries(const nlohmann::json& ts);   // {"columns":[...],"rows":[...]}
 

@@ -35,8 +35,8 @@ const std::map<std::string, std::string>& descriptions() {
       {"eta_dashpot", "dashpot part of eta_r through the imposed velocity (GU of the dashpot's U-infinity velocity)"},
       {"sliding_contacts_per_particle", "sliding contacts per particle, 2 (contacts at the Coulomb limit)/N"},
       {"pairs", "interacting pairs (reduced gap below model.lub_max_gap)"},
-      {"max_velocity", "largest non-affine translational velocity |U'|"},
-      {"max_tangential_stretch", "largest tangential spring stretch |xi_t| over the contacts"},
+      {"max_velocity", "largest non-affine translational speed, the norm of U'"},
+      {"max_tangential_stretch", "largest tangential spring stretch (its norm) over the contacts"},
       {"contact_pressure", "contact part of the pressure, -tr(Sigma_contact)/3, in sigma0"},
       {"steps", "integration steps since strain 0"},
   };

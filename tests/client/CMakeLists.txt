@@ -20,3 +20,10 @@ target_link_libraries(client_sweep_e2e_tests PRIVATE lfdemctl_lib lfdem_e2e_harn
 add_dependencies(client_sweep_e2e_tests lfdemd lfdemctl)
 gtest_discover_tests(client_sweep_e2e_tests DISCOVERY_TIMEOUT 30
                      PROPERTIES LABELS e2e TIMEOUT 180)
+
+# The newcomer messages of issue 18, quoted, and the provenance of a daemon job's files.
+add_executable(client_messages_e2e_tests lfdemctl_messages_e2e_test.cpp)
+target_link_libraries(client_messages_e2e_tests PRIVATE lfdem_e2e_harness lfdem_store GTest::gtest_main)
+add_dependencies(client_messages_e2e_tests lfdemd lfdemctl lfdem)
+gtest_discover_tests(client_messages_e2e_tests DISCOVERY_TIMEOUT 30
+                     PROPERTIES LABELS e2e TIMEOUT 180)

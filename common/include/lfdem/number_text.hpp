@@ -1,20 +1,30 @@
-// Number formatting (number_text.hpp).
-#include "lfdem/number_text.hpp"
+// Numbers as people read them, written once for every CSV and table lfdem, lfdemd and lfdemctl
+// print. Header-only (target lfdem_text), so the client shares it without linking the engine.
+//
+// shortest_text: the shortest decimal text that reads back (strtod) to the same double, bit for
+// bit (std::to_chars' shortest round trip): 0.52, not 0.52000000000000002. For files.
+// significant_text: `digits` significant digits in one notation for a column of a human-facing
+// table: fixed while the decimal exponent stays within [-4, digits + 2), else scientific, trailing
+// zeros dropped in both (496.7 and 110 print as "496.7" and "110", not "1.1e+02").
+#pragma once
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace lfdem {
 
-std::string shortest_text(double v) {
+inline std::string significant_text(double v, int digits = 4);
+
+inline std::string shortest_text(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
 
-std::string significant_text(double v, int digits) {
+inline std::string significant_text(double v, int digits) {
   if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
   if (v == 0) return "0";
   // Trailing zeros of the digits (and a bare point) are dropped in both notations.
@@ -40,5 +50,6 @@ std::string significant_text(double v, int digits) {
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return trim(buf);
 }
+
 
 }  // namespace lfdem
