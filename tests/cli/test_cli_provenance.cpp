@@ -76,9 +76,11 @@ TEST_F(CliProvenance, TwoRunsOfOneSpecGiveOneHashAndOneSeries) {
   EXPECT_EQ(series, slurp(dir_ / "b/timeseries.csv")) << "the same spec and seed gave two series";
 
   const json pa = json::parse(slurp(dir_ / "a/provenance.json"));
+  // ordered_json keeps the file's order of names.
+  const nlohmann::ordered_json order = nlohmann::ordered_json::parse(slurp(dir_ / "a/provenance.json"));
   const json pb = json::parse(slurp(dir_ / "b/provenance.json"));
   std::size_t i = 0;
-  for (const auto& [name, value] : pa.items()) {  // the seven names, in order
+  for (const auto& [name, value] : order.items()) {  // the seven names, in order
     ASSERT_LT(i, std::size(lfdem::store::kProvenanceNames));
     EXPECT_EQ(name, lfdem::store::kProvenanceNames[i++]);
     EXPECT_TRUE(value.is_string()) << name;
