@@ -128,10 +128,24 @@ int cmd_list(Ctx& c) {
     if (!next.is_string() || c.inv.has("--limit")) break;
     cursor = next.get<std::string>();
   }
-  if (c.inv.json)
+  if (c.inv.json) {
     c.out << json{{"jobs", all}}.dump(2) << "\n";
-  else
-    c.out << format_job_table(all);
+    return kExitOk;
+  }
+  // The table shows the steady mean of eta_r (/result, strain >= analysis.discard_strain), not
+  // the last row's value: asked only of jobs already past their discard strain.
+  for (json& j : all) {
+    const double strain = j.value("progress", json::object()).value("strain", 0.0);
+    const json& spec = j.value("spec", json::object());
+    const double discard = spec.value("analysis", json::object()).value("discard_strain", 0.0);
+    if (!(strain >= discard) || !j.contains("id")) continue;
+    ApiResponse r = c.api.get(route_path(route::getJobResult, id_string(j["id"])));
+    if (!r.ok()) continue;
+    const json res = json::parse(r.body, nullptr, false);
+    if (res.is_object() && res.contains("quantities") && res["quantities"].contains("eta_r"))
+      j["steady_eta_r"] = res["quantities"]["eta_r"];
+  }
+  c.out << format_job_table(all);
   return kExitOk;
 }
 
@@ -241,6 +255,10 @@ int cmd_download(Ctx& c) {
 
 bool load_spec_for_submit(const std::string& path, json& spec, std::string& error) {
   if (!read_json_object_file(path, "spec", spec, error)) return false;
+  if (spec.contains("base") && spec.contains("axes")) {
+    error = path + ": this is a sweep body (base and axes): use `lfdemctl sweep submit " + path + "`";
+    return false;
+  }
   auto conf = spec.find("configuration");
   if (conf != spec.end()) return inline_configuration_file(*conf, path, error);
   return true;
@@ -249,6 +267,12 @@ bool load_spec_for_submit(const std::string& path, json& spec, std::string& erro
 int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::ostream& err) {
   Ctx c{inv, api, out, err};
   const std::string& cmd = inv.command;
+  if (cmd.rfind("sweep ", 0) != 0 && cmd != "submit" && !inv.positional.empty() &&
+      inv.positional[0].rfind("s-", 0) == 0) {
+    err << "error: that is a sweep id: use `lfdemctl sweep "
+        << (cmd == "status" ? "status " + inv.positional[0] : std::string("--help")) << "`\n";
+    return kExitUsage;
+  }
   if (cmd == "submit") return cmd_submit(c);
   if (cmd == "list") return cmd_list(c);
   if (cmd == "status")

@@ -1,15 +1,11 @@
-// lfdem worker --job-dir DIR: run (or resume) one lfdemd job from the files of its directory,
-// as a Slurm batch script does on a compute node, through the run driver
-// (lfdem/driver/run_driver.hpp). It never opens jobs.db (SQLite is not safe on the network
-// filesystems clusters share); lfdemd follows it through the directory:
-//
-//   reads    DIR/spec.json, DIR/ckpt-*.h5, DIR/parent/ckpt-*.h5 (a from_job run's parent state,
-//            staged by lfdemd: lfdem/driver/staged_parent.hpp)
-//   writes   DIR/results.log + results.h5, DIR/ckpt-*.h5, DIR/status.json (store/worker_files.hpp)
-//
-// SIGTERM or SIGUSR1 (Slurm's cancel/requeue/preemption, and --signal=B:USR1@T before the time
-// limit) make it checkpoint at the output point in progress (or, past the driver's grace, drop
-// it) and exit kExitCheckpointed. The signals are taken by a thread in sigwait (no handler).
+// lfdem worker --job-dir DIR: run (or resume) one lfdemd job from its directory's files, as a
+// Slurm batch script does, through the run driver (lfdem/driver/run_driver.hpp). It never opens
+// jobs.db (SQLite is not safe on clusters' network filesystems); lfdemd follows the directory.
+//   reads    DIR/spec.json, DIR/ckpt-*.h5, DIR/parent/ckpt-*.h5 (staged_parent.hpp)
+//   writes   DIR/results.log + .h5, ckpt-*.h5, snapshots.*, status.json (store/worker_files.hpp)
+// SIGTERM or SIGUSR1 (Slurm's cancel, requeue, preemption, --signal=B:USR1@T) make it checkpoint
+// at the output point in progress (past the driver's grace: drop it) and exit kExitCheckpointed.
+// The signals are taken by a thread in sigwait (no handler).
 #include <pthread.h>
 #include <signal.h>
 
@@ -19,8 +15,10 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "lfdem/build_info.hpp"
 #include "lfdem/driver/run_driver.hpp"
 #include "job_dir_host.hpp"
+#include "lfdem/store/layout.hpp"
 #include "lfdem/store/worker_files.hpp"
 
 namespace lfdem::cli {
@@ -56,7 +54,9 @@ int run_job_dir(const std::string& dir) {
   opts.extra_top_level_keys = {"name", "priority"};
   const Result<RunSpec> spec = parse_run_spec_text(*text, opts);
   if (!spec.ok()) return fail("spec.json: " + spec.error().field + ": " + spec.error().reason);
-  auto o = driver::RunOptions::in_job_dir(env, dir, *text, LFDEM_VERSION);
+  auto o = driver::RunOptions::in_job_dir(env, dir, *text, build::kCodeVersion);
+  o.executor = "slurm";
+  o.job_id = store::job_id_of_dir(dir);
   if (auto prev = store::read_worker_status(*env, dir); prev.ok()) o.previous_wall_seconds = prev->wall_seconds;
   driver::RunDriver run(*spec, host, o);
   if (Status s = run.prepare(); !s.ok()) return fail(s.message());

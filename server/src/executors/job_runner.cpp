@@ -34,6 +34,8 @@ std::optional<Ending> run_job(const store::Job& job, StoreHost& host, RunnerCont
   if (!spec.ok()) return failed(spec.problem().detail);
   auto o = driver::RunOptions::in_job_dir(ctx.env, store::job_dir(ctx.data_dir, job.id), job.spec,
                                           ctx.code_version);
+  o.job_id = job.id;
+  o.executor = "local";
   o.target_strain = job.progress.target_strain;
   o.previous_wall_seconds = job.progress.wall_seconds;
   driver::RunDriver run(spec.value(), host, o);

@@ -11,6 +11,7 @@
 #include "lfdem/analysis/flow_table.hpp"
 
 #include "lfdem/server/result_quantities.hpp"
+#include "lfdem/number_text.hpp"
 #include "lfdem/server/sweep_service.hpp"
 #include "parse/sweep_grid.hpp"
 
@@ -28,11 +29,7 @@ const char* const kQuantityCells[] = {"mean", "std_error", "drift"};
 std::string text_cell(const json& v) {
   if (v.is_null()) return "";
   if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
-  if (v.is_number_float()) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v.get<double>());
-    return buf;
-  }
+  if (v.is_number_float()) return shortest_text(v.get<double>());
   if (v.is_number()) return v.dump();
   return v.is_string() ? v.get<std::string>() : v.dump();
 }

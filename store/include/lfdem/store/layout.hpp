@@ -12,6 +12,9 @@ namespace lfdem::store {
 
 std::string database_path(const std::string& data_dir);
 std::string job_dir(const std::string& data_dir, const std::string& job_id);
+// The inverse: the job id a job directory is named after (its last path component), as
+// `lfdem worker --job-dir DIR` learns it.
+std::string job_id_of_dir(std::string dir);
 inline constexpr const char* kResultsFileName = "results.h5";
 inline constexpr const char* kResultsLogName = "results.log";
 
