@@ -17,6 +17,7 @@
 #include <memory>
 #include <string>
 
+#include "daemon/http_settings.hpp"
 #include "http/connection_guard.hpp"
 #include "lfdem/server/control_board.hpp"
 #include "lfdem/server/job_service.hpp"

@@ -91,6 +91,7 @@ add_library(lfdem_server_lib STATIC
   src/api/sweep_routes.cpp
   src/api/web_routes.cpp
   src/daemon/daemon.cpp
+  src/daemon/http_settings.cpp
   src/daemon/metrics.cpp
   src/daemon/options.cpp
   src/executors/job_runner.cpp

@@ -39,6 +39,9 @@ const std::map<std::string, std::string>& descriptions() {
       {"max_tangential_stretch", "largest tangential spring stretch (its norm) over the contacts"},
       {"contact_pressure", "contact part of the pressure, -tr(Sigma_contact)/3, in sigma0"},
       {"steps", "integration steps since strain 0"},
+      {"contacts_per_particle_ss", "small-small contacts per particle, 2 (small-small pairs in contact)/N; the three pair types add up to contacts_per_particle"},
+      {"contacts_per_particle_sl", "small-large contacts per particle, 2 (small-large pairs in contact)/N"},
+      {"contacts_per_particle_ll", "large-large contacts per particle, 2 (large-large pairs in contact)/N"},
   };
   return d;
 }

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "daemon/http_settings.hpp"
 #include "http/connection_guard.hpp"
 #include "http/connection_pool.hpp"
 #include "lfdem/server/control_board.hpp"

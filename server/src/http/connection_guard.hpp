@@ -39,7 +39,6 @@
 #include <vector>
 
 #include "http/connection_framing.hpp"
-#include "lfdem/server/options.hpp"
 
 namespace lfdem::server {
 
@@ -108,11 +107,6 @@ class ConnectionGuard {
 // dashboard's pause and cancel buttons must not be clickjacked), and a Content-Security-Policy
 // that lets a page load only the daemon's own files (the dashboard's scripts are under /ui/).
 const std::vector<std::pair<std::string, std::string>>& security_headers();
-
-// The guard's settings from the daemon's options.
-GuardSettings guard_settings(const ServerOptions& o, std::function<void(const std::string&)> log);
-// httplib's own settings from the daemon's options (body limit, timeouts, keep-alive).
-void configure_http(httplib::Server& http, const ServerOptions& o);
 
 // httplib's Server or SSLServer with its connections served by a ConnectionGuard.
 template <class Base>
