@@ -191,8 +191,18 @@ Result<std::unique_ptr<ResultsFile>> ResultsFile::open(std::shared_ptr<Env> env,
   }
   auto log = read_log(*env, m.log_path);
   if (!log.ok()) return log.status();
-  if (log->columns != m.columns)
-    return Status::conflict(m.log_path + ": written with other columns than this build's");
+  if (log->columns != m.columns) {
+    // Written by an older build with fewer columns: rewrite the log in this build's columns
+    // (the ones it lacks NaN), atomically, so the job resumes and nothing it holds is lost. A
+    // log with a column this build lacks is refused: rewriting it would drop that column.
+    auto upgraded = results_log::upgrade(*log, m.columns);
+    if (!upgraded.ok())
+      return Status::conflict(m.log_path + ": " + upgraded.status().message());
+    if (Status s = env->write_file_atomic(m.log_path, upgraded->bytes); !s.ok()) return s;
+    rec.note += "results.log rewritten in this build's columns (" + upgraded->added + " NaN before); ";
+    log = read_log(*env, m.log_path);
+    if (!log.ok()) return log.status();
+  }
   if (log->good_bytes < log->file_bytes) {
     // Only the unacknowledged tail of an interrupted append can be torn.
     if (Status s = env->truncate_file(m.log_path, log->good_bytes); !s.ok()) return s;
@@ -369,9 +379,15 @@ Status write_results_copy(std::shared_ptr<Env> env, const std::string& dir,
   m.h5_path = out_path;
   m.spec = spec;
   m.columns = results_log::current_columns();
-  if (log->columns != m.columns)
-    return Status::conflict(std::string(kResultsLogName) +
-                            ": written with other columns than this build's");
+  if (log->columns != m.columns) {
+    // An older build's log: the copy has this build's columns, the ones the log lacks NaN.
+    auto upgraded = results_log::upgrade(*log, m.columns);
+    if (!upgraded.ok())
+      return Status::conflict(std::string(kResultsLogName) + ": " + upgraded.status().message());
+    auto reread = results_log::parse(upgraded->bytes);
+    if (!reread.ok()) return reread.status();
+    *log = std::move(*reread);
+  }
   if (Status s = m.create_empty(out_path); !s.ok()) return s;
   auto rows = m.open_h5();
   if (!rows.ok()) return rows.status();

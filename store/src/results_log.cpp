@@ -1,6 +1,8 @@
 #include "results_log.hpp"
 
+#include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include "lfdem/store/checksum.hpp"
 
@@ -97,9 +99,15 @@ std::vector<Sample> to_samples(const Contents& c, std::size_t first_row) {
     for (const SampleColumn& col : sample_columns())
       if (c.columns[i] == col.name) member[i] = col.member;
   const std::size_t n = c.columns.size();
+  Sample blank;  // the members this log lacks: NaN, since an older build never measured them
+  for (const SampleColumn& col : sample_columns()) {
+    bool present = false;
+    for (const std::string& name : c.columns) present = present || name == col.name;
+    if (!present) blank.*col.member = std::numeric_limits<double>::quiet_NaN();
+  }
   std::vector<Sample> out;
   for (std::size_t r = first_row; r < c.rows; ++r) {
-    Sample s;
+    Sample s = blank;
     for (std::size_t i = 0; i < n; ++i)
       if (member[i]) s.*member[i] = c.values[r * n + i];
     out.push_back(s);
@@ -114,6 +122,30 @@ std::vector<double> from_samples(const std::vector<Sample>& samples) {
   for (const Sample& s : samples)
     for (const SampleColumn& col : cols) out.push_back(s.*col.member);
   return out;
+}
+
+Result<Upgraded> upgrade(const Contents& c, const std::vector<std::string>& columns) {
+  std::vector<std::size_t> from(columns.size(), c.columns.size());  // c.columns.size(): absent
+  Upgraded u;
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    for (std::size_t i = 0; i < c.columns.size(); ++i)
+      if (c.columns[i] == columns[k]) from[k] = i;
+    if (from[k] == c.columns.size()) u.added += (u.added.empty() ? "" : ", ") + columns[k];
+  }
+  std::string dropped;
+  for (const std::string& name : c.columns)
+    if (std::find(columns.begin(), columns.end(), name) == columns.end())
+      dropped += (dropped.empty() ? "" : ", ") + name;
+  if (!dropped.empty())
+    return Status::conflict("written with columns this build lacks (" + dropped + ")");
+  const std::size_t n = c.columns.size();
+  std::vector<double> values;
+  values.reserve(c.rows * columns.size());
+  for (std::size_t r = 0; r < c.rows; ++r)
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      values.push_back(from[k] < n ? c.values[r * n + from[k]] : std::numeric_limits<double>::quiet_NaN());
+  u.bytes = encode_header(columns) + encode_records(values, columns.size());
+  return u;
 }
 
 }  // namespace lfdem::store::results_log

@@ -36,8 +36,17 @@ Result<Contents> parse(const std::string& bytes);
 // The current sample_columns() names.
 std::vector<std::string> current_columns();
 
+// A log written by an older build, whose columns are a subset of `columns`, as the bytes of the
+// same log in `columns` (the columns it lacks NaN in every row; a torn tail left out) and the
+// names of the columns added. kConflict, naming them, when the log has a column not in `columns`.
+struct Upgraded {
+  std::string bytes;
+  std::string added;  // "a, b"
+};
+Result<Upgraded> upgrade(const Contents& c, const std::vector<std::string>& columns);
+
 // Builds Samples from rows whose columns are `columns`, matched by name: a column the log has
-// but Sample lacks is ignored, a Sample member the log lacks stays 0.
+// but Sample lacks is ignored, a Sample member the log lacks is NaN (not measured then).
 std::vector<Sample> to_samples(const Contents& c, std::size_t first_row = 0);
 // Row-major values of `samples` in sample_columns() order.
 std::vector<double> from_samples(const std::vector<Sample>& samples);

@@ -5,11 +5,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 #include "lfdem/store/fault_env.hpp"
 #include "lfdem/store/layout.hpp"
+#include "results_log.hpp"
 #include "test_util.hpp"
 
 namespace lfdem::store {
@@ -95,6 +97,61 @@ TEST_F(ResultsFileTest, AppendReadTruncate) {
   EXPECT_FALSE(again->recovery().rebuilt_h5);
   EXPECT_TRUE(again->recovery().note.empty()) << again->recovery().note;
   expect_rows(*again->read(), rows(0, 12));
+}
+
+// A results.log written by an older build, whose columns are fewer than this build's (a
+// column appended since): its rows are read with the missing columns NaN, the job resumes
+// (the log rewritten in this build's columns, no row lost) and its download copy is made. A log
+// with a column this build lacks is refused, naming the column, and left as it was.
+TEST_F(ResultsFileTest, AnOlderBuildsLogIsReadResumedAndCopied) {
+  const std::vector<std::string> now = results_log::current_columns();
+  ASSERT_GE(now.size(), 3u);
+  const std::vector<std::string> old(now.begin(), now.end() - 2);  // the last two added since
+  std::vector<double> values;
+  for (const Sample& s : rows(0, 5))
+    for (std::size_t c = 0; c < old.size(); ++c) values.push_back(s.*sample_columns()[c].member);
+  LFDEM_ASSERT_OK(env_->create_dirs(jdir()));
+  LFDEM_ASSERT_OK(env_->write_file_atomic(jdir() + "/results.log", results_log::encode_header(old) +
+                                                                       results_log::encode_records(values, old.size())));
+  auto read = read_timeseries(*env_, jdir());
+  LFDEM_ASSERT_OK(read);
+  ASSERT_EQ(read->size(), 5u);
+  const SampleColumn& last = sample_columns().back();
+  for (std::size_t r = 0; r < 5; ++r) {
+    EXPECT_EQ((*read)[r].strain, r / 100.0);
+    EXPECT_TRUE(std::isnan((*read)[r].*last.member)) << "row " << r;
+  }
+  const std::string copy = dir_.path() + "/copy.h5";
+  LFDEM_ASSERT_OK(write_results_copy(env_, jdir(), spec_, copy));
+  EXPECT_TRUE(env_->file_exists(copy));
+
+  auto f = open_file();
+  ASSERT_TRUE(f);
+  EXPECT_NE(f->recovery().note.find("rewritten in this build's columns"), std::string::npos)
+      << f->recovery().note;
+  EXPECT_EQ(f->rows(), 5u);
+  LFDEM_ASSERT_OK(f->append(rows(5, 8)));
+  auto all = f->read();
+  LFDEM_ASSERT_OK(all);
+  ASSERT_EQ(all->size(), 8u);
+  for (std::size_t r = 0; r < 8; ++r) {
+    EXPECT_EQ((*all)[r].strain, r / 100.0);
+    EXPECT_EQ(std::isnan((*all)[r].*last.member), r < 5) << "row " << r;
+  }
+  LFDEM_ASSERT_OK(f->close());
+
+  std::vector<std::string> future = now;
+  future.push_back("a_column_from_a_later_build");
+  LFDEM_ASSERT_OK(env_->create_dirs(dir_.path() + "/jobs/j-000002"));
+  const std::string bytes = results_log::encode_header(future);
+  LFDEM_ASSERT_OK(env_->write_file_atomic(dir_.path() + "/jobs/j-000002/results.log", bytes));
+  auto refused = ResultsFile::open(env_, dir_.path() + "/jobs/j-000002", spec_);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), ErrorCode::kConflict);
+  EXPECT_NE(refused.status().message().find("a_column_from_a_later_build"), std::string::npos);
+  auto kept = env_->read_file(dir_.path() + "/jobs/j-000002/results.log");
+  LFDEM_ASSERT_OK(kept);
+  EXPECT_EQ(*kept, bytes);
 }
 
 TEST_F(ResultsFileTest, NoLogMeansNoRows) {
