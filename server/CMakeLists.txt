@@ -87,6 +87,7 @@ add_library(lfdem_server_lib STATIC
   src/sweep_service.cpp
   src/sweep_table.cpp
   src/stopping.cpp
+  src/sweep_chain.cpp
   src/web_routes.cpp
   src/worker_pool.cpp
   ${LFDEM_WEB_ASSETS_CPP})

@@ -25,6 +25,7 @@
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
 #include "lfdem/store/layout.hpp"
+#include "sweep_chain.hpp"
 
 #ifndef LFDEM_VERSION
 #define LFDEM_VERSION "0.0.0"
@@ -130,6 +131,14 @@ Done Daemon::start() {
   // Recovery (requeue or adoption) before anything is served; a Slurm that cannot be reached
   // is one clear error here, not a hang.
   if (Done d = executor_->start(); !d.ok()) return d;
+  // Chained sweeps: a pass now (links whose predecessor completed while the daemon was down),
+  // then a few times a second.
+  chain_thread_ = std::thread([this] {
+    while (!board_->stopping()) {
+      advance_chains(*service_, *store_, *board_, log_);
+      board_->wait_for_stop(std::chrono::milliseconds(250));
+    }
+  });
 
   const GuardSettings guard = guard_settings(options_, log_);
   std::function<int()> listen_fd;
@@ -195,6 +204,7 @@ void Daemon::stop() {
   // Workers first: they checkpoint and requeue their jobs while /healthz still answers.
   if (executor_) executor_->stop();
   if (board_) board_->stop();
+  if (chain_thread_.joinable()) chain_thread_.join();
   if (http_) http_->stop();
   if (http_thread_.joinable()) http_thread_.join();
   log_("lfdemd stopped");

@@ -2,6 +2,7 @@
 #include "sweep_body.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <set>
 
 #include "lfdem/store/checksum.hpp"
@@ -13,7 +14,7 @@ using nlohmann::ordered_json;
 
 namespace {
 
-const char* const kSweepKeys[] = {"name", "base", "axes", "replicas", "mode"};
+const char* const kSweepKeys[] = {"name", "base", "axes", "replicas", "mode", "chain"};
 
 std::vector<store::NewSweepPoint> to_store_points(const std::vector<BuiltPoint>& built,
                                                   const std::string& sweep_name, int priority) {
@@ -44,7 +45,7 @@ Outcome<store::NewSweep> sweep_from_body(const ordered_json& body, const Submiss
   for (auto it = body.begin(); it != body.end(); ++it)
     if (std::find(std::begin(kSweepKeys), std::end(kSweepKeys), it.key()) == std::end(kSweepKeys))
       return Problem::bad_request("unknown key " + it.key() +
-                                      " (a sweep has name, base, axes, replicas, mode)",
+                                      " (a sweep has name, base, axes, replicas, mode, chain)",
                                   it.key());
   std::string name;
   if (body.contains("name")) {
@@ -70,7 +71,14 @@ Outcome<store::NewSweep> sweep_from_body(const ordered_json& body, const Submiss
   if (!body.contains("axes")) return Problem::bad_request("axes is required", "axes");
   auto axes = parse_axes(body["axes"], "axes");
   if (!axes.ok()) return axes.problem();
-  auto combos = grid_of(axes.value(), mode);
+  std::optional<ChainPlan> plan;
+  if (body.contains("chain")) {
+    auto parsed = parse_chain(body["chain"], axes.value(), replicas, mode);
+    if (!parsed.ok()) return parsed.problem();
+    plan = std::move(parsed.value());
+  }
+  auto combos = plan ? Outcome<std::vector<std::vector<json>>>(plan->combos)
+                     : grid_of(axes.value(), mode);
   if (!combos.ok()) return combos.problem();
   const json base = json::parse(body["base"].dump());
   auto built = build_points(base, axes.value(), combos.value(), replicas, 0, check);
@@ -84,11 +92,111 @@ Outcome<store::NewSweep> sweep_from_body(const ordered_json& body, const Submiss
   ns.axes = axes_to_store(axes.value()).dump();
   ns.body_hash = store::fnv1a64_hex(json::parse(body.dump()).dump());  // key-sorted
   ns.points = to_store_points(built.value(), name, base_priority(base));
+  if (plan) {
+    // Every point is a link; only the chains' first points get their jobs now.
+    std::vector<store::NewSweepPoint> first;
+    for (std::size_t i = 0; i < ns.points.size(); ++i) {
+      store::ChainLink l;
+      l.index = static_cast<int>(i);
+      l.step = plan->steps[i];
+      if (l.step > 0) l.after = l.index - 1;
+      l.values = ns.points[i].values;
+      l.replica = ns.points[i].replica;
+      l.job_spec = ns.points[i].job_spec;
+      l.target_strain = ns.points[i].target_strain;
+      l.job_name = ns.points[i].job_name;
+      l.priority = ns.points[i].priority;
+      l.state = l.step == 0 ? "submitted" : "waiting";
+      if (l.step == 0) {
+        first.push_back(ns.points[i]);
+        first.back().index = l.index;
+      }
+      ns.links.push_back(std::move(l));
+    }
+    ns.points = std::move(first);
+    ns.chain = store::SweepChain{plan->axis, plan->order};
+  }
   return ns;
+}
+
+Outcome<ChainPlan> parse_chain(const ordered_json& chain, const SweepAxes& axes, int replicas,
+                               const std::string& mode) {
+  if (!chain.is_object())
+    return Problem::bad_request(
+        "chain must be an object {\"axis\": \"<axis path>\", \"order\": \"up\" | \"down\" | "
+        "\"up-down\"}", "chain");
+  for (auto it = chain.begin(); it != chain.end(); ++it)
+    if (it.key() != "axis" && it.key() != "order")
+      return Problem::bad_request("unknown key " + it.key() + " (a chain has axis and order)",
+                                  "chain." + it.key());
+  if (!chain.contains("axis") || !chain["axis"].is_string())
+    return Problem::bad_request("chain.axis must name one of the sweep's axes", "chain.axis");
+  ChainPlan plan;
+  plan.axis = chain["axis"].get<std::string>();
+  const SweepAxis* along = nullptr;
+  for (const SweepAxis& a : axes)
+    if (a.path == plan.axis) along = &a;
+  if (!along)
+    return Problem::bad_request("chain.axis " + plan.axis + " is not an axis of the sweep",
+                                "chain.axis");
+  plan.order = chain.contains("order") && chain["order"].is_string()
+                   ? chain["order"].get<std::string>() : std::string();
+  if (plan.order != "up" && plan.order != "down" && plan.order != "up-down")
+    return Problem::bad_request("chain.order must be up, down or up-down", "chain.order");
+  if (replicas > 1)
+    return Problem::bad_request(
+        "a chained sweep has no replicas (each chain starts from one configuration; submit one "
+        "chained sweep per seed)", "replicas");
+  if (mode != "product")
+    return Problem::bad_request("a chained sweep needs mode product", "mode");
+  std::vector<double> values;
+  for (const json& v : along->values) {
+    if (!v.is_number())
+      return Problem::bad_request("chain.axis " + plan.axis + " must hold numbers to be ordered",
+                                  "chain.axis");
+    values.push_back(v.get<double>());
+  }
+  std::vector<json> sorted = along->values;
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const json& a, const json& b) { return a.get<double>() < b.get<double>(); });
+  sorted.erase(std::unique(sorted.begin(), sorted.end(),
+                           [](const json& a, const json& b) {
+                             return a.get<double>() == b.get<double>();
+                           }),
+               sorted.end());
+  std::vector<json> run = sorted;
+  if (plan.order == "down") std::reverse(run.begin(), run.end());
+  if (plan.order == "up-down")
+    for (std::size_t i = sorted.size() - 1; i-- > 0;) run.push_back(sorted[i]);
+  // The other axes' product, in axis order; one chain per combination.
+  SweepAxes others;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    if (axes[i].path == plan.axis) at = i; else others.push_back(axes[i]);
+  std::vector<std::vector<json>> heads{{}};
+  if (!others.empty()) {
+    auto g = grid_of(others, "product");
+    if (!g.ok()) return g.problem();
+    heads = std::move(g.value());
+  }
+  if (static_cast<double>(heads.size()) * static_cast<double>(run.size()) > kMaxSweepPoints)
+    return Problem::bad_request("the chains hold more than " + std::to_string(kMaxSweepPoints) +
+                                    " points", "axes");
+  for (const auto& h : heads)
+    for (std::size_t s = 0; s < run.size(); ++s) {
+      std::vector<json> combo = h;
+      combo.insert(combo.begin() + static_cast<std::ptrdiff_t>(at), run[s]);
+      plan.combos.push_back(std::move(combo));
+      plan.steps.push_back(static_cast<int>(s));
+    }
+  return plan;
 }
 
 Outcome<SweepAddition> addition_from_body(const store::Sweep& sweep, const ordered_json& body,
                                           const SubmissionCheck& check) {
+  if (sweep.chain)
+    return Problem::conflict("sweep " + sweep.id + " is chained along " + sweep.chain->axis +
+                             "; its points are fixed at submission (make a new sweep)");
   SweepAxes axes = axes_from_store(sweep.axes);
   const bool by_axes = body.is_object() && body.contains("axes");
   const bool by_points = body.is_object() && body.contains("points");

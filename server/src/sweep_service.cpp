@@ -148,10 +148,20 @@ ordered_json SweepService::document(const store::Sweep& w, bool with_points) con
   std::map<std::string, int> counts;
   for (store::JobState s : store::all_job_states()) counts[store::job_state_name(s)] = 0;
   double done = 0, planned = 0;
+  std::map<int, const store::ChainLink*> link_at;
+  for (const auto& l : w.links) link_at[l.index] = &l;
   ordered_json points = ordered_json::array();
   for (const auto& p : w.points) {
     ordered_json pt;
     pt["index"] = p.index;
+    if (w.chain) {
+      auto l = link_at.find(p.index);
+      pt["chain"] = l == link_at.end()
+                        ? ordered_json()
+                        : ordered_json{{"step", l->second->step},
+                                       {"after", l->second->after ? ordered_json(*l->second->after)
+                                                                  : ordered_json()}};
+    }
     const json values = json::parse(p.values, nullptr, false);
     ordered_json vals = ordered_json::object();
     for (const SweepAxis& a : axes)
@@ -182,6 +192,35 @@ ordered_json SweepService::document(const store::Sweep& w, bool with_points) con
     pt["error"] = error ? ordered_json(*error) : ordered_json();
     if (with_points) points.push_back(std::move(pt));
   }
+  // A chained sweep's links: those still waiting count toward the plan and keep it open.
+  ordered_json chain;
+  int waiting = 0;
+  if (w.chain) {
+    std::map<int, std::string> job_of;
+    for (const auto& p : w.points) job_of[p.index] = p.job_id;
+    ordered_json links = ordered_json::array();
+    int stopped = 0;
+    for (const auto& l : w.links) {
+      if (l.state == "waiting") {
+        ++waiting;
+        planned += l.target_strain;
+      }
+      if (l.state == "stopped") ++stopped;
+      auto j = job_of.find(l.index);
+      links.push_back({{"index", l.index},
+                       {"step", l.step},
+                       {"after", l.after ? ordered_json(*l.after) : ordered_json()},
+                       {"values", ordered(json::parse(l.values, nullptr, false))},
+                       {"state", l.state},
+                       {"job_id", j == job_of.end() ? ordered_json() : ordered_json(j->second)},
+                       {"reason", l.reason ? ordered_json(*l.reason) : ordered_json()}});
+    }
+    chain = {{"axis", w.chain->axis}, {"order", w.chain->order}, {"waiting", waiting},
+             {"stopped", stopped}, {"links", std::move(links)}};
+  }
+  std::string state = derived_state(counts);
+  if (waiting > 0 && state != "running" && state != "queued" && state != "paused")
+    state = "queued";  // the next links are submitted as their predecessors complete
   ordered_json doc;
   doc["id"] = w.id;
   doc["name"] = w.name;
@@ -190,11 +229,12 @@ ordered_json SweepService::document(const store::Sweep& w, bool with_points) con
   doc["axes"] = axes_document(axes);
   doc["created_at"] = w.created_at;
   doc["updated_at"] = w.updated_at;
-  doc["state"] = derived_state(counts);
+  doc["state"] = state;
   ordered_json c = ordered_json::object();
   for (const auto& [k, v] : counts) c[k] = v;
   doc["counts"] = std::move(c);
-  doc["point_count"] = w.points.size();
+  doc["point_count"] = w.chain ? w.links.size() : w.points.size();
+  doc["chain"] = std::move(chain);
   if (with_points) doc["points"] = std::move(points);
   doc["progress"] = {{"strain_done", done},
                      {"strain_planned", planned},

@@ -64,6 +64,12 @@ Result<std::string> insert_job(sqlite3* db, Env& env, const std::string& data_di
                                const NewJob& nj, const std::string& canonical,
                                const std::string& now);
 
+// A chained sweep's chain and links (chain_store.cpp), read into `w` / inserted inside the
+// caller's transaction.
+Status load_chain(sqlite3* db, Sweep& w);
+Status insert_chain(sqlite3* db, const std::string& sweep_id, const SweepChain& chain,
+                    const std::vector<ChainLink>& links);
+
 // Canonical (key-sorted, compact) form of a JSON object text, or kInvalidArgument.
 Result<std::string> canonical_spec(const std::string& spec);
 

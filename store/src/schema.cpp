@@ -91,13 +91,40 @@ CREATE INDEX IF NOT EXISTS sweep_points_by_values ON sweep_points (sweep_id, axi
 CREATE INDEX IF NOT EXISTS sweep_points_by_job ON sweep_points (job_id);
 )sql";
 
+// Version 4 -> 5: ramps (issue 17). A chained sweep's axis and order, and its links: every
+// point along a chain with the point it starts from; a waiting link keeps its spec until its
+// predecessor completes (a daemon restart then submits it as well).
+const char* const kV4ToV5 = R"sql(
+CREATE TABLE sweep_chains (
+  sweep_id TEXT PRIMARY KEY REFERENCES sweeps (id) ON DELETE CASCADE,
+  axis TEXT NOT NULL,
+  chain_order TEXT NOT NULL CHECK (chain_order IN ('up','down','up-down'))
+);
+CREATE TABLE sweep_links (
+  sweep_id TEXT NOT NULL REFERENCES sweeps (id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL,
+  after_idx INTEGER,
+  step INTEGER NOT NULL,
+  axis_values TEXT NOT NULL,
+  replica INTEGER NOT NULL,
+  job_spec TEXT NOT NULL,
+  target_strain REAL NOT NULL,
+  job_name TEXT NOT NULL,
+  priority INTEGER NOT NULL,
+  state TEXT NOT NULL CHECK (state IN ('waiting','submitted','stopped')),
+  reason TEXT,
+  PRIMARY KEY (sweep_id, idx)
+);
+CREATE INDEX sweep_links_by_state ON sweep_links (state);
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
 
 // Append a migration here (and raise JobStore::kSchemaVersion) to change the schema.
-const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}, {4, kV3ToV4}};
+const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}, {4, kV3ToV4}, {5, kV4ToV5}};
 
 Status set_version(sqlite3* db, int version) {
   sql::Stmt up(db, "UPDATE schema_version SET version = ?1");

@@ -62,6 +62,7 @@ Result<Sweep> load_sweep(sqlite3* db, const std::string& id) {
   if (!*row) return Status::not_found("sweep " + id + " does not exist");
   Sweep w = row_to_sweep(s);
   if (Status st = load_points(db, w); !st.ok()) return st;
+  if (Status st = load_chain(db, w); !st.ok()) return st;
   return w;
 }
 
@@ -151,14 +152,14 @@ Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const s
       job_id = *made;
       if (jobs_created) ++*jobs_created;
     }
+    const int idx = p.index >= 0 ? p.index : next++;  // a chain's first points come numbered
     sql::Stmt ins(db,
                   "INSERT INTO sweep_points (sweep_id, idx, axis_values, replica, job_id, reused) "
                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
-    ins.bind(1, id).bind(2, next).bind(3, p.values).bind(4, p.replica).bind(5, job_id);
+    ins.bind(1, id).bind(2, idx).bind(3, p.values).bind(4, p.replica).bind(5, job_id);
     ins.bind(6, reuse->has_value() ? 1 : 0);
     if (Status s = ins.run(); !s.ok()) return s;
-    if (added) added->push_back(next);
-    ++next;
+    if (added) added->push_back(idx);
   }
   return {};
 }
@@ -261,6 +262,8 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
   if (!*r) return Status::internal("lost the sweep just inserted");
   const std::string id = idq.text(0);
   if (Status s = check_cap(db, id, 0, ns.points); !s.ok()) return s;
+  if (ns.chain)
+    if (Status s = insert_chain(db, id, *ns.chain, ns.links); !s.ok()) return s;
   int jobs_created = 0;
   const std::size_t first = first_batch_end(ns.points);
   if (Status s = insert_points(db, *env_, data_dir_, id, 0, ns.points, 0, first, now, nullptr,
@@ -296,8 +299,10 @@ Result<std::vector<Sweep>> JobStore::list_sweeps() {
     if (!*row) break;
     out.push_back(row_to_sweep(s));
   }
-  for (Sweep& w : out)
+  for (Sweep& w : out) {
     if (Status st = load_points(db, w); !st.ok()) return st;
+    if (Status st = load_chain(db, w); !st.ok()) return st;
+  }
   return out;
 }
 

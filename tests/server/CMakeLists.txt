@@ -38,7 +38,7 @@ add_executable(server_from_job_tests from_job_unit_test.cpp)
 target_link_libraries(server_from_job_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)
 
-foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_hostile_input
+foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_chains e2e_hostile_input
               e2e_stuck_runs
               e2e_http_limits e2e_http_framing e2e_slow_clients e2e_routes e2e_job_files)
   add_executable(server_${suite}_tests ${suite}_test.cpp)

@@ -109,7 +109,8 @@ class JobStore {
   JobStore(const JobStore&) = delete;
   JobStore& operator=(const JobStore&) = delete;
 
-  static constexpr int kSchemaVersion = 4;  // 2: sweeps; 3: executor, slurm_job_id; 4: index
+  static constexpr int kSchemaVersion = 5;  // 2: sweeps; 3: executor, slurm_job_id; 4: index;
+                                            // 5: chains (ramps)
 
   // Inserts a queued job. With an idempotency key already in use, returns the existing job
   // (created = false) when its spec_hash equals this spec's, kConflict otherwise.
@@ -214,6 +215,23 @@ class JobStore {
                                  std::vector<int>* added = nullptr);
   Status set_point_error(const std::string& sweep_id, int index,
                          const std::optional<std::string>& error);
+
+  // ---- Chains of sweeps (chain_store.cpp) ----
+  // The waiting links of every sweep whose predecessor is not waiting itself, oldest sweep
+  // first; `parent_job` is the predecessor point's job (none when the predecessor stopped).
+  struct WaitingLink {
+    std::string sweep_id;
+    ChainLink link;
+    std::optional<std::string> parent_job;
+    std::optional<std::string> parent_reason;  // why the predecessor stopped
+  };
+  Result<std::vector<WaitingLink>> ready_links();
+  // Submits a waiting link: inserts its job (spec `job_spec`, canonical) and its sweep point in
+  // one transaction. kConflict when the link no longer waits (another call took it).
+  Result<std::string> submit_link(const std::string& sweep_id, int index,
+                                  const std::string& job_spec, double target_strain);
+  // Stops a waiting link with the reason (kConflict when it no longer waits).
+  Status stop_link(const std::string& sweep_id, int index, const std::string& reason);
 
   // Number of jobs in every state (all states present, zeros included), for /metrics.
   Result<std::map<JobState, std::int64_t>> count_by_state();

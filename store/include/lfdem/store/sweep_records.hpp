@@ -26,6 +26,31 @@ struct SweepPoint {
   std::optional<std::string> error;  // recorded on the point itself (server/ adds the job's)
 };
 
+// A ramp: the sweep's points along one axis run one after another, each from the previous
+// point's final state (configuration.from_job), the other axes' combinations in parallel.
+struct SweepChain {
+  std::string axis;   // the chained axis path, "control.stress"
+  std::string order;  // "up", "down" or "up-down"
+};
+
+// One point of a chain. The first point of each chain is a sweep point from the start
+// (state "submitted"); a later one waits until its predecessor's job completes, then gets its
+// job and its sweep point at `index` ("submitted"), or is "stopped" with the reason when the
+// predecessor failed, was cancelled or was itself stopped.
+struct ChainLink {
+  int index = 0;             // the sweep point's index (reserved while the link waits)
+  std::optional<int> after;  // the index of the point it starts from; none for a first point
+  int step = 0;              // position along its chain: 0, 1, ...
+  std::string values;        // as SweepPoint::values
+  int replica = 0;
+  std::string job_spec;      // canonical spec before from_job is set (the base's configuration)
+  double target_strain = 0;
+  std::string job_name;
+  int priority = 0;
+  std::string state;         // "waiting", "submitted" or "stopped"
+  std::optional<std::string> reason;  // why a link stopped
+};
+
 struct Sweep {
   std::string id;  // "s-000001", assigned in creation order, never reused
   std::string name;
@@ -38,10 +63,13 @@ struct Sweep {
   std::string created_at;  // ISO-8601 UTC
   std::string updated_at;  // last time points were added
   std::vector<SweepPoint> points;  // by index
+  std::optional<SweepChain> chain;  // a chained sweep (ramp)
+  std::vector<ChainLink> links;     // its links by index (empty without a chain)
 };
 
 // A point to add; the store decides whether `job` is inserted or an existing job reused.
 struct NewSweepPoint {
+  int index = -1;      // the point's index; -1: the next free one (a chain's first points set it)
   std::string values;  // as SweepPoint::values (must be canonical: equal points, equal text)
   int replica = 0;
   std::string job_spec;        // canonical run spec of the point
@@ -59,6 +87,8 @@ struct NewSweep {
   std::string body_hash;
   std::optional<std::string> idempotency_key;
   std::vector<NewSweepPoint> points;
+  std::optional<SweepChain> chain;
+  std::vector<ChainLink> links;  // every link, first points included (their index in `points`)
 };
 
 struct SweepCreateResult {
