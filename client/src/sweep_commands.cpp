@@ -69,8 +69,16 @@ std::string point_state(const json& p) {
   return p.value("state", json()).is_string() ? p["state"].get<std::string>() : std::string();
 }
 
-// Every point's job is where a follower stops (the contract's job states).
+// A chained sweep's links still waiting for their predecessor (0 without a chain).
+int waiting_links(const json& sweep) {
+  const json chain = sweep.value("chain", json());
+  return chain.is_object() ? chain.value("waiting", 0) : 0;
+}
+
+// Every point's job is where a follower stops (the contract's job states), and no chain link
+// waits for its turn.
 bool all_stopped(const json& sweep) {
+  if (waiting_links(sweep) > 0) return false;
   for (const auto& p : sweep.value("points", json::array()))
     if (!follower_stops(point_state(p))) return false;
   return true;
@@ -78,9 +86,37 @@ bool all_stopped(const json& sweep) {
 
 // 0 when every point stopped well (completed, or paused); 1 when one failed or was cancelled.
 int exit_for_sweep(const json& sweep) {
+  const json chain = sweep.value("chain", json());
+  if (chain.is_object() && chain.value("stopped", 0) > 0) return kExitServer;
   for (const auto& p : sweep.value("points", json::array()))
     if (!stopped_ok(point_state(p))) return kExitServer;
   return kExitOk;
+}
+
+// A chained sweep's run order, one line per chain ("chain 0: point 0 control.stress=0.5 -> ..."),
+// then the links not submitted yet with their state and reason.
+std::string format_chain(const json& chain) {
+  std::ostringstream o;
+  const std::string axis = chain.value("axis", "");
+  o << "chain along " << axis << ", order " << chain.value("order", "") << " ("
+    << chain.value("waiting", 0) << " waiting, " << chain.value("stopped", 0) << " stopped)\n";
+  int n = 0;
+  for (const auto& l : chain.value("links", json::array())) {
+    if (l.value("step", 0) == 0) o << (n++ ? "\n" : "") << "  chain " << n - 1 << ":";
+    const json v = l.value("values", json::object());
+    o << (l.value("step", 0) == 0 ? " " : " -> ") << "#" << l.value("index", -1) << " "
+      << (v.contains(axis) ? v[axis].dump() : std::string("?"));
+  }
+  if (n) o << "\n";
+  for (const auto& l : chain.value("links", json::array())) {
+    if (l.value("state", "") == "submitted") continue;
+    o << "  point " << l.value("index", -1) << "  " << values_text(l.value("values", json::object()))
+      << "  " << l.value("state", "") << " (after point "
+      << (l["after"].is_number() ? l["after"].dump() : std::string("-")) << ")";
+    if (l.value("reason", json()).is_string()) o << ": " << l["reason"].get<std::string>();
+    o << "\n";
+  }
+  return o.str();
 }
 
 std::string format_sweep(const json& s) {
@@ -97,6 +133,7 @@ std::string format_sweep(const json& s) {
     if (it.value().get<int>() > 0) counts += " " + it.key() + " " + it.value().dump();
   o << "points:" << counts << "\n";
   for (const auto& p : s.value("points", json::array())) o << "  " << sweep_point_line(p) << "\n";
+  if (s.value("chain", json()).is_object()) o << format_chain(s["chain"]);
   return o.str();
 }
 

@@ -55,7 +55,16 @@ void sweep_openapi_operations(json& ops) {
         {"replicas", {{"type", "integer"}, {"minimum", 1}, {"default", 1},
                       {"description", "each point k times, configuration.generate.seed = base + r"}}},
         {"mode", {{"type", "string"}, {"enum", json::array({"product", "zip"})},
-                  {"default", "product"}}}}}};
+                  {"default", "product"}}},
+        {"chain",
+         {{"type", "object"},
+          {"description", "a ramp: the points along `axis` run one after another, each from the "
+                          "previous point's final state (configuration.from_job)"},
+          {"required", json::array({"axis", "order"})},
+          {"properties",
+           {{"axis", {{"type", "string"}, {"description", "one of the axes (numeric values)"}}},
+            {"order", {{"type", "string"},
+                       {"enum", json::array({"up", "down", "up-down"})}}}}}}}}}};
   ops["createSweep"] = {{"summary", "Create a sweep: one job per grid point (existing jobs of equal spec reused)"},
         {"security", bearer()},
         {"parameters",
@@ -88,7 +97,8 @@ void sweep_openapi_operations(json& ops) {
         {"security", bearer()},
         {"responses", {{"200", object_response("The sweep document with `added` indices")},
                        {"400", problem("Invalid points; `field` names the axis")},
-                       {"404", problem("No such sweep")}}}};
+                       {"404", problem("No such sweep")},
+                       {"409", problem("The sweep is chained: its points are fixed")}}}};
   ops["cancelSweep"] = sweep_action("Cancel every queued, running or paused job");
   ops["pauseSweep"] = sweep_action("Pause every queued or running job");
   ops["resumeSweep"] = sweep_action("Queue every paused job again");

@@ -109,6 +109,25 @@ TEST_F(LfdemctlSweepE2E, SubmitWatchStatusTableAdd) {
   EXPECT_NE(out.find("ctl sweep"), std::string::npos);
 }
 
+// A chained sweep from the command line: the body (its chain) passes through; watch waits for
+// the links still to come; status shows the run order.
+TEST_F(LfdemctlSweepE2E, ChainedSweepSubmitWatchStatus) {
+  const std::string file = write(
+      "ramp.json", R"({"name": "ramp", "base": )" + small_spec(0.05, 1.0, 30).dump() +
+                       R"(, "axes": {"control.stress": [3, 1, 2]},
+                          "chain": {"axis": "control.stress", "order": "down"}})");
+  std::string out, err;
+  ASSERT_EQ(ctl({"--json", "sweep", "submit", file}, out, err), 0) << out << err;
+  const std::string id = json::parse(out)["id"];
+  ASSERT_EQ(ctl({"sweep", "watch", id}, out, err), 0) << out << err;
+  EXPECT_EQ(count(out, "completed strain"), 3u) << out;
+  ASSERT_EQ(ctl({"sweep", "status", id}, out, err), 0) << err;
+  EXPECT_NE(out.find("chain along control.stress, order down (0 waiting, 0 stopped)"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("chain 0: #0 3 -> #1 2 -> #2 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("completed 3"), std::string::npos) << out;
+}
+
 // The fits from the command line: lfdemctl sweep fit-jamming and sweep wyart-cates ask the
 // daemon; lfdem fit-jamming reads the table lfdemctl sweep table --csv saved and, in the same
 // window, gives the daemon's phi_J.
