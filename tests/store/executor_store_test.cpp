@@ -89,8 +89,9 @@ TEST(ExecutorStore, AVersion2DatabaseIsMigratedToVersion3) {
     ASSERT_TRUE(st.ok());
     ASSERT_TRUE((*st)->create(a_job()).ok());
   }
-  // Back to what a version-2 build wrote: no executor columns, version 2.
+  // Back to what a version-2 build wrote: no executor columns, no chains, version 2.
   ASSERT_TRUE(exec_sql(path,
+                       "DROP TABLE sweep_links; DROP TABLE sweep_chains; "
                        "ALTER TABLE jobs DROP COLUMN executor; "
                        "ALTER TABLE jobs DROP COLUMN slurm_job_id; "
                        "UPDATE schema_version SET version = 2;"));

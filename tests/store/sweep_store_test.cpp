@@ -281,5 +281,67 @@ TEST_F(SweepStoreTest, RetryTakesOnlyAFailedJobBackToQueuedAndClearsItsError) {
   EXPECT_EQ((*again)->attempts, 2);
 }
 
+// A chain's links: the first point has its job, the second waits until submit_link (one
+// transaction: job, point, state), a stopped link keeps its reason; the links survive reopening.
+TEST_F(SweepStoreTest, ChainLinksWaitThenGetTheirJobOrStopAndSurviveReopening) {
+  NewSweep ns = sweep_of({point(1)});
+  ns.points[0].index = 0;
+  ns.chain = SweepChain{"control.stress", "up"};
+  for (int i = 0; i < 3; ++i) {
+    ChainLink l;
+    l.index = i;
+    l.step = i;
+    if (i > 0) l.after = i - 1;
+    l.values = point(i + 1).values;
+    l.job_spec = spec_with(i + 1);
+    l.target_strain = 1;
+    l.job_name = "link";
+    l.state = i == 0 ? "submitted" : "waiting";
+    ns.links.push_back(l);
+  }
+  auto made = store_->create_sweep(ns);
+  LFDEM_ASSERT_OK(made);
+  const std::string id = made->sweep.id;
+  EXPECT_EQ(made->sweep.points.size(), 1u);
+  ASSERT_EQ(made->sweep.links.size(), 3u);
+  auto ready = store_->ready_links();
+  LFDEM_ASSERT_OK(ready);
+  ASSERT_EQ(ready->size(), 1u);  // link 2 waits on a waiting link
+  EXPECT_EQ((*ready)[0].link.index, 1);
+  EXPECT_EQ((*ready)[0].parent_job, made->sweep.points[0].job_id);
+  auto job = store_->submit_link(id, 1, spec_with(2), 1);
+  LFDEM_ASSERT_OK(job);
+  EXPECT_EQ(store_->submit_link(id, 1, spec_with(2), 1).status().code(), ErrorCode::kConflict);
+  LFDEM_ASSERT_OK(store_->stop_link(id, 2, "its predecessor failed"));
+  ASSERT_TRUE(open());
+  auto w = store_->get_sweep(id);
+  LFDEM_ASSERT_OK(w);
+  ASSERT_TRUE(w->chain.has_value());
+  EXPECT_EQ(w->chain->order, "up");
+  ASSERT_EQ(w->points.size(), 2u);
+  EXPECT_EQ(w->points[1].index, 1);
+  EXPECT_EQ(w->points[1].job_id, *job);
+  EXPECT_EQ(w->links[1].state, "submitted");
+  EXPECT_EQ(w->links[2].state, "stopped");
+  EXPECT_EQ(w->links[2].reason, "its predecessor failed");
+  EXPECT_EQ(store_->ready_links()->size(), 0u);
+}
+
+// A version-4 database (before chains) opens and is migrated: its sweeps have no chain.
+TEST_F(SweepStoreTest, AVersion4DatabaseIsMigratedToChains) {
+  auto made = store_->create_sweep(sweep_of({point(1)}));
+  LFDEM_ASSERT_OK(made);
+  store_.reset();
+  const std::string path = database_path(dir_.path());
+  ASSERT_TRUE(raw_exec(path, "DROP TABLE sweep_links; DROP TABLE sweep_chains; "
+                             "UPDATE schema_version SET version = 4;"));
+  ASSERT_TRUE(open());
+  EXPECT_EQ(raw_schema_version(path), JobStore::kSchemaVersion);
+  auto w = store_->get_sweep(made->sweep.id);
+  LFDEM_ASSERT_OK(w);
+  EXPECT_FALSE(w->chain.has_value());
+  EXPECT_EQ(w->points.size(), 1u);
+}
+
 }  // namespace
 }  // namespace lfdem::store
