@@ -45,6 +45,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   check_points(made->points);
   if (!nlohmann::json::parse(made->axes, nullptr, false).is_array()) __builtin_trap();
+  // A chain: every link follows the one before it unless it starts a chain, and the points
+  // with a job now are exactly the links at step 0, at their links' indices.
+  if (made->chain) {
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < made->links.size(); ++i) {
+      const auto& l = made->links[i];
+      if (l.index != static_cast<int>(i)) __builtin_trap();
+      if ((l.step == 0) != !l.after.has_value()) __builtin_trap();
+      if (l.after && *l.after != l.index - 1) __builtin_trap();
+      if (l.step == 0) {
+        if (first >= made->points.size() || made->points[first].index != l.index) __builtin_trap();
+        ++first;
+      }
+    }
+    if (first != made->points.size()) __builtin_trap();
+  } else if (!made->links.empty()) {
+    __builtin_trap();
+  }
   if (cut == std::string::npos) return 0;
 
   lfdem::store::Sweep sweep;  // as the store would hold it
@@ -54,6 +72,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   sweep.replicas = made->replicas;
   sweep.base = made->base;
   sweep.axes = made->axes;
+  sweep.chain = made->chain;
   for (std::size_t i = 0; i < made->points.size(); ++i) {
     lfdem::store::SweepPoint p;
     p.index = static_cast<int>(i);
@@ -66,7 +85,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (second.is_discarded()) return 0;
   auto more = sv::addition_from_body(sweep, second, check);
   if (!more.ok()) {
-    if (more.problem().status != 400) __builtin_trap();
+    // 409 only for a chained sweep, whose points are fixed.
+    if (more.problem().status != (sweep.chain ? 409 : 400)) __builtin_trap();
     return 0;
   }
   check_points(more->points);
