@@ -137,6 +137,10 @@ Outcome<ordered_json> SweepService::act(const std::string& id, const std::string
       left.push_back({{"job_id", p.job_id}, {"state", from}, {"reason", out.problem().detail}});
     }
   }
+  // A retried point's chain goes on from it once it completes.
+  if (sweep->chain && store::parse_job_action(action) == store::JobAction::kRetry &&
+      !changed.empty())
+    if (store::Status s = store_.reopen_links(id); !s.ok()) return problem_from(s);
   auto after = store_.get_sweep(id);
   if (!after.ok()) return problem_from(after.status());
   return ordered_json{{"action", action}, {"changed", std::move(changed)},

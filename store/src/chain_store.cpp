@@ -174,4 +174,17 @@ Status JobStore::stop_link(const std::string& sweep_id, int index, const std::st
   return tx.commit();
 }
 
+Status JobStore::reopen_links(const std::string& sweep_id) {
+  auto lease = pool_->acquire();
+  if (!lease.ok()) return lease.status();
+  sqlite3* db = lease->get();
+  sql::Tx tx(db);
+  if (!tx.status().ok()) return tx.status();
+  sql::Stmt up(db,
+               "UPDATE sweep_links SET state = 'waiting', reason = NULL "
+               "WHERE sweep_id = ?1 AND state = 'stopped'");
+  if (Status s = up.bind(1, sweep_id).run(); !s.ok()) return s;
+  return tx.commit();
+}
+
 }  // namespace lfdem::store

@@ -154,6 +154,40 @@ TEST_F(ChainsE2E, ACancelledLinkStopsItsChainAndAnOtherChainGoesOn) {
   EXPECT_EQ(done["state"], "cancelled");
 }
 
+TEST_F(ChainsE2E, AFailedLinkStopsItsChainWithTheReasonAndRetryReopensIt) {
+  // A disp_max of 1e-17 is valid but gives steps below the engine's dt floor: the run fails.
+  json base = chain_base(0.06);
+  base["integrator"] = {{"disp_max", 1e-17}};
+  HttpReply r = http_->post_json(
+      "/v1/sweeps", json{{"base", base}, {"axes", {{"control.stress", {1.0, 2.0, 3.0}}}},
+                         {"chain", {{"axis", "control.stress"}, {"order", "up"}}}});
+  ASSERT_EQ(r.status, 202) << r.body;
+  const std::string id = r.json()["id"];
+  const std::string head = r.json()["points"][0]["job_id"];
+  json done = wait_for(*http_, "/v1/sweeps/" + id, chain_closed, seconds(120));
+  ASSERT_TRUE(chain_closed(done)) << done.dump();
+  EXPECT_EQ(done["state"], "failed");
+  ASSERT_EQ(done["points"].size(), 1u);
+  const json& links = done["chain"]["links"];
+  EXPECT_EQ(links[1]["state"], "stopped");
+  const std::string why = links[1]["reason"];
+  EXPECT_NE(why.find("point 0 (job " + head + ") failed"), std::string::npos) << why;
+  EXPECT_NE(why.find("time step"), std::string::npos) << why;
+  EXPECT_EQ(links[2]["state"], "stopped");
+
+  // Retry: the failed point runs again, its links wait for it (and stop again when it fails).
+  HttpReply retry = http_->post("/v1/sweeps/" + id + "/retry", "");
+  ASSERT_EQ(retry.status, 200) << retry.body;
+  EXPECT_EQ(retry.json()["sweep"]["chain"]["links"][1]["state"], "waiting") << retry.body;
+  EXPECT_EQ(retry.json()["sweep"]["chain"]["stopped"], 0);
+  const json job = wait_for_job(*http_, head, [](const json& j) {
+    return j["state"] == "failed" && j.value("attempts", 0) >= 2;
+  }, std::chrono::seconds(60));
+  ASSERT_EQ(job["state"], "failed") << job.dump();
+  done = wait_for(*http_, "/v1/sweeps/" + id, chain_closed, seconds(60));
+  EXPECT_EQ(done["chain"]["stopped"], 2) << done.dump();
+}
+
 TEST_F(ChainsE2E, KillNineMidChainThenRestartSubmitsTheRest) {
   const json body{{"base", chain_base(0.4)},
                   {"axes", {{"control.stress", {1.0, 2.0}}}},

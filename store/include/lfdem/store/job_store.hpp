@@ -232,6 +232,9 @@ class JobStore {
                                   const std::string& job_spec, double target_strain);
   // Stops a waiting link with the reason (kConflict when it no longer waits).
   Status stop_link(const std::string& sweep_id, int index, const std::string& reason);
+  // Every stopped link of the sweep waits again (after a retry of its failed points); the
+  // chain thread stops again those whose predecessor is still failed or cancelled.
+  Status reopen_links(const std::string& sweep_id);
 
   // Number of jobs in every state (all states present, zeros included), for /metrics.
   Result<std::map<JobState, std::int64_t>> count_by_state();
