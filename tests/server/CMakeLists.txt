@@ -65,3 +65,9 @@ add_test(NAME openapi_lint
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lint_openapi.sh $<TARGET_FILE:openapi_dump>
                  ${CMAKE_CURRENT_BINARY_DIR}/lint)
 set_tests_properties(openapi_lint PROPERTIES LABELS lint SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The plan of a chained sweep (sweep_body.hpp is internal to server/src).
+add_executable(server_sweep_chain_tests sweep_chain_unit_test.cpp)
+target_link_libraries(server_sweep_chain_tests PRIVATE lfdem_server_parse GTest::gtest_main)
+target_include_directories(server_sweep_chain_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+gtest_discover_tests(server_sweep_chain_tests DISCOVERY_TIMEOUT 30)
