@@ -104,6 +104,7 @@ add_library(lfdem_server_lib STATIC
   src/jobs/job_service.cpp
   src/jobs/result_quantities.cpp
   src/jobs/stopping.cpp
+  src/sweeps/sweep_chain.cpp
   src/sweeps/sweep_jamming.cpp
   src/sweeps/sweep_service.cpp
   src/sweeps/sweep_table.cpp

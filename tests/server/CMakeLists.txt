@@ -39,7 +39,7 @@ add_executable(server_from_job_tests from_job_unit_test.cpp)
 target_link_libraries(server_from_job_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)
 
-foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_hostile_input
+foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_chains e2e_hostile_input
               e2e_stuck_runs
               e2e_http_limits e2e_http_framing e2e_slow_clients e2e_routes e2e_job_files
               e2e_structure)
@@ -71,3 +71,9 @@ add_test(NAME openapi_lint
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lint_openapi.sh $<TARGET_FILE:openapi_dump>
                  ${CMAKE_CURRENT_BINARY_DIR}/lint)
 set_tests_properties(openapi_lint PROPERTIES LABELS lint SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The plan of a chained sweep (sweep_body.hpp is internal to server/src).
+add_executable(server_sweep_chain_tests sweep_chain_unit_test.cpp)
+target_link_libraries(server_sweep_chain_tests PRIVATE lfdem_server_parse GTest::gtest_main)
+target_include_directories(server_sweep_chain_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+gtest_discover_tests(server_sweep_chain_tests DISCOVERY_TIMEOUT 30)
