@@ -49,9 +49,6 @@ class JobService {
   Outcome<Submitted> submit(const nlohmann::json& body,
                             const std::optional<std::string>& idempotency_key);
   Outcome<nlohmann::json> get(const std::string& id) const;
-  // The job's analysis.discard_strain (stored_discard_strain of its spec): the steady window
-  // of /result, /msd and /structure.
-  Outcome<double> discard_strain(const std::string& id) const;
   // state: "" or a state name; limit: "" or 1..1000; cursor: "" or a previous next_cursor.
   Outcome<nlohmann::json> list(const std::string& state, const std::string& limit,
                                const std::string& cursor) const;
@@ -65,7 +62,8 @@ class JobService {
                             const std::string& from_strain) const;
   Outcome<nlohmann::json> result(const std::string& id) const;
   // The start of the job's steady window, its analysis.discard_strain (/result, /msd and
-  // /structure all read it here); the default when its stored spec no longer plans. 404 for
+  // /structure all read it here, stored_discard_strain); the default when its stored spec no
+  // longer parses. 404 for
   // an unknown job.
   Outcome<double> discard_strain(const std::string& id) const;
   // A file of the job opened for download (store/job_file.hpp): only results.h5 and the
