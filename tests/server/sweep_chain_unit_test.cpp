@@ -3,7 +3,7 @@
 // the numbering chain after chain, and the refusals naming the field.
 #include <gtest/gtest.h>
 
-#include "sweep_body.hpp"
+#include "parse/sweep_body.hpp"
 
 namespace lfdem::server {
 namespace {

@@ -261,7 +261,10 @@ Outcome<double> JobService::discard_strain(const std::string& id) const {
 Outcome<json> JobService::result(const std::string& id) const {
   auto job = store_.get(id);
   if (!job.ok()) return problem_from(job.status());
-  const double discard = stored_discard_strain(job->spec);
+  // One parse gives the steady window and the stopping rule (stored_discard_strain's default
+  // when a stored spec no longer parses).
+  auto stored = parse_stored_spec(job->spec);
+  const double discard = stored.ok() ? stored->discard_strain : stored_discard_strain(job->spec);
   auto rows = store::read_timeseries(*env_, store::job_dir(data_dir_, id));
   if (!rows.ok()) return problem_from(rows.status());
   std::size_t samples = 0;
@@ -284,7 +287,7 @@ Outcome<json> JobService::result(const std::string& id) const {
   doc["method"] = steady_method_name();
   doc["method_detail"] = steady_method_detail();
   doc["window"] = std::move(window);
-  doc["stopped"] = plan.ok() ? stopped_field(job->state, plan->stop, rows.value()) : json();
+  doc["stopped"] = stored.ok() ? stopped_field(job->state, stored->stop_rule(), rows.value()) : json();
   doc["quantities"] = std::move(quantities);
   doc["links"] = json{{"timeseries", "/v1/jobs/" + id + "/timeseries"}, {"files", files}};
   if (samples == 0)
