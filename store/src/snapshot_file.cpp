@@ -395,6 +395,5 @@ Result<Frame> read_h5_snapshot(const std::string& h5_path, std::uint64_t index) 
                              std::to_string(r->count) + ")");
   return read_frame_group(r->frames.get(), index);
 }
-}
 
 }  // namespace lfdem::store
