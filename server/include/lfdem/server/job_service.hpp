@@ -64,10 +64,6 @@ class JobService {
   Outcome<Table> timeseries(const std::string& id, const std::string& columns,
                             const std::string& from_strain) const;
   Outcome<nlohmann::json> result(const std::string& id) const;
-  // The start of the job's steady window, its analysis.discard_strain (/result, /msd and
-  // /structure all read it here); the default when its stored spec no longer plans. 404 for
-  // an unknown job.
-  Outcome<double> discard_strain(const std::string& id) const;
   // A file of the job opened for download (store/job_file.hpp): only results.h5 and the
   // recorded checkpoints; 404 for any other name, 403 for a symlink or a non-regular file.
   Outcome<store::JobFile> open_file(const std::string& id, const std::string& name) const;
