@@ -4,7 +4,10 @@
 // - Errors (window.onerror, unhandled rejections, console.error) are counted in
 //   body[data-errors] and listed in #errors: the browser test reads both.
 // - Every chart, once drawn, carries data-points = the number of points Chart.js placed on the
-//   canvas, so a test can tell "drawn with the daemon's data" from "empty" or "not drawn".
+//   canvas, so a test can tell "drawn with the daemon's data" from "empty" or "not drawn";
+//   data-clipped (markers or error bars cut by the frame: redraw() fits each axis to the data
+//   with a margin, so 0), data-x-labels / data-y-labels (tick labels shown) and data-x-log /
+//   data-y-log.
 // - api.get/api.post speak the daemon's JSON API; both send the bearer token kept in
 //   localStorage (the token box in the header): with --token-file every route needs it.
 // - A tiny hash router: #/ (jobs and sweeps), #/jobs/ID, #/sweeps/ID. Timers and charts
@@ -111,6 +114,21 @@ const lfdem = (() => {
     const s = contract.job_states.find((x) => x.name === state);
     return Boolean(s && s.follower_stops);
   }
+  // The actions a user may take on a job in this state, from the contract's transitions.
+  function userActions(state) {
+    const s = contract.job_states.find((x) => x.name === state);
+    return s ? s.transitions.filter((t) => t.actor === "user").map((t) => t.action) : [];
+  }
+  // A point's numbers are final once its job is closed and ended well (the contract's closed and
+  // follow "stop_ok"): anything else (running, queued, paused, cancelled) is provisional.
+  function isFinal(state) {
+    const s = contract.job_states.find((x) => x.name === state);
+    return Boolean(s && s.closed && s.follow === "stop_ok");
+  }
+  function isClosed(state) {
+    const s = contract.job_states.find((x) => x.name === state);
+    return Boolean(s && s.closed);
+  }
   const column = (name) => known(contract.columns.map((c) => c.name), name, "time-series column");
   const specKey = (path) => known(contract.spec_keys, path, "spec key");
 
@@ -152,6 +170,50 @@ const lfdem = (() => {
     },
   };
 
+  // The frame of a plot fitted to its data: each axis spans every counted point with its error
+  // bar and a margin, so no marker or bar is cut by the plot's edge (a guide curve may be).
+  // Called before each update; an axis with a fixed min/max in `axes` keeps it.
+  function frame(c) {
+    for (const id of ["x", "y"]) {
+      const sc = c.options.scales[id];
+      const log = sc.type === "logarithmic";
+      let lo = Infinity, hi = -Infinity;
+      c.data.datasets.forEach((ds) => {
+        if (ds.uncounted || ds.hidden) return;
+        for (const d of ds.data) {
+          if (!d || !Number.isFinite(d[id])) continue;
+          const e = id === "y" ? (Number.isFinite(d.yerr) ? d.yerr : 0)
+                               : (Number.isFinite(d.xerr) ? d.xerr : 0);
+          for (const v of [d[id] - e, d[id], d[id] + e])
+            if (Number.isFinite(v) && (!log || v > 0)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+        }
+      });
+      if (!Number.isFinite(lo)) { delete sc.min; delete sc.max; continue; }
+      if (log) {
+        const f = Math.max(1.15, Math.pow(hi / lo, 0.06));
+        sc.min = lo / f; sc.max = hi * f;
+      } else {
+        const pad = hi > lo ? 0.06 * (hi - lo) : Math.max(Math.abs(hi) * 0.1, 1e-3);
+        sc.min = lo - pad; sc.max = hi + pad;
+      }
+    }
+  }
+  function redraw(c) { frame(c); c.update("none"); }
+
+  // Log-axis tick labels: Chart.js labels only 1, 2 and 5 times a power of ten, which leaves a
+  // range within one decade (η_r from 3 to 8) with one label or none. Label those when they
+  // are three or more, else every tick at an integer multiple of its power of ten, else all.
+  function logTicks(value, index, ticks) {
+    const sig = (v) => v / Math.pow(10, Math.floor(Math.log10(v)) );
+    const near = (a, b) => Math.abs(a - b) < 1e-9 * Math.max(1, Math.abs(b));
+    const oneTwoFive = ticks.filter((t) => [1, 2, 5].some((k) => near(sig(t.value), k))).length;
+    const whole = ticks.filter((t) => near(sig(t.value), Math.round(sig(t.value)))).length;
+    const s = sig(value);
+    const show = oneTwoFive >= 3 ? [1, 2, 5].some((k) => near(s, k))
+               : whole >= 3 ? near(s, Math.round(s)) : true;
+    return show ? num(value, 3).replace(/\.?0+$/, "").replace(/\.?0+e/, "e") : "";
+  }
+
   // Counts the points Chart.js actually placed (finite pixel position, not skipped) and writes
   // the count on the canvas: data-points, the browser test's evidence that a plot drew.
   const pointCount = {
@@ -164,6 +226,37 @@ const lfdem = (() => {
           if (!pt.skip && Number.isFinite(pt.x) && Number.isFinite(pt.y)) n++;
       });
       chart.canvas.dataset.points = String(n);
+      // The evidence for "nothing clipped": counted markers and error-bar ends outside the
+      // plot area (a bar running down to a log axis's floor is drawn to the edge on purpose).
+      const { chartArea: a, scales } = chart;
+      let clipped = 0;
+      chart.data.datasets.forEach((ds, i) => {
+        const meta = chart.getDatasetMeta(i);
+        if (ds.uncounted || !chart.isDatasetVisible(i)) return;
+        const ys = scales[meta.yAxisID];
+        meta.data.forEach((pt, j) => {
+          const d = ds.data[j];
+          if (pt.skip || !d || !Number.isFinite(pt.x) || !Number.isFinite(pt.y)) return;
+          const r = Number(ds.pointRadius) || 0;
+          const ends = [pt.y - r, pt.y + r];
+          if (Number.isFinite(d.yerr) && d.yerr > 0) {
+            ends.push(ys.getPixelForValue(d.y + d.yerr));
+            if (!(ys.type === "logarithmic" && d.y - d.yerr <= 0)) ends.push(ys.getPixelForValue(d.y - d.yerr));
+          }
+          const out = pt.x - r < a.left - 0.5 || pt.x + r > a.right + 0.5 ||
+                      ends.some((y) => y < a.top - 0.5 || y > a.bottom + 0.5);
+          clipped += out;
+        });
+      });
+      chart.canvas.dataset.clipped = String(clipped);
+      // How many tick labels each axis shows (after Chart.js's own skipping).
+      for (const id of ["x", "y"]) {
+        const sc = scales[id];
+        if (!sc) continue;
+        chart.canvas.dataset[id + "Labels"] =
+          String(sc.ticks.filter((t) => t.label !== "" && t.label != null).length);
+        chart.canvas.dataset[id + "Log"] = sc.type === "logarithmic" ? "1" : "0";
+      }
     },
   };
 
@@ -179,10 +272,11 @@ const lfdem = (() => {
     return { panel: p, canvas, note };
   }
 
-  // axes: {x: {title, log}, y: {title, log}}
-  function chart(canvas, datasets, axes, extra = {}) {
+  // axes: {x: {title, log}, y: {title, log}}; plugins: Chart.js plugins of this chart alone.
+  function chart(canvas, datasets, axes, extra = {}, plugins = []) {
     const scale = (a) => ({ type: a.log ? "logarithmic" : "linear",
-                            title: { display: true, text: a.title } });
+                            title: { display: true, text: a.title },
+                            ticks: a.log ? { callback: logTicks, autoSkipPadding: 6 } : {} });
     const c = new Chart(canvas, {
       type: "scatter",
       data: { datasets },
@@ -196,7 +290,7 @@ const lfdem = (() => {
         scales: { x: scale(axes.x), y: scale(axes.y) },
         plugins: { legend: { position: "bottom" } },
       }, extra),
-      plugins: [errorBars, pointCount],
+      plugins: [errorBars, pointCount, ...plugins],
     });
     charts.push(c);
     return c;
@@ -228,7 +322,7 @@ const lfdem = (() => {
     body.dataset.ready = "0";
     const view = document.getElementById("view");
     view.replaceChildren();
-    const hash = location.hash.replace(/^#\/?/, "");
+    const hash = location.hash.replace(/^#\/?/, "").split("?")[0];
     const [kind, id] = hash.split("/");
     let page = "list";
     if (kind === "jobs" && id) page = "job";
@@ -251,8 +345,29 @@ const lfdem = (() => {
     show();
   }
 
+  // Switches one axis of a chart between linear and logarithmic.
+  function setLog(c, id, log) {
+    const sc = c.options.scales[id];
+    sc.type = log ? "logarithmic" : "linear";
+    sc.ticks = log ? { callback: logTicks, autoSkipPadding: 6 } : {};
+    redraw(c);
+  }
+  // The hash's query (#/jobs/ID?log=1): view settings that a link keeps.
+  function hashParams() {
+    const q = location.hash.split("?")[1] || "";
+    return new URLSearchParams(q);
+  }
+  function setHashParam(k, v) {
+    const [path] = location.hash.split("?");
+    const p = hashParams();
+    if (v === null) p.delete(k); else p.set(k, v);
+    const q = p.toString();
+    history.replaceState(null, "", path + (q ? "?" + q : ""));
+  }
+
   return { api, el, num, bar, color, panel, chart, every, ready, fail, pages, start, route, stops,
-           column, specKey };
+           column, specKey, redraw, setLog, hashParams, setHashParam, userActions, isFinal,
+           isClosed };
 })();
 // Started once every script has run (they are not deferred, so all have by this event); from
 // here rather than an inline script, which the Content-Security-Policy (script-src 'self') blocks.

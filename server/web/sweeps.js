@@ -9,13 +9,16 @@
 // /v1/analysis/jamming-fit with that value's [φ, η_r, se] points, weighted) and draws every
 // point at φ/φ_J with the law η_r = (1 − φ/φ_J)^−2. Once every point has stopped, the
 // Wyart–Cates fit of the whole sweep (POST /v1/analysis/wyart-cates {"sweep"}) is drawn as a
-// dashed curve per φ over the flow curves (canvas data-fitted = their number). Polls every 3 s
-// until every point stops.
+// dashed curve per φ over the flow curves (canvas data-fitted = their number). N1, N2, the
+// particle pressure and the contact numbers (all and frictional) against σ/σ0 beside them.
+// Points of jobs not yet completed are provisional: hollow markers, a dataset of their own
+// (canvas data-provisional). The bar counts a closed point (completed, converged early,
+// failed, cancelled) as done. Polls every 3 s until every point stops.
 "use strict";
 
 (() => {
-  const { api, el, num, bar, panel, chart, color, every, ready, pages, route, stops, specKey } =
-    lfdem;
+  const { api, el, num, bar, panel, chart, color, every, ready, pages, route, stops, specKey,
+          redraw, isFinal, isClosed } = lfdem;
   // Spec keys by their dotted path, each checked against the contract's spec_keys when a sweep
   // page opens (the contract is not read yet when this file loads).
   let STRESS, RATE, PHI, SHORT;
@@ -50,19 +53,48 @@
       if (!groups.has(label)) groups.set(label, { label, phi: Number(r[PHI]), points: [] });
       groups.get(label).points.push({
         x: Number(r[SIGMA]), y: Number(m), xerr: Number(r.shear_stress_std_error) || 0,
-        yerr: Number(r[quantity + "_std_error"]) || 0 });
+        yerr: Number(r[quantity + "_std_error"]) || 0, final: isFinal(r.state) });
     }
     const out = [...groups.values()];
     out.forEach((c) => c.points.sort((a, b) => a.x - b.x));
     return out;
   }
 
-  function datasets(cs, dashed) {
-    return cs.map((c, i) => ({
-      label: c.label, data: c.points.map(({ x, y, yerr }) => ({ x, y, yerr })),
-      borderColor: color(i), backgroundColor: color(i), pointRadius: 3,
-      borderDash: dashed ? [4, 3] : undefined,
-    }));
+  // Each curve's final points (jobs that completed) as filled markers on a line; the
+  // provisional ones (a job still running, queued, paused or cancelled: its estimate may move)
+  // as hollow markers off the line, in a dataset of their own that the legend names. The
+  // canvas's data-provisional counts them.
+  function datasets(cs, dashed, offset = 0) {
+    const out = [];
+    cs.forEach((c, n) => {
+      const i = n + offset;
+      const pick = (final) => c.points.filter((p) => p.final === final)
+                                      .map(({ x, y, yerr }) => ({ x, y, yerr }));
+      out.push({ label: c.label, data: pick(true), borderColor: color(i), backgroundColor: color(i),
+                 pointRadius: 3, borderDash: dashed ? [4, 3] : undefined });
+      const provisional = pick(false);
+      if (provisional.length)
+        out.push({ label: c.label + " (provisional)", data: provisional, provisional: true,
+                   showLine: false, borderColor: color(i), backgroundColor: "#fff",
+                   pointRadius: 4, pointBorderWidth: 1.5, borderDash: [2, 2] });
+    });
+    return out;
+  }
+  function markProvisional(c) {
+    c.canvas.dataset.provisional = String(c.data.datasets.filter((d) => d.provisional)
+                                           .reduce((n, d) => n + d.data.length, 0));
+  }
+  // The sweep's progress: a stopped point (closed: completed, converged early by until.rel_error
+  // included, failed or cancelled) is done; any other counts its strain against its target.
+  function progress(points) {
+    if (!points.length) return 0;
+    let sum = 0;
+    for (const p of points) {
+      if (isClosed(p.state)) sum += 1;
+      else if (finite(p.strain) && finite(p.target_strain) && p.target_strain > 0)
+        sum += Math.min(1, p.strain / p.target_strain);
+    }
+    return sum / points.length;
   }
 
   // One φ_J per imposed value that has three or more φ with a value: the daemon fits that
@@ -167,16 +199,28 @@
     const meta = el("div", { class: "meta" });
     const flow = panel("chart-flow", "Flow curves: η_r against the measured σ/σ0");
     const rate = panel("chart-rate", "γ̇/γ̇0 against the measured σ/σ0");
+    const n1 = panel("chart-n1", "N1 against σ/σ0");
     const n2 = panel("chart-n2", "N2 against σ/σ0");
+    const pressure = panel("chart-pressure", "Particle pressure against σ/σ0");
+    const contacts = panel("chart-contacts", "Contacts per particle against σ/σ0");
     const collapse = panel("chart-collapse", "Collapse: η_r against φ/φ_J");
     const tableBox = el("div");
-    view.append(title, meta, el("div", { class: "grid" }, flow.panel, rate.panel, n2.panel,
-                collapse.panel), el("h2", { text: "Points" }), tableBox);
+    view.append(title, meta, el("div", { class: "grid" }, flow.panel, rate.panel,
+                n1.panel, n2.panel, pressure.panel, contacts.panel, collapse.panel),
+                el("h2", { text: "Points" }), tableBox);
+    n1.note.textContent = n2.note.textContent = "in units of η0 γ̇ (divided by the measured rate)";
+    pressure.note.textContent = "−tr(Σ)/3 of the particles, in σ0";
+    contacts.note.textContent = "all contacts (solid) and the frictional ones (dashed)";
     const logBoth = (y) => ({ x: { title: "σ/σ0", log: true }, y: { title: y, log: true } });
     const charts = {
       flow: chart(flow.canvas, [], logBoth("η_r")),
       rate: chart(rate.canvas, [], logBoth("γ̇/γ̇0")),
+      n1: chart(n1.canvas, [], { x: { title: "σ/σ0", log: true }, y: { title: "N1 / (η0 γ̇)" } }),
       n2: chart(n2.canvas, [], { x: { title: "σ/σ0", log: true }, y: { title: "N2 / (η0 γ̇)" } }),
+      pressure: chart(pressure.canvas, [], { x: { title: "σ/σ0", log: true },
+                                             y: { title: "Π / σ0" } }),
+      contacts: chart(contacts.canvas, [], { x: { title: "σ/σ0", log: true },
+                                             y: { title: "contacts per particle" } }),
       collapse: chart(collapse.canvas, [], { x: { title: "φ/φ_J" }, y: { title: "η_r", log: true } }),
     };
     let fitted = false, wc = null, wcNote = "";
@@ -187,7 +231,11 @@
       const axes = Object.keys(sweep.axes || {});
       const axis = control(axes);
       title.textContent = "Sweep " + id + (sweep.name ? " — " + sweep.name : "");
-      meta.replaceChildren(bar(sweep.progress && sweep.progress.fraction), " ",
+      const fraction = progress(sweep.points || []);
+      const meter = bar(fraction);
+      meter.id = "sweep-bar";
+      meter.dataset.fraction = String(fraction);
+      meta.replaceChildren(meter, " ",
         axes.map((a) => short(a) + " ∈ {" + sweep.axes[a].join(", ") + "}").join(" · "),
         " · " + rows.length + " points");
       const finished = all.every((r) => r.state === null || stops(r.state));
@@ -221,10 +269,16 @@
       charts.flow.data.datasets = [...datasets(flowCurves), ...wcFlow];
       charts.rate.data.datasets = [...datasets(rateCurves),
                                    ...(wc ? fittedSets(wc, rateCurves, "shear_rate") : [])];
+      charts.n1.data.datasets = datasets(curves(rows, axes, "N1"));
       charts.n2.data.datasets = datasets(curves(rows, axes, "N2"));
+      charts.pressure.data.datasets = datasets(curves(rows, axes, "pressure"));
+      const all_c = curves(rows, axes, "contacts_per_particle");
+      const fric = curves(rows, axes, "frictional_contacts_per_particle");
+      fric.forEach((c) => { c.label += ", frictional"; });
+      charts.contacts.data.datasets = [...datasets(all_c), ...datasets(fric, true)];
       flow.canvas.dataset.fitted = wcFlow.length;
       flow.note.textContent = axis ? wcNote : "this sweep has no control.stress or control.rate axis";
-      Object.values(charts).forEach((c) => c.update("none"));
+      Object.values(charts).forEach((c) => { redraw(c); markProvisional(c); });
       tableBox.replaceChildren(pointTable(sweep, all));
       return !finished;
     }

@@ -14,7 +14,7 @@ add_library(lfdem_sweep_fixture STATIC small_sweep.cpp)
 target_include_directories(lfdem_sweep_fixture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lfdem_sweep_fixture PUBLIC lfdem_e2e_harness GTest::gtest)
 
-add_executable(browser_tests dashboard_test.cpp chromium.cpp)
+add_executable(browser_tests dashboard_test.cpp dashboard_panels_test.cpp chromium.cpp)
 target_link_libraries(browser_tests PRIVATE lfdem_sweep_fixture GTest::gtest_main)
 target_compile_definitions(browser_tests PRIVATE LFDEM_CHROMIUM_PATH="${LFDEM_CHROMIUM}"
                                                  LFDEM_CHARTJS_PATH="${LFDEM_CHARTJS}")
