@@ -280,7 +280,8 @@ Outcome<json> JobService::result(const std::string& id) const {
   doc["method"] = steady_method_name();
   doc["method_detail"] = steady_method_detail();
   doc["window"] = std::move(window);
-  doc["stopped"] = plan.ok() ? stopped_field(job->state, plan->stop, rows.value()) : json();
+  auto spec = parse_stored_spec(job->spec);
+  doc["stopped"] = spec.ok() ? stopped_field(job->state, spec->stop_rule(), rows.value()) : json();
   doc["quantities"] = std::move(quantities);
   doc["links"] = json{{"timeseries", "/v1/jobs/" + id + "/timeseries"}, {"files", files}};
   if (samples == 0)
