@@ -3,6 +3,9 @@
 # photographs its pages with headless Chromium:
 #   jobs, job, sweep       a small real sweep (3 phi x 4 stresses, N = 60, 2 strain units): the
 #                          job list, one job's page and the sweep's page;
+#   job-log                a job continued from that sweep's last job (configuration.from_job,
+#                          0.5 strain units): its page with the eta_r axis logarithmic (?log=1),
+#                          the discard window shaded, the link to its parent and its downloads;
 #   particles-layered      a job's page with its particle view on a constructed layered start
 #                          (configuration.inline: 48 large and 48 small particles on square
 #                          grids in alternating planes normal to z, spacing 4 a_s; phi 0.44)
@@ -77,8 +80,15 @@ while :; do
 done
 job=$(curl -sf "$url/v1/sweeps/$sweep" | json 'd["points"][-1]["job_id"]')
 shoot "#/" dashboard-jobs 900
-shoot "#/jobs/$job" dashboard-job 1000
-shoot "#/sweeps/$sweep" dashboard-sweep 1500
+shoot "#/jobs/$job" dashboard-job 1100
+shoot "#/sweeps/$sweep" dashboard-sweep 2000
+cat > "$tmp/child.json" <<SPEC
+{"name": "continued", "configuration": {"from_job": "$job"}, "control": {"stress": 10.0},
+ "strain": 0.5, "output": {"every_strain": 0.01, "checkpoint_every_strain": 0.5},
+ "analysis": {"discard_strain": 0.2}}
+SPEC
+child=$(submit_wait "$tmp/child.json")
+shoot "#/jobs/$child?log=1" dashboard-job-log 1000
 fi
 
 # The layered start: large particles (a = 1.4) at z = 2, 6, 10 and small ones (a = 1) at

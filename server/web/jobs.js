@@ -193,7 +193,8 @@
       parts.push(["point of sweep ", holding.flatMap(([sid, k], i) =>
         [i ? ", " : "", link("sweeps", sid, "sweep-link"), k === undefined ? "" : " (point " + k + ")"])]);
     return el("div", { id: "relatives", class: "links" },
-              parts.length ? parts.flatMap((p, i) => (i ? [" · ", ...p] : p)) : "no parent, child or sweep");
+              parts.length ? parts.flatMap((p, i) => (i ? [" · ", ...p] : p)).flat(Infinity)
+                           : "no parent, child or sweep");
   }
 
   function resultTable(result) {

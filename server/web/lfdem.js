@@ -188,7 +188,7 @@ const lfdem = (() => {
             if (Number.isFinite(v) && (!log || v > 0)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
         }
       });
-      if (!Number.isFinite(lo)) { delete sc.min; delete sc.max; continue; }
+      if (!Number.isFinite(lo)) { sc.min = undefined; sc.max = undefined; continue; }
       if (log) {
         const f = Math.max(1.15, Math.pow(hi / lo, 0.06));
         sc.min = lo / f; sc.max = hi * f;
@@ -211,7 +211,9 @@ const lfdem = (() => {
     const s = sig(value);
     const show = oneTwoFive >= 3 ? [1, 2, 5].some((k) => near(s, k))
                : whole >= 3 ? near(s, Math.round(s)) : true;
-    return show ? num(value, 3).replace(/\.?0+$/, "").replace(/\.?0+e/, "e") : "";
+    if (!show) return "";
+    // Three significant digits without trailing zeros: 5, 20, 0.3, 1.5e+4.
+    return num(value, 3).replace(/(\.\d*?)0+(e|$)/, "$1$2").replace(/\.(e|$)/, "$1");
   }
 
   // Counts the points Chart.js actually placed (finite pixel position, not skipped) and writes
