@@ -202,14 +202,18 @@ const lfdem = (() => {
 
   // Log-axis tick labels: Chart.js labels only 1, 2 and 5 times a power of ten, which leaves a
   // range within one decade (η_r from 3 to 8) with one label or none. Label those when they
-  // are three or more, else every tick at an integer multiple of its power of ten, else all.
+  // are three or more (only the powers of ten past twelve of them), else every tick at an
+  // integer multiple of its power of ten, else all. Chart.js's own skipping is off on log axes:
+  // it drops ticks by position and would as soon drop the labelled ones as the blank ones.
   function logTicks(value, index, ticks) {
     const sig = (v) => v / Math.pow(10, Math.floor(Math.log10(v)) );
     const near = (a, b) => Math.abs(a - b) < 1e-9 * Math.max(1, Math.abs(b));
     const oneTwoFive = ticks.filter((t) => [1, 2, 5].some((k) => near(sig(t.value), k))).length;
     const whole = ticks.filter((t) => near(sig(t.value), Math.round(sig(t.value)))).length;
+    const powers = ticks.filter((t) => near(sig(t.value), 1)).length;
     const s = sig(value);
-    const show = oneTwoFive >= 3 ? [1, 2, 5].some((k) => near(s, k))
+    const show = powers >= 3 && oneTwoFive > 12 ? near(s, 1)
+               : oneTwoFive >= 3 ? [1, 2, 5].some((k) => near(s, k))
                : whole >= 3 ? near(s, Math.round(s)) : true;
     if (!show) return "";
     // Three significant digits without trailing zeros: 5, 20, 0.3, 1.5e+4.
@@ -278,7 +282,7 @@ const lfdem = (() => {
   function chart(canvas, datasets, axes, extra = {}, plugins = []) {
     const scale = (a) => ({ type: a.log ? "logarithmic" : "linear",
                             title: { display: true, text: a.title },
-                            ticks: a.log ? { callback: logTicks, autoSkipPadding: 6 } : {} });
+                            ticks: a.log ? { callback: logTicks, autoSkip: false } : {} });
     const c = new Chart(canvas, {
       type: "scatter",
       data: { datasets },
@@ -351,7 +355,7 @@ const lfdem = (() => {
   function setLog(c, id, log) {
     const sc = c.options.scales[id];
     sc.type = log ? "logarithmic" : "linear";
-    sc.ticks = log ? { callback: logTicks, autoSkipPadding: 6 } : {};
+    sc.ticks = log ? { callback: logTicks, autoSkip: false } : {};
     redraw(c);
   }
   // The hash's query (#/jobs/ID?log=1): view settings that a link keeps.

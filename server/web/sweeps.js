@@ -80,6 +80,7 @@
     });
     return out;
   }
+  const provisionalCount = (rows) => rows.filter((r) => finite(r.eta_r_mean) && !isFinal(r.state)).length;
   function markProvisional(c) {
     c.canvas.dataset.provisional = String(c.data.datasets.filter((d) => d.provisional)
                                            .reduce((n, d) => n + d.data.length, 0));
@@ -237,7 +238,9 @@
       meter.dataset.fraction = String(fraction);
       meta.replaceChildren(meter, " ",
         axes.map((a) => short(a) + " ∈ {" + sweep.axes[a].join(", ") + "}").join(" · "),
-        " · " + rows.length + " points");
+        " · " + rows.length + " points",
+        provisionalCount(rows) ? " · " + provisionalCount(rows) +
+          " provisional (hollow markers: their jobs have not completed)" : "");
       const finished = all.every((r) => r.state === null || stops(r.state));
       if (finished && !fitted) {
         fitted = true;

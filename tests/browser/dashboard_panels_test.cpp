@@ -226,7 +226,7 @@ TEST(DashboardPanels, ProvisionalPointsAreDrawnApart) {
   expect_clean(page, "sweep");
   EXPECT_EQ(page.number("chart-flow", "data-points"), 2) << page.dom;
   EXPECT_EQ(page.number("chart-flow", "data-provisional"), 1) << page.dom;
-  EXPECT_NE(page.dom.find("(provisional)"), std::string::npos);
+  EXPECT_NE(page.dom.find("1 provisional (hollow markers"), std::string::npos) << page.dom;
   const std::string frac = page.attribute("sweep-bar", "data-fraction").value_or("1");
   EXPECT_LT(std::stod(frac), 1.0) << "a paused point is not done";
   http.post("/v1/jobs/" + longer + "/cancel", "");
