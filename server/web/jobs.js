@@ -137,7 +137,7 @@
   // plain link would be refused by a daemon that wants a token.
   function download(href, text, name) {
     return el("a", { href, text, download: name, class: "download", onclick: async (e) => {
-      const token = localStorage.getItem("lfdem.token");
+      const token = lfdem.token();
       if (!token) return;
       e.preventDefault();
       const res = await fetch(href, { headers: { Authorization: "Bearer " + token } });

@@ -371,7 +371,8 @@ const lfdem = (() => {
     history.replaceState(null, "", path + (q ? "?" + q : ""));
   }
 
-  return { api, el, num, bar, color, panel, chart, every, ready, fail, pages, start, route, stops,
+  const token = () => localStorage.getItem(TOKEN_KEY);
+  return { token, api, el, num, bar, color, panel, chart, every, ready, fail, pages, start, route, stops,
            column, specKey, redraw, setLog, hashParams, setHashParam, userActions, isFinal,
            isClosed };
 })();
