@@ -188,13 +188,16 @@ const lfdem = (() => {
             if (Number.isFinite(v) && (!log || v > 0)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
         }
       });
-      if (!Number.isFinite(lo)) { sc.min = undefined; sc.max = undefined; continue; }
+      sc.min = sc.max = sc.suggestedMin = sc.suggestedMax = undefined;
+      if (!Number.isFinite(lo)) continue;
       if (log) {
         const f = Math.max(1.15, Math.pow(hi / lo, 0.06));
         sc.min = lo / f; sc.max = hi * f;
       } else {
+        // Suggested, not fixed: Chart.js widens a linear axis to its next round ticks, so the
+        // ends are labelled 15, not 12.1.
         const pad = hi > lo ? 0.06 * (hi - lo) : Math.max(Math.abs(hi) * 0.1, 1e-3);
-        sc.min = lo - pad; sc.max = hi + pad;
+        sc.suggestedMin = lo - pad; sc.suggestedMax = hi + pad;
       }
     }
   }
