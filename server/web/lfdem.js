@@ -189,7 +189,12 @@ const lfdem = (() => {
         }
       });
       sc.min = sc.max = sc.suggestedMin = sc.suggestedMax = undefined;
-      if (!Number.isFinite(lo)) continue;
+      // Only markers and error bars need room: a bare line (a time series) may touch the frame,
+      // and its axes keep Chart.js's own bounds (strain from 0, not from -0.5).
+      const room = c.data.datasets.some((ds) => !ds.uncounted && !ds.hidden &&
+        (Number(ds.pointRadius) > 0 ||
+         ds.data.some((d) => d && Number(id === "y" ? d.yerr : d.xerr) > 0)));
+      if (!Number.isFinite(lo) || !room) continue;
       if (log) {
         const f = Math.max(1.15, Math.pow(hi / lo, 0.06));
         sc.min = lo / f; sc.max = hi * f;
