@@ -125,5 +125,5 @@ cat > "$tmp/disordered.json" <<'SPEC'
 SPEC
 layered=$(submit_wait "$tmp/layered.json")
 disordered=$(submit_wait "$tmp/disordered.json")
-shoot "#/jobs/$layered" dashboard-particles-layered 1500
-shoot "#/jobs/$disordered" dashboard-particles-disordered 1500
+shoot "#/jobs/$layered" dashboard-particles-layered 2000
+shoot "#/jobs/$disordered" dashboard-particles-disordered 2000
