@@ -111,10 +111,9 @@ def main():
         g = d["rows"]["strain"]
         axes[1].plot(g, [fit["A"] * math.exp(-fit["B"] * x) + fit["C"] for x in g], "k--", lw=1)
         axes[2].plot(d["msd_strain"], d["dz2_large"], label=lab)
-    base = [s["psi"]["large"]["baseline"] for s in summaries]
-    if base:
-        axes[0].axhline(base[0], color="grey", ls=":", label="random baseline (N_l %d)" %
-                        summaries[0]["psi"]["large"]["count"])
+    for s, line in zip(summaries, axes[0].get_lines()):
+        axes[0].axhline(s["psi"]["large"]["baseline"], color=line.get_color(), ls=":",
+                        label="random baseline, N_l %d" % s["psi"]["large"]["count"])
     axes[0].set_xlabel("strain")
     axes[0].set_ylabel("psi_large")
     axes[1].set_xlabel("strain")
