@@ -84,6 +84,21 @@ bool has_column(const CsvFile& f, const std::string& name) {
   return false;
 }
 
+std::optional<std::size_t> column_index(const CsvFile& f, const std::string& name) {
+  for (std::size_t i = 0; i < f.header.size(); ++i)
+    if (f.header[i] == name) return i;
+  return std::nullopt;
+}
+
+std::optional<double> cell_number(const CsvFile& f, std::size_t row, std::size_t col, std::string& error) {
+  const std::string& cell = f.rows[row][col];
+  const std::optional<double> x = to_double(cell);
+  if (!x)
+    error = f.path + ":" + std::to_string(f.lines[row]) + ": column " + f.header[col] + ": '" + cell +
+            "' is not a finite number";
+  return x;
+}
+
 std::string column_list(const CsvFile& f) {
   std::string out;
   for (const std::string& c : f.header) out += (out.empty() ? "" : ", ") + c;
@@ -124,7 +139,6 @@ std::optional<std::vector<std::vector<double>>> plain_columns(
     std::vector<double> v;
     for (std::size_t k = 0; k < index.size(); ++k) {
       const bool optional = k >= required.size();
-      const std::string name = optional ? optional_columns[k - required.size()] : required[k];
       if (index[k] < 0) {
         v.push_back(NAN);
         continue;
@@ -134,12 +148,8 @@ std::optional<std::vector<std::vector<double>>> plain_columns(
         v.push_back(NAN);
         continue;
       }
-      const auto x = to_double(cell);
-      if (!x) {
-        error = f.path + ":" + std::to_string(f.lines[r]) + ": column " + name + ": '" + cell +
-                "' is not a finite number";
-        return std::nullopt;
-      }
+      const auto x = cell_number(f, r, static_cast<std::size_t>(index[k]), error);
+      if (!x) return std::nullopt;
       v.push_back(*x);
     }
     out.push_back(std::move(v));

@@ -27,6 +27,11 @@ std::optional<CsvFile> read_csv(const std::string& path, std::string& error);
 bool has_column(const CsvFile& f, const std::string& name);
 // "strain, time, ..." for messages.
 std::string column_list(const CsvFile& f);
+// The index of column `name` in the header, if it has one.
+std::optional<std::size_t> column_index(const CsvFile& f, const std::string& name);
+// Cell (row, col) as a finite number; nothing and `error` set ("FILE:LINE: column NAME: 'x' is
+// not a finite number") otherwise.
+std::optional<double> cell_number(const CsvFile& f, std::size_t row, std::size_t col, std::string& error);
 // True for a sweep table (it has configuration.generate.phi and eta_r_mean).
 bool is_sweep_table(const CsvFile& f);
 

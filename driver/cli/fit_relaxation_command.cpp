@@ -56,21 +56,25 @@ int fit_relaxation_command(const std::vector<std::string>& args) {
   std::string error;
   const std::optional<CsvFile> table = read_csv(path, error);
   if (!table) return input_error(error);
-  if (!has_column(*table, "strain"))
+  const std::optional<std::size_t> strain_col = column_index(*table, "strain");
+  if (!strain_col)
     return input_error(path + ": no column strain (the columns: " + column_list(*table) + ")");
-  if (!has_column(*table, column))
+  const std::optional<std::size_t> value_col = column_index(*table, column);
+  if (!value_col)
     return input_error("--column: " + path + " has no column '" + column + "' (the columns: " +
                        column_list(*table) + ")");
-  const auto rows = plain_columns(*table, {"strain", column}, {}, error);
-  if (!rows) return input_error(error);
 
+  // Only the rows in the strain window must hold a number in the column fitted.
   std::vector<double> strain, value;
   std::vector<int> line_of;
-  for (std::size_t r = 0; r < rows->size(); ++r) {
-    const double s = (*rows)[r][0];
-    if (s < strain_min || s > strain_max) continue;
-    strain.push_back(s);
-    value.push_back((*rows)[r][1]);
+  for (std::size_t r = 0; r < table->rows.size(); ++r) {
+    const std::optional<double> s = cell_number(*table, r, *strain_col, error);
+    if (!s) return input_error(error);
+    if (*s < strain_min || *s > strain_max) continue;
+    const std::optional<double> v = cell_number(*table, r, *value_col, error);
+    if (!v) return input_error(error);
+    strain.push_back(*s);
+    value.push_back(*v);
     line_of.push_back(table->lines[r]);
   }
   const analysis::RelaxationFitOutcome o = analysis::fit_relaxation(strain, value);
