@@ -31,7 +31,8 @@ def test_a_sweep_end_to_end(client, tiny_spec):
     assert isinstance(frame, pd.DataFrame) and len(frame) == 4
     assert frame["eta_r_mean"].tolist() == table["eta_r_mean"]
 
-    added = sweep.add_points(axes={"control.stress": [3.0]})
+    # A third phi: the jamming fit needs three points or more.
+    added = sweep.add_points(axes={"configuration.generate.phi": [0.40]})
     assert sorted(added) == [4, 5]
     sweep.wait(progress=False, timeout=240)
     assert len(sweep.table(kind="lists")["point"]) == 6
@@ -43,7 +44,7 @@ def test_a_sweep_end_to_end(client, tiny_spec):
 
     fit = sweep.jamming_fit(stress_min=1.0, stress_max=10.0)
     assert fit["sweep"]["id"] == sweep.id
-    assert [g["phi"] for g in fit["sweep"]["groups"]] == [0.45, 0.5]
+    assert [g["phi"] for g in fit["sweep"]["groups"]] == [0.40, 0.45, 0.5]
     assert fit["phi_j"] > 0.5
     law = [(1 - g["phi"] / fit["phi_j"]) ** -2 for g in fit["sweep"]["groups"]]
     assert all(math.isfinite(x) for x in law)
