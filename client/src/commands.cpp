@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "command_context.hpp"
 #include "contract.hpp"
 #include "format.hpp"
 #include "inline_configuration.hpp"
@@ -22,18 +23,6 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-struct Ctx {
-  const Invocation& inv;
-  ApiClient& api;
-  std::ostream& out;
-  std::ostream& err;
-};
-
-int fail(Ctx& c, const ApiResponse& r) {
-  c.err << describe_failure(r) << "\n";
-  return r.transport_error.empty() ? kExitServer : kExitUnreachable;
-}
 
 namespace route = contract::route;
 

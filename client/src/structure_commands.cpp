@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "command_context.hpp"
 #include "contract.hpp"
 
 namespace lfdemctl {
@@ -16,18 +17,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 namespace route = contract::route;
-
-struct Ctx {
-  const Invocation& inv;
-  ApiClient& api;
-  std::ostream& out;
-  std::ostream& err;
-};
-
-int fail(Ctx& c, const ApiResponse& r) {
-  c.err << describe_failure(r) << "\n";
-  return r.transport_error.empty() ? kExitServer : kExitUnreachable;
-}
 
 // A number of a reply as text; "-" for null or a missing member.
 std::string number(const json& j, int digits = 4) {

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "command_context.hpp"
 #include "contract.hpp"
 #include "format.hpp"
 #include "inline_configuration.hpp"
@@ -23,19 +24,7 @@ using json = nlohmann::ordered_json;
 using nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
-struct Ctx {
-  const Invocation& inv;
-  ApiClient& api;
-  std::ostream& out;
-  std::ostream& err;
-};
-
 namespace route = contract::route;
-
-int fail(Ctx& c, const ApiResponse& r) {
-  c.err << describe_failure(r) << "\n";
-  return r.transport_error.empty() ? kExitServer : kExitUnreachable;
-}
 
 // The response as a JSON object (parsed in order), or an error printed and false.
 bool parse_reply(Ctx& c, const ApiResponse& r, ordered_json& doc, int& rc) {

@@ -18,32 +18,25 @@ void install_analysis_routes(Router& http, JobService& service) {
              send_json(res, 200, doc.value());
            });
 
-  http.handle("POST", "/v1/analysis/jamming-fit",
-            [&service](const httplib::Request& req, httplib::Response& res) {
-              json body = json::parse(req.body, nullptr, false);
-              if (body.is_discarded())
-                return send_problem(
-                    res, Problem::bad_request("the request body is not valid JSON", "points"));
-              // {"sweep": ID, ...} is the sweep form (sweep_jamming.cpp), else {"points"}.
-              auto doc = body.is_object() && body.contains("sweep")
-                             ? sweep_jamming_fit(service, body)
-                             : jamming_fit_request(body);
-              if (!doc.ok()) return send_problem(res, doc.problem());
-              send_json(res, 200, doc.value());
-            });
-
-  http.handle("POST", "/v1/analysis/wyart-cates",
-            [&service](const httplib::Request& req, httplib::Response& res) {
-              json body = json::parse(req.body, nullptr, false);
-              if (body.is_discarded())
-                return send_problem(
-                    res, Problem::bad_request("the request body is not valid JSON", "points"));
-              auto doc = body.is_object() && body.contains("sweep")
-                             ? sweep_wyart_cates(service, body)
-                             : wyart_cates_request(body);
-              if (!doc.ok()) return send_problem(res, doc.problem());
-              send_json(res, 200, doc.value());
-            });
+  // The two fits of a sweep's table take {"sweep": ID, ...} (the sweep form) or inline
+  // {"points": [...]}; one handler shape serves both.
+  using SweepFit = Outcome<json> (*)(const JobService&, const json&);
+  using PointsFit = Outcome<json> (*)(const json&);
+  const auto fit_route = [&http, &service](const char* path, SweepFit of_sweep, PointsFit of_points) {
+    http.handle("POST", path,
+                [&service, of_sweep, of_points](const httplib::Request& req, httplib::Response& res) {
+                  json body = json::parse(req.body, nullptr, false);
+                  if (body.is_discarded())
+                    return send_problem(
+                        res, Problem::bad_request("the request body is not valid JSON", "points"));
+                  auto doc = body.is_object() && body.contains("sweep") ? of_sweep(service, body)
+                                                                        : of_points(body);
+                  if (!doc.ok()) return send_problem(res, doc.problem());
+                  send_json(res, 200, doc.value());
+                });
+  };
+  fit_route("/v1/analysis/jamming-fit", sweep_jamming_fit, jamming_fit_request);  // sweep_jamming.cpp
+  fit_route("/v1/analysis/wyart-cates", sweep_wyart_cates, wyart_cates_request);
 }
 
 namespace {
