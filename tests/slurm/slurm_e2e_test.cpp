@@ -394,33 +394,40 @@ TEST(SlurmE2E, SbatchFailureKeepsTheJobQueuedUntilTheCauseIsGone) {
   std::printf("[figure] sbatch failure case took %.1f s\n", seconds_since(t0));
 }
 
-TEST(SlurmE2E, TimeLimitSignalCheckpointsRequeuesAndCompletes) {
+TEST(SlurmE2E, BatchUsr1CheckpointsRequeuesAndCompletes) {
   SlurmCluster cluster;
   LFDEM_REQUIRE_SLURM(cluster);
   const auto t0 = std::chrono::steady_clock::now();
   TempDir dir;
-  // Long enough that no machine finishes it inside one Slurm job: 1.5 strain units took 21-24 s
-  // here, and the signal comes 10 to about 40 s into each job (one minute of time limit, USR1
-  // 50 s before it; slurmctld checks time limits periodically, so it may be late).
-  const json spec = small_spec(6.0, 0.05);
-  DaemonProcess d(dir.file("data"),
-                  slurm_flags({"--slurm-sbatch-args", "--time=1 --signal=B:USR1@50"}));
+  // The time-limit warning lfdemd asks for (--signal=B:USR1@120) is a USR1 to the batch shell.
+  // Waiting for Slurm's own timer made this test a race with the machine's speed (slurmctld
+  // sends it up to a minute early or late, and a fast machine finished the run first), so the
+  // test sends the same signal to the same process itself, once the run has a checkpoint and
+  // is far from its end.
+  const json spec = small_spec(3.0, 0.05);
+  DaemonProcess d(dir.file("data"), slurm_flags());
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
   const std::string id = submit(http, spec);
+  const json first = wait_running_in_slurm(http, id, 120s);
+  ASSERT_EQ(first["state"], "running") << first.dump() << d.log();
+  ASSERT_LT(first["progress"]["strain"].get<double>(), 2.0) << first.dump();
+  ASSERT_EQ(shell("scancel --signal=USR1 --batch " + sid_of(first)).status, 0);
   const json doc = wait_for_job(http, id, is_terminal, 900s, 500ms);
   ASSERT_EQ(doc["state"], "completed") << doc.dump() << d.log();
-  EXPECT_GE(doc["attempts"].get<int>(), 2) << doc.dump();
+  EXPECT_EQ(doc["attempts"].get<int>(), 2) << doc.dump();
+  EXPECT_NE(sid_of(doc), sid_of(first)) << "the resumed run is a new Slurm job";
   const std::string jobdir = dir.file("data") + "/jobs/" + id;
   std::string outs;
   for (const auto& e : std::filesystem::directory_iterator(jobdir))
     if (e.path().filename().string().rfind("slurm-", 0) == 0 && e.path().extension() == ".out")
       outs += read_text(e.path().string());
-  EXPECT_NE(outs.find("stopped by SIGUSR1"), std::string::npos) << outs;
+  EXPECT_NE(outs.find("stopped by SIGUSR1"), std::string::npos) << outs << d.log();
   EXPECT_NE(outs.find("resumed from ckpt-"), std::string::npos) << outs;
   const auto rows = rows_of(http.get("/v1/jobs/" + id + "/timeseries").json());
-  EXPECT_LE(max_relative_difference(rows, run_engine_directly(spec)), 1e-10);
-  std::printf("[figure] time-limit case took %.1f s over %d Slurm jobs\n", seconds_since(t0),
+  const auto direct = run_engine_directly(spec);
+  EXPECT_LE(max_relative_difference(rows, direct), 1e-10);
+  std::printf("[figure] batch USR1 case took %.1f s over %d Slurm jobs\n", seconds_since(t0),
               doc["attempts"].get<int>());
 }
 
