@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_fixture.hpp"
+
 #include "lfdem/analysis/stop_rule.hpp"
 #include "lfdem/configuration.hpp"
 
@@ -23,41 +25,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
+using lfdem::testing::Outcome;
+using lfdem::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public lfdem::testing::LfdemCliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) / (std::string("lfdem_cli_") + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-
-  Outcome lfdem(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && '" + LFDEM_BINARY + "' " +
-                            args + " >'" + out.string() + "' 2>'" + err.string() + "'";
-    const int raw = std::system(cmd.c_str());
-    Outcome o;
-    o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    o.out = slurp(out);
-    o.err = slurp(err);
-    return o;
-  }
-
-  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
-
   // A generated 30-particle configuration and a spec running it to strain 0.02.
   json tiny_spec() {
     const Outcome g = lfdem(
@@ -67,7 +39,6 @@ class Cli : public ::testing::Test {
                            "strain": 0.02, "output": {"every_strain": 0.005}})");
   }
 
-  fs::path dir_;
 };
 
 TEST_F(Cli, HelpAndVersion) {

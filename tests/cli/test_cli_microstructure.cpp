@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_fixture.hpp"
+
 #include "lfdem/store/checkpoint.hpp"
 #include "lfdem/store/frame_structure.hpp"
 #include "lfdem/store/snapshot_file.hpp"
@@ -26,17 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using lfdem::testing::Outcome;
+using lfdem::testing::slurp;
 
 // timeseries.csv as name -> column.
 std::map<std::string, std::vector<double>> read_csv(const fs::path& p) {
@@ -55,29 +48,8 @@ std::map<std::string, std::vector<double>> read_csv(const fs::path& p) {
   return out;
 }
 
-class Micro : public ::testing::Test {
+class Micro : public lfdem::testing::LfdemCliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) / (std::string("lfdem_micro_") + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-
-  Outcome lfdem(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && '" + LFDEM_BINARY + "' " + args +
-                            " >'" + out.string() + "' 2>'" + err.string() + "'";
-    const int raw = std::system(cmd.c_str());
-    Outcome o;
-    o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    o.out = slurp(out);
-    o.err = slurp(err);
-    return o;
-  }
-
-  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
-
   // A dense 60-particle run with contacts, snapshots every 0.02 strain to strain 0.1.
   json dense_spec() {
     const Outcome g = lfdem("generate --particles 60 --phi 0.56 --size-ratio 1.4 --large-fraction 0.5 "
@@ -88,7 +60,6 @@ class Micro : public ::testing::Test {
                            "snapshot_every_strain": 0.02}})");
   }
 
-  fs::path dir_;
 };
 
 int count(const std::string& text, const std::string& what) {

@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_fixture.hpp"
+
 #include "lfdem/store/file_attributes.hpp"
 
 namespace {
@@ -19,34 +21,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
+using lfdem::testing::Outcome;
+using lfdem::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class CliProvenance : public ::testing::Test {
+class CliProvenance : public lfdem::testing::LfdemCliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) / (std::string("lfdem_prov_") + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  Outcome lfdem(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && '" + LFDEM_BINARY + "' " +
-                            args + " >'" + out.string() + "' 2>'" + err.string() + "'";
-    const int raw = std::system(cmd.c_str());
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-  }
-  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
   std::map<std::string, std::string> h5_provenance(const fs::path& file) {
     auto read = lfdem::store::read_provenance(file.string());
     EXPECT_TRUE(read.ok()) << file << ": " << read.status().to_string();
@@ -55,7 +34,6 @@ class CliProvenance : public ::testing::Test {
       for (const auto& [k, v] : *read) out[k] = v;
     return out;
   }
-  fs::path dir_;
 };
 
 // 24 particles to strain 0.03, a snapshot at every row; the discard window inside the run.
