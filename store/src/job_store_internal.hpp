@@ -76,6 +76,20 @@ Status load_chain(sqlite3* db, Sweep& w);
 Status insert_chain(sqlite3* db, const std::string& sweep_id, const SweepChain& chain,
                     const std::vector<ChainLink>& links);
 
+// Sweeps (sweep_store.cpp), inside the caller's transaction. check_cap: kConflict unless the
+// sweep, holding `held` points, may take the distinct new ones of `points`. insert_points:
+// points[from, to) and the jobs they need from index `next` on, skipping those the sweep holds
+// (`added` gets the indices made). insert_sweep: the sweep row, its chain and its first
+// kSweepPointsPerTransaction points; returns the new sweep's id.
+Status check_cap(sqlite3* db, const std::string& id, std::int64_t held,
+                 const std::vector<NewSweepPoint>& points);
+Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const std::string& id,
+                     int next, const std::vector<NewSweepPoint>& points, std::size_t from,
+                     std::size_t to, const std::string& now, std::vector<int>* added,
+                     int* jobs_created);
+Result<std::string> insert_sweep(sqlite3* db, Env& env, const std::string& data_dir,
+                                 const NewSweep& ns, const std::string& now, int* jobs_created);
+
 // Canonical (key-sorted, compact) form of a JSON object text, or kInvalidArgument.
 Result<std::string> canonical_spec(const std::string& spec);
 

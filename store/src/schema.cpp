@@ -118,13 +118,43 @@ CREATE TABLE sweep_links (
 CREATE INDEX sweep_links_by_state ON sweep_links (state);
 )sql";
 
+// Version 5 -> 6: studies that place their own points (issue 17, item 6). A study owns one
+// sweep (its points) and the ordered list of its planner's decisions; a decision is stored
+// before it is carried out and gets its job id after, so a restarted daemon finishes a
+// decision it had begun and never makes one twice.
+const char* const kV5ToV6 = R"sql(
+CREATE TABLE studies (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  kind TEXT NOT NULL CHECK (kind IN ('jamming')),
+  sweep_id TEXT NOT NULL REFERENCES sweeps (id),
+  request TEXT NOT NULL,
+  state TEXT NOT NULL CHECK (state IN ('running','stopped','failed')),
+  stopped TEXT CHECK (stopped IN ('target','budget')),
+  reason TEXT,
+  created_at TEXT NOT NULL,
+  updated_at TEXT NOT NULL
+);
+CREATE TABLE study_decisions (
+  study_id TEXT NOT NULL REFERENCES studies (id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL,
+  action TEXT NOT NULL CHECK (action IN ('add_phi','extend','replica')),
+  detail TEXT NOT NULL,
+  job_id TEXT REFERENCES jobs (id),
+  decided_at TEXT NOT NULL,
+  applied_at TEXT,
+  PRIMARY KEY (study_id, idx)
+);
+CREATE INDEX studies_by_state ON studies (state);
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
 
 // Append a migration here (and raise JobStore::kSchemaVersion) to change the schema.
-const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}, {4, kV3ToV4}, {5, kV4ToV5}};
+const Migration kMigrations[] = {{2, kV1ToV2}, {3, kV2ToV3}, {4, kV3ToV4}, {5, kV4ToV5}, {6, kV5ToV6}};
 
 Status set_version(sqlite3* db, int version) {
   sql::Stmt up(db, "UPDATE schema_version SET version = ?1");

@@ -103,6 +103,8 @@ Status point_count(sqlite3* db, const std::string& id, std::int64_t& count, int&
   return {};
 }
 
+}  // namespace
+
 // kConflict unless the sweep, holding `held` points, may take the distinct points of `points`
 // it does not hold yet.
 Status check_cap(sqlite3* db, const std::string& id, std::int64_t held,
@@ -164,6 +166,8 @@ Status insert_points(sqlite3* db, Env& env, const std::string& data_dir, const s
   return {};
 }
 
+namespace {
+
 std::size_t first_batch_end(const std::vector<NewSweepPoint>& points) {
   return std::min(points.size(), static_cast<std::size_t>(kSweepPointsPerTransaction));
 }
@@ -197,6 +201,40 @@ Status insert_remaining_points(sqlite3* db, sql::WriteGate* gate, Env& env,
 }
 
 }  // namespace
+
+Result<std::string> insert_sweep(sqlite3* db, Env& env, const std::string& data_dir,
+                                 const NewSweep& ns, const std::string& now, int* jobs_created) {
+  sql::Stmt ins(db,
+                "INSERT INTO sweeps (id, name, mode, replicas, base, axes, body_hash, "
+                "idempotency_key, created_at, updated_at) "
+                "VALUES ('', ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?8)");
+  ins.bind(1, ns.name).bind(2, ns.mode).bind(3, ns.replicas).bind(4, ns.base).bind(5, ns.axes);
+  ins.bind(6, ns.body_hash).bind(7, ns.idempotency_key).bind(8, now);
+  if (Status s = ins.run(); !s.ok()) return s;
+  const std::int64_t seq = sqlite3_last_insert_rowid(db);
+  sql::Stmt name(db, "UPDATE sweeps SET id = printf('s-%06d', seq) WHERE seq = ?1");
+  if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
+  std::string id;
+  {
+    // Finalized before the first batch commits: a statement left on its row pins its read
+    // snapshot, and once another writer has had its turn (sql::WriteGate) the next batch's
+    // BEGIN IMMEDIATE fails at once (SQLITE_BUSY_SNAPSHOT).
+    sql::Stmt idq(db, "SELECT id FROM sweeps WHERE seq = ?1");
+    idq.bind(1, seq);
+    Result<bool> r = idq.step();
+    if (!r.ok()) return r.status();
+    if (!*r) return Status::internal("lost the sweep just inserted");
+    id = idq.text(0);
+  }
+  if (Status s = check_cap(db, id, 0, ns.points); !s.ok()) return s;
+  if (ns.chain)
+    if (Status s = insert_chain(db, id, *ns.chain, ns.links); !s.ok()) return s;
+  if (Status s = insert_points(db, env, data_dir, id, 0, ns.points, 0, first_batch_end(ns.points),
+                               now, nullptr, jobs_created);
+      !s.ok())
+    return s;
+  return id;
+}
 
 Result<std::optional<Job>> JobStore::find_job_by_spec_hash(const std::string& spec_hash) {
   auto lease = pool_->acquire();
@@ -246,37 +284,11 @@ Result<SweepCreateResult> JobStore::create_sweep(const NewSweep& ns) {
     }
   }
   const std::string now = format_utc(env_->now());
-  sql::Stmt ins(db,
-                "INSERT INTO sweeps (id, name, mode, replicas, base, axes, body_hash, "
-                "idempotency_key, created_at, updated_at) "
-                "VALUES ('', ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?8)");
-  ins.bind(1, ns.name).bind(2, ns.mode).bind(3, ns.replicas).bind(4, ns.base).bind(5, ns.axes);
-  ins.bind(6, ns.body_hash).bind(7, ns.idempotency_key).bind(8, now);
-  if (Status s = ins.run(); !s.ok()) return s;
-  const std::int64_t seq = sqlite3_last_insert_rowid(db);
-  sql::Stmt name(db, "UPDATE sweeps SET id = printf('s-%06d', seq) WHERE seq = ?1");
-  if (Status s = name.bind(1, seq).run(); !s.ok()) return s;
-  std::string id;
-  {
-    // Finalized before the first batch commits: a statement left on its row pins its read
-    // snapshot, and once another writer has had its turn (sql::WriteGate) the next batch's
-    // BEGIN IMMEDIATE fails at once (SQLITE_BUSY_SNAPSHOT).
-    sql::Stmt idq(db, "SELECT id FROM sweeps WHERE seq = ?1");
-    idq.bind(1, seq);
-    Result<bool> r = idq.step();
-    if (!r.ok()) return r.status();
-    if (!*r) return Status::internal("lost the sweep just inserted");
-    id = idq.text(0);
-  }
-  if (Status s = check_cap(db, id, 0, ns.points); !s.ok()) return s;
-  if (ns.chain)
-    if (Status s = insert_chain(db, id, *ns.chain, ns.links); !s.ok()) return s;
   int jobs_created = 0;
+  auto inserted = insert_sweep(db, *env_, data_dir_, ns, now, &jobs_created);
+  if (!inserted.ok()) return inserted.status();
+  const std::string id = *inserted;
   const std::size_t first = first_batch_end(ns.points);
-  if (Status s = insert_points(db, *env_, data_dir_, id, 0, ns.points, 0, first, now, nullptr,
-                               &jobs_created);
-      !s.ok())
-    return s;
   if (Status s = tx.commit(); !s.ok()) return s;
   if (Status s = insert_remaining_points(db, lease->gate(), *env_, data_dir_, id, ns.points,
                                          first, now, nullptr, &jobs_created);

@@ -91,6 +91,7 @@ TEST(ExecutorStore, AVersion2DatabaseIsMigratedToVersion3) {
   }
   // Back to what a version-2 build wrote: no executor columns, no chains, version 2.
   ASSERT_TRUE(exec_sql(path,
+                       "DROP TABLE study_decisions; DROP TABLE studies; "
                        "DROP TABLE sweep_links; DROP TABLE sweep_chains; "
                        "ALTER TABLE jobs DROP COLUMN executor; "
                        "ALTER TABLE jobs DROP COLUMN slurm_job_id; "

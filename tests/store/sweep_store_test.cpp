@@ -333,7 +333,8 @@ TEST_F(SweepStoreTest, AVersion4DatabaseIsMigratedToChains) {
   LFDEM_ASSERT_OK(made);
   store_.reset();
   const std::string path = database_path(dir_.path());
-  ASSERT_TRUE(raw_exec(path, "DROP TABLE sweep_links; DROP TABLE sweep_chains; "
+  ASSERT_TRUE(raw_exec(path, "DROP TABLE study_decisions; DROP TABLE studies; "
+                             "DROP TABLE sweep_links; DROP TABLE sweep_chains; "
                              "UPDATE schema_version SET version = 4;"));
   ASSERT_TRUE(open());
   EXPECT_EQ(raw_schema_version(path), JobStore::kSchemaVersion);

@@ -24,6 +24,7 @@
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_lifecycle.hpp"
 #include "lfdem/store/status.hpp"
+#include "lfdem/store/study_records.hpp"
 #include "lfdem/store/sweep_records.hpp"
 
 struct sqlite3;
@@ -112,8 +113,8 @@ class JobStore {
   JobStore(const JobStore&) = delete;
   JobStore& operator=(const JobStore&) = delete;
 
-  static constexpr int kSchemaVersion = 5;  // 2: sweeps; 3: executor, slurm_job_id; 4: index;
-                                            // 5: chains (ramps)
+  static constexpr int kSchemaVersion = 6;  // 2: sweeps; 3: executor, slurm_job_id; 4: index;
+                                            // 5: chains (ramps); 6: studies
 
   // Inserts a queued job. With an idempotency key already in use, returns the existing job
   // (created = false) when its spec_hash equals this spec's, kConflict otherwise.
@@ -244,6 +245,23 @@ class JobStore {
   // Every stopped link of the sweep waits again (after a retry of its failed points); the
   // chain thread stops again those whose predecessor is still failed or cancelled.
   Status reopen_links(const std::string& sweep_id);
+
+  // ---- Studies (study_store.cpp) ----
+  // Inserts the sweep with its points and jobs, the study and its first decisions (decision i
+  // gets the job of sweep point i) in one transaction: all or nothing. At most
+  // kSweepPointsPerTransaction points (kInvalidArgument otherwise).
+  Result<Study> create_study(const NewStudy& study);
+  Result<Study> get_study(const std::string& id);  // decisions included
+  Result<std::vector<Study>> list_studies();        // creation order, decisions included
+  // Appends decision d.index to a running study. kConflict, nothing changed, unless d.index is
+  // the number of decisions held (a decision is never made twice) and the study is running.
+  Status add_study_decision(const std::string& id, const StudyDecisionRecord& d);
+  // Records the job a decision acted on (applied_at now). kConflict when it already has one.
+  Status set_study_decision_job(const std::string& id, int index, const std::string& job_id);
+  // running -> `state` ("stopped" with `stopped` "target" or "budget", or "failed") with the
+  // reason; kConflict when the study is not running.
+  Status close_study(const std::string& id, const std::string& state,
+                     const std::optional<std::string>& stopped, const std::string& reason);
 
   // Number of jobs in every state (all states present, zeros included), for /metrics.
   Result<std::map<JobState, std::int64_t>> count_by_state();
