@@ -56,6 +56,7 @@ add_library(lfdem_server_parse STATIC
   src/parse/slurm_commands.cpp
   src/parse/spec_bridge.cpp
   src/parse/sweep_body.cpp
+  src/parse/study_body.cpp
   src/parse/sweep_grid.cpp)
 target_include_directories(lfdem_server_parse PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -87,6 +88,7 @@ add_library(lfdem_server_lib STATIC
   src/api/routes_table.cpp
   src/api/service_routes.cpp
   src/api/structure_routes.cpp
+  src/api/study_routes.cpp
   src/api/sweep_openapi.cpp
   src/api/sweep_routes.cpp
   src/api/web_routes.cpp
@@ -108,6 +110,8 @@ add_library(lfdem_server_lib STATIC
   src/sweeps/sweep_jamming.cpp
   src/sweeps/sweep_service.cpp
   src/sweeps/sweep_table.cpp
+  src/studies/study_runs.cpp
+  src/studies/study_service.cpp
   ${LFDEM_WEB_ASSETS_CPP})
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -77,3 +77,9 @@ add_executable(server_sweep_chain_tests sweep_chain_unit_test.cpp)
 target_link_libraries(server_sweep_chain_tests PRIVATE lfdem_server_parse GTest::gtest_main)
 target_include_directories(server_sweep_chain_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 gtest_discover_tests(server_sweep_chain_tests DISCOVERY_TIMEOUT 30)
+
+# The study service in-process on a real store (study_body.hpp is internal to server/src).
+add_executable(server_study_unit_tests study_unit_test.cpp)
+target_link_libraries(server_study_unit_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
+target_include_directories(server_study_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+gtest_discover_tests(server_study_unit_tests DISCOVERY_TIMEOUT 30)

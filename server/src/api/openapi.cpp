@@ -209,6 +209,7 @@ json operation_details() {
   ops["getOpenApi"] = {{"summary", "This document"},
                                         {"responses", {{"200", {{"description", "OpenAPI 3 document"}}}}}};
   sweep_openapi_operations(ops);
+  study_openapi_operations(ops);
   analysis_openapi_operations(ops);
   structure_openapi_operations(ops);
   return ops;
@@ -270,6 +271,7 @@ std::string openapi_document(const std::string& version) {
   json tags = json::array();
   for (const auto& [name, what] : {std::pair<const char*, const char*>{"jobs", "Runs: submit, follow, control, results"},
                                    {"sweeps", "Grids of runs over spec parameters"},
+                                   {"studies", "Studies that place their own runs"},
                                    {"analysis", "Fits and derived curves"},
                                    {"service", "Liveness, metrics and this document"},
                                    {"dashboard", "The embedded web pages (static, no data)"}})

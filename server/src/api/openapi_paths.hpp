@@ -14,5 +14,7 @@ void analysis_openapi_operations(nlohmann::json& ops);
 void structure_openapi_operations(nlohmann::json& ops);
 // The sweep routes (sweep_openapi.cpp).
 void sweep_openapi_operations(nlohmann::json& ops);
+// The study routes (study_routes.cpp).
+void study_openapi_operations(nlohmann::json& ops);
 
 }  // namespace lfdem::server

@@ -133,6 +133,7 @@ void install_routes(httplib::Server& http, JobService& service, ControlBoard& bo
   install_service_routes(http, router, service, board, counters, cfg);
   install_event_route(router, service, board, counters, cfg);
   install_sweep_routes(router, service, board, counters, cfg);
+  install_study_routes(router, service, board);
   install_web_routes(router);
   install_contract_route(router);
   install_analysis_routes(router, service);

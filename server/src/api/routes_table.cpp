@@ -82,6 +82,13 @@ const std::vector<RouteRow>& route_table() {
        "Queue every paused job again", A::kToken, false},
       {"POST", "/v1/sweeps/{id}/retry", "retrySweep", "sweeps",
        "Requeue every failed job (error cleared)", A::kToken, false},
+      {"POST", "/v1/studies/jamming", "createJammingStudy", "studies",
+       "Start a jamming study that places its own points", A::kToken, true},
+      {"GET", "/v1/studies", "listStudies", "studies", "All studies (summaries)", A::kToken,
+       false},
+      {"GET", "/v1/studies/{id}", "getStudy", "studies",
+       "A study: state, stopped, core_hours, decisions with reasons, the two fits", A::kToken,
+       false},
   };
   return rows;
 }

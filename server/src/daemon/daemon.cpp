@@ -23,6 +23,7 @@
 #include "lfdem/server/metrics.hpp"
 #include "lfdem/server/routes.hpp"
 #include "lfdem/server/spec_bridge.hpp"
+#include "lfdem/server/study_service.hpp"
 #include "lfdem/server/worker_pool.hpp"
 #include "lfdem/store/env.hpp"
 #include "lfdem/store/job_store.hpp"
@@ -175,11 +176,13 @@ Done Daemon::start() {
   // Recovery (requeue or adoption) before anything is served; a Slurm that cannot be reached
   // is one clear error here, not a hang.
   if (Done d = executor_->start(); !d.ok()) return d;
-  // Chained sweeps: a pass now (links whose predecessor completed while the daemon was down),
-  // then a few times a second.
+  // Chained sweeps and studies: a pass now (links whose predecessor completed, and studies
+  // whose runs ended, while the daemon was down), then a few times a second.
   chain_thread_ = std::thread([this] {
+    StudyService studies(*service_, *store_, *board_);
     while (!board_->stopping()) {
       advance_chains(*service_, *store_, *board_, log_);
+      studies.advance(log_);
       board_->wait_for_stop(std::chrono::milliseconds(250));
     }
   });
