@@ -10,6 +10,7 @@ add_library(lfdemctl_lib STATIC
   src/format.cpp
   src/inline_configuration.cpp
   src/structure_commands.cpp
+  src/study_commands.cpp
   src/sweep_commands.cpp)
 target_include_directories(lfdemctl_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The API contract, generated at build time from lfdemd's tables (server/CMakeLists.txt): the

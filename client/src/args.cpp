@@ -21,6 +21,7 @@ struct OptionDef {
   const char* metavar;  // "N"
   Check check;
   const char* help;
+  int values = 1;  // 2: "--phi-range LO HI", kept as "LO HI" in Invocation::options
 };
 
 struct FlagDef {
@@ -29,7 +30,7 @@ struct FlagDef {
 };
 
 struct CommandDef {
-  const char* name;  // "sweep add": the sub-command is part of the name
+  const char* name;  // "sweep add": the sub-command is part of the name (groups())
   std::vector<const char*> positional;
   std::vector<OptionDef> options;
   std::vector<FlagDef> flags;
@@ -122,8 +123,45 @@ const std::vector<CommandDef>& commands() {
        {{"--weights", "se|none", Check::kText, "se: by 1/eta_r_se^2 (default); none: unweighted"}},
        {},
        "fit the Wyart-Cates phi_J0, phi_Jmu, sigma*, beta to every point of the sweep"},
+      {"study jamming",
+       {},
+       {{"--base", "SPEC.json", Check::kText, "the run spec each point starts from"},
+        {"--phi-range", "LO HI", Check::kNumber, "the volume fractions it may place points in", 2},
+        {"--frictionless", "LO HI", Check::kNumber, "the frictionless stress window (sigma0)", 2},
+        {"--frictional", "LO HI", Check::kNumber, "the frictional stress window (sigma0)", 2},
+        {"--target-error", "E", Check::kNumber, "the standard error wanted on each phi_J"},
+        {"--budget-core-hours", "H", Check::kNumber, "stop once the jobs' core-hours reach H"},
+        {"--initial-phi", "N", Check::kPositiveInteger, "the first design's phi per regime (3)"},
+        {"--name", "N", Check::kText, "study name"}},
+       {},
+       "start a jamming study that places its own points",
+       {"--base", "--phi-range", "--frictionless", "--frictional", "--target-error",
+        "--budget-core-hours"}},
+      {"study list", {}, {}, {}, "list studies"},
+      {"study show", {"ID"}, {}, {}, "a study: state, decisions with their reasons, the fits"},
   };
   return c;
+}
+
+// The command groups: "sweep submit" is sub-command "submit" of "sweep".
+struct GroupDef {
+  const char* name;
+  const char* help;
+  const char* subs;  // listed when the sub-command is missing
+};
+const std::vector<GroupDef>& groups() {
+  static const std::vector<GroupDef> g = {
+      {"sweep", "sweeps of jobs over a grid of spec values",
+       "submit, list, status, table, watch, add, cancel, pause, resume, retry, fit-jamming, "
+       "wyart-cates"},
+      {"study", "studies that place their own points", "jamming, list, show"}};
+  return g;
+}
+// The group of a command name ("" for none).
+std::string group_of(const std::string& name) {
+  for (const GroupDef& g : groups())
+    if (name.rfind(std::string(g.name) + " ", 0) == 0) return g.name;
+  return {};
 }
 
 const char* kFooter =
@@ -172,6 +210,7 @@ CLI::Validator validator(Check check) {
 struct Slots {
   std::map<std::string, std::vector<std::string>> positional;
   std::map<std::string, std::map<std::string, std::string>> options;
+  std::map<std::string, std::map<std::string, std::vector<std::string>>> multi;
   std::map<std::string, std::map<std::string, bool>> flags;
 };
 
@@ -188,18 +227,17 @@ std::unique_ptr<CLI::App> build_app(Invocation& inv, Slots& slots) {
   app->add_flag("--json", inv.json, "machine-readable output");
   app->fallthrough();
   app->require_subcommand(1);
-  CLI::App* sweep = nullptr;
+  for (const GroupDef& g : groups()) {
+    CLI::App* group = app->add_subcommand(g.name, g.help);
+    group->require_subcommand(1);
+    group->fallthrough();
+  }
   for (const CommandDef& d : commands()) {
     std::string name = d.name;
     CLI::App* parent = app.get();
-    if (name.rfind("sweep ", 0) == 0) {
-      if (sweep == nullptr) {
-        sweep = app->add_subcommand("sweep", "sweeps of jobs over a grid of spec values");
-        sweep->require_subcommand(1);
-        sweep->fallthrough();
-      }
-      parent = sweep;
-      name = name.substr(6);
+    if (const std::string g = group_of(name); !g.empty()) {
+      parent = app->get_subcommand(g);
+      name = name.substr(g.size() + 1);
     }
     CLI::App* sub = parent->add_subcommand(name, d.help);
     sub->fallthrough();
@@ -208,9 +246,11 @@ std::unique_ptr<CLI::App> build_app(Invocation& inv, Slots& slots) {
     for (std::size_t k = 0; k < d.positional.size(); ++k)
       sub->add_option(d.positional[k], pos[k])->required();
     for (const OptionDef& o : d.options) {
-      CLI::Option* opt = sub->add_option(o.name, slots.options[d.name][o.name], o.help)
-                             ->type_name(o.metavar)
-                             ->check(validator(o.check));
+      CLI::Option* opt =
+          o.values == 1
+              ? sub->add_option(o.name, slots.options[d.name][o.name], o.help)
+              : sub->add_option(o.name, slots.multi[d.name][o.name], o.help)->expected(o.values);
+      opt->type_name(o.metavar)->check(validator(o.check));
       for (const char* r : d.required)
         if (std::string(r) == o.name) opt->required();
     }
@@ -279,17 +319,18 @@ ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& 
   } catch (const CLI::ParseError& e) {
     r.error = e.what();
     // A word that is no command is left over when the missing sub-command is reported.
-    const CLI::App* sweep = app->get_subcommand("sweep");
-    const bool in_sweep = sweep->parsed();
-    const CLI::App* level = in_sweep ? sweep : app.get();
+    const GroupDef* in = nullptr;
+    for (const GroupDef& g : groups())
+      if (app->get_subcommand(g.name)->parsed()) in = &g;
+    const CLI::App* level = in ? app->get_subcommand(in->name) : app.get();
     if (level->get_subcommands().empty()) {
       std::vector<std::string> rest = level->remaining();
-      if (rest.empty() && in_sweep) rest = app->remaining();  // it fell through to the top
+      if (rest.empty() && in) rest = app->remaining();  // it fell through to the top
       if (!rest.empty())
-        r.error = "unknown command " + std::string(in_sweep ? "sweep " : "") + rest.front();
-      else if (in_sweep)
-        r.error = "sweep needs a sub-command (submit, list, status, table, watch, add, cancel, "
-                  "pause, resume, retry, fit-jamming, wyart-cates)";
+        r.error = "unknown command " + (in ? std::string(in->name) + " " : std::string()) +
+                  rest.front();
+      else if (in)
+        r.error = std::string(in->name) + " needs a sub-command (" + in->subs + ")";
       else if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr &&
                app->get_subcommands().empty())
         r.error = "no command given";
@@ -299,17 +340,25 @@ ArgsOutcome parse_args(const std::vector<std::string>& args, const std::string& 
   for (const CommandDef& d : commands()) {
     std::string name = d.name;
     const CLI::App* sub = nullptr;
-    if (name.rfind("sweep ", 0) == 0) {
-      const CLI::App* sweep = app->get_subcommand("sweep");
-      if (sweep->parsed()) sub = sweep->get_subcommand(name.substr(6));
+    if (const std::string g = group_of(name); !g.empty()) {
+      const CLI::App* group = app->get_subcommand(g);
+      if (group->parsed()) sub = group->get_subcommand(name.substr(g.size() + 1));
     } else {
       sub = app->get_subcommand(name);
     }
     if (sub == nullptr || !sub->parsed()) continue;
     inv.command = d.name;
     inv.positional = slots.positional[d.name];
-    for (const OptionDef& o : d.options)
-      if (sub->count(o.name) > 0) inv.options[o.name] = slots.options[d.name][o.name];
+    for (const OptionDef& o : d.options) {
+      if (sub->count(o.name) == 0) continue;
+      if (o.values == 1) {
+        inv.options[o.name] = slots.options[d.name][o.name];
+        continue;
+      }
+      std::string joined;
+      for (const std::string& v : slots.multi[d.name][o.name]) joined += (joined.empty() ? "" : " ") + v;
+      inv.options[o.name] = joined;
+    }
     for (const FlagDef& f : d.flags)
       if (sub->count(f.name) > 0) inv.flags.insert(f.name);
   }

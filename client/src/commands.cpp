@@ -16,6 +16,7 @@
 #include "format.hpp"
 #include "inline_configuration.hpp"
 #include "structure_commands.hpp"
+#include "study_commands.hpp"
 #include "sweep_commands.hpp"
 
 namespace lfdemctl {
@@ -286,6 +287,7 @@ int run_command(const Invocation& inv, ApiClient& api, std::ostream& out, std::o
   }
   if (cmd == "download") return cmd_download(c);
   if (cmd.rfind("sweep ", 0) == 0) return run_sweep_command(inv, api, out, err);
+  if (cmd.rfind("study ", 0) == 0) return run_study_command(inv, api, out, err);
   if (is_structure_command(cmd)) return run_structure_command(inv, api, out, err);
   err << "error: unknown command " << cmd << "\n";
   return kExitUsage;
