@@ -39,7 +39,7 @@ add_executable(server_from_job_tests from_job_unit_test.cpp)
 target_link_libraries(server_from_job_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 gtest_discover_tests(server_from_job_tests DISCOVERY_TIMEOUT 30)
 
-foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_chains e2e_hostile_input
+foreach(suite e2e_jobs e2e_crash e2e_control e2e_runs e2e_analysis e2e_sweeps e2e_chains e2e_studies e2e_hostile_input
               e2e_stuck_runs
               e2e_http_limits e2e_http_framing e2e_slow_clients e2e_routes e2e_job_files
               e2e_structure)
@@ -83,3 +83,7 @@ add_executable(server_study_unit_tests study_unit_test.cpp)
 target_link_libraries(server_study_unit_tests PRIVATE lfdem_server_lib lfdem_e2e_harness GTest::gtest_main)
 target_include_directories(server_study_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 gtest_discover_tests(server_study_unit_tests DISCOVERY_TIMEOUT 30)
+# The study test drives lfdemctl study show / list / jamming too.
+if(TARGET lfdemctl)
+  add_dependencies(server_e2e_studies_tests lfdemctl)
+endif()

@@ -235,6 +235,10 @@ int StudyService::advance(const std::function<void(const std::string&)>& log) {
       const analysis::StudyDecision d = analysis::next_study_decision(runs->runs, r.plan);
       if (d.action == analysis::StudyAction::kWait) continue;
       if (d.action == analysis::StudyAction::kStop) {
+        // Closed once its last runs have ended, so that the final fits hold them.
+        bool pending = false;
+        for (const analysis::StudyRun& run : runs->runs) pending = pending || run.pending;
+        if (pending) continue;
         store::Status s = store_.close_study(t.id, "stopped", d.stopped, d.reason);
         if (!s.ok()) log("studies: cannot stop study " + t.id + ": " + s.to_string());
         else ++changed;

@@ -12,7 +12,8 @@
 // died between the two) is carried out on the next pass, idempotently; the next decision is
 // only made once the last one has its job, and the store refuses a decision index twice. The
 // planner is a pure function of the runs, so the decisions are the runs' and not the clock's.
-// "stop" closes the study as stopped "target" or "budget"; a decision that cannot be carried
+// "stop" closes the study as stopped "target" or "budget" once none of its runs is pending
+// (a run the budget caught still ends and enters the fits); a decision that cannot be carried
 // out (its spec refused) closes it as failed with the reason.
 //
 // Runs: each sweep point whose control.stress is one of the study's two imposed stresses; a
