@@ -20,11 +20,11 @@ if(NOT LFDEM_CHARTJS)
                       "(deploy/install-deps.sh)")
 endif()
 set(LFDEM_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
-set(LFDEM_WEB_FILES index.html style.css lfdem.js particles.js jobs.js sweeps.js)
+set(LFDEM_WEB_FILES index.html style.css lfdem.js particles.js jobs.js sweeps.js studies.js)
 # The pages' scripts in load order (index.html gets its script tags from this list): lfdem.js
 # first, so that its error hook sees a failure in any later script; Chart.js before the pages;
 # particles.js (the job page's particle view) before jobs.js, which mounts it.
-set(LFDEM_WEB_SCRIPTS lfdem.js chart.js particles.js jobs.js sweeps.js)
+set(LFDEM_WEB_SCRIPTS lfdem.js chart.js particles.js jobs.js sweeps.js studies.js)
 string(REPLACE ";" "|" LFDEM_WEB_SCRIPTS_ARG "${LFDEM_WEB_SCRIPTS}")
 set(LFDEM_WEB_ASSETS "chart.js=${LFDEM_CHARTJS}")
 set(LFDEM_WEB_DEPENDS ${LFDEM_CHARTJS} ${LFDEM_WEB_DIR}/embed.cmake)

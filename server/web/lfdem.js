@@ -10,7 +10,7 @@
 //   data-y-log.
 // - api.get/api.post speak the daemon's JSON API; both send the bearer token kept in
 //   localStorage (the token box in the header): with --token-file every route needs it.
-// - A tiny hash router: #/ (jobs and sweeps), #/jobs/ID, #/sweeps/ID. Timers and charts
+// - A tiny hash router: #/ (jobs and sweeps), #/jobs/ID, #/sweeps/ID, #/studies, #/studies/ID. Timers and charts
 //   belong to the current view and are dropped when it changes.
 // - The API contract (GET /v1/contract, the one path written here) is read before the first
 //   view: routes by operationId, where a follower stops, the time-series columns and the spec
@@ -341,6 +341,7 @@ const lfdem = (() => {
     let page = "list";
     if (kind === "jobs" && id) page = "job";
     else if (kind === "sweeps" && id) page = "sweep";
+    else if (kind === "studies") page = id ? "study" : "studies";
     body.dataset.page = page;
     loadContract().then(() => {
       document.getElementById("api-link").href = route("getOpenApi");

@@ -234,3 +234,55 @@ TEST(DashboardPanels, ProvisionalPointsAreDrawnApart) {
 
 }  // namespace
 }  // namespace lfdem::testing
+
+namespace lfdem::testing {
+namespace {
+
+// A study's page: its decisions (one table row each, with its reason) and the two fits
+// converging (φ_J ± error at each decision with a fit, and the current fits at the end).
+TEST(DashboardPanels, StudyPageShowsTheDecisionsAndTheFitsConverging) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  const json body{{"base", small_spec(0.3, 0.1, 60, 3)},
+                  {"phi_range", {0.45, 0.6}},
+                  {"windows", {{"frictionless", {0.2, 0.5}}, {"frictional", {20, 80}}}},
+                  {"target_error", 0.002},
+                  {"budget_core_hours", 0.005}};
+  HttpReply r = http.post_json("/v1/studies/jamming", body);
+  ASSERT_EQ(r.status, 202) << r.body;
+  const std::string id = r.json()["id"];
+  json study;
+  for (int i = 0; i < 2400; ++i) {
+    study = http.get("/v1/studies/" + id).json();
+    if (study["state"] != "running") break;
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_EQ(study["state"], "stopped") << study.dump() << d.log();
+  const long decisions = static_cast<long>(study["decisions"].size());
+  // The points the page should draw: each decision's fits_before with a fit, then the fits now.
+  long expected = 0;
+  for (const auto& x : study["decisions"])
+    for (const char* g : {"frictionless", "frictional"})
+      if (x["fits_before"].is_object() && x["fits_before"][g].is_object()) ++expected;
+  for (const char* g : {"frictionless", "frictional"})
+    if (study["fits"][g].is_object()) ++expected;
+  ASSERT_GT(expected, 0) << study.dump();
+
+  PageDump page = load_page(d.url() + "/#/studies/" + id, 8000);
+  expect_clean(page, "study");
+  EXPECT_EQ(page.number("chart-study-phi", "data-points"), expected) << page.dom;
+  EXPECT_EQ(page.number("chart-study-error", "data-points"), expected) << page.dom;
+  EXPECT_EQ(page.number("chart-study-phi", "data-clipped"), 0) << page.dom;
+  EXPECT_EQ(page.number("decisions", "data-decisions"), decisions) << page.dom;
+  EXPECT_EQ(page.attribute("study-meta", "data-stopped").value_or(""), study["stopped"]);
+  EXPECT_GE(page.count(study["decisions"][0]["reason"].get<std::string>()), 1u);
+
+  PageDump list = load_page(d.url() + "/#/studies", 5000);
+  expect_clean(list, "studies");
+  EXPECT_GE(list.count("#/studies/" + id), 1u) << list.dom;
+}
+
+}  // namespace
+}  // namespace lfdem::testing
