@@ -227,6 +227,15 @@ int StudyService::advance(const std::function<void(const std::string&)>& log) {
     std::optional<store::StudyDecisionRecord> todo;
     if (!t.decisions.empty() && !t.decisions.back().job_id) todo = t.decisions.back();
     if (!todo) {
+      // While a run is pending the rule waits (and a stop waits for it too): the job rows say
+      // so without reading any results.
+      bool pending = false, unread = false;
+      for (const auto& p : sweep->points) {
+        auto job = store_.get(p.job_id);
+        if (!job.ok()) unread = true;
+        else if (!store::is_closed(job->state)) pending = true;
+      }
+      if (pending || unread) continue;
       auto runs = study_runs(jobs_, sweep.value(), r);
       if (!runs.ok()) {
         log("studies: study " + t.id + ": " + runs.problem().detail);
@@ -235,10 +244,7 @@ int StudyService::advance(const std::function<void(const std::string&)>& log) {
       const analysis::StudyDecision d = analysis::next_study_decision(runs->runs, r.plan);
       if (d.action == analysis::StudyAction::kWait) continue;
       if (d.action == analysis::StudyAction::kStop) {
-        // Closed once its last runs have ended, so that the final fits hold them.
-        bool pending = false;
-        for (const analysis::StudyRun& run : runs->runs) pending = pending || run.pending;
-        if (pending) continue;
+        // No run is pending here (above): the final fits hold every run.
         store::Status s = store_.close_study(t.id, "stopped", d.stopped, d.reason);
         if (!s.ok()) log("studies: cannot stop study " + t.id + ": " + s.to_string());
         else ++changed;
