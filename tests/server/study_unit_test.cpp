@@ -182,5 +182,54 @@ TEST_F(StudyUnit, ADecisionStoredButNotCarriedOutIsCarriedOutOnce) {
   EXPECT_EQ(list.value()["studies"][0]["stopped"], "budget");
 }
 
+// Claims the next queued job and completes it at its target strain (a checkpoint recorded).
+std::string complete_next(store::JobStore& st) {
+  auto c = st.claim_next("w");
+  if (!c.ok() || !c->has_value()) return {};
+  store::Progress p;
+  p.strain = (*c)->progress.target_strain;
+  p.target_strain = p.strain;
+  p.wall_seconds = 2;
+  if (!st.record_checkpoint({(*c)->id, p.strain, "ckpt-final.h5", "", 10,
+                             "fnv1a64:0000000000000000"}).ok())
+    return {};
+  return st.complete((*c)->id, "w", p).ok() ? (*c)->id : std::string();
+}
+
+TEST_F(StudyUnit, AnExtendIsCarriedOutOnceEvenWhenTheDaemonDiedAfterIt) {
+  auto made = studies_->submit_jamming(study_body());
+  ASSERT_TRUE(made.ok()) << made.problem().detail;
+  const std::string id = made.value()["id"];
+  const std::string a = complete_next(*store_), b = complete_next(*store_);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  auto decide = [&](int index, const std::string& job) {
+    store::StudyDecisionRecord rec;
+    rec.index = index;
+    rec.action = "extend";
+    rec.detail = json{{"reason", "test"}, {"regime", "frictionless"}, {"phi", 0.45},
+                      {"strain", 0.6}, {"replica", 0}, {"extend_job", job}}.dump();
+    return store_->add_study_decision(id, rec);
+  };
+  // Decision 6 is stored, not yet carried out: the pass extends job a to 0.6.
+  ASSERT_TRUE(decide(6, a).ok());
+  EXPECT_EQ(advance(), 1) << log_;
+  auto ja = store_->get(a);
+  EXPECT_EQ(ja->state, store::JobState::kQueued);
+  EXPECT_DOUBLE_EQ(ja->progress.target_strain, 0.6);
+  EXPECT_EQ(store_->get_study(id)->decisions[6].job_id, a);
+  // Decision 7: job b was extended, then the daemon died before recording the decision's job.
+  // Carrying it out again must not extend b a second time (an extend of the queued job would
+  // be refused, and the study would fail).
+  ASSERT_TRUE(decide(7, b).ok());
+  ASSERT_TRUE(store_->extend(b, 0.6).ok());
+  open();
+  EXPECT_EQ(advance(), 1) << log_;
+  auto jb = store_->get(b);
+  EXPECT_DOUBLE_EQ(jb->progress.target_strain, 0.6);
+  EXPECT_EQ(store_->get_study(id)->decisions[7].job_id, b);
+  EXPECT_EQ(store_->get_study(id)->decisions.size(), 8u);
+}
+
 }  // namespace
 }  // namespace lfdem::server
