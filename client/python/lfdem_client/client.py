@@ -119,6 +119,22 @@ class Client:
         """Summaries of every sweep, as Sweep objects (their ``doc`` has no points)."""
         return [Sweep(self, d["id"], d) for d in self._call("listSweeps").get("sweeps", [])]
 
+    # --- studies --------------------------------------------------------------------------
+    def submit_jamming_study(self, body):
+        """Start a jamming study (POST /v1/studies/jamming) from ``{"base": spec,
+        "phi_range": [lo, hi], "windows": {"frictionless": [lo, hi], "frictional": [lo, hi]},
+        "target_error", "budget_core_hours"}``. Returns the study document."""
+        return self._call("createJammingStudy", body=body)
+
+    def study(self, study_id):
+        """A study: state, stopped ("target" | "budget" | None), core_hours, decisions with
+        their reasons, fits {frictionless, frictional}, and its sweep's id."""
+        return self._call("getStudy", id=study_id)
+
+    def studies(self):
+        """Summaries of every study."""
+        return self._call("listStudies").get("studies", [])
+
     # --- analysis -------------------------------------------------------------------------
     def jamming_fit(self, points=None, sweep=None, stress_min=None, stress_max=None):
         """Fit phi_J in eta_r = (1 - phi/phi_J)^-2 (POST /v1/analysis/jamming-fit), either
