@@ -138,6 +138,7 @@ const std::vector<CommandDef>& commands() {
        {"--base", "--phi-range", "--frictionless", "--frictional", "--target-error",
         "--budget-core-hours"}},
       {"study list", {}, {}, {}, "list studies"},
+      {"study cancel", {"ID"}, {}, {}, "stop a study deciding and cancel its runs"},
       {"study show", {"ID"}, {}, {}, "a study: state, decisions with their reasons, the fits"},
   };
   return c;
@@ -154,7 +155,7 @@ const std::vector<GroupDef>& groups() {
       {"sweep", "sweeps of jobs over a grid of spec values",
        "submit, list, status, table, watch, add, cancel, pause, resume, retry, fit-jamming, "
        "wyart-cates"},
-      {"study", "studies that place their own points", "jamming, list, show"}};
+      {"study", "studies that place their own points", "jamming, list, show, cancel"}};
   return g;
 }
 // The group of a command name ("" for none).

@@ -144,6 +144,13 @@ int run_study_command(const Invocation& inv, ApiClient& api, std::ostream& out,
     else print_study(c, doc);
     return kExitOk;
   }
+  if (inv.command == "study cancel") {
+    if (!parse_reply(c, api.post(route_path(route::cancelStudy, inv.positional[0]), "{}"), doc, rc))
+      return rc;
+    if (inv.json) out << doc.dump(2) << "\n";
+    else print_study(c, doc.value("study", json::object()));
+    return kExitOk;
+  }
   if (inv.command == "study list") {
     if (!parse_reply(c, api.get(route::listStudies), doc, rc)) return rc;
     if (inv.json) {

@@ -129,7 +129,7 @@ CREATE TABLE studies (
   kind TEXT NOT NULL CHECK (kind IN ('jamming')),
   sweep_id TEXT NOT NULL REFERENCES sweeps (id),
   request TEXT NOT NULL,
-  state TEXT NOT NULL CHECK (state IN ('running','stopped','failed')),
+  state TEXT NOT NULL CHECK (state IN ('running','stopped','failed','cancelled')),
   stopped TEXT CHECK (stopped IN ('target','budget')),
   reason TEXT,
   created_at TEXT NOT NULL,

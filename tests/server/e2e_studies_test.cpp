@@ -5,7 +5,7 @@
 // the kill are kept as they were, none is made twice (indices 0..n-1, one new point per add_phi
 // or replica), and the study stops with "target" or "budget". Its fits are the jamming-fit
 // route's on its sweep; lfdemctl study show and list print it; a bad body is a 400 naming the
-// field, through the route and through lfdemctl's flags.
+// field, through the route and through lfdemctl's flags; a cancelled study decides nothing more.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -177,6 +177,21 @@ TEST(StudiesE2E, ABadStudyIsRefusedNamingTheFieldOrTheFlag) {
             0)
       << err;
   EXPECT_NE(out.find("study st-000001 started"), std::string::npos) << out;
+  // Cancelled: it decides nothing more and its sweep's jobs are cancelled; a second cancel is
+  // a 409.
+  EXPECT_EQ(run_capture({lfdemctl_path(), "--server", daemon.url(), "study", "cancel",
+                         "st-000001"},
+                        out, err),
+            0)
+      << err;
+  EXPECT_NE(out.find("st-000001  cancelled"), std::string::npos) << out;
+  const json study = http.get("/v1/studies/st-000001").json();
+  EXPECT_EQ(study["state"], "cancelled");
+  for (const auto& p : http.get("/v1/sweeps/" + study["sweep"].get<std::string>()).json()["points"])
+    EXPECT_TRUE(p["state"] == "cancelled" || p["state"] == "completed") << p.dump();
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // a few study passes
+  EXPECT_EQ(http.get("/v1/studies/st-000001").json()["decisions"].size(), 6u);
+  EXPECT_EQ(http.post("/v1/studies/st-000001/cancel", "").status, 409);
 }
 
 }  // namespace

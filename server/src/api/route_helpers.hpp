@@ -56,7 +56,8 @@ void install_web_routes(Router& http);
 // /v1/sweeps and everything under it (sweep_routes.cpp).
 void install_sweep_routes(Router& http, JobService& service, ControlBoard& board,
                           Counters& counters, const RouteConfig& cfg);
-// POST /v1/studies/jamming, GET /v1/studies, GET /v1/studies/{id} (study_routes.cpp).
+// POST /v1/studies/jamming, GET /v1/studies, GET /v1/studies/{id}, POST
+// /v1/studies/{id}/cancel (study_routes.cpp).
 void install_study_routes(Router& http, JobService& service, ControlBoard& board);
 // GET /v1/jobs/{id}/msd, POST /v1/analysis/jamming-fit (analysis_routes.cpp).
 void install_analysis_routes(Router& http, JobService& service);

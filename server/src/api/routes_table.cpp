@@ -84,6 +84,8 @@ const std::vector<RouteRow>& route_table() {
        "Requeue every failed job (error cleared)", A::kToken, false},
       {"POST", "/v1/studies/jamming", "createJammingStudy", "studies",
        "Start a jamming study that places its own points", A::kToken, true},
+      {"POST", "/v1/studies/{id}/cancel", "cancelStudy", "studies",
+       "Stop a study deciding and cancel its sweep's jobs", A::kToken, false},
       {"GET", "/v1/studies", "listStudies", "studies", "All studies (summaries)", A::kToken,
        false},
       {"GET", "/v1/studies/{id}", "getStudy", "studies",

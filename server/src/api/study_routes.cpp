@@ -51,6 +51,10 @@ void install_study_routes(Router& http, JobService& jobs, ControlBoard& board) {
                                                              out.value()["id"].get<std::string>());
                 reply(res, out, 202);
               });
+  http.handle("POST", "/v1/studies/{id}/cancel",
+              [service](const httplib::Request& req, httplib::Response& res) {
+                reply(res, service->cancel(req.matches[1]));
+              });
   http.handle("GET", "/v1/studies", [service](const httplib::Request&, httplib::Response& res) {
     reply(res, service->list());
   });
@@ -93,6 +97,12 @@ void study_openapi_operations(json& ops) {
        {{"202", object_response("The study document; Location: /v1/studies/{id}")},
         {"400", problem("Invalid study; `field` names the key")},
         {"507", problem("The data directory's disk is full")}}}};
+  ops["cancelStudy"] = {
+      {"summary", "Stop a study deciding and cancel its sweep's jobs"},
+      {"parameters", json::array({id})},
+      {"responses", {{"200", object_response("{study, sweep_action}")},
+                     {"404", problem("No such study")},
+                     {"409", problem("The study is not running")}}}};
   ops["listStudies"] = {{"summary", "All studies (summaries)"},
                         {"responses", {{"200", object_response("{studies: [...]}")}}}};
   ops["getStudy"] = {

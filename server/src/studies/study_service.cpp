@@ -123,6 +123,20 @@ Outcome<json> StudyService::get(const std::string& id) const {
   return document(study.value(), true);
 }
 
+Outcome<json> StudyService::cancel(const std::string& id) {
+  auto study = store_.get_study(id);
+  if (!study.ok()) return problem_from(study.status());
+  store::Status s = store_.close_study(id, "cancelled", std::nullopt, "cancelled by a user");
+  if (!s.ok()) return problem_from(s);
+  SweepService sweeps(jobs_, store_, board_);
+  auto acted = sweeps.act(study->sweep_id, "cancel");
+  auto after = store_.get_study(id);
+  if (!after.ok()) return problem_from(after.status());
+  json doc{{"study", document(after.value(), true)}};
+  doc["sweep_action"] = acted.ok() ? json::parse(acted.value().dump()) : json();
+  return doc;
+}
+
 Outcome<json> StudyService::list() const {
   auto studies = store_.list_studies();
   if (!studies.ok()) return problem_from(studies.status());

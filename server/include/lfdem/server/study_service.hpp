@@ -43,7 +43,7 @@ class StudyService {
 
   // POST /v1/studies/jamming: the study document (see get), or a 400 naming the field.
   Outcome<nlohmann::json> submit_jamming(const nlohmann::json& body);
-  // GET /v1/studies/{id}: {"id", "kind", "name", "state": "running" | "stopped" | "failed",
+  // GET /v1/studies/{id}: {"id", "kind", "name", "state": "running" | "stopped" | "failed" | "cancelled",
   // "stopped": null | "target" | "budget", "reason", "core_hours", "budget_core_hours",
   // "target_error", "decisions": [{"index", "action", "job_id", "reason", "regime", "phi",
   // "stress", "strain", "replica", "point", "predicted_core_hours", "predicted_error",
@@ -52,6 +52,10 @@ class StudyService {
   // null with the reason in "fit_problems"), "sweep" (its id), "request", "created_at",
   // "updated_at", "links"}.
   Outcome<nlohmann::json> get(const std::string& id) const;
+  // POST /v1/studies/{id}/cancel: the study decides nothing more (state "cancelled") and every
+  // queued, running or paused job of its sweep is cancelled (SweepService::act). 409 when the
+  // study is not running. The reply: {"study", "sweep_action"} (the sweep action's reply).
+  Outcome<nlohmann::json> cancel(const std::string& id);
   // GET /v1/studies: {"studies": [summaries: the document without decisions and fits]}.
   Outcome<nlohmann::json> list() const;
   // One pass over the running studies (see above). Returns how many changed; store errors are

@@ -258,8 +258,8 @@ class JobStore {
   Status add_study_decision(const std::string& id, const StudyDecisionRecord& d);
   // Records the job a decision acted on (applied_at now). kConflict when it already has one.
   Status set_study_decision_job(const std::string& id, int index, const std::string& job_id);
-  // running -> `state` ("stopped" with `stopped` "target" or "budget", or "failed") with the
-  // reason; kConflict when the study is not running.
+  // running -> `state` ("stopped" with `stopped` "target" or "budget", "failed" or
+  // "cancelled") with the reason; kConflict when the study is not running.
   Status close_study(const std::string& id, const std::string& state,
                      const std::optional<std::string>& stopped, const std::string& reason);
 

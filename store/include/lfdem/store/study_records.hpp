@@ -27,7 +27,7 @@ struct Study {
   std::string kind;      // "jamming"
   std::string sweep_id;  // the sweep holding the study's points
   std::string request;   // the request body, JSON text (key-sorted)
-  std::string state;     // "running", "stopped" or "failed"
+  std::string state;     // "running", "stopped", "failed" or "cancelled"
   std::optional<std::string> stopped;  // "target" or "budget" once stopped
   std::optional<std::string> reason;   // why it stopped or failed
   std::string created_at;
