@@ -19,6 +19,15 @@ namespace {
 
 json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
 
+// A member of a stored decision's detail, or `fallback` when it is missing or of another type
+// (json::value would throw on a null).
+double number_at(const json& j, const char* key, double fallback) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+std::string text_at(const json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+}
+
 json parsed(const std::string& text) {
   json j = json::parse(text, nullptr, false);
   return j.is_discarded() ? json() : j;
@@ -146,11 +155,12 @@ Outcome<json> StudyService::list() const {
 }
 
 json StudyService::document(const store::Study& t, bool full) const {
-  const json request = parsed(t.request);
+  json request = parsed(t.request);
+  if (!request.is_object()) request = json::object();
   json doc;
   doc["id"] = t.id;
   doc["kind"] = t.kind;
-  doc["name"] = request.value("name", "");
+  doc["name"] = text_at(request, "name");
   doc["state"] = t.state;
   doc["stopped"] = t.stopped ? json(*t.stopped) : json();
   doc["reason"] = t.reason ? json(*t.reason) : json();
@@ -188,7 +198,8 @@ json StudyService::document(const store::Study& t, bool full) const {
     }
     doc["decisions"] = std::move(decisions);
     json fits = json::object(), problems = json::object();
-    const json windows = request.value("windows", json::object());
+    const json windows = request.contains("windows") && request["windows"].is_object()
+                             ? request["windows"] : json::object();
     for (int g = 0; g < analysis::kStudyRegimes; ++g) {
       const std::string name = analysis::study_regime_name(g);
       const json w = windows.value(name, json::array());
@@ -210,6 +221,148 @@ json StudyService::document(const store::Study& t, bool full) const {
   return doc;
 }
 
+void StudyService::advance_study(const store::Study& t, const SubmissionCheck& check,
+                                 const std::function<void(const std::string&)>& log,
+                                 int& changed) {
+  auto fail = [&](const std::string& why) {
+    store::Status s = store_.close_study(t.id, "failed", std::nullopt, why);
+    if (!s.ok()) log("studies: cannot close study " + t.id + ": " + s.to_string());
+    log("studies: study " + t.id + " failed: " + why);
+    ++changed;
+  };
+  auto req = stored_study_request(t, check);
+  if (!req.ok()) {
+    fail(req.problem().detail);
+    return;
+  }
+  const JammingStudyRequest& r = req.value();
+  auto sweep = store_.get_sweep(t.sweep_id);
+  if (!sweep.ok()) {
+    log("studies: cannot read sweep " + t.sweep_id + ": " + sweep.status().to_string());
+    return;
+  }
+  // The last decision first, if it was stored but not carried out.
+  std::optional<store::StudyDecisionRecord> todo;
+  if (!t.decisions.empty() && !t.decisions.back().job_id) todo = t.decisions.back();
+  if (!todo) {
+    // While a run is pending the rule waits (and a stop waits for it too): the job rows say
+    // so without reading any results.
+    bool pending = false, unread = false;
+    for (const auto& p : sweep->points) {
+      auto job = store_.get(p.job_id);
+      if (!job.ok()) unread = true;
+      else if (!store::is_closed(job->state)) pending = true;
+    }
+    if (pending || unread) return;
+    auto runs = study_runs(jobs_, sweep.value(), r);
+    if (!runs.ok()) {
+      log("studies: study " + t.id + ": " + runs.problem().detail);
+      return;
+    }
+    const analysis::StudyDecision d = analysis::next_study_decision(runs->runs, r.plan);
+    if (d.action == analysis::StudyAction::kWait) return;
+    if (d.action == analysis::StudyAction::kStop) {
+      // No run is pending here (above): the final fits hold every run.
+      store::Status s = store_.close_study(t.id, "stopped", d.stopped, d.reason);
+      if (!s.ok()) log("studies: cannot stop study " + t.id + ": " + s.to_string());
+      else ++changed;
+      return;
+    }
+    store::StudyDecisionRecord rec;
+    rec.index = static_cast<int>(t.decisions.size());
+    rec.action = analysis::study_action_name(d.action);
+    json detail = {{"reason", d.reason},
+                   {"regime", analysis::study_regime_name(d.regime)},
+                   {"phi", study_phi(d.phi)},
+                   {"stress", r.stress[d.regime]},
+                   {"strain", d.strain},
+                   {"predicted_core_hours", num_or_null(d.predicted_core_hours)},
+                   {"predicted_error", num_or_null(d.predicted_error)},
+                   {"fits_before", planner_fits(runs->runs)}};
+    if (d.action == analysis::StudyAction::kExtend) {
+      detail["replica"] = runs->replica[d.run];
+      detail["extend_job"] = runs->job_id[d.run];
+    } else if (d.action == analysis::StudyAction::kReplica) {
+      int top = 0;
+      for (std::size_t i = 0; i < runs->runs.size(); ++i)
+        if (runs->runs[i].regime == d.regime && runs->runs[i].phi == runs->runs[d.run].phi)
+          top = std::max(top, runs->replica[i]);
+      detail["replica"] = top + 1;
+    } else {
+      detail["replica"] = 0;
+    }
+    rec.detail = detail.dump();
+    store::Status s = store_.add_study_decision(t.id, rec);
+    if (!s.ok()) {
+      log("studies: cannot record decision " + std::to_string(rec.index) + " of study " +
+          t.id + ": " + s.to_string());
+      return;
+    }
+    todo = rec;
+  }
+  // Carry it out (again, after a crash: a point the sweep holds is not added twice, a job
+  // already at the strain is not extended twice).
+  const json detail = parsed(todo->detail);
+  std::string job_id;
+  if (todo->action == "extend") {
+    job_id = text_at(detail, "extend_job");
+    const double strain = number_at(detail, "strain", 0.0);
+    auto job = store_.get(job_id);
+    if (!job.ok()) {
+      fail("decision " + std::to_string(todo->index) + ": cannot read job " + job_id + ": " +
+           job.status().message());
+      return;
+    }
+    if (job->progress.target_strain < strain - 1e-9) {
+      auto ext = jobs_.extend(job_id, json{{"strain", strain}});
+      if (!ext.ok()) {
+        if (ext.problem().status >= 500) {
+          log("studies: study " + t.id + ": extend " + job_id + ": " + ext.problem().detail);
+          return;
+        }
+        fail("decision " + std::to_string(todo->index) + " (extend " + job_id +
+             " to strain " + json(strain).dump() + "): " + ext.problem().detail);
+        return;
+      }
+    }
+  } else {
+    int regime = -1;
+    for (int g = 0; g < analysis::kStudyRegimes; ++g)
+      if (text_at(detail, "regime") == analysis::study_regime_name(g)) regime = g;
+    if (regime < 0) {
+      fail("decision " + std::to_string(todo->index) + " names no regime");
+      return;
+    }
+    auto pt = study_point(r, regime, number_at(detail, "phi", 0.0),
+                          static_cast<int>(number_at(detail, "replica", 0)),
+                          job_name(r, todo->action, todo->index), check);
+    if (!pt.ok()) {
+      fail("decision " + std::to_string(todo->index) + ": " + pt.problem().detail);
+      return;
+    }
+    auto after = store_.add_sweep_points(t.sweep_id, study_axes(sweep.value(), pt->values),
+                                         {pt.value()});
+    if (!after.ok()) {
+      log("studies: study " + t.id + ": cannot add its point: " + after.status().to_string());
+      return;
+    }
+    for (const auto& p : after->points)
+      if (p.values == pt->values && p.replica == pt->replica) job_id = p.job_id;
+    if (job_id.empty()) {
+      fail("decision " + std::to_string(todo->index) + ": its point is not in the sweep");
+      return;
+    }
+  }
+  store::Status s = store_.set_study_decision_job(t.id, todo->index, job_id);
+  if (!s.ok()) {
+    log("studies: study " + t.id + ": cannot record the job of decision " +
+        std::to_string(todo->index) + ": " + s.to_string());
+    return;
+  }
+  board_.notify_work();
+  ++changed;
+}
+
 int StudyService::advance(const std::function<void(const std::string&)>& log) {
   auto studies = store_.list_studies();
   if (!studies.ok()) {
@@ -220,142 +373,12 @@ int StudyService::advance(const std::function<void(const std::string&)>& log) {
   int changed = 0;
   for (const store::Study& t : studies.value()) {
     if (t.state != "running") continue;
-    auto fail = [&](const std::string& why) {
-      store::Status s = store_.close_study(t.id, "failed", std::nullopt, why);
-      if (!s.ok()) log("studies: cannot close study " + t.id + ": " + s.to_string());
-      log("studies: study " + t.id + " failed: " + why);
-      ++changed;
-    };
-    auto req = stored_study_request(t, check);
-    if (!req.ok()) {
-      fail(req.problem().detail);
-      continue;
+    // A study's pass never takes the daemon's thread down: whatever it throws is logged.
+    try {
+      advance_study(t, check, log, changed);
+    } catch (const std::exception& e) {
+      log("studies: study " + t.id + ": " + e.what());
     }
-    const JammingStudyRequest& r = req.value();
-    auto sweep = store_.get_sweep(t.sweep_id);
-    if (!sweep.ok()) {
-      log("studies: cannot read sweep " + t.sweep_id + ": " + sweep.status().to_string());
-      continue;
-    }
-    // The last decision first, if it was stored but not carried out.
-    std::optional<store::StudyDecisionRecord> todo;
-    if (!t.decisions.empty() && !t.decisions.back().job_id) todo = t.decisions.back();
-    if (!todo) {
-      // While a run is pending the rule waits (and a stop waits for it too): the job rows say
-      // so without reading any results.
-      bool pending = false, unread = false;
-      for (const auto& p : sweep->points) {
-        auto job = store_.get(p.job_id);
-        if (!job.ok()) unread = true;
-        else if (!store::is_closed(job->state)) pending = true;
-      }
-      if (pending || unread) continue;
-      auto runs = study_runs(jobs_, sweep.value(), r);
-      if (!runs.ok()) {
-        log("studies: study " + t.id + ": " + runs.problem().detail);
-        continue;
-      }
-      const analysis::StudyDecision d = analysis::next_study_decision(runs->runs, r.plan);
-      if (d.action == analysis::StudyAction::kWait) continue;
-      if (d.action == analysis::StudyAction::kStop) {
-        // No run is pending here (above): the final fits hold every run.
-        store::Status s = store_.close_study(t.id, "stopped", d.stopped, d.reason);
-        if (!s.ok()) log("studies: cannot stop study " + t.id + ": " + s.to_string());
-        else ++changed;
-        continue;
-      }
-      store::StudyDecisionRecord rec;
-      rec.index = static_cast<int>(t.decisions.size());
-      rec.action = analysis::study_action_name(d.action);
-      json detail = {{"reason", d.reason},
-                     {"regime", analysis::study_regime_name(d.regime)},
-                     {"phi", study_phi(d.phi)},
-                     {"stress", r.stress[d.regime]},
-                     {"strain", d.strain},
-                     {"predicted_core_hours", num_or_null(d.predicted_core_hours)},
-                     {"predicted_error", num_or_null(d.predicted_error)},
-                     {"fits_before", planner_fits(runs->runs)}};
-      if (d.action == analysis::StudyAction::kExtend) {
-        detail["replica"] = runs->replica[d.run];
-        detail["extend_job"] = runs->job_id[d.run];
-      } else if (d.action == analysis::StudyAction::kReplica) {
-        int top = 0;
-        for (std::size_t i = 0; i < runs->runs.size(); ++i)
-          if (runs->runs[i].regime == d.regime && runs->runs[i].phi == runs->runs[d.run].phi)
-            top = std::max(top, runs->replica[i]);
-        detail["replica"] = top + 1;
-      } else {
-        detail["replica"] = 0;
-      }
-      rec.detail = detail.dump();
-      store::Status s = store_.add_study_decision(t.id, rec);
-      if (!s.ok()) {
-        log("studies: cannot record decision " + std::to_string(rec.index) + " of study " +
-            t.id + ": " + s.to_string());
-        continue;
-      }
-      todo = rec;
-    }
-    // Carry it out (again, after a crash: a point the sweep holds is not added twice, a job
-    // already at the strain is not extended twice).
-    const json detail = parsed(todo->detail);
-    std::string job_id;
-    if (todo->action == "extend") {
-      job_id = detail.value("extend_job", "");
-      const double strain = detail.value("strain", 0.0);
-      auto job = store_.get(job_id);
-      if (!job.ok()) {
-        fail("decision " + std::to_string(todo->index) + ": cannot read job " + job_id + ": " +
-             job.status().message());
-        continue;
-      }
-      if (job->progress.target_strain < strain - 1e-9) {
-        auto ext = jobs_.extend(job_id, json{{"strain", strain}});
-        if (!ext.ok()) {
-          if (ext.problem().status >= 500) {
-            log("studies: study " + t.id + ": extend " + job_id + ": " + ext.problem().detail);
-            continue;
-          }
-          fail("decision " + std::to_string(todo->index) + " (extend " + job_id +
-               " to strain " + json(strain).dump() + "): " + ext.problem().detail);
-          continue;
-        }
-      }
-    } else {
-      int regime = -1;
-      for (int g = 0; g < analysis::kStudyRegimes; ++g)
-        if (detail.value("regime", "") == analysis::study_regime_name(g)) regime = g;
-      if (regime < 0) {
-        fail("decision " + std::to_string(todo->index) + " names no regime");
-        continue;
-      }
-      auto pt = study_point(r, regime, detail.value("phi", 0.0), detail.value("replica", 0),
-                            job_name(r, todo->action, todo->index), check);
-      if (!pt.ok()) {
-        fail("decision " + std::to_string(todo->index) + ": " + pt.problem().detail);
-        continue;
-      }
-      auto after = store_.add_sweep_points(t.sweep_id, study_axes(sweep.value(), pt->values),
-                                           {pt.value()});
-      if (!after.ok()) {
-        log("studies: study " + t.id + ": cannot add its point: " + after.status().to_string());
-        continue;
-      }
-      for (const auto& p : after->points)
-        if (p.values == pt->values && p.replica == pt->replica) job_id = p.job_id;
-      if (job_id.empty()) {
-        fail("decision " + std::to_string(todo->index) + ": its point is not in the sweep");
-        continue;
-      }
-    }
-    store::Status s = store_.set_study_decision_job(t.id, todo->index, job_id);
-    if (!s.ok()) {
-      log("studies: study " + t.id + ": cannot record the job of decision " +
-          std::to_string(todo->index) + ": " + s.to_string());
-      continue;
-    }
-    board_.notify_work();
-    ++changed;
   }
   return changed;
 }

@@ -64,6 +64,10 @@ class StudyService {
 
  private:
   nlohmann::json document(const store::Study& study, bool full) const;
+  // One running study's step of advance (`changed` counts what it changed).
+  void advance_study(const store::Study& study,
+                     const std::function<Outcome<Submission>(const nlohmann::json&)>& check,
+                     const std::function<void(const std::string&)>& log, int& changed);
 
   JobService& jobs_;
   store::JobStore& store_;
