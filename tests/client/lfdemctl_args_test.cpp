@@ -95,4 +95,51 @@ TEST(LfdemctlArgs, OptionsReachTheirCommand) {
   EXPECT_TRUE(w.inv.flags.count("--poll"));
 }
 
+// The study commands: two-valued flags arrive as "LO HI", each value checked, and a missing
+// or short one names its flag.
+TEST(LfdemctlArgs, StudyFlagsTakeTwoValuesAndNameTheFlag) {
+  const Args ok = {"study", "jamming", "--base", "b.json", "--phi-range", "0.45", "0.6",
+                   "--frictionless", "0.1", "0.3", "--frictional", "70", "562",
+                   "--target-error", "0.005", "--budget-core-hours", "2"};
+  const auto a = lfdemctl::parse_args(ok, "", "");
+  ASSERT_TRUE(a.error.empty()) << a.error;
+  EXPECT_EQ(a.inv.command, "study jamming");
+  EXPECT_EQ(a.inv.get("--phi-range"), "0.45 0.6");
+  EXPECT_EQ(a.inv.get("--frictional"), "70 562");
+  EXPECT_EQ(a.inv.get("--budget-core-hours"), "2");
+  struct Case {
+    Args args;
+    std::string says;
+  };
+  auto without = [&](const std::string& flag, int values) {
+    Args out;
+    for (std::size_t i = 0; i < ok.size(); ++i) {
+      if (ok[i] == flag) { i += values; continue; }
+      out.push_back(ok[i]);
+    }
+    return out;
+  };
+  Args short_range = ok;
+  short_range.erase(short_range.begin() + 6);  // --phi-range 0.45 --frictionless ...
+  Args bad_number = ok;
+  bad_number[6] = "high";
+  const Case cases[] = {
+      {without("--phi-range", 2), "--phi-range is required"},
+      {without("--base", 1), "--base is required"},
+      {without("--budget-core-hours", 1), "--budget-core-hours is required"},
+      {short_range, "--phi-range"},
+      {bad_number, "--phi-range: 'high' is not a finite number"},
+      {{"study"}, "study needs a sub-command (jamming, list, show, cancel)"},
+      {{"study", "frob"}, "unknown command study frob"},
+      {{"study", "show"}, "ID is required"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.args);
+    EXPECT_NE(e.find(c.says), std::string::npos) << c.says << " -> '" << e << "'";
+  }
+  EXPECT_NE(lfdemctl::usage_text().find("  study jamming --base SPEC.json --phi-range LO HI"),
+            std::string::npos);
+  EXPECT_NE(lfdemctl::usage_text().find("  study show ID"), std::string::npos);
+}
+
 }  // namespace
