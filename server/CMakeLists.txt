@@ -20,11 +20,11 @@ if(NOT LFDEM_CHARTJS)
                       "(deploy/install-deps.sh)")
 endif()
 set(LFDEM_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
-set(LFDEM_WEB_FILES index.html style.css lfdem.js particles.js jobs.js sweeps.js)
+set(LFDEM_WEB_FILES index.html style.css lfdem.js particles.js jobs.js sweeps.js studies.js)
 # The pages' scripts in load order (index.html gets its script tags from this list): lfdem.js
 # first, so that its error hook sees a failure in any later script; Chart.js before the pages;
 # particles.js (the job page's particle view) before jobs.js, which mounts it.
-set(LFDEM_WEB_SCRIPTS lfdem.js chart.js particles.js jobs.js sweeps.js)
+set(LFDEM_WEB_SCRIPTS lfdem.js chart.js particles.js jobs.js sweeps.js studies.js)
 string(REPLACE ";" "|" LFDEM_WEB_SCRIPTS_ARG "${LFDEM_WEB_SCRIPTS}")
 set(LFDEM_WEB_ASSETS "chart.js=${LFDEM_CHARTJS}")
 set(LFDEM_WEB_DEPENDS ${LFDEM_CHARTJS} ${LFDEM_WEB_DIR}/embed.cmake)
@@ -56,6 +56,7 @@ add_library(lfdem_server_parse STATIC
   src/parse/slurm_commands.cpp
   src/parse/spec_bridge.cpp
   src/parse/sweep_body.cpp
+  src/parse/study_body.cpp
   src/parse/sweep_grid.cpp)
 target_include_directories(lfdem_server_parse PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -87,6 +88,7 @@ add_library(lfdem_server_lib STATIC
   src/api/routes_table.cpp
   src/api/service_routes.cpp
   src/api/structure_routes.cpp
+  src/api/study_routes.cpp
   src/api/sweep_openapi.cpp
   src/api/sweep_routes.cpp
   src/api/web_routes.cpp
@@ -108,6 +110,8 @@ add_library(lfdem_server_lib STATIC
   src/sweeps/sweep_jamming.cpp
   src/sweeps/sweep_service.cpp
   src/sweeps/sweep_table.cpp
+  src/studies/study_runs.cpp
+  src/studies/study_service.cpp
   ${LFDEM_WEB_ASSETS_CPP})
 target_include_directories(lfdem_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
