@@ -54,7 +54,10 @@ TEST(StudiesE2E, KillNineMidStudyThenRestartContinuesWithTheSameDecisions) {
   auto daemon = std::make_unique<DaemonProcess>(dir.file("data"));
   ASSERT_TRUE(daemon->start()) << daemon->log();
   auto http = std::make_unique<Http>(daemon->port());
-  HttpReply r = http->post_json("/v1/studies/jamming", study_body(0.008));
+  // The budget must outlast the first design's six runs, whose wall seconds (the core-hours)
+  // grow with the machine's load: 0.008 core-hours ran out before the planner's first own
+  // decision with a load of 16 on 2 cores.
+  HttpReply r = http->post_json("/v1/studies/jamming", study_body(0.02));
   ASSERT_EQ(r.status, 202) << r.body;
   const json first = r.json();
   const std::string id = first["id"];
