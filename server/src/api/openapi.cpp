@@ -24,10 +24,6 @@ json content(const std::string& type, const json& schema) {
   return json{{type, json{{"schema", schema}}}};
 }
 
-json problem_response(const std::string& why) {
-  return json{{"description", why}, {"content", content("application/problem+json", ref("Problem"))}};
-}
-
 // A success response whose JSON schema is the route row's response_schema.
 json described(const std::string& why) { return json{{"description", why}}; }
 
@@ -40,11 +36,11 @@ json param(const std::string& name, const std::string& in, const json& schema,
 json id_param() { return param("id", "path", json{{"type", "string"}}, "Job id, e.g. j-000001"); }
 
 json errors(json responses, bool mutating) {
-  responses["400"] = problem_response("Invalid input; `field` names the offending field");
-  responses["404"] = problem_response("No such job");
+  responses["400"] = openapi_problem_response("Invalid input; `field` names the offending field");
+  responses["404"] = openapi_problem_response("No such job");
   if (mutating) {
-    responses["401"] = problem_response("Missing or invalid bearer token");
-    responses["409"] = problem_response("The job's state does not allow this");
+    responses["401"] = openapi_problem_response("Missing or invalid bearer token");
+    responses["409"] = openapi_problem_response("The job's state does not allow this");
   }
   return responses;
 }
@@ -151,7 +147,7 @@ json operation_details() {
               {"security", json::array({json{{"bearer", json::array()}}})},
               {"responses", errors(json{{"202", described("Queued; Location names the job")},
                                         {"200", described("Idempotent replay: the first job")},
-                                        {"413", problem_response("Body too large")}},
+                                        {"413", openapi_problem_response("Body too large")}},
                                    true)}};
   json list{{"summary", "List jobs"},
             {"parameters", json::array({param("state", "query", json{{"type", "string"}}, "Filter by state"),
@@ -189,7 +185,7 @@ json operation_details() {
       {"parameters", json::array({id_param()})},
       {"responses", errors(json{{"200", {{"description", "text/event-stream"},
                                          {"content", {{"text/event-stream", {{"schema", {{"type", "string"}}}}}}}}},
-                                {"503", problem_response("Too many open event streams")}}, false)}};
+                                {"503", openapi_problem_response("Too many open event streams")}}, false)}};
   ops["getHealth"] = {{"summary", "Liveness"},
                                 {"responses", {{"200", {{"description", "ok"}}}, {"503", {{"description", "stopping"}}}}}};
   ops["getMetrics"] = {{"summary", "Prometheus metrics: jobs by state, steps/s, queue length"},
@@ -201,7 +197,7 @@ json operation_details() {
   ops["getDashboardFile"] = {{"summary", "The dashboard's scripts, style sheet and Chart.js, embedded in lfdemd"},
                                   {"parameters", json::array({param("name", "path", json{{"type", "string"}}, "e.g. lfdem.js, chart.js, style.css")})},
                                   {"responses", {{"200", {{"description", "The file"}}},
-                                                 {"404", problem_response("No such file")}}}};
+                                                 {"404", openapi_problem_response("No such file")}}}};
   ops["getContract"] = {{"summary", "The API contract"},
                                     {"responses", {{"200", described("The contract")}}}};
   ops["getVersion"] = {{"summary", "The build"},
@@ -254,16 +250,16 @@ std::string openapi_document(const std::string& version) {
     }
     if (row.access == Access::kToken) {
       op["security"] = json::array({json{{"bearer", json::array()}}});
-      responses["401"] = problem_response("Missing or invalid bearer token (when the daemon has one)");
+      responses["401"] = openapi_problem_response("Missing or invalid bearer token (when the daemon has one)");
     } else {
       op["security"] = json::array();  // explicitly open, whatever the token
     }
     if (method == "post") {
-      responses["403"] = problem_response("Origin is not the daemon's own (a cross-origin page)");
+      responses["403"] = openapi_problem_response("Origin is not the daemon's own (a cross-origin page)");
       if (row.json_body)
-        responses["415"] = problem_response("The body is not application/json");
+        responses["415"] = openapi_problem_response("The body is not application/json");
     }
-    responses["405"] = problem_response("Another method than this path serves; Allow lists them");
+    responses["405"] = openapi_problem_response("Another method than this path serves; Allow lists them");
     paths[row.path][method] = op;
   }
   if (details.size() != described)

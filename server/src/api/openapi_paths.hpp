@@ -4,9 +4,24 @@
 // and places every operation under its row's path. Pure functions.
 #pragma once
 
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 namespace lfdem::server {
+
+// An error response: application/problem+json with the Problem schema.
+inline nlohmann::json openapi_problem_response(const std::string& why) {
+  return {{"description", why},
+          {"content",
+           {{"application/problem+json", {{"schema", {{"$ref", "#/components/schemas/Problem"}}}}}}}};
+}
+
+// A success response whose body is a JSON object described in words.
+inline nlohmann::json openapi_object_response(const std::string& why) {
+  return {{"description", why},
+          {"content", {{"application/json", {{"schema", {{"type", "object"}}}}}}}};
+}
 
 // getJobMsd and fitJamming (analysis_routes.cpp).
 void analysis_openapi_operations(nlohmann::json& ops);

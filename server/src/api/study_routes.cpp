@@ -19,17 +19,6 @@ void reply(httplib::Response& res, const Outcome<json>& out, int status = 200) {
   send_json(res, status, out.value());
 }
 
-json problem(const std::string& why) {
-  return json{{"description", why},
-              {"content", {{"application/problem+json",
-                            {{"schema", {{"$ref", "#/components/schemas/Problem"}}}}}}}};
-}
-
-json object_response(const std::string& why) {
-  return json{{"description", why},
-              {"content", {{"application/json", {{"schema", {{"type", "object"}}}}}}}};
-}
-
 json range(const std::string& what) {
   return json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2},
               {"maxItems", 2}, {"description", what}};
@@ -94,23 +83,23 @@ void study_openapi_operations(json& ops) {
       {"requestBody", {{"required", true},
                        {"content", {{"application/json", {{"schema", body}}}}}}},
       {"responses",
-       {{"202", object_response("The study document; Location: /v1/studies/{id}")},
-        {"400", problem("Invalid study; `field` names the key")},
-        {"507", problem("The data directory's disk is full")}}}};
+       {{"202", openapi_object_response("The study document; Location: /v1/studies/{id}")},
+        {"400", openapi_problem_response("Invalid study; `field` names the key")},
+        {"507", openapi_problem_response("The data directory's disk is full")}}}};
   ops["cancelStudy"] = {
       {"summary", "Stop a study deciding and cancel its sweep's jobs"},
       {"parameters", json::array({id})},
-      {"responses", {{"200", object_response("{study, sweep_action}")},
-                     {"404", problem("No such study")},
-                     {"409", problem("The study is not running")}}}};
+      {"responses", {{"200", openapi_object_response("{study, sweep_action}")},
+                     {"404", openapi_problem_response("No such study")},
+                     {"409", openapi_problem_response("The study is not running")}}}};
   ops["listStudies"] = {{"summary", "All studies (summaries)"},
-                        {"responses", {{"200", object_response("{studies: [...]}")}}}};
+                        {"responses", {{"200", openapi_object_response("{studies: [...]}")}}}};
   ops["getStudy"] = {
       {"summary", "A study: state, stopped, core_hours, decisions with reasons, the two fits"},
       {"parameters", json::array({id})},
-      {"responses", {{"200", object_response("{id, state, stopped, core_hours, decisions, fits, "
+      {"responses", {{"200", openapi_object_response("{id, state, stopped, core_hours, decisions, fits, "
                                              "sweep, ...}")},
-                     {"404", problem("No such study")}}}};
+                     {"404", openapi_problem_response("No such study")}}}};
 }
 
 }  // namespace lfdem::server

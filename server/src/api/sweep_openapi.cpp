@@ -10,17 +10,6 @@ using nlohmann::json;
 
 namespace {
 
-json problem(const std::string& why) {
-  return json{{"description", why},
-              {"content", {{"application/problem+json",
-                            {{"schema", {{"$ref", "#/components/schemas/Problem"}}}}}}}};
-}
-
-json object_response(const std::string& why) {
-  return json{{"description", why},
-              {"content", {{"application/json", {{"schema", {{"type", "object"}}}}}}}};
-}
-
 json sweep_id() {
   return json{{"name", "id"}, {"in", "path"}, {"required", true},
               {"schema", {{"type", "string"}}}, {"description", "Sweep id, e.g. s-000001"}};
@@ -33,10 +22,10 @@ json sweep_action(const std::string& summary) {
               {"parameters", json::array({sweep_id()})},
               {"security", bearer()},
               {"responses",
-               {{"200", object_response("{action, changed: [{job_id, from, to}], unchanged: "
+               {{"200", openapi_object_response("{action, changed: [{job_id, from, to}], unchanged: "
                                         "[{job_id, state}], sweep}")},
-                {"401", problem("Missing or invalid bearer token")},
-                {"404", problem("No such sweep")}}}};
+                {"401", openapi_problem_response("Missing or invalid bearer token")},
+                {"404", openapi_problem_response("No such sweep")}}}};
 }
 
 }  // namespace
@@ -73,32 +62,32 @@ void sweep_openapi_operations(json& ops) {
         {"requestBody", {{"required", true},
                          {"content", {{"application/json", {{"schema", body_schema}}}}}}},
         {"responses",
-         {{"202", object_response("The sweep document; Location: /v1/sweeps/{id}")},
-          {"200", object_response("Idempotent replay: the first sweep")},
-          {"400", problem("Invalid sweep; `field` names the axis, the detail the grid point")},
-          {"401", problem("Missing or invalid bearer token")},
-          {"409", problem("Idempotency-Key reused with another body")}}}};
+         {{"202", openapi_object_response("The sweep document; Location: /v1/sweeps/{id}")},
+          {"200", openapi_object_response("Idempotent replay: the first sweep")},
+          {"400", openapi_problem_response("Invalid sweep; `field` names the axis, the detail the grid point")},
+          {"401", openapi_problem_response("Missing or invalid bearer token")},
+          {"409", openapi_problem_response("Idempotency-Key reused with another body")}}}};
   ops["listSweeps"] = {{"summary", "All sweeps (summaries)"},
-               {"responses", {{"200", object_response("{sweeps: [...]}")}}}};
+               {"responses", {{"200", openapi_object_response("{sweeps: [...]}")}}}};
   ops["getSweep"] = {{"summary", "A sweep: axes, points with their jobs and states, progress"},
                {"parameters", json::array({sweep_id()})},
-               {"responses", {{"200", object_response("The sweep document")},
-                              {"404", problem("No such sweep")}}}};
+               {"responses", {{"200", openapi_object_response("The sweep document")},
+                              {"404", openapi_problem_response("No such sweep")}}}};
   ops["getSweepTable"] = {{"summary", "One row per point: axis values, state, strain, and each /result quantity's "
                     "mean, std_error and drift"},
         {"parameters",
          json::array({sweep_id(), json{{"name", "format"}, {"in", "query"}, {"required", false},
                                        {"schema", {{"type", "string"},
                                                    {"enum", json::array({"json", "csv"})}}}}})},
-        {"responses", {{"200", object_response("{columns, rows} or text/csv")},
-                       {"404", problem("No such sweep")}}}};
+        {"responses", {{"200", openapi_object_response("{columns, rows} or text/csv")},
+                       {"404", openapi_problem_response("No such sweep")}}}};
   ops["addSweepPoints"] = {{"summary", "Add axis values ({axes}) or explicit points ({points}); existing points stay"},
         {"parameters", json::array({sweep_id()})},
         {"security", bearer()},
-        {"responses", {{"200", object_response("The sweep document with `added` indices")},
-                       {"400", problem("Invalid points; `field` names the axis")},
-                       {"404", problem("No such sweep")},
-                       {"409", problem("The sweep is chained: its points are fixed")}}}};
+        {"responses", {{"200", openapi_object_response("The sweep document with `added` indices")},
+                       {"400", openapi_problem_response("Invalid points; `field` names the axis")},
+                       {"404", openapi_problem_response("No such sweep")},
+                       {"409", openapi_problem_response("The sweep is chained: its points are fixed")}}}};
   ops["cancelSweep"] = sweep_action("Cancel every queued, running or paused job");
   ops["pauseSweep"] = sweep_action("Pause every queued or running job");
   ops["resumeSweep"] = sweep_action("Queue every paused job again");
