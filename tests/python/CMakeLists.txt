@@ -10,6 +10,11 @@ add_test(NAME PythonClient.Pytest
 add_test(NAME PythonClient.Notebook
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run.sh notebook ${LFDEM_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/notebook $<TARGET_FILE:lfdemd>)
+add_test(NAME PythonClient.ReadmeInstall
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run.sh readme-install ${LFDEM_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/readme-install)
+set_tests_properties(PythonClient.ReadmeInstall PROPERTIES LABELS "python" SKIP_RETURN_CODE 77
+                     TIMEOUT 300)
 set_tests_properties(PythonClient.Pytest PythonClient.Notebook PROPERTIES
                      LABELS "e2e;python" SKIP_RETURN_CODE 77 TIMEOUT 600
                      ENVIRONMENT "LFDEM_PROJECT_VERSION=${PROJECT_VERSION}")

@@ -169,6 +169,38 @@ TEST_F(SweepsE2E, FourPointSweepCompletesAndItsTableAgreesWithEveryResult) {
   EXPECT_GE(compared, 4 * 8);  // at least a mean for every quantity of every row
 }
 
+// Points that stop early by their until rule have run all they will: the sweep's progress is
+// full (it stayed at strain/max_strain, 1/20 here, before).
+TEST_F(SweepsE2E, ASweepWhosePointsAllConvergedByUntilIsFullyDone) {
+  json base{{"configuration",
+             {{"generate",
+               {{"particles", 30}, {"phi", 0.3}, {"size_ratio", 1.4}, {"large_fraction", 0.5},
+                {"seed", 3}}}}},
+            {"control", {{"stress", 1.0}}},
+            {"strain", 1.0},
+            {"until", {{"rel_error", 0.5}, {"max_strain", 20.0}}},
+            {"output", {{"every_strain", 0.1}, {"checkpoint_every_strain", 0.5}}},
+            {"analysis", {{"discard_strain", 0.2}}}};
+  int status = 0;
+  json sweep = submit_sweep({{"base", base}, {"axes", {{"control.stress", json::array({1, 2})}}}},
+                            &status);
+  ASSERT_EQ(status, 202) << sweep.dump();
+  const std::string id = sweep["id"];
+  sweep = wait_for_sweep(id, all_closed, seconds(120));
+  ASSERT_EQ(sweep["counts"]["completed"], 2) << sweep.dump();
+  double ran = 0;
+  for (const auto& p : sweep["points"]) {
+    const std::string job_id = p["job_id"];
+    ASSERT_EQ(http_->get("/v1/jobs/" + job_id + "/result").json()["stopped"], "converged");
+    EXPECT_LT(p["strain"].get<double>(), p["target_strain"].get<double>());  // stopped early
+    ran += p["strain"].get<double>();
+  }
+  EXPECT_DOUBLE_EQ(sweep["progress"]["fraction"].get<double>(), 1.0) << sweep["progress"].dump();
+  EXPECT_DOUBLE_EQ(sweep["progress"]["strain_done"].get<double>(), ran);
+  EXPECT_DOUBLE_EQ(sweep["progress"]["strain_planned"].get<double>(), ran);
+  EXPECT_EQ(sweep["state"], "completed");
+}
+
 TEST_F(SweepsE2E, CancelLeavesNoJobRunning) {
   json body{{"base", small_spec(50, 1.0, 40)},
             {"axes", {{"control.stress", json::array({1, 2, 4})}}}};
@@ -204,7 +236,10 @@ TEST_F(SweepsE2E, CancelLeavesNoJobRunning) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_TRUE(http_->get("/v1/jobs?state=running").json()["jobs"].empty());
   EXPECT_TRUE(http_->get("/v1/jobs?state=queued").json()["jobs"].empty());
-  EXPECT_EQ(http_->get("/v1/sweeps/" + id).json()["counts"]["cancelled"], 3);
+  const json cancelled = http_->get("/v1/sweeps/" + id).json();
+  EXPECT_EQ(cancelled["counts"]["cancelled"], 3);
+  // Every point stopped for good: the progress is full, not the running one's share of 3 x 50.
+  EXPECT_DOUBLE_EQ(cancelled["progress"]["fraction"].get<double>(), 1.0) << cancelled.dump();
   // A second cancel changes nothing and says so.
   json again = http_->post("/v1/sweeps/" + id + "/cancel", "").json();
   EXPECT_TRUE(again["changed"].empty());

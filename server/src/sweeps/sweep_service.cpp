@@ -152,6 +152,7 @@ ordered_json SweepService::document(const store::Sweep& w, bool with_points) con
   std::map<std::string, int> counts;
   for (store::JobState s : store::all_job_states()) counts[store::job_state_name(s)] = 0;
   double done = 0, planned = 0;
+  int open_points = 0;  // points whose job is not closed (or cannot be read)
   std::map<int, const store::ChainLink*> link_at;
   for (const auto& l : w.links) link_at[l.index] = &l;
   ordered_json points = ordered_json::array();
@@ -182,14 +183,19 @@ ordered_json SweepService::document(const store::Sweep& w, bool with_points) con
       pt["state"] = state;
       pt["strain"] = job->progress.strain;
       pt["target_strain"] = job->progress.target_strain;
-      done += std::min(job->progress.strain, job->progress.target_strain);
-      planned += job->progress.target_strain;
+      // A closed point (completed, converged early under until.rel_error, failed, cancelled)
+      // has run all it will: its plan is what it ran, so a sweep of stopped points is done.
+      const double ran = std::min(job->progress.strain, job->progress.target_strain);
+      done += ran;
+      planned += store::is_closed(job->state) ? ran : job->progress.target_strain;
+      if (!store::is_closed(job->state)) ++open_points;
       if (!error && job->state == store::JobState::kFailed)
         error = job->error.value_or("failed (no reason recorded)");
     } else {
       pt["state"] = nullptr;
       pt["strain"] = nullptr;
       pt["target_strain"] = nullptr;
+      ++open_points;
       if (!error) error = "cannot read job " + p.job_id + ": " + job.status().message();
     }
     pt["reused"] = p.reused;
@@ -240,9 +246,10 @@ ordered_json SweepService::document(const store::Sweep& w, bool with_points) con
   doc["point_count"] = w.chain ? w.links.size() : w.points.size();
   doc["chain"] = std::move(chain);
   if (with_points) doc["points"] = std::move(points);
-  doc["progress"] = {{"strain_done", done},
-                     {"strain_planned", planned},
-                     {"fraction", planned > 0 ? done / planned : 0.0}};
+  // Every point stopped (even all at strain 0, cancelled while queued): the sweep is done.
+  const bool all_stopped = open_points == 0 && waiting == 0 && !w.points.empty();
+  const double fraction = planned > 0 ? done / planned : all_stopped ? 1.0 : 0.0;
+  doc["progress"] = {{"strain_done", done}, {"strain_planned", planned}, {"fraction", fraction}};
   if (with_points) doc["base"] = ordered_json::parse(w.base, nullptr, false);
   doc["links"] = {{"self", "/v1/sweeps/" + w.id}, {"table", "/v1/sweeps/" + w.id + "/table"}};
   return doc;
