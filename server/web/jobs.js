@@ -132,8 +132,8 @@
     return box;
   }
 
-  // Downloads: the time series as CSV, results.h5, the newest checkpoint, the newest snapshot
-  // frame (extended XYZ). With a token set, a click fetches with it and saves the answer: a
+  // Downloads: the time series as CSV, results.h5, snapshots.h5, the newest checkpoint, the
+  // newest snapshot frame (extended XYZ). With a token set, a click fetches with it and saves the answer: a
   // plain link would be refused by a daemon that wants a token.
   function download(href, text, name) {
     return el("a", { href, text, download: name, class: "download", onclick: async (e) => {
@@ -154,6 +154,8 @@
                             id + "-timeseries.csv"),
                    download(route("getJobFile", { id, name: "results.h5" }), "results.h5 (HDF5)",
                             id + "-results.h5")];
+    if (frames > 0) links.push(download(route("getJobFile", { id, name: "snapshots.h5" }),
+                                        "snapshots.h5 (HDF5, every frame)", id + "-snapshots.h5"));
     const ckpt = (job.checkpoints || []).slice(-1)[0];
     if (ckpt) links.push(download(route("getJobFile", { id, name: ckpt.file }),
                                   "checkpoint at strain " + num(ckpt.strain, 3) + " (HDF5)",

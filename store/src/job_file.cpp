@@ -10,10 +10,12 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <functional>
 #include <system_error>
 
 #include "lfdem/store/layout.hpp"
 #include "lfdem/store/results_file.hpp"
+#include "lfdem/store/snapshot_file.hpp"
 
 namespace lfdem::store {
 
@@ -28,7 +30,7 @@ JobFile::JobFile(int fd, std::uint64_t size)
 bool is_recorded_job_file(const Job &job, const std::string &name) {
   if (!is_servable_file_name(name))
     return false;
-  if (name == kResultsFileName)
+  if (name == kResultsFileName || name == kSnapshotsFileName)
     return true;
   for (const CheckpointRecord &c : job.checkpoints)
     if (c.file == name)
@@ -77,9 +79,13 @@ Result<JobFile> open_job_file(const std::string &data_dir, const Job &job,
   return JobFile(fd, static_cast<std::uint64_t>(st.st_size));
 }
 
-Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
-                                  const std::string &data_dir, const Job &job) {
-  auto own = open_job_file(data_dir, job, kResultsFileName);
+namespace {
+
+// After open_job_file's checks on the job's own file `name`, a copy written by `write` to a
+// temporary file in the job directory, opened, then unlinked.
+Result<JobFile> open_copy(const std::string &data_dir, const Job &job, const std::string &name,
+                          const std::function<Status(const std::string &dir, const std::string &path)> &write) {
+  auto own = open_job_file(data_dir, job, name);
   if (!own.ok())
     return own.status();
   const std::string dir = job_dir(data_dir, job.id);
@@ -89,7 +95,7 @@ Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
     return Status::io_error("jobs/" + job.id + ": cannot make a download copy: " +
                             std::generic_category().message(errno));
   ::close(made);
-  Status s = write_results_copy(env, dir, job.spec, path);
+  Status s = write(dir, path);
   const int fd = s.ok() ? ::open(path.c_str(), O_RDONLY | O_CLOEXEC) : -1;
   const int open_errno = errno;
   ::unlink(path.c_str());
@@ -104,6 +110,33 @@ Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
     return Status::io_error("jobs/" + job.id + ": fstat of its download copy failed");
   }
   return JobFile(fd, static_cast<std::uint64_t>(st.st_size));
+}
+
+} // namespace
+
+Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
+                                  const std::string &data_dir, const Job &job) {
+  return open_copy(data_dir, job, kResultsFileName,
+                   [&](const std::string &dir, const std::string &path) {
+                     return write_results_copy(env, dir, job.spec, path);
+                   });
+}
+
+Result<JobFile> open_snapshots_copy(std::shared_ptr<Env> env,
+                                    const std::string &data_dir, const Job &job) {
+  return open_copy(data_dir, job, kSnapshotsFileName,
+                   [&](const std::string &dir, const std::string &path) {
+                     return write_snapshots_copy(env, dir, path);
+                   });
+}
+
+Result<JobFile> open_download(std::shared_ptr<Env> env, const std::string &data_dir,
+                              const Job &job, const std::string &name) {
+  if (name == kResultsFileName)
+    return open_results_copy(env, data_dir, job);
+  if (name == kSnapshotsFileName)
+    return open_snapshots_copy(env, data_dir, job);
+  return open_job_file(data_dir, job, name);
 }
 
 } // namespace lfdem::store

@@ -1,6 +1,7 @@
 #include "lfdem/store/layout.hpp"
 
 #include "lfdem/store/env.hpp"
+#include "lfdem/store/snapshot_file.hpp"
 
 #include <filesystem>
 #include <system_error>
@@ -39,7 +40,7 @@ std::string relative_to_data_dir(std::string text, const std::string& data_dir) 
 bool is_servable_file_name(const std::string& name) {
   if (name.empty() || name.find('/') != std::string::npos || name.find("..") != std::string::npos)
     return false;
-  if (name == kResultsFileName) return true;
+  if (name == kResultsFileName || name == kSnapshotsFileName) return true;
   const std::string prefix = "ckpt-", suffix = ".h5";
   return name.size() > prefix.size() + suffix.size() && name.compare(0, prefix.size(), prefix) == 0 &&
          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;

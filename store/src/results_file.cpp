@@ -18,6 +18,7 @@ using h5::Handle;
 struct ResultsFile::Impl {
   std::shared_ptr<Env> env;
   std::string dir, h5_path, log_path, marker_path, spec;
+  FileAttributes attributes;  // set_attributes' so far, also kept in results.h5.attrs
   std::vector<std::string> columns;
   Handle file, group;
   std::vector<Handle> datasets;  // one per column, sample_columns() order
@@ -329,6 +330,9 @@ Status ResultsFile::set_attributes(const FileAttributes& attributes) {
   std::lock_guard<std::mutex> lock(mu_);
   Impl& m = *impl_;
   if (m.closed) return Status::conflict("results file is closed");
+  // Beside the file first: the download copies, made from results.log, read them there.
+  merge_attributes(m.attributes, attributes);
+  if (Status s = save_attributes_beside(*m.env, m.h5_path, m.attributes); !s.ok()) return s;
   if (!m.h5_ok) return {};  // results.h5 is rebuilt on the next open
   h5::QuietErrors quiet;
   for (const auto& [name, value] : attributes)
@@ -392,6 +396,9 @@ Status write_results_copy(std::shared_ptr<Env> env, const std::string& dir,
   auto rows = m.open_h5();
   if (!rows.ok()) return rows.status();
   if (Status s = m.h5_append(log->values, 0, log->rows); !s.ok()) return s;
+  // The provenance its writer set, which the log does not hold.
+  for (const auto& [name, value] : load_attributes_beside(*env, join_path(dir, kResultsFileName)))
+    if (Status s = h5::write_attr(m.file.get(), name.c_str(), value); !s.ok()) return s;
   m.close_h5();
   return {};
 }

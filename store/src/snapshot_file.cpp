@@ -234,6 +234,8 @@ Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> en
   m.log_bytes = log->good_bytes;
   m.records = log->records;
 
+  if (!attributes.empty())
+    if (Status s = save_attributes_beside(*env, m.h5_path, attributes); !s.ok()) return s;
   bool trusted = env->file_exists(m.h5_path) && !env->file_exists(m.marker_path);
   if (Status s = env->write_file_atomic(m.marker_path, "snapshots.h5 open for writing\n"); !s.ok()) return s;
   if (trusted) {
@@ -309,12 +311,9 @@ std::optional<double> SnapshotFile::last_strain() const {
 Status SnapshotFile::set_attributes(const FileAttributes& attributes) {
   Impl& m = *impl_;
   if (m.closed) return Status::conflict("snapshot file is closed");
-  for (const auto& a : attributes) {
-    auto same = std::find_if(m.attributes.begin(), m.attributes.end(),
-                             [&](const auto& b) { return b.first == a.first; });
-    if (same == m.attributes.end()) m.attributes.push_back(a);
-    else same->second = a.second;
-  }
+  merge_attributes(m.attributes, attributes);
+  // Beside the file too: a download copy, made from the log, reads them there.
+  if (Status s = save_attributes_beside(*m.env, m.h5_path, m.attributes); !s.ok()) return s;
   if (!m.h5_ok) return {};  // written when the file is rebuilt
   h5::QuietErrors quiet;
   for (const auto& [name, value] : attributes)
@@ -395,6 +394,26 @@ Status for_each_snapshot(Env& env, const std::string& dir, std::uint64_t first, 
   if (!env.file_exists(path)) return Status::not_found("the job has no snapshots");
   return walk_log(env, path, first, last,
                   [&](const SnapshotInfo& info, const Frame& frame) { return f(info.index, frame); });
+}
+
+Status write_snapshots_copy(std::shared_ptr<Env> env, const std::string& dir, const std::string& out_path) {
+  h5::QuietErrors quiet;
+  SnapshotFile::Impl m;
+  m.env = env;
+  m.dir = dir;
+  m.h5_path = out_path;
+  m.log_path = join_path(dir, kSnapshotsLogName);
+  m.attributes = load_attributes_beside(*env, join_path(dir, kSnapshotsFileName));
+  if (!env->file_exists(m.log_path)) return Status::not_found("the job has no snapshots");
+  auto log = read_log(*env, m.log_path, nullptr);
+  if (!log.ok()) return log.status();
+  m.records = log->records;  // the acknowledged frames: a torn or unfinished tail is left out
+  if (Status s = m.create_empty(out_path); !s.ok()) return s;
+  auto count = m.open_h5();
+  if (!count.ok()) return count.status();
+  if (Status s = m.h5_append_from_log(0); !s.ok()) return s;
+  m.close_h5();
+  return {};
 }
 
 Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path) {

@@ -52,8 +52,9 @@ endforeach()
 # The structure test reads the served frames back with Debian's python3-ase.
 target_compile_definitions(server_e2e_structure_tests PRIVATE
                            LFDEM_READ_FRAMES_ASE="${CMAKE_CURRENT_SOURCE_DIR}/read_frames_ase.py")
-# The crash test reads a job's snapshot files with the store's own readers.
+# The crash test and the files test read a job's snapshot files with the store's own readers.
 target_link_libraries(server_e2e_crash_tests PRIVATE lfdem_store)
+target_link_libraries(server_e2e_job_files_tests PRIVATE lfdem_store)
 # e2e_routes walks route_table() (lfdem_server_lib) and talks https with httplib's OpenSSL build.
 target_link_libraries(server_e2e_routes_tests PRIVATE lfdem_server_lib)
 

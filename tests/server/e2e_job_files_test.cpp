@@ -19,6 +19,8 @@
 #include <httplib.h>
 
 #include "harness.hpp"
+#include "lfdem/store/file_attributes.hpp"
+#include "lfdem/store/snapshot_file.hpp"
 
 namespace lfdem::testing {
 namespace {
@@ -167,6 +169,96 @@ TEST(JobFilesE2E, AResultsFileWithFlippedBytesIsNeverServed) {
   EXPECT_EQ(part->status, 206);
   EXPECT_TRUE(part->body == r.body.substr(0, 100));
   EXPECT_EQ(http.get("/healthz").status, 200) << d.log();
+}
+
+// snapshots.h5 downloads as results.h5 does (issue 18: it was a 404): a copy made from
+// snapshots.log, linked from the job and listed by /result, holding every frame the
+// snapshot routes serve and the provenance of the file on disk; flipped bytes on disk are
+// never sent. The results.h5 copy carries the provenance too (it had only the spec).
+TEST(JobFilesE2E, SnapshotsH5IsServedAsACopyFromItsLogWithItsProvenance) {
+  TempDir dir;
+  DaemonProcess d(dir.file("data"));
+  ASSERT_TRUE(d.start()) << d.log();
+  Http http(d.port());
+  json spec = small_spec(0.1, 0.1, 40, 5);
+  spec["output"]["snapshot_every_strain"] = 0.02;
+  const std::string id = submit(http, spec);
+  ASSERT_FALSE(id.empty());
+  const json done = wait_for_job(http, id, is_terminal, std::chrono::seconds(60));
+  ASSERT_EQ(done["state"], "completed") << done.dump() << d.log();
+  const std::string href = "/v1/jobs/" + id + "/files/snapshots.h5";
+  EXPECT_EQ(done["links"]["snapshots_file"], href);
+  bool listed = false;
+  const json files = http.get("/v1/jobs/" + id + "/result").json()["links"]["files"];
+  for (const auto &f : files) listed = listed || (f["name"] == "snapshots.h5" && f["href"] == href);
+  EXPECT_TRUE(listed) << "/result does not list snapshots.h5: " << files.dump();
+
+  const fs::path jd = fs::path(dir.file("data")) / "jobs" / id;
+  const json frames = http.get("/v1/jobs/" + id + "/snapshots").json()["snapshots"];
+  ASSERT_EQ(frames.size(), 6u) << frames.dump();  // strain 0, 0.02, ..., 0.1
+  auto check_copy = [&](const std::string &body, const std::string &what) {
+    const std::string served = dir.file("served-snapshots.h5");
+    { std::ofstream(served, std::ios::binary | std::ios::trunc) << body; }
+    auto count = store::count_h5_snapshots(served);
+    ASSERT_TRUE(count.ok()) << what << ": " << count.status().message();
+    ASSERT_EQ(*count, frames.size()) << what;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      auto f = store::read_h5_snapshot(served, k);
+      ASSERT_TRUE(f.ok()) << what << " frame " << k << ": " << f.status().message();
+      EXPECT_EQ(f->strain, frames[k]["strain"].get<double>()) << what << " frame " << k;
+      const json j = http.get("/v1/jobs/" + id + "/snapshots/" + std::to_string(k)).json();
+      ASSERT_EQ(f->particles(), j["particles"]["position"].size());
+      for (std::size_t i = 0; i < f->particles(); ++i)
+        for (int c = 0; c < 3; ++c)
+          EXPECT_EQ(f->position[3 * i + c], j["particles"]["position"][i][c].get<double>());
+    }
+    auto prov = store::read_provenance(served);
+    ASSERT_TRUE(prov.ok()) << prov.status().message();
+    auto own = store::read_provenance((jd / "snapshots.h5").string());
+    ASSERT_TRUE(own.ok());
+    EXPECT_EQ(*prov, *own) << what << ": the copy's provenance differs from the file's";
+  };
+  HttpReply r = http.get(href);
+  ASSERT_EQ(r.status, 200) << r.body;
+  check_copy(r.body, "served");
+  auto own = store::read_provenance((jd / "snapshots.h5").string());
+  ASSERT_TRUE(own.ok());
+  ASSERT_EQ(own->size(), 7u);
+  EXPECT_EQ(own->at(1), (std::pair<std::string, std::string>{"job_id", id}));
+
+  // Flipped bytes on disk past the superblock: the copy from the log is served all the same.
+  std::string bytes;
+  {
+    std::ifstream in(jd / "snapshots.h5", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string kept = bytes;
+  for (std::size_t i = 96; i < bytes.size(); ++i)
+    bytes[i] = static_cast<char>(~bytes[i]);
+  { std::ofstream(jd / "snapshots.h5", std::ios::binary | std::ios::trunc) << bytes; }
+  HttpReply flipped = http.get(href);
+  ASSERT_EQ(flipped.status, 200) << flipped.body;
+  EXPECT_TRUE(flipped.body != bytes) << "the flipped bytes were served";
+  { std::ofstream(jd / "snapshots.h5", std::ios::binary | std::ios::trunc) << kept; }
+  check_copy(flipped.body, "served with flipped bytes on disk");
+
+  // results.h5's copy: the provenance of the file on disk, not only its spec.
+  HttpReply res = http.get("/v1/jobs/" + id + "/files/results.h5");
+  ASSERT_EQ(res.status, 200);
+  { std::ofstream(dir.file("served-results.h5"), std::ios::binary) << res.body; }
+  auto res_prov = store::read_provenance(dir.file("served-results.h5"));
+  auto res_own = store::read_provenance((jd / "results.h5").string());
+  ASSERT_TRUE(res_prov.ok() && res_own.ok());
+  EXPECT_EQ(res_own->size(), 7u);
+  EXPECT_EQ(*res_prov, *res_own) << "the results.h5 copy lost its provenance";
+
+  // A job without snapshots has no snapshots.h5 to serve.
+  json none = small_spec(0.02, 0.02, 40, 6);
+  none["output"]["snapshot_every_strain"] = 0;
+  const std::string plain = submit(http, none);
+  ASSERT_EQ(wait_for_job(http, plain, is_terminal, std::chrono::seconds(60))["state"], "completed");
+  HttpReply missing = http.get("/v1/jobs/" + plain + "/files/snapshots.h5");
+  EXPECT_EQ(missing.status, 404) << missing.body;
 }
 
 TEST(JobFilesE2E, ProblemsShowPathsBelowTheDataDirectoryOnly) {

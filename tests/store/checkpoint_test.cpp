@@ -33,6 +33,9 @@ TEST_F(CheckpointTest, FileNameFormat) {
   EXPECT_EQ(checkpoint_file_name(12.34567), "ckpt-00012.3457.h5");
   EXPECT_TRUE(is_servable_file_name(checkpoint_file_name(2.5)));
   EXPECT_TRUE(is_servable_file_name("results.h5"));
+  EXPECT_TRUE(is_servable_file_name("snapshots.h5"));
+  EXPECT_FALSE(is_servable_file_name("snapshots.log"));
+  EXPECT_FALSE(is_servable_file_name("snapshots.h5.attrs"));
   EXPECT_FALSE(is_servable_file_name("../jobs.db"));
   EXPECT_FALSE(is_servable_file_name("results.log"));
 }

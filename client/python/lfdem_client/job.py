@@ -143,7 +143,8 @@ class Job:
         return self._op("getJobMsd")
 
     def download(self, name, dest):
-        """Save the job's file ``name`` (``results.h5`` or a checkpoint) to path ``dest``."""
+        """Save the job's file ``name`` (``results.h5``, ``snapshots.h5`` or a checkpoint) to
+        path ``dest``."""
         data, _ = self.client.transport.raw(
             "GET", self.client.contract.path("getJobFile", id=self.id, name=name))
         with open(dest, "wb") as f:

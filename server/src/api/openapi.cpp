@@ -176,8 +176,8 @@ json operation_details() {
       {"parameters", json::array({id_param()})},
       {"responses", errors(json{{"200", described("Estimates and file links")}}, false)}};
   ops["getJobFile"] = {
-      {"summary", "Download results.h5 or a checkpoint file of the job"},
-      {"parameters", json::array({id_param(), param("name", "path", json{{"type", "string"}}, "results.h5 or ckpt-*.h5")})},
+      {"summary", "Download results.h5, snapshots.h5 or a checkpoint file of the job"},
+      {"parameters", json::array({id_param(), param("name", "path", json{{"type", "string"}}, "results.h5, snapshots.h5 or ckpt-*.h5")})},
       {"responses", errors(json{{"200", {{"description", "The HDF5 file"},
                                          {"content", {{"application/x-hdf5", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}}}}, false)}};
   ops["cancelJob"] = action("Cancel a queued, running or paused job");

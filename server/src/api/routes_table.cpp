@@ -37,7 +37,7 @@ const std::vector<RouteRow>& route_table() {
        "Steady-state means, blocking standard errors and drift flags", A::kToken, false, nullptr,
        "Result"},
       {"GET", "/v1/jobs/{id}/files/{name}", "getJobFile", "jobs",
-       "Download results.h5 or a checkpoint file of the job", A::kToken, false},
+       "Download results.h5, snapshots.h5 or a checkpoint file of the job", A::kToken, false},
       {"GET", "/v1/jobs/{id}/events", "getJobEvents", "jobs",
        "Server-sent events: progress with the job document, then end", A::kToken, false},
       {"GET", "/v1/jobs/{id}/msd", "getJobMsd", "analysis",

@@ -111,7 +111,8 @@ json JobService::job_document(const store::Job& job) const {
                       {"timeseries", self + "/timeseries"},
                       {"result", self + "/result"},
                       {"events", self + "/events"},
-                      {"results_file", self + "/files/results.h5"}};
+                      {"results_file", self + "/files/results.h5"},
+                      {"snapshots_file", self + "/files/snapshots.h5"}};
   return doc;
 }
 

@@ -299,11 +299,9 @@ Outcome<store::JobFile> JobService::open_file(const std::string& id,
                                              const std::string& name) const {
   auto job = store_.get(id);
   if (!job.ok()) return problem_from(job.status());
-  // results.h5 is served as a copy made from the checksummed results.log, never as the bytes
-  // on disk (a flipped byte there was downloaded as a 200).
-  auto file = name == store::kResultsFileName
-                  ? store::open_results_copy(env_, data_dir_, job.value())
-                  : store::open_job_file(data_dir_, job.value(), name);
+  // results.h5 and snapshots.h5 are served as copies made from their checksummed logs, never
+  // as the bytes on disk (a flipped byte there was downloaded as a 200).
+  auto file = store::open_download(env_, data_dir_, job.value(), name);
   if (file.ok()) return file.value();
   if (file.status().code() == store::ErrorCode::kConflict)
     return Problem::of(403, "Forbidden", file.status().message());

@@ -1,6 +1,6 @@
 // Opening a file of a job's directory for a download, safely: only the files
-// the store wrote or recorded (results.h5, the checkpoints in the job's table
-// rows), never through a symlink (the job directory's or the file's own), never
+// the store wrote or recorded (results.h5, snapshots.h5, the checkpoints in the
+// job's table rows), never through a symlink (the job directory's or the file's own), never
 // anything but a regular file (a FIFO would block the reading thread for good,
 // a device never end). Thread-safe (no shared state).
 #pragma once
@@ -28,8 +28,8 @@ private:
   std::uint64_t size_ = 0;
 };
 
-// True when `name` is a file the store writes in every job directory
-// (results.h5) or one of `job`'s recorded checkpoints: the names a download may
+// True when `name` is a file the store writes in job directories (results.h5,
+// snapshots.h5) or one of `job`'s recorded checkpoints: the names a download may
 // ask for.
 bool is_recorded_job_file(const Job &job, const std::string &name);
 
@@ -48,5 +48,15 @@ Result<JobFile> open_job_file(const std::string &data_dir, const Job &job,
 // it. Errors as open_job_file's.
 Result<JobFile> open_results_copy(std::shared_ptr<Env> env,
                                   const std::string &data_dir, const Job &job);
+
+// snapshots.h5 for a download, the same way: a copy made afresh from
+// snapshots.log (write_snapshots_copy). kNotFound for a job without snapshots.
+Result<JobFile> open_snapshots_copy(std::shared_ptr<Env> env,
+                                    const std::string &data_dir, const Job &job);
+
+// What a download of `name` serves: the copies above for results.h5 and
+// snapshots.h5, the file itself (open_job_file) for a checkpoint.
+Result<JobFile> open_download(std::shared_ptr<Env> env, const std::string &data_dir,
+                              const Job &job, const std::string &name);
 
 } // namespace lfdem::store

@@ -72,6 +72,8 @@ class SnapshotFile {
  private:
   struct Impl;
   explicit SnapshotFile(std::unique_ptr<Impl> impl);
+  friend Status write_snapshots_copy(std::shared_ptr<Env> env, const std::string& job_dir,
+                                     const std::string& out_path);
   std::unique_ptr<Impl> impl_;
 };
 
@@ -89,6 +91,14 @@ Status read_snapshots(Env& env, const std::string& job_dir, const SnapshotVisito
 // (stops at the first error, its own or f's). kNotFound when last is past the log's end.
 Status for_each_snapshot(Env& env, const std::string& job_dir, std::uint64_t first, std::uint64_t last,
                          const std::function<Status(std::uint64_t index, const Frame&)>& f);
+
+// Writes to `out_path` a snapshots.h5 made afresh from the job's snapshots.log (checksummed,
+// the authoritative copy) with the root attributes its writer kept beside snapshots.h5: what a
+// download serves, as results.h5's (write_results_copy), so a snapshots.h5 torn or changed on
+// disk is never sent. Safe while a SnapshotFile appends (its unacknowledged frame is left out).
+// kNotFound when the job has no snapshots.log.
+Status write_snapshots_copy(std::shared_ptr<Env> env, const std::string& job_dir,
+                            const std::string& out_path);
 
 // snapshots.h5 itself, for a copy handed on without its log (lfdem export): the committed
 // frame count (/frames "count") and frame `index`. kCorruption when `h5_path` is not a
