@@ -205,8 +205,39 @@ Status FaultInjectionEnv::truncate_file(const std::string& path, std::uint64_t s
 }
 
 Result<std::string> FaultInjectionEnv::read_file(const std::string& path) {
-  return base_->read_file(path);
+  auto got = base_->read_file(path);
+  if (got.ok()) *bytes_read_ += got->size();
+  return got;
 }
+
+namespace {
+
+// Forwards to the base env's file and counts what it hands out.
+class CountingRandomAccessFile final : public RandomAccessFile {
+ public:
+  CountingRandomAccessFile(std::unique_ptr<RandomAccessFile> base,
+                           std::shared_ptr<std::atomic<std::uint64_t>> count)
+      : base_(std::move(base)), count_(std::move(count)) {}
+  Result<std::string> read(std::uint64_t offset, std::size_t n) override {
+    auto got = base_->read(offset, n);
+    if (got.ok()) *count_ += got->size();
+    return got;
+  }
+
+ private:
+  std::unique_ptr<RandomAccessFile> base_;
+  std::shared_ptr<std::atomic<std::uint64_t>> count_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<RandomAccessFile>> FaultInjectionEnv::open_random_access(const std::string& path) {
+  auto f = base_->open_random_access(path);
+  if (!f.ok()) return f.status();
+  return std::unique_ptr<RandomAccessFile>(new CountingRandomAccessFile(std::move(f.value()), bytes_read_));
+}
+
+std::uint64_t FaultInjectionEnv::bytes_read() const { return *bytes_read_; }
 Result<std::uint64_t> FaultInjectionEnv::file_size(const std::string& path) {
   return base_->file_size(path);
 }

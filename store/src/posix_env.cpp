@@ -29,6 +29,31 @@ Status errno_status(const std::string& what, const std::string& path, int err) {
   return Status::io_error(msg);
 }
 
+class PosixRandomAccessFile final : public RandomAccessFile {
+ public:
+  PosixRandomAccessFile(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
+  ~PosixRandomAccessFile() override { ::close(fd_); }
+  Result<std::string> read(std::uint64_t offset, std::size_t n) override {
+    std::string out(n, '\0');
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t r = ::pread(fd_, out.data() + got, n - got, static_cast<off_t>(offset + got));
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        return errno_status("read", path_, errno);
+      }
+      if (r == 0) break;
+      got += static_cast<std::size_t>(r);
+    }
+    out.resize(got);
+    return out;
+  }
+
+ private:
+  int fd_;
+  std::string path_;
+};
+
 // Closes on scope exit; the fd is -1 when open failed.
 class Fd {
  public:
@@ -114,6 +139,17 @@ class PosixEnv final : public Env {
       out.append(buf, static_cast<std::size_t>(n));
     }
     return out;
+  }
+
+  Result<std::unique_ptr<RandomAccessFile>> open_random_access(const std::string& path) override {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) return errno_status("open", path, errno);
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      return Status::corruption(path + ": not a regular file");
+    }
+    return std::unique_ptr<RandomAccessFile>(new PosixRandomAccessFile(fd, path));
   }
 
   Result<std::uint64_t> file_size(const std::string& path) override {

@@ -2,7 +2,9 @@
 #include "lfdem/store/snapshot_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 
 #include "h5_util.hpp"
@@ -337,13 +339,69 @@ Status SnapshotFile::close() {
   return m.env->sync_dir(m.dir);
 }
 
-Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& dir) {
-  const std::string path = join_path(dir, kSnapshotsLogName);
-  if (!env.file_exists(path)) return std::vector<SnapshotInfo>{};
+namespace {
+
+// Every frame's index and strain from the whole log, each record's checksum checked.
+Result<std::vector<SnapshotInfo>> list_by_parse(Env& env, const std::string& path) {
   auto log = read_log(env, path, nullptr);
   if (!log.ok()) return log.status();
   std::vector<SnapshotInfo> out;
   for (std::size_t k = 0; k < log->records.size(); ++k) out.push_back({k, log->records[k].strain});
+  return out;
+}
+
+std::uint64_t u64_at(const std::string& bytes, std::size_t at) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, bytes.data() + at, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+// The frame index without the frames: the header, then 16 bytes per record (its length and its
+// strain, the payload's first number), hopping from record to record; a job of 10^4 frames of
+// 10^4 particles reads ~160 kB, not its ~10 GB. The walk stops where a record would not fit in
+// the file (a torn tail) or its strain does not increase (frames come in strictly increasing
+// strain, so a damaged length field ends the walk). The payloads' checksums are left to the
+// readers of frames, but for the last record's, checked whole: a tail that fails it (garbage
+// left by a power loss, before the next open cuts it) hands the listing to the full parse.
+Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& dir) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return std::vector<SnapshotInfo>{};
+  auto size = env.file_size(path);
+  if (!size.ok()) return size.status();
+  auto opened = env.open_random_access(path);
+  if (!opened.ok()) return opened.status();
+  RandomAccessFile& file = *opened.value();
+  auto first = file.read(0, 12);
+  if (!first.ok()) return first.status();
+  auto names_len = snapshot_log::header_names_length(*first);
+  if (!names_len.ok()) return names_len.status();
+  auto header = file.read(0, snapshot_log::header_bytes_for(*names_len));
+  if (!header.ok()) return header.status();
+  auto header_bytes = snapshot_log::parse_header(*header);
+  if (!header_bytes.ok()) return header_bytes.status();
+
+  std::vector<SnapshotInfo> out;
+  std::uint64_t pos = *header_bytes, last_pos = 0, last_bytes = 0;
+  while (pos <= *size && *size - pos >= snapshot_log::kRecordOverhead + sizeof(double)) {
+    auto head = file.read(pos, 16);
+    if (!head.ok()) return head.status();
+    if (head->size() < 16) break;
+    const std::uint64_t len = u64_at(*head, 0);
+    double strain = 0;
+    std::memcpy(&strain, head->data() + 8, sizeof strain);
+    if (len < sizeof(double) || len > *size - pos - snapshot_log::kRecordOverhead) break;
+    if (!std::isfinite(strain) || (!out.empty() && !(strain > out.back().strain))) break;
+    out.push_back({out.size(), strain});
+    last_pos = pos;
+    last_bytes = len + snapshot_log::kRecordOverhead;
+    pos += last_bytes;
+  }
+  if (out.empty()) return out;
+  auto last = file.read(last_pos, last_bytes);
+  if (!last.ok()) return last.status();
+  if (!snapshot_log::record_checksum_ok(*last)) return list_by_parse(env, path);
   return out;
 }
 

@@ -77,22 +77,50 @@ std::string encode_record(const Frame& f) {
   return out;
 }
 
-Result<Contents> parse(const std::string& bytes) {
-  Contents c;
-  c.file_bytes = bytes.size();
+std::uint64_t header_bytes_for(std::uint32_t names_len) {
+  return sizeof kMagic + sizeof(std::uint32_t) + names_len + sizeof(std::uint64_t);
+}
+
+Result<std::uint32_t> header_names_length(const std::string& bytes) {
   std::size_t pos = sizeof kMagic;
   std::uint32_t names_len = 0;
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0 ||
-      !get(bytes, pos, bytes.size(), names_len) || bytes.size() - pos < names_len)
+      !get(bytes, pos, bytes.size(), names_len))
     return Status::corruption("snapshots.log: bad or truncated header");
-  const std::string names = bytes.substr(pos, names_len);
-  pos += names_len;
+  return names_len;
+}
+
+Result<std::uint64_t> parse_header(const std::string& bytes) {
+  auto names_len = header_names_length(bytes);
+  if (!names_len.ok()) return names_len.status();
+  std::size_t pos = sizeof kMagic + sizeof(std::uint32_t);
+  if (bytes.size() - pos < *names_len) return Status::corruption("snapshots.log: bad or truncated header");
+  const std::string names = bytes.substr(pos, *names_len);
+  pos += *names_len;
   const std::uint64_t expect = fnv1a64(std::string_view(bytes.data(), pos));
   std::uint64_t stored = 0;
   if (!get(bytes, pos, bytes.size(), stored) || stored != expect)
     return Status::corruption("snapshots.log: header checksum mismatch");
   if (names != field_names())
     return Status::conflict("snapshots.log: written with other frame fields than this build's");
+  return static_cast<std::uint64_t>(pos);
+}
+
+bool record_checksum_ok(const std::string& record) {
+  if (record.size() < 16) return false;
+  std::uint64_t len = 0, sum = 0;
+  std::memcpy(&len, record.data(), sizeof len);
+  if (len != record.size() - 16) return false;
+  std::memcpy(&sum, record.data() + 8 + len, sizeof sum);
+  return sum == fnv1a64(std::string_view(record.data() + 8, len));
+}
+
+Result<Contents> parse(const std::string& bytes) {
+  Contents c;
+  c.file_bytes = bytes.size();
+  auto header = parse_header(bytes);
+  if (!header.ok()) return header.status();
+  std::size_t pos = *header;
   c.header_bytes = c.good_bytes = pos;
   while (true) {
     std::size_t p = pos;

@@ -40,6 +40,17 @@ struct Contents {
 
 // kCorruption when the header is damaged or names other fields than this build's.
 Result<Contents> parse(const std::string& bytes);
+
+// The header alone, for a reader of the frame index that does not read the whole log: the
+// names' length from the first 12 bytes, then the header's length in bytes from its whole
+// text (header_bytes_for(names_len) of them), checked as parse() checks it.
+Result<std::uint32_t> header_names_length(const std::string& first_bytes);
+std::uint64_t header_bytes_for(std::uint32_t names_len);
+Result<std::uint64_t> parse_header(const std::string& header);
+// Record framing: a record is u64 payload_len, the payload (its first f64 the strain), then
+// u64 checksum. True when `record` (one whole record) holds its own checksum.
+inline constexpr std::uint64_t kRecordOverhead = 16;
+bool record_checksum_ok(const std::string& record);
 // The frame of the record at `rec` (which parse() returned for these bytes).
 Result<Frame> decode(const std::string& bytes, const Record& rec);
 

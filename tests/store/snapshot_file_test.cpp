@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 
 #include "lfdem/store/fault_env.hpp"
 #include "test_util.hpp"
@@ -184,6 +185,63 @@ TEST_F(SnapshotFileTest, ATornFrameIsCutAndEarlierFramesStay) {
   LFDEM_ASSERT_OK(list);
   ASSERT_EQ(list->size(), 3u);
   expect_same(*read_snapshot(*env_, dir_.path(), 1), make_frame(1, 6, 4));
+}
+
+// GET /v1/jobs/{id}/snapshots lists a job's frames through list_snapshots: on a job of many
+// frames it reads the header and 16 bytes per frame (and the last frame, to check it), not the
+// whole log as before; a torn tail and a tail of garbage are left out as the full parse leaves
+// them out.
+TEST_F(SnapshotFileTest, ListingManyFramesReadsOnlyTheFrameIndex) {
+  constexpr int kFrames = 150, kParticles = 120, kPairs = 60;
+  const std::string log_path = dir_.file(kSnapshotsLogName);
+  std::uint64_t before_last = 0;
+  {
+    auto f = open();
+    for (int k = 0; k < kFrames; ++k) {
+      if (k == kFrames - 1) before_last = *env_->file_size(log_path);
+      LFDEM_ASSERT_OK(f->append(make_frame(0.01 * k, kParticles, kPairs)));
+    }
+    LFDEM_ASSERT_OK(f->close());
+  }
+  const std::uint64_t log_bytes = *env_->file_size(log_path);
+  const std::uint64_t record_bytes = log_bytes - before_last;
+  auto counting = std::make_shared<FaultInjectionEnv>(env_);
+  // The bytes it read go to *read (ASSERTs need a void lambda).
+  auto expect_listing = [&](std::size_t frames, const char* what, std::uint64_t* read = nullptr) {
+    const std::uint64_t read_before = counting->bytes_read();
+    auto list = list_snapshots(*counting, dir_.path());
+    LFDEM_ASSERT_OK(list);
+    ASSERT_EQ(list->size(), frames) << what;
+    for (std::size_t k = 0; k < frames; ++k) {
+      EXPECT_EQ((*list)[k].index, k);
+      EXPECT_EQ((*list)[k].strain, 0.01 * static_cast<double>(k)) << what;
+    }
+    if (read) *read = counting->bytes_read() - read_before;
+  };
+  std::uint64_t read = 0;
+  expect_listing(kFrames, "intact", &read);
+  // The header (< 1 kB), 16 bytes per frame and the last frame whole.
+  EXPECT_LE(read, 1024 + 16u * kFrames + record_bytes)
+      << "read " << read << " of the log's " << log_bytes << " bytes";
+  EXPECT_LT(read * 20, log_bytes) << "the listing read most of the log";
+
+  // A torn tail: half a record.
+  auto whole = env_->read_file(log_path);
+  LFDEM_ASSERT_OK(whole);
+  const std::string last_record = whole->substr(before_last);
+  LFDEM_ASSERT_OK(env_->append_file(log_path, last_record.substr(0, last_record.size() / 2), true));
+  expect_listing(kFrames, "torn tail");
+  LFDEM_ASSERT_OK(env_->truncate_file(log_path, log_bytes));
+  // A whole record of garbage that its framing does not betray (a later strain, the right
+  // length) but its checksum does: the full parse decides, and leaves it out.
+  std::string garbage = last_record;
+  const double later = 99.0;
+  std::memcpy(garbage.data() + 8, &later, sizeof later);
+  garbage[garbage.size() / 2] ^= 0x5a;
+  LFDEM_ASSERT_OK(env_->append_file(log_path, garbage, true));
+  expect_listing(kFrames, "garbage tail");
+  auto parsed = read_snapshot(*env_, dir_.path(), kFrames);
+  EXPECT_FALSE(parsed.ok()) << "the garbage frame reads as a frame";
 }
 
 TEST_F(SnapshotFileTest, ResumeDropsLaterFramesThenContinuesWithoutGap) {

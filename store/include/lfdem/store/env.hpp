@@ -26,6 +26,16 @@ struct DiskSpace {
   bool full() const;
 };
 
+// A file opened for reads at offsets (LevelDB's RandomAccessFile): what a reader of a few parts
+// of a large file uses instead of Env::read_file (the frame index of snapshots.log). Safe to
+// share between threads (pread).
+class RandomAccessFile {
+ public:
+  virtual ~RandomAccessFile() = default;
+  // Up to `n` bytes from `offset`; fewer at the end of the file, none past it.
+  virtual Result<std::string> read(std::uint64_t offset, std::size_t n) = 0;
+};
+
 class Env {
  public:
   virtual ~Env() = default;
@@ -43,6 +53,8 @@ class Env {
   virtual Status truncate_file(const std::string& path, std::uint64_t size) = 0;
 
   virtual Result<std::string> read_file(const std::string& path) = 0;
+  // A regular file opened read-only (kCorruption for anything else, as read_file).
+  virtual Result<std::unique_ptr<RandomAccessFile>> open_random_access(const std::string& path) = 0;
   virtual Result<std::uint64_t> file_size(const std::string& path) = 0;
   virtual bool file_exists(const std::string& path) = 0;
   // Names (not paths) of the entries of `dir`, sorted, without "." and "..".

@@ -13,6 +13,8 @@
 // Thread-safe (one mutex guards the fault settings, counters and the durability model).
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -62,6 +64,10 @@ class FaultInjectionEnv final : public Env {
   Status append_file(const std::string& path, std::string_view data, bool sync) override;
   Status truncate_file(const std::string& path, std::uint64_t size) override;
   Result<std::string> read_file(const std::string& path) override;
+  Result<std::unique_ptr<RandomAccessFile>> open_random_access(const std::string& path) override;
+  // Bytes handed out by read_file and by the reads of open_random_access's files, so a test can
+  // say how much of a file a reader looked at.
+  std::uint64_t bytes_read() const;
   Result<std::uint64_t> file_size(const std::string& path) override;
   bool file_exists(const std::string& path) override;
   Result<std::vector<std::string>> list_dir(const std::string& dir) override;
@@ -102,6 +108,7 @@ class FaultInjectionEnv final : public Env {
   Rule nospace_rule_;
   bool disk_full_ = false;
   int power_ops_left_ = -1;  // -1: no power loss planned
+  std::shared_ptr<std::atomic<std::uint64_t>> bytes_read_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   std::map<std::string, Durability> files_;
 };
 

@@ -77,7 +77,9 @@ class SnapshotFile {
   std::unique_ptr<Impl> impl_;
 };
 
-// The frames of the job in `job_dir`, from its log (empty when it has none).
+// The frames of the job in `job_dir`, from its log (empty when it has none): its frame index
+// only, the header and 16 bytes per frame (plus the last frame, checked whole), never the
+// frames' arrays; a tail that fails its checksum is left out as by the full parse.
 Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& job_dir);
 // Frame `index` of the job; kNotFound past the last one.
 Result<Frame> read_snapshot(Env& env, const std::string& job_dir, std::uint64_t index);
