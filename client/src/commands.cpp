@@ -142,15 +142,18 @@ int cmd_watch(Ctx& c) {
   const std::string id = c.inv.positional[0];
   const bool tty = !c.inv.json && isatty(STDOUT_FILENO);
   json last;
+  std::string last_line;  // not a TTY: a line is written only when it says something new
   auto show = [&](const json& job) {
     if (!job.is_object()) return;
     last = job;
-    if (c.inv.json)
+    if (c.inv.json) {
       c.out << job.dump() << "\n" << std::flush;
-    else if (tty)
+    } else if (tty) {
       c.out << "\r" << progress_line(job, 30) << "\033[K" << std::flush;
-    else
-      c.out << progress_line(job, 20) << "\n" << std::flush;
+    } else if (std::string line = progress_line(job, 20); line != last_line) {
+      c.out << line << "\n" << std::flush;
+      last_line = std::move(line);
+    }
   };
   bool use_sse = !c.inv.flags.count("--poll");
   if (use_sse) {

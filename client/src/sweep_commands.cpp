@@ -91,7 +91,10 @@ std::string format_chain(const json& chain) {
     << chain.value("waiting", 0) << " waiting, " << chain.value("stopped", 0) << " stopped)\n";
   int n = 0;
   for (const auto& l : chain.value("links", json::array())) {
-    if (l.value("step", 0) == 0) o << (n++ ? "\n" : "") << "  chain " << n - 1 << ":";
+    if (l.value("step", 0) == 0) {
+      o << (n > 0 ? "\n" : "") << "  chain " << n << ":";
+      ++n;
+    }
     const json v = l.value("values", json::object());
     o << (l.value("step", 0) == 0 ? " " : " -> ") << "#" << l.value("index", -1) << " "
       << (v.contains(axis) ? v[axis].dump() : std::string("?"));

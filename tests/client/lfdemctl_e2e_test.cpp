@@ -138,7 +138,8 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   EXPECT_EQ(ctl({"pause", id}, out, err), 1);  // 409
   EXPECT_NE(err.find("409"), std::string::npos);
   ASSERT_EQ(ctl({"resume", id}, out, err), 0) << err;
-  // watch follows the job to its end; not a TTY, so plain progress lines.
+  // watch follows the job to its end; not a TTY, so plain progress lines, each one new (a log
+  // of the quickstart had each line up to seven times, once per event of an unchanged row).
   ASSERT_EQ(ctl({"watch", id}, out, err), 0) << err;
   EXPECT_NE(out.find("completed"), std::string::npos) << out;
   EXPECT_NE(out.find("strain"), std::string::npos);
@@ -150,6 +151,31 @@ TEST_F(LfdemctlE2E, RelativeConfigurationPauseResumeExtendWatchCancel) {
   ASSERT_EQ(ctl({"cancel", other}, out, err), 0) << err;
   EXPECT_NE(out.find("cancelled"), std::string::npos);
   EXPECT_EQ(ctl({"watch", other}, out, err), 1);  // ended, but not completed
+}
+
+// watch without a TTY (a log, a pipe) writes a line only when it says something new: the
+// quickstart's log had each line up to seven times, one per progress event (every 0.5 s) while
+// nothing changed. A job queued behind a running one changes nothing for seconds.
+TEST_F(LfdemctlE2E, WatchWithoutATtyWritesEachProgressLineOnce) {
+  Http http(daemon_->port());
+  const std::string blocker = submit(http, small_spec(50.0, 1.0, 60, 42));
+  ASSERT_FALSE(blocker.empty());
+  wait_for_job(http, blocker, [](const json& j) { return j["state"] == "running"; },
+               std::chrono::seconds(30));
+  const std::string id = submit(http, small_spec(0.02, 1.0, 40, 43));  // the one worker is busy
+  std::string out, err;
+  auto watching = std::async(std::launch::async, [&] { return ctl({"watch", id}, out, err); });
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // four events of a queued job
+  ASSERT_EQ(http.post("/v1/jobs/" + blocker + "/cancel", "").status, 200);
+  ASSERT_EQ(watching.get(), 0) << err;
+  EXPECT_NE(out.find("queued"), std::string::npos) << out;
+  EXPECT_NE(out.find("completed"), std::string::npos) << out;
+  std::istringstream lines(out);
+  std::string line, previous;
+  while (std::getline(lines, line)) {
+    EXPECT_NE(line, previous) << "watch repeated a line:\n" << out;
+    previous = line;
+  }
 }
 
 // A job paused mid-run waits for a user's resume: submit --wait and watch --poll stop there and
