@@ -167,6 +167,19 @@ TEST_F(SweepsE2E, FourPointSweepCompletesAndItsTableAgreesWithEveryResult) {
     }
   }
   EXPECT_GE(compared, 4 * 8);  // at least a mean for every quantity of every row
+
+  // Two phis: the jamming fit says it needs three phi values (it said "at least 3 points are
+  // needed, got 2" of this sweep of four points).
+  HttpReply fit = http_->post_json("/v1/analysis/jamming-fit",
+                                   {{"sweep", id}, {"stress_min", 0}, {"stress_max", 100}});
+  EXPECT_EQ(fit.status, 400) << fit.body;
+  EXPECT_EQ(fit.json()["field"], "sweep");
+  const std::string detail = fit.json().value("detail", "");
+  EXPECT_NE(detail.find("sweep " + id + ": the jamming fit needs at least 3 phi values with a "
+                        "completed point whose measured stress lies in [0, 100], and has 2 "
+                        "(phi 0.45, 0.5): add phi values to the sweep (lfdemctl sweep add " + id),
+            std::string::npos)
+      << detail;
 }
 
 // Points that stop early by their until rule have run all they will: the sweep's progress is

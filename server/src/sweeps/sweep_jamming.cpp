@@ -8,6 +8,7 @@
 #include <map>
 
 #include "lfdem/analysis/flow_table.hpp"
+#include "lfdem/number_text.hpp"
 #include "lfdem/server/analysis_service.hpp"
 #include "lfdem/server/sweep_service.hpp"
 
@@ -125,6 +126,19 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
         "sweep " + id + " has no completed point with a generated phi and an eta_r mean whose "
         "measured " + w + " lies in [" + body[names[0]].dump() + ", " + body[names[1]].dump() + "]",
         "sweep");
+  // The fit is over phi values (the points of one phi pooled), not the sweep's points: say so,
+  // with the phis found, rather than "at least 3 points, got 2" of a sweep of eight points.
+  if (groups.points.size() < 3) {
+    std::string found;
+    for (const auto& p : groups.points) found += (found.empty() ? "" : ", ") + shortest_text(p.phi);
+    return Problem::bad_request(
+        "sweep " + id + ": the jamming fit needs at least 3 phi values with a completed point "
+        "whose measured " + w + " lies in [" + shortest_text(bounds[0]) + ", " +
+        shortest_text(bounds[1]) + "], and has " + std::to_string(groups.points.size()) + " (phi " + found + "): add phi "
+        "values to the sweep (lfdemctl sweep add " + id + " FILE, FILE holding {\"axes\": "
+        "{\"configuration.generate.phi\": [...]}}) or widen the window",
+        "sweep");
+  }
   // Row index -> fitted point, for the job ids of each group.
   std::map<std::size_t, std::size_t> point_of_row;
   for (std::size_t i = 0; i < rows->read.points.size(); ++i)
