@@ -82,11 +82,14 @@ const lfdem = (() => {
     }
     return node;
   }
+  // `digits` significant digits; an exponent only outside [1e-3, 1e4), so a column never has
+  // "7.9e+2" beside "1269" (toPrecision writes 790 to two digits so).
   function num(x, digits = 4) {
     if (x === null || x === undefined || !Number.isFinite(Number(x))) return "–";
     const v = Number(x);
-    return Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(digits - 1)
-                                                                  : v.toPrecision(digits);
+    if (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3)) return v.toExponential(digits - 1);
+    const s = v.toPrecision(digits);
+    return s.includes("e") ? String(Number(s)) : s;
   }
   function bar(fraction) {
     const pct = Math.round(100 * Math.min(1, Math.max(0, fraction || 0)));
@@ -224,7 +227,7 @@ const lfdem = (() => {
                : oneTwoFive >= 3 ? [1, 2, 5].some((k) => near(s, k))
                : whole >= 3 ? near(s, Math.round(s)) : true;
     if (!show) return "";
-    // Three significant digits without trailing zeros: 5, 20, 0.3, 1.5e+4.
+    // Three significant digits without trailing zeros: 5, 20, 0.3, 2000, 1.5e+4.
     return num(value, 3).replace(/(\.\d*?)0+(e|$)/, "$1$2").replace(/\.(e|$)/, "$1");
   }
 

@@ -17,6 +17,7 @@ target_link_libraries(lfdem_sweep_fixture PUBLIC lfdem_e2e_harness GTest::gtest)
 add_executable(browser_tests dashboard_test.cpp dashboard_panels_test.cpp chromium.cpp)
 target_link_libraries(browser_tests PRIVATE lfdem_sweep_fixture GTest::gtest_main)
 target_compile_definitions(browser_tests PRIVATE LFDEM_CHROMIUM_PATH="${LFDEM_CHROMIUM}"
-                                                 LFDEM_CHARTJS_PATH="${LFDEM_CHARTJS}")
+                                                 LFDEM_CHARTJS_PATH="${LFDEM_CHARTJS}"
+                                                 LFDEM_WEB_DIR="${PROJECT_SOURCE_DIR}/server/web")
 add_dependencies(browser_tests lfdemd)
 gtest_discover_tests(browser_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS browser TIMEOUT 300)

@@ -46,6 +46,25 @@ std::string completed_job(Http& http, double strain) {
   return id;
 }
 
+// The numbers of the tables and tick labels (lfdem.num): significant digits without an
+// exponent below 1e4. The sweep page's "± se" column had 7.9e+2 beside an eta_r of 1269, and
+// the log axes 1e+3 and 2e+3 beside 500. Run on the dashboard's own lfdem.js in Chromium.
+TEST(Dashboard, NumbersHaveNoExponentBelowTenThousand) {
+  TempDir dir;
+  const std::string page = dir.file("num.html");
+  std::ofstream(page) << "<!doctype html><html><head><meta charset=\"utf-8\"></head><body><pre id=\"out\"></pre>"
+                         "<script src=\"file://" LFDEM_WEB_DIR "/lfdem.js\"></script><script>"
+                         "document.getElementById('out').textContent = ["
+                         "lfdem.num(790, 2), lfdem.num(215, 2), lfdem.num(1268.69, 4),"
+                         "lfdem.num(43.9889, 4), lfdem.num(7.1078, 2), lfdem.num(2000, 3),"
+                         "lfdem.num(278.04, 4), lfdem.num(15000, 3), lfdem.num(0.0005, 2),"
+                         "lfdem.num(null)].join('|');</script></body></html>";
+  PageDump d = load_page("file://" + page, 2000);
+  EXPECT_EQ(d.count("<pre id=\"out\">790|220|1269|43.99|7.1|2000|278.0|1.50e+4|5.0e-4|–</pre>"),
+            1u)
+      << d.dom;
+}
+
 TEST(Dashboard, JobListAndJobPageDrawTheDaemonsData) {
   TempDir dir;
   DaemonProcess d(dir.file("data"));
