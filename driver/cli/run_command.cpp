@@ -77,7 +77,8 @@ void print_summary(const RunSpec& spec, const std::vector<Sample>& rows, double 
       std::fprintf(stderr, "steady state (strain >= %s, %zu rows):\n",
                    significant_text(spec.discard_strain).c_str(), e.samples);
     any = true;
-    std::fprintf(stderr, "  %-22s %s +- %s%s\n", q.name, significant_text(e.mean).c_str(),
+    const std::string mean = e.has_error() ? mean_text(e.mean, e.std_error) : significant_text(e.mean);
+    std::fprintf(stderr, "  %-22s %s +- %s%s\n", q.name, mean.c_str(),
                  e.has_error() ? significant_text(e.std_error, 2).c_str() : "? (too few rows)",
                  e.has_error() && e.drift ? "  (drifting)" : "");
   }

@@ -58,6 +58,21 @@ TEST(NumberText, ShortestTextReadsBackToTheSameDouble) {
     EXPECT_EQ(std::strtod(shortest_text(v).c_str(), nullptr), v) << shortest_text(v);
 }
 
+// lfdem run's summary printed "N1 4.346 +- 6.1" beside "eta_r 38.9 +- 5.2".
+TEST(NumberText, AMeanIsWrittenToItsErrorsPrecision) {
+  EXPECT_EQ(mean_text(4.34567, 6.1), "4.3");
+  EXPECT_EQ(mean_text(38.912, 5.2), "38.9");
+  EXPECT_EQ(mean_text(1.61137, 0.36), "1.61");
+  EXPECT_EQ(mean_text(255.55593, 26.4), "256");
+  EXPECT_EQ(mean_text(1268.69, 789.2), "1270");
+  EXPECT_EQ(mean_text(-113.51199, 29.7), "-114");
+  EXPECT_EQ(mean_text(0.0429212, 0.00485), "0.0429");
+  EXPECT_EQ(mean_text(-0.001, 0.5), "0.00");
+  EXPECT_EQ(mean_text(10, 2.7e-16), "10");  // no error worth the name: the mean's own digits
+  EXPECT_EQ(mean_text(12.3456, 0), "12.35");
+  EXPECT_EQ(mean_text(12.3456, std::nan("")), "12.35");
+}
+
 TEST(NumberText, SignificantDigitsInOneNotationPerMagnitude) {
   EXPECT_EQ(significant_text(110.0), "110");  // not 1.1e+02 beside 496.7
   EXPECT_EQ(significant_text(496.7), "496.7");

@@ -51,5 +51,24 @@ inline std::string significant_text(double v, int digits) {
   return trim(buf);
 }
 
+// A mean beside its standard error, to the error's precision: the error with two significant
+// digits, the mean to the same decimal place (4.3 +- 6.1, 38.9 +- 5.2, 1270 +- 790), not
+// 4.346 +- 6.1. Without a positive finite error, the mean's four significant digits.
+inline std::string mean_text(double mean, double error) {
+  if (!std::isfinite(mean) || !std::isfinite(error) || !(error > 0)) return significant_text(mean);
+  const int place = static_cast<int>(std::floor(std::log10(error))) - 1;  // the error's 2nd digit
+  if (place < -12 || std::fabs(mean) >= 1e15) return significant_text(mean);
+  char buf[64];
+  if (place >= 0) {
+    const double unit = std::pow(10.0, place);
+    std::snprintf(buf, sizeof buf, "%.0f", std::round(mean / unit) * unit);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.*f", -place, mean);
+  }
+  std::string s = buf;
+  return s == "-0" ? "0" : s.rfind("-0.", 0) == 0 && s.find_first_not_of("-0.") == std::string::npos
+                               ? s.substr(1)
+                               : s;
+}
 
 }  // namespace lfdem
