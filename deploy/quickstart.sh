@@ -15,6 +15,11 @@ DAEMON=$!
 trap 'kill -TERM "$DAEMON" 2>/dev/null; wait "$DAEMON" 2>/dev/null' INT TERM
 for _ in $(seq 1 100); do
   curl -fsS "${SERVER}/healthz" >/dev/null 2>&1 && break
+  if ! kill -0 "$DAEMON" 2>/dev/null; then
+    echo "quickstart: lfdemd did not start (its message is above); if port ${PORT} is taken," \
+         "run LFDEM_PORT=8081 deploy/quickstart.sh" >&2
+    exit 1
+  fi
   sleep 0.1
 done
 JOB=$(./build/lfdemctl --server "$SERVER" --json submit deploy/demo-spec.json | \
