@@ -10,18 +10,25 @@ cmake --build build -j"$(nproc)" --target lfdem lfdemd lfdemctl
 
 PORT="${LFDEM_PORT:-8080}"
 SERVER="http://127.0.0.1:${PORT}"
-./build/lfdemd --data-dir ./lfdem-data --listen "127.0.0.1:${PORT}" &
+# The port file is written by this lfdemd once it holds the data directory and listens: a
+# /healthz answer could come from another daemon already on the port.
+PORT_FILE="$(mktemp -u "${TMPDIR:-/tmp}/lfdemd-port.XXXXXX")"
+./build/lfdemd --data-dir ./lfdem-data --listen "127.0.0.1:${PORT}" --port-file "$PORT_FILE" &
 DAEMON=$!
-trap 'kill -TERM "$DAEMON" 2>/dev/null; wait "$DAEMON" 2>/dev/null' INT TERM
-for _ in $(seq 1 100); do
-  curl -fsS "${SERVER}/healthz" >/dev/null 2>&1 && break
+trap 'kill -TERM "$DAEMON" 2>/dev/null; wait "$DAEMON" 2>/dev/null; rm -f "$PORT_FILE"' INT TERM
+for _ in $(seq 1 300); do
+  [ -s "$PORT_FILE" ] && break
   if ! kill -0 "$DAEMON" 2>/dev/null; then
-    echo "quickstart: lfdemd did not start (its message is above); if port ${PORT} is taken," \
-         "run LFDEM_PORT=8081 deploy/quickstart.sh" >&2
+    echo "quickstart: lfdemd did not start (its message is above): if port ${PORT} is taken," \
+         "run LFDEM_PORT=8081 deploy/quickstart.sh; if another lfdemd has ./lfdem-data, stop it" >&2
     exit 1
   fi
   sleep 0.1
 done
+if [ ! -s "$PORT_FILE" ]; then
+  echo "quickstart: lfdemd did not listen on 127.0.0.1:${PORT} within 30 s" >&2
+  exit 1
+fi
 JOB=$(./build/lfdemctl --server "$SERVER" --json submit deploy/demo-spec.json | \
       sed -n 's/.*"id"[[:space:]]*:[[:space:]]*"\([^"]*\)".*/\1/p' | head -n 1)
 echo "submitted demo job ${JOB}"

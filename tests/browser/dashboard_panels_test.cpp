@@ -172,7 +172,7 @@ json wait_sweep(Http& http, const std::string& id,
 }
 
 // A point that converged early (until.rel_error) ran less strain than planned: the daemon's
-// strain fraction stays below 1, the page's bar is full.
+// fraction and the page's bar are full.
 TEST(DashboardPanels, ASweepWhosePointsConvergedShowsAFullBar) {
   TempDir dir;
   DaemonProcess d(dir.file("data"), {"--workers", "2"});
@@ -187,8 +187,12 @@ TEST(DashboardPanels, ASweepWhosePointsConvergedShowsAFullBar) {
   const json sweep =
       wait_sweep(http, id, [](const json& s) { return points_in(s, "completed") == 2; }, 240s);
   ASSERT_EQ(points_in(sweep, "completed"), 2) << sweep.dump();
-  ASSERT_LT(sweep["progress"]["fraction"].get<double>(), 1.0)
-      << "no point stopped before its max_strain: " << sweep.dump();
+  bool early = false;
+  for (const auto& p : sweep["points"])
+    early = early || p["strain"].get<double>() < p["target_strain"].get<double>();
+  ASSERT_TRUE(early) << "no point stopped before its max_strain: " << sweep.dump();
+  // The daemon counts a converged point as done too (its fraction stayed below 1 before).
+  EXPECT_DOUBLE_EQ(sweep["progress"]["fraction"].get<double>(), 1.0) << sweep.dump();
 
   PageDump page = load_page(d.url() + "/#/sweeps/" + id, 8000);
   expect_clean(page, "sweep");
