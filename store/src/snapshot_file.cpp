@@ -2,7 +2,9 @@
 #include "lfdem/store/snapshot_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 
 #include "h5_util.hpp"
@@ -234,6 +236,8 @@ Result<std::unique_ptr<SnapshotFile>> SnapshotFile::open(std::shared_ptr<Env> en
   m.log_bytes = log->good_bytes;
   m.records = log->records;
 
+  if (!attributes.empty())
+    if (Status s = save_attributes_beside(*env, m.h5_path, attributes); !s.ok()) return s;
   bool trusted = env->file_exists(m.h5_path) && !env->file_exists(m.marker_path);
   if (Status s = env->write_file_atomic(m.marker_path, "snapshots.h5 open for writing\n"); !s.ok()) return s;
   if (trusted) {
@@ -309,12 +313,9 @@ std::optional<double> SnapshotFile::last_strain() const {
 Status SnapshotFile::set_attributes(const FileAttributes& attributes) {
   Impl& m = *impl_;
   if (m.closed) return Status::conflict("snapshot file is closed");
-  for (const auto& a : attributes) {
-    auto same = std::find_if(m.attributes.begin(), m.attributes.end(),
-                             [&](const auto& b) { return b.first == a.first; });
-    if (same == m.attributes.end()) m.attributes.push_back(a);
-    else same->second = a.second;
-  }
+  merge_attributes(m.attributes, attributes);
+  // Beside the file too: a download copy, made from the log, reads them there.
+  if (Status s = save_attributes_beside(*m.env, m.h5_path, m.attributes); !s.ok()) return s;
   if (!m.h5_ok) return {};  // written when the file is rebuilt
   h5::QuietErrors quiet;
   for (const auto& [name, value] : attributes)
@@ -338,13 +339,69 @@ Status SnapshotFile::close() {
   return m.env->sync_dir(m.dir);
 }
 
-Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& dir) {
-  const std::string path = join_path(dir, kSnapshotsLogName);
-  if (!env.file_exists(path)) return std::vector<SnapshotInfo>{};
+namespace {
+
+// Every frame's index and strain from the whole log, each record's checksum checked.
+Result<std::vector<SnapshotInfo>> list_by_parse(Env& env, const std::string& path) {
   auto log = read_log(env, path, nullptr);
   if (!log.ok()) return log.status();
   std::vector<SnapshotInfo> out;
   for (std::size_t k = 0; k < log->records.size(); ++k) out.push_back({k, log->records[k].strain});
+  return out;
+}
+
+std::uint64_t u64_at(const std::string& bytes, std::size_t at) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, bytes.data() + at, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+// The frame index without the frames: the header, then 16 bytes per record (its length and its
+// strain, the payload's first number), hopping from record to record; a job of 10^4 frames of
+// 10^4 particles reads ~160 kB, not its ~10 GB. The walk stops where a record would not fit in
+// the file (a torn tail) or its strain does not increase (frames come in strictly increasing
+// strain, so a damaged length field ends the walk). The payloads' checksums are left to the
+// readers of frames, but for the last record's, checked whole: a tail that fails it (garbage
+// left by a power loss, before the next open cuts it) hands the listing to the full parse.
+Result<std::vector<SnapshotInfo>> list_snapshots(Env& env, const std::string& dir) {
+  const std::string path = join_path(dir, kSnapshotsLogName);
+  if (!env.file_exists(path)) return std::vector<SnapshotInfo>{};
+  auto size = env.file_size(path);
+  if (!size.ok()) return size.status();
+  auto opened = env.open_random_access(path);
+  if (!opened.ok()) return opened.status();
+  RandomAccessFile& file = *opened.value();
+  auto first = file.read(0, 12);
+  if (!first.ok()) return first.status();
+  auto names_len = snapshot_log::header_names_length(*first);
+  if (!names_len.ok()) return names_len.status();
+  auto header = file.read(0, snapshot_log::header_bytes_for(*names_len));
+  if (!header.ok()) return header.status();
+  auto header_bytes = snapshot_log::parse_header(*header);
+  if (!header_bytes.ok()) return header_bytes.status();
+
+  std::vector<SnapshotInfo> out;
+  std::uint64_t pos = *header_bytes, last_pos = 0, last_bytes = 0;
+  while (pos <= *size && *size - pos >= snapshot_log::kRecordOverhead + sizeof(double)) {
+    auto head = file.read(pos, 16);
+    if (!head.ok()) return head.status();
+    if (head->size() < 16) break;
+    const std::uint64_t len = u64_at(*head, 0);
+    double strain = 0;
+    std::memcpy(&strain, head->data() + 8, sizeof strain);
+    if (len < sizeof(double) || len > *size - pos - snapshot_log::kRecordOverhead) break;
+    if (!std::isfinite(strain) || (!out.empty() && !(strain > out.back().strain))) break;
+    out.push_back({out.size(), strain});
+    last_pos = pos;
+    last_bytes = len + snapshot_log::kRecordOverhead;
+    pos += last_bytes;
+  }
+  if (out.empty()) return out;
+  auto last = file.read(last_pos, last_bytes);
+  if (!last.ok()) return last.status();
+  if (!snapshot_log::record_checksum_ok(*last)) return list_by_parse(env, path);
   return out;
 }
 
@@ -395,6 +452,26 @@ Status for_each_snapshot(Env& env, const std::string& dir, std::uint64_t first, 
   if (!env.file_exists(path)) return Status::not_found("the job has no snapshots");
   return walk_log(env, path, first, last,
                   [&](const SnapshotInfo& info, const Frame& frame) { return f(info.index, frame); });
+}
+
+Status write_snapshots_copy(std::shared_ptr<Env> env, const std::string& dir, const std::string& out_path) {
+  h5::QuietErrors quiet;
+  SnapshotFile::Impl m;
+  m.env = env;
+  m.dir = dir;
+  m.h5_path = out_path;
+  m.log_path = join_path(dir, kSnapshotsLogName);
+  m.attributes = load_attributes_beside(*env, join_path(dir, kSnapshotsFileName));
+  if (!env->file_exists(m.log_path)) return Status::not_found("the job has no snapshots");
+  auto log = read_log(*env, m.log_path, nullptr);
+  if (!log.ok()) return log.status();
+  m.records = log->records;  // the acknowledged frames: a torn or unfinished tail is left out
+  if (Status s = m.create_empty(out_path); !s.ok()) return s;
+  auto count = m.open_h5();
+  if (!count.ok()) return count.status();
+  if (Status s = m.h5_append_from_log(0); !s.ok()) return s;
+  m.close_h5();
+  return {};
 }
 
 Result<std::uint64_t> count_h5_snapshots(const std::string& h5_path) {
