@@ -102,6 +102,13 @@ int run_command(const std::vector<std::string>& args) {
                "lfdem run");
   app.add_option("SPEC.json", spec_file, "the run spec (JSON)")->required();
   app.add_option("-o,--out", out_dir, "the output directory DIR (created)")->required();
+  int threads = 1;
+  app.add_option("--threads", threads,
+                 "threads for this one run (its preconditioner solves and sparse products; "
+                 "results do not depend on it)")
+      ->type_name("K")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxEngineThreads));
   app.footer(spec_summary());
   if (const std::optional<int> rc = parse_command_line(app, args)) return *rc;
   const Result<RunSpec> parsed = load_run_spec_file(spec_file);
@@ -116,6 +123,7 @@ int run_command(const std::vector<std::string>& args) {
   o.snapshot_dir = out_dir;  // snapshots.h5 beside timeseries.csv
   o.code_version = build::kCodeVersion;
   o.executor = "lfdem run";
+  o.threads = threads;
   driver::RunDriver run(spec, host, o);
   if (Status s = run.prepare(); !s.ok())
     return error_exit(s.error(), s.error().code == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailed);

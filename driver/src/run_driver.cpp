@@ -61,6 +61,7 @@ bool RunDriver::engine_should_stop() {
 Status RunDriver::prepare() {
   RunConfig cfg = spec_.run;
   cfg.target_strain = target_;
+  cfg.execution.threads = o_.threads;
   const StopRequest stop = [this] { return engine_should_stop(); };
   Result<store::CheckpointSearch> found = host_.find_checkpoint();
   if (!found.ok()) return found.error();

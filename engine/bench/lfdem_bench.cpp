@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--extrapolate", solver.extrapolate_guess,
                  "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
       ->capture_default_str();
+  int threads = 1;
+  app.add_option("--threads", threads, "threads of one run (lfdem run --threads)")->capture_default_str();
   if (const std::optional<int> rc = parse_bench_args(app, argc, argv)) return *rc;
   if (direct) {
     solver.lagged_factor = false;
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
     cfg.target_strain = strain;
     cfg.output.every_strain = 0.01;
     cfg.solver = solver;
+    cfg.execution.threads = threads;
     auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
     lfdem::Simulation& sim = *sim_owned;
     lfdem::Sample s;

@@ -119,6 +119,9 @@ Status check(const RunConfig &cfg) {
     if (Status st = check_section(cfg, section); !st.ok())
       return st;
   }
+  if (cfg.execution.threads < 1 || cfg.execution.threads > kMaxEngineThreads)
+    return Error::invalid("threads", "must be in [1, " + std::to_string(kMaxEngineThreads) +
+                                         "] (got " + std::to_string(cfg.execution.threads) + ")");
   const SolverParams &p = cfg.solver;
   if (p.max_cg_iterations < p.refactor_iterations)
     return Error::invalid("solver.max_cg_iterations",

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 
+#include <vector>
+
 namespace lfdem::detail {
 namespace {
 
@@ -21,20 +23,26 @@ struct Layout {
   const int* px;
   const int* s;
   const float* x;
-  int nsuper;
+  // Rows below the diagonal block of supernode s that lie in its own subtree of the schedule
+  // (the first split[s] of them, as rows are sorted): they are updated in y, the rest, rows of
+  // the serial top, in the accumulator of the subtree's bin.
+  const int* split;
 };
 
 // Both kernels take the columns of a supernode four at a time so that each value of the
 // buffers is loaded and stored once per four columns of L; K (1 or 2) right-hand sides share
 // every load of L.
 template <int K>
-inline __attribute__((always_inline)) void forward(const Layout& L, double* const* y,
+inline __attribute__((always_inline)) void forward(const Layout& L, int first, int last,
+                                                   double* const* y, double* const* acc,
                                                    double* const* t) {
   double* y0 = y[0];
   double* y1 = y[K - 1];
+  double* a0 = acc[0];
+  double* a1 = acc[K - 1];
   double* t0 = t[0];
   double* t1 = t[K - 1];
-  for (int sn = 0; sn < L.nsuper; ++sn) {
+  for (int sn = first; sn < last; ++sn) {
     const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
     const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
     const float* block = L.x + L.px[sn];
@@ -81,21 +89,26 @@ inline __attribute__((always_inline)) void forward(const Layout& L, double* cons
       }
     }
     const int* rows = L.s + psi + ncol;
-    for (int r = 0; r < m; ++r) {
+    const int own = L.split[sn];
+    for (int r = 0; r < own; ++r) {
       y0[rows[r]] -= t0[r];
       if constexpr (K == 2) y1[rows[r]] -= t1[r];
+    }
+    for (int r = own; r < m; ++r) {
+      a0[rows[r]] -= t0[r];
+      if constexpr (K == 2) a1[rows[r]] -= t1[r];
     }
   }
 }
 
 template <int K>
-inline __attribute__((always_inline)) void backward(const Layout& L, double* const* y,
-                                                    double* const* t) {
+inline __attribute__((always_inline)) void backward(const Layout& L, int first, int last,
+                                                    double* const* y, double* const* t) {
   double* y0 = y[0];
   double* y1 = y[K - 1];
   double* t0 = t[0];
   double* t1 = t[K - 1];
-  for (int sn = L.nsuper - 1; sn >= 0; --sn) {
+  for (int sn = last - 1; sn >= first; --sn) {
     const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
     const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
     const float* block = L.x + L.px[sn];
@@ -167,16 +180,133 @@ inline __attribute__((always_inline)) void backward(const Layout& L, double* con
   }
 }
 
-LFDEM_KERNEL void passes_1(const Layout& L, double* const* y, double* const* t) {
-  forward<1>(L, y, t);
-  backward<1>(L, y, t);
+LFDEM_KERNEL void forward_1(const Layout& L, int first, int last, double* const* y,
+                            double* const* acc, double* const* t) {
+  forward<1>(L, first, last, y, acc, t);
 }
-LFDEM_KERNEL void passes_2(const Layout& L, double* const* y, double* const* t) {
-  forward<2>(L, y, t);
-  backward<2>(L, y, t);
+LFDEM_KERNEL void forward_2(const Layout& L, int first, int last, double* const* y,
+                            double* const* acc, double* const* t) {
+  forward<2>(L, first, last, y, acc, t);
+}
+LFDEM_KERNEL void backward_1(const Layout& L, int first, int last, double* const* y,
+                             double* const* t) {
+  backward<1>(L, first, last, y, t);
+}
+LFDEM_KERNEL void backward_2(const Layout& L, int first, int last, double* const* y,
+                             double* const* t) {
+  backward<2>(L, first, last, y, t);
+}
+
+// Supernode s's parent in the elimination tree (the supernode of its first row below the
+// diagonal block), -1 for a root.
+std::vector<int> supernode_parents(int nsuper, const int* super, const int* pi, const int* s,
+                                   int n) {
+  std::vector<int> of_column(n);
+  for (int sn = 0; sn < nsuper; ++sn)
+    for (int c = super[sn]; c < super[sn + 1]; ++c) of_column[c] = sn;
+  std::vector<int> parent(nsuper, -1);
+  for (int sn = 0; sn < nsuper; ++sn) {
+    const int ncol = super[sn + 1] - super[sn];
+    if (pi[sn + 1] - pi[sn] > ncol) parent[sn] = of_column[s[pi[sn] + ncol]];
+  }
+  return parent;
 }
 
 }  // namespace
+
+void FloatFactor::schedule(const int* super, const int* pi, const int* s) {
+  const int ns = nsuper_;
+  for (auto& b : bins_) b.clear();
+  top_.clear();
+  top_cols_.clear();
+  split_.resize(ns);
+  for (int sn = 0; sn < ns; ++sn)
+    split_[sn] = (pi[sn + 1] - pi[sn]) - (super[sn + 1] - super[sn]);
+  const std::vector<int> parent = supernode_parents(ns, super, pi, s, n_);
+  // The split needs postordered supernodes (every subtree a contiguous range ending at its root)
+  // with sorted rows; CHOLMOD's analysis gives both, and without them everything is serial.
+  bool usable = true;
+  std::vector<int> first(ns), count(ns, 1);
+  for (int sn = 0; sn < ns; ++sn) first[sn] = sn;
+  std::vector<double> work(ns), subtree(ns);
+  for (int sn = 0; sn < ns && usable; ++sn) {
+    const int ncol = super[sn + 1] - super[sn], nrow = pi[sn + 1] - pi[sn];
+    for (int r = pi[sn] + 1; r < pi[sn + 1]; ++r) usable = usable && s[r] > s[r - 1];
+    if (parent[sn] != -1 && parent[sn] <= sn) usable = false;
+    work[sn] = static_cast<double>(nrow) * ncol;
+  }
+  if (usable) {
+    for (int sn = 0; sn < ns; ++sn) subtree[sn] = work[sn];
+    for (int sn = 0; sn < ns; ++sn)
+      if (const int p = parent[sn]; p != -1) {
+        first[p] = std::min(first[p], first[sn]);
+        count[p] += count[sn];
+        subtree[p] += subtree[sn];
+      }
+    for (int sn = 0; sn < ns; ++sn) usable = usable && count[sn] == sn - first[sn] + 1;
+  }
+  if (usable && ns > 1) {
+    std::vector<std::vector<int>> children(ns);
+    std::vector<int> roots;
+    for (int sn = 0; sn < ns; ++sn) (parent[sn] == -1 ? roots : children[parent[sn]]).push_back(sn);
+    // Greedy: split the heaviest subtree into its children (its root joining the serial top)
+    // and pack the subtrees into the bins, heaviest first into the lighter bin; keep the
+    // partition with the smallest estimated time, top plus heaviest bin.
+    std::vector<int> front = roots, best_front;
+    std::vector<int> best_bin;
+    double top_work = 0, best_cost = 1e300;
+    auto heavier = [&](int a, int b) { return subtree[a] != subtree[b] ? subtree[a] > subtree[b] : a < b; };
+    for (int round = 0; round < 256 && !front.empty(); ++round) {
+      std::sort(front.begin(), front.end(), heavier);
+      double load[kBins] = {0, 0};
+      std::vector<int> bin(front.size());
+      for (size_t q = 0; q < front.size(); ++q) {
+        const int b = load[1] < load[0] ? 1 : 0;
+        bin[q] = b;
+        load[b] += subtree[front[q]];
+      }
+      const double cost = top_work + std::max(load[0], load[1]);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_front = front;
+        best_bin = bin;
+      }
+      const int r = front.front();
+      if (children[r].empty()) break;
+      front.erase(front.begin());
+      top_work += work[r];
+      front.insert(front.end(), children[r].begin(), children[r].end());
+    }
+    std::vector<char> in_bin(ns, 0);
+    for (size_t q = 0; q < best_front.size(); ++q) {
+      const int root = best_front[q];
+      bins_[best_bin[q]].push_back({first[root], root + 1});
+      const int hi = super[root + 1];
+      for (int sn = first[root]; sn <= root; ++sn) {
+        in_bin[sn] = 1;
+        const int ncol = super[sn + 1] - super[sn];
+        const int* rows = s + pi[sn] + ncol;
+        const int m = pi[sn + 1] - pi[sn] - ncol;
+        split_[sn] = static_cast<int>(std::lower_bound(rows, rows + m, hi) - rows);
+      }
+    }
+    for (auto& b : bins_) std::sort(b.begin(), b.end());
+    for (int sn = 0; sn < ns;) {
+      if (in_bin[sn]) {
+        ++sn;
+        continue;
+      }
+      int end = sn;
+      while (end < ns && !in_bin[end]) ++end;
+      top_.push_back({sn, end});
+      top_cols_.push_back({super[sn], super[end]});
+      sn = end;
+    }
+  } else {
+    top_.push_back({0, ns});
+    top_cols_.push_back({0, n_});
+  }
+}
 
 bool FloatFactor::load_structure(const cholmod_factor& L) {
   ready_ = false;
@@ -196,8 +326,12 @@ bool FloatFactor::load_structure(const cholmod_factor& L) {
     widest = std::max(widest, (pi_[sn + 1] - pi_[sn]) - (super_[sn + 1] - super_[sn]));
   for (int q = 0; q < 2; ++q) {
     y_[q].assign(n_, 0.0);
-    t_[q].assign(std::max(widest, 1), 0.0);
+    for (int b = 0; b < kBins; ++b) {
+      t_[b][q].assign(std::max(widest, 1), 0.0);
+      acc_[b][q].assign(n_, 0.0);
+    }
   }
+  schedule(super_.data(), pi_.data(), s_.data());
   values_.resize(static_cast<size_t>(px_[nsuper_]));
   return true;
 }
@@ -208,15 +342,64 @@ void FloatFactor::load_values(const cholmod_factor& L) {
   ready_ = true;
 }
 
-void FloatFactor::solve(int k, const double* const* b, double* const* x) {
+void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadTeam* team) {
   // y = P b, solve L L^T z = y, x = P^T z (CHOLMOD: row i of L L^T is row Perm[i] of A).
   for (int q = 0; q < k; ++q)
     for (int i = 0; i < n_; ++i) y_[q][i] = b[q][perm_[i]];
-  const Layout layout{super_.data(), pi_.data(), px_.data(), s_.data(), values_.data(), nsuper_};
+  const Layout layout{super_.data(), pi_.data(), px_.data(), s_.data(), values_.data(), split_.data()};
   double* y[2] = {y_[0].data(), y_[1].data()};
-  double* t[2] = {t_[0].data(), t_[1].data()};
-  if (k == 2) passes_2(layout, y, t);
-  else passes_1(layout, y, t);
+  auto t_of = [&](int bin, double** t) {
+    t[0] = t_[bin][0].data();
+    t[1] = t_[bin][1].data();
+  };
+  auto acc_of = [&](int bin, double** a) {
+    a[0] = acc_[bin][0].data();
+    a[1] = acc_[bin][1].data();
+  };
+  auto forward_bin = [&](int bin) {
+    double *t[2], *a[2];
+    t_of(bin, t);
+    acc_of(bin, a);
+    for (int q = 0; q < k; ++q)
+      for (const auto& c : top_cols_) std::fill(a[q] + c.first, a[q] + c.second, 0.0);
+    for (const auto& r : bins_[bin]) {
+      if (k == 2) forward_2(layout, r.first, r.second, y, a, t);
+      else forward_1(layout, r.first, r.second, y, a, t);
+    }
+  };
+  auto backward_bin = [&](int bin) {
+    double* t[2];
+    t_of(bin, t);
+    for (auto r = bins_[bin].rbegin(); r != bins_[bin].rend(); ++r) {
+      if (k == 2) backward_2(layout, r->first, r->second, y, t);
+      else backward_1(layout, r->first, r->second, y, t);
+    }
+  };
+  const bool split = !bins_[0].empty() || !bins_[1].empty();
+  if (split) {
+    if (team) team->run(kBins, forward_bin);
+    else for (int bin = 0; bin < kBins; ++bin) forward_bin(bin);
+    // The bins' updates of the top rows, in bin order.
+    for (int q = 0; q < k; ++q)
+      for (int bin = 0; bin < kBins; ++bin)
+        for (const auto& c : top_cols_)
+          for (int i = c.first; i < c.second; ++i) y_[q][i] += acc_[bin][q][i];
+  }
+  double *t[2], *a[2];
+  t_of(0, t);
+  acc_of(0, a);
+  for (const auto& r : top_) {
+    if (k == 2) forward_2(layout, r.first, r.second, y, a, t);
+    else forward_1(layout, r.first, r.second, y, a, t);
+  }
+  for (auto r = top_.rbegin(); r != top_.rend(); ++r) {
+    if (k == 2) backward_2(layout, r->first, r->second, y, t);
+    else backward_1(layout, r->first, r->second, y, t);
+  }
+  if (split) {
+    if (team) team->run(kBins, backward_bin);
+    else for (int bin = 0; bin < kBins; ++bin) backward_bin(bin);
+  }
   for (int q = 0; q < k; ++q)
     for (int i = 0; i < n_; ++i) x[q][perm_[i]] = y_[q][i];
 }

@@ -13,7 +13,10 @@
 
 #include <cstddef>
 #include <new>
+#include <utility>
 #include <vector>
+
+#include "thread_team.hpp"
 
 namespace lfdem::detail {
 
@@ -42,18 +45,34 @@ class FloatFactor {
   bool load_structure(const cholmod_factor& L);
   void load_values(const cholmod_factor& L);
   bool ready() const { return ready_; }
-  // x_c = A^-1 b_c for c < k (k = 1 or 2), columns of length n (the matrix dimension).
-  void solve(int k, const double* const* b, double* const* x);
+  // x_c = A^-1 b_c for c < k (k = 1 or 2), columns of length n (the matrix dimension). The
+  // bins' parts run on the team's members when team is given; the result is the same with or
+  // without it, for any team size.
+  void solve(int k, const double* const* b, double* const* x, ThreadTeam* team = nullptr);
+
+  // The schedule's two bins of independent subtrees (for tests): supernode ranges.
+  static constexpr int kBins = 2;
+  using Range = std::pair<int, int>;
+  const std::vector<Range>& bin(int b) const { return bins_[b]; }
+  const std::vector<Range>& top() const { return top_; }
 
  private:
-  template <int K>
-  void solve_k(const double* const* b, double* const* x);
+  // Splits the elimination tree of the supernodes into a serial top (the separators near the
+  // root) and two bins of disjoint subtrees of about equal work (entries of L), which the
+  // forward and backward passes treat concurrently: backward, the bins read only rows already
+  // final; forward, their updates of top rows go to one accumulator per bin, added to y in bin
+  // order before the top is solved. The schedule depends on the structure alone.
+  void schedule(const int* super, const int* pi, const int* s);
 
   bool ready_ = false;
   int n_ = 0, nsuper_ = 0;
   std::vector<int> super_, pi_, px_, s_, perm_;
+  std::vector<int> split_;  // per supernode: rows below it in its own subtree (see schedule())
+  std::vector<Range> bins_[kBins], top_;  // supernode ranges, ascending
+  std::vector<Range> top_cols_;           // the top's column ranges
   std::vector<float, Aligned64<float>> values_;
-  std::vector<double, Aligned64<double>> y_[2], t_[2];  // permuted solution, gather/scatter buffers
+  // Permuted solution; per bin, gather/scatter buffers and accumulators of top-row updates.
+  std::vector<double, Aligned64<double>> y_[2], t_[kBins][2], acc_[kBins][2];
 };
 
 }  // namespace lfdem::detail

@@ -18,7 +18,7 @@ ForceBalance::ForceBalance(const RunConfig& cfg, std::unique_ptr<SymmetricSolver
     : model_(cfg.model),
       control_(cfg.control),
       assembly_(cfg),
-      solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver)) {
+      solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver, cfg.execution.threads)) {
   if (control_.mode == ControlMode::Stress) sigma_ = control_.value / kSixPi;
 }
 

@@ -56,7 +56,9 @@ class SymmetricSolver {
   SolverCounters counters_;
 };
 
-std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {});
+// threads: members of the team that runs the preconditioner's passes and CG's products (the
+// results do not depend on it).
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {}, int threads = 1);
 std::unique_ptr<SymmetricSolver> make_dense_solver();
 
 }  // namespace lfdem::detail

@@ -11,6 +11,7 @@
 
 #include "float_factor.hpp"
 #include "solver.hpp"
+#include "thread_team.hpp"
 
 namespace lfdem::detail {
 namespace {
@@ -37,7 +38,8 @@ cholmod_dense dense_view(double* data, size_t rows, size_t cols) {
 
 class CholmodSolver final : public SymmetricSolver {
  public:
-  explicit CholmodSolver(const SolverParams& params) : params_(params) {
+  CholmodSolver(const SolverParams& params, int threads)
+      : params_(params), team_(threads > 1 ? std::make_unique<ThreadTeam>(threads) : nullptr) {
     cholmod_start(&common_);
     common_.print = 0;  // the engine never prints; failures come back as errors
     // METIS nested dissection alone. CHOLMOD's default tries AMD first and METIS only when AMD's
@@ -171,11 +173,11 @@ class CholmodSolver final : public SymmetricSolver {
     active_.clear();
     for (Eigen::Index c = 0; c < k; ++c) {
       bnorm_[c] = B.col(c).norm();
-      if (!(bnorm_[c] > 0)) {
-        X.col(c).setZero();
-        continue;
-      }
-      m_->multiply(X.col(c).data(), Q_.col(c).data());
+      if (!(bnorm_[c] > 0)) X.col(c).setZero();
+    }
+    multiply(X.data(), Q_.data(), static_cast<int>(k));
+    for (Eigen::Index c = 0; c < k; ++c) {
+      if (!(bnorm_[c] > 0)) continue;
       R_.col(c) -= Q_.col(c);
       if (R_.col(c).norm() > params_.cg_tolerance * bnorm_[c]) active_.push_back(static_cast<int>(c));
     }
@@ -190,7 +192,7 @@ class CholmodSolver final : public SymmetricSolver {
       ++counters_.cg_iterations;
       size_t kept = 0;
       // One pass over the matrix for every column (converged ones ride along unused).
-      m_->multiply(P_.data(), Q_.data(), static_cast<int>(k));
+      multiply(P_.data(), Q_.data(), static_cast<int>(k));
       for (int c : active_) {
         const double alpha = rz_[c] / P_.col(c).dot(Q_.col(c));
         X.col(c) += alpha * P_.col(c);
@@ -199,7 +201,7 @@ class CholmodSolver final : public SymmetricSolver {
         bool done = false;
         if (R_.col(c).norm() <= tol) {
           // The recurrence drifts from the true residual; accept on the true one only.
-          m_->multiply(X.col(c).data(), Q_.col(c).data());
+          multiply(X.col(c).data(), Q_.col(c).data(), 1);
           R_.col(c) = B.col(c) - Q_.col(c);
           done = R_.col(c).norm() <= tol;
         }
@@ -270,8 +272,13 @@ class CholmodSolver final : public SymmetricSolver {
       const int k = active_.size() - a >= 2 ? 2 : 1;
       const double* b[2] = {R_.col(active_[a]).data(), R_.col(active_[a + k - 1]).data()};
       double* x[2] = {Z_.col(active_[a]).data(), Z_.col(active_[a + k - 1]).data()};
-      float_.solve(k, b, x);
+      float_.solve(k, b, x, team_.get());
     }
+  }
+
+  // CG's products: the split product, so that the result is the same for every thread count.
+  void multiply(const double* x, double* y, int k) {
+    m_->multiply(x, y, k, team_.get(), product_work_);
   }
 
   bool analyze() {
@@ -313,6 +320,8 @@ class CholmodSolver final : public SymmetricSolver {
   }
 
   const SolverParams params_;
+  std::unique_ptr<ThreadTeam> team_;  // null for one thread
+  std::vector<double> product_work_;  // the split product's second half
   cholmod_common common_;
   cholmod_sparse* A_ = nullptr;  // CHOLMOD's copy of the matrix of the last factorisation
   cholmod_factor* L_ = nullptr;
@@ -343,8 +352,8 @@ class CholmodSolver final : public SymmetricSolver {
 
 }  // namespace
 
-std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params) {
-  return std::make_unique<CholmodSolver>(params);
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, int threads) {
+  return std::make_unique<CholmodSolver>(params, threads);
 }
 
 }  // namespace lfdem::detail

@@ -34,6 +34,14 @@ void SymBlockMatrix::set_pattern(int particles, const std::vector<std::pair<int,
     }
   }
   values_.assign(row_idx_.size(), 0.0);
+  // The column where the two halves of the split product meet: about half the entries before
+  // it, on a particle boundary.
+  split_col_ = n;
+  for (int i = 0; i < particles; ++i)
+    if (2L * col_ptr_[6 * i] >= static_cast<long>(col_ptr_[n])) {
+      split_col_ = 6 * i;
+      break;
+    }
 }
 
 void SymBlockMatrix::set_zero() { std::fill(values_.begin(), values_.end(), 0.0); }
@@ -58,13 +66,17 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
 
 namespace {
 
-// Y = M X with the lower triangle in CSC. Every column 6i + c holds its diagonal-block rows
-// 6i + c .. 6i + 5, then whole pair blocks of six consecutive rows, which the inner loop uses.
+// Y = M X with the lower triangle in CSC, for the columns [c0, c1): column c adds its entries
+// to rows r >= c of Y, stored at y[q * ld + r - off] (rows below off are never written). Every
+// column 6i + c holds its diagonal-block rows 6i + c .. 6i + 5, then whole pair blocks of six
+// consecutive rows, which the inner loop uses.
 template <int K>
 void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v, const double* x,
-                    double* y) {
-  std::fill(y, y + static_cast<size_t>(n) * K, 0.0);
-  for (int c = 0; c < n; ++c) {
+                    double* y, int c0 = 0, int c1 = -1, int off = 0, int ld = -1) {
+  if (c1 < 0) c1 = n;
+  if (ld < 0) ld = n;
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  for (int c = c0; c < c1; ++c) {
     int p = col_ptr[c];
     const int end = col_ptr[c + 1];
     double xc[K], yc[K];
@@ -77,14 +89,14 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
     for (++p; p < end && rows[p] < block_end; ++p) {
       const int r = rows[p];
       for (int q = 0; q < K; ++q) {
-        y[static_cast<size_t>(q) * n + r] += v[p] * xc[q];
+        y[static_cast<size_t>(q) * ld + r - off] += v[p] * xc[q];
         yc[q] += v[p] * x[static_cast<size_t>(q) * n + r];
       }
     }
     for (; p < end; p += 6) {
       const int r0 = rows[p];
       for (int q = 0; q < K; ++q) {
-        double* yq = y + static_cast<size_t>(q) * n + r0;
+        double* yq = y + static_cast<size_t>(q) * ld + r0 - off;
         const double* xq = x + static_cast<size_t>(q) * n + r0;
         double acc = 0;
         for (int r = 0; r < 6; ++r) {
@@ -94,7 +106,28 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
         yc[q] += acc;
       }
     }
-    for (int q = 0; q < K; ++q) y[static_cast<size_t>(q) * n + c] += yc[q];
+    for (int q = 0; q < K; ++q) y[static_cast<size_t>(q) * ld + c - off] += yc[q];
+  }
+}
+
+template <int K>
+void multiply_split(int n, int split, const int* cp, const int* ri, const double* v,
+                    const double* x, double* y, ThreadTeam* team, std::vector<double>& work) {
+  const int rest = n - split;
+  work.resize(static_cast<size_t>(rest) * K);
+  auto part = [&](int b) {
+    if (b == 0) multiply_lower<K>(n, cp, ri, v, x, y, 0, split, 0, n);
+    else multiply_lower<K>(n, cp, ri, v, x, work.data(), split, n, split, rest);
+  };
+  if (team) team->run(2, part);
+  else {
+    part(0);
+    part(1);
+  }
+  for (int q = 0; q < K; ++q) {
+    double* yq = y + static_cast<size_t>(q) * n + split;
+    const double* wq = work.data() + static_cast<size_t>(q) * rest;
+    for (int r = 0; r < rest; ++r) yq[r] += wq[r];
   }
 }
 
@@ -113,6 +146,24 @@ void SymBlockMatrix::multiply(const double* x, double* y, int k) const {
     default:
       for (int q = 0; q < k; ++q)
         multiply_lower<1>(n, cp, ri, v, x + static_cast<size_t>(q) * n, y + static_cast<size_t>(q) * n);
+  }
+}
+
+void SymBlockMatrix::multiply(const double* x, double* y, int k, ThreadTeam* team,
+                              std::vector<double>& work) const {
+  const int n = dimension();
+  const int* cp = col_ptr_.data();
+  const int* ri = row_idx_.data();
+  const double* v = values_.data();
+  switch (k) {
+    case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 3: return multiply_split<3>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 4: return multiply_split<4>(n, split_col_, cp, ri, v, x, y, team, work);
+    default:
+      for (int q = 0; q < k; ++q)
+        multiply_split<1>(n, split_col_, cp, ri, v, x + static_cast<size_t>(q) * n,
+                          y + static_cast<size_t>(q) * n, team, work);
   }
 }
 

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "thread_team.hpp"
+
 namespace lfdem::detail {
 
 class SymBlockMatrix {
@@ -31,6 +33,11 @@ class SymBlockMatrix {
   // Y = M X for k columns (column-major, leading dimension dimension(); Y is overwritten),
   // reading the stored triangle once for all columns. k in 1..4.
   void multiply(const double* x, double* y, int k = 1) const;
+  // The same product in two halves of the columns, the second writing its rows into work, added
+  // to Y afterwards; the halves run on the team's members when team is given. The result is
+  // the same with or without the team, for any team size (it may differ from the one-pass
+  // product above in the last bits). k in 1..4.
+  void multiply(const double* x, double* y, int k, ThreadTeam* team, std::vector<double>& work) const;
   Eigen::MatrixXd to_dense() const;  // full symmetric matrix, for tests and the dense solver
 
  private:
@@ -39,6 +46,7 @@ class SymBlockMatrix {
   std::vector<double> values_;
   std::vector<int> slot_col_;   // particle i of each pair slot
   std::vector<int> slot_rank_;  // rank of j among the neighbours of i
+  int split_col_ = 0;           // first column of the split product's second half
 };
 
 }  // namespace lfdem::detail

@@ -128,12 +128,20 @@ struct OutputParams {
   double every_strain = 0.01;  // strain between time-series rows
 };
 
+// How a run is executed, not what it computes: not a spec key (set by `lfdem run --threads`
+// and `lfdemd --threads-per-job`), and results do not depend on it (engine/README.md, Threads).
+struct ExecutionParams {
+  int threads = 1;  // threads of the run's parallel parts (preconditioner solves, CG products)
+};
+inline constexpr int kMaxEngineThreads = 64;  // the largest ExecutionParams::threads accepted
+
 struct RunConfig {
   ModelParams model;
   ControlParams control;
   IntegratorParams integrator;
   SolverParams solver;
   OutputParams output;
+  ExecutionParams execution;
   double target_strain = 30.0;  // total strain of the run
   std::uint64_t seed = 1;       // seeds the engine's random generator (exported with the state)
 };

@@ -164,6 +164,7 @@ Done Daemon::start() {
   ctx.counters = counters_.get();
   ctx.progress_interval_s = options_.progress_interval_s;
   ctx.code_version = code_version();
+  ctx.threads_per_job = options_.threads_per_job;
   ctx.log = log_;
   if (options_.executor == "slurm") {
     SlurmOptions so = options_.slurm;

@@ -4,6 +4,8 @@
 // between flags follow the parse.
 #include "lfdem/server/options.hpp"
 
+#include "lfdem/config.hpp"
+
 #include <CLI/CLI.hpp>
 #include <sys/stat.h>
 
@@ -102,6 +104,12 @@ std::unique_ptr<CLI::App> build_app(ServerOptions& o, std::string& listen) {
                        : "needs an integer in [0, 1024] (0: one per core) (got '" + v + "')";
           },
           ""));
+  app->add_option("--threads-per-job", o.threads_per_job,
+                  "engine threads of each running job (results do not depend on it; 1 lets a "
+                  "study's jobs fill the cores)")
+      ->type_name("K")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxEngineThreads));
   text("--token-file", o.token_file, "bearer token for every route but /healthz", "a path")
       ->type_name("F");
   app->add_flag("--allow-remote", o.allow_remote, "allow a non-loopback --listen address");

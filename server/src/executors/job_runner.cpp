@@ -36,6 +36,7 @@ std::optional<Ending> run_job(const store::Job& job, StoreHost& host, RunnerCont
                                           ctx.code_version);
   o.job_id = job.id;
   o.executor = "local";
+  o.threads = ctx.threads_per_job;
   o.target_strain = job.progress.target_strain;
   o.previous_wall_seconds = job.progress.wall_seconds;
   driver::RunDriver run(spec.value(), host, o);

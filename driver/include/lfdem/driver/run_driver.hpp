@@ -65,6 +65,8 @@ struct RunOptions {
   double target_strain = 0;
   double previous_wall_seconds = 0;  // of earlier attempts, for progress
   double stop_grace_seconds = kStopGraceSeconds;
+  // Threads of the engine's parallel parts (RunConfig::execution; results do not depend on it).
+  int threads = 1;
 
   // A job's run: checkpoints and snapshots in its directory (lfdemd's workers, lfdem worker).
   static RunOptions in_job_dir(std::shared_ptr<store::Env> env, const std::string& dir,

@@ -25,6 +25,7 @@ struct ServerOptions {
   std::string host = "127.0.0.1";         // bind address
   int port = 8080;                        // 0 picks a free port (tests)
   int workers = 0;                        // simulation worker threads; 0 = one per core
+  int threads_per_job = 1;                // engine threads of each running job (not the spec's)
   std::string token_file;                 // bearer token for every route but /healthz; empty = none
   bool allow_remote = false;              // binding a non-loopback address needs this and a token
   int http_threads = 16;                  // request threads started at once

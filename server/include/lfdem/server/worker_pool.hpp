@@ -27,6 +27,7 @@ struct RunnerContext {
   Counters* counters = nullptr;
   double progress_interval_s = 0.5;  // minimum wall time between progress writes
   std::string code_version;
+  int threads_per_job = 1;  // engine threads of each job (lfdemd --threads-per-job)
   std::function<void(const std::string&)> log;  // thread-safe sink for diagnostics
 };
 
