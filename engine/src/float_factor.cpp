@@ -32,10 +32,17 @@ struct Layout {
 // Both kernels take the columns of a supernode four at a time so that each value of the
 // buffers is loaded and stored once per four columns of L; K (1 or 2) right-hand sides share
 // every load of L.
+//
+// Part of one supernode (first + 1 == last) may be done at a time, for the wide supernodes of
+// the serial top: diag false skips the diagonal block, and the rows below it are limited to
+// [r0, r1) (r1 < 0: all) forward, the columns to [c0, c1) (a multiple of 4; c1 < 0: all)
+// backward. The products of a row (forward) or a column (backward) are the same whichever range
+// holds it.
 template <int K>
 inline __attribute__((always_inline)) void forward(const Layout& L, int first, int last,
                                                    double* const* y, double* const* acc,
-                                                   double* const* t) {
+                                                   double* const* t, bool diag = true,
+                                                   int r0 = 0, int r1 = -1) {
   double* y0 = y[0];
   double* y1 = y[K - 1];
   double* a0 = acc[0];
@@ -47,7 +54,7 @@ inline __attribute__((always_inline)) void forward(const Layout& L, int first, i
     const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
     const float* block = L.x + L.px[sn];
     // Diagonal block: y[k1 ..] = L_dd^-1 y[k1 ..], column by column.
-    for (int c = 0; c < ncol; ++c) {
+    for (int c = 0; diag && c < ncol; ++c) {
       const float* col = block + static_cast<long>(c) * nrow;
       const double v0 = y0[k1 + c] /= col[c];
       const double v1 = K == 2 ? (y1[k1 + c] /= col[c]) : 0.0;
@@ -58,10 +65,11 @@ inline __attribute__((always_inline)) void forward(const Layout& L, int first, i
         if constexpr (K == 2) y1[k1 + r] -= l * v1;
       }
     }
-    if (m == 0) continue;
+    const int lo = r0, hi = r1 < 0 ? m : std::min(r1, m);
+    if (lo >= hi) continue;
     // Rows below: t = L_od y[k1 ..], then scattered into y.
-    std::fill(t0, t0 + m, 0.0);
-    if constexpr (K == 2) std::fill(t1, t1 + m, 0.0);
+    std::fill(t0 + lo, t0 + hi, 0.0);
+    if constexpr (K == 2) std::fill(t1 + lo, t1 + hi, 0.0);
     const float* od = block + ncol;
     int c = 0;
     for (; c + 4 <= ncol; c += 4) {
@@ -72,7 +80,7 @@ inline __attribute__((always_inline)) void forward(const Layout& L, int first, i
       const double u0 = y0[k1 + c], u1 = y0[k1 + c + 1], u2 = y0[k1 + c + 2], u3 = y0[k1 + c + 3];
       const double w0 = y1[k1 + c], w1 = y1[k1 + c + 1], w2 = y1[k1 + c + 2], w3 = y1[k1 + c + 3];
 #pragma omp simd
-      for (int r = 0; r < m; ++r) {
+      for (int r = lo; r < hi; ++r) {
         const double la = a[r], lb = b[r], ld = d[r], le = e[r];
         t0[r] += la * u0 + lb * u1 + ld * u2 + le * u3;
         if constexpr (K == 2) t1[r] += la * w0 + lb * w1 + ld * w2 + le * w3;
@@ -82,7 +90,7 @@ inline __attribute__((always_inline)) void forward(const Layout& L, int first, i
       const float* a = od + static_cast<long>(c) * nrow;
       const double u = y0[k1 + c], w = y1[k1 + c];
 #pragma omp simd
-      for (int r = 0; r < m; ++r) {
+      for (int r = lo; r < hi; ++r) {
         const double la = a[r];
         t0[r] += la * u;
         if constexpr (K == 2) t1[r] += la * w;
@@ -90,11 +98,11 @@ inline __attribute__((always_inline)) void forward(const Layout& L, int first, i
     }
     const int* rows = L.s + psi + ncol;
     const int own = L.split[sn];
-    for (int r = 0; r < own; ++r) {
+    for (int r = lo; r < std::min(own, hi); ++r) {
       y0[rows[r]] -= t0[r];
       if constexpr (K == 2) y1[rows[r]] -= t1[r];
     }
-    for (int r = own; r < m; ++r) {
+    for (int r = std::max(own, lo); r < hi; ++r) {
       a0[rows[r]] -= t0[r];
       if constexpr (K == 2) a1[rows[r]] -= t1[r];
     }
@@ -103,7 +111,8 @@ inline __attribute__((always_inline)) void forward(const Layout& L, int first, i
 
 template <int K>
 inline __attribute__((always_inline)) void backward(const Layout& L, int first, int last,
-                                                    double* const* y, double* const* t) {
+                                                    double* const* y, double* const* t,
+                                                    bool diag = true, int c0 = 0, int c1 = -1) {
   double* y0 = y[0];
   double* y1 = y[K - 1];
   double* t0 = t[0];
@@ -112,7 +121,8 @@ inline __attribute__((always_inline)) void backward(const Layout& L, int first, 
     const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
     const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
     const float* block = L.x + L.px[sn];
-    if (m > 0) {
+    const int cend = c1 < 0 ? ncol : std::min(c1, ncol);
+    if (m > 0 && c0 < cend) {
       // y[k1 ..] -= L_od^T y[rows below], with those rows gathered first.
       const int* rows = L.s + psi + ncol;
       for (int r = 0; r < m; ++r) {
@@ -120,8 +130,8 @@ inline __attribute__((always_inline)) void backward(const Layout& L, int first, 
         if constexpr (K == 2) t1[r] = y1[rows[r]];
       }
       const float* od = block + ncol;
-      int c = 0;
-      for (; c + 4 <= ncol; c += 4) {
+      int c = c0;
+      for (; c + 4 <= cend; c += 4) {
         const float* a = od + static_cast<long>(c) * nrow;
         const float* b = a + nrow;
         const float* d = b + nrow;
@@ -152,7 +162,7 @@ inline __attribute__((always_inline)) void backward(const Layout& L, int first, 
           y1[k1 + c + 3] -= z3;
         }
       }
-      for (; c < ncol; ++c) {
+      for (; c < cend; ++c) {
         const float* a = od + static_cast<long>(c) * nrow;
         double s0 = 0, z0 = 0;
 #pragma omp simd reduction(+ : s0, z0)
@@ -165,7 +175,7 @@ inline __attribute__((always_inline)) void backward(const Layout& L, int first, 
       }
     }
     // Diagonal block: y[k1 ..] = L_dd^-T y[k1 ..], last column first.
-    for (int c = ncol - 1; c >= 0; --c) {
+    for (int c = ncol - 1; diag && c >= 0; --c) {
       const float* col = block + static_cast<long>(c) * nrow;
       double s0 = 0, z0 = 0;
 #pragma omp simd reduction(+ : s0, z0)
@@ -181,20 +191,20 @@ inline __attribute__((always_inline)) void backward(const Layout& L, int first, 
 }
 
 LFDEM_KERNEL void forward_1(const Layout& L, int first, int last, double* const* y,
-                            double* const* acc, double* const* t) {
-  forward<1>(L, first, last, y, acc, t);
+                            double* const* acc, double* const* t, bool diag, int r0, int r1) {
+  forward<1>(L, first, last, y, acc, t, diag, r0, r1);
 }
 LFDEM_KERNEL void forward_2(const Layout& L, int first, int last, double* const* y,
-                            double* const* acc, double* const* t) {
-  forward<2>(L, first, last, y, acc, t);
+                            double* const* acc, double* const* t, bool diag, int r0, int r1) {
+  forward<2>(L, first, last, y, acc, t, diag, r0, r1);
 }
 LFDEM_KERNEL void backward_1(const Layout& L, int first, int last, double* const* y,
-                             double* const* t) {
-  backward<1>(L, first, last, y, t);
+                             double* const* t, bool diag, int c0, int c1) {
+  backward<1>(L, first, last, y, t, diag, c0, c1);
 }
 LFDEM_KERNEL void backward_2(const Layout& L, int first, int last, double* const* y,
-                             double* const* t) {
-  backward<2>(L, first, last, y, t);
+                             double* const* t, bool diag, int c0, int c1) {
+  backward<2>(L, first, last, y, t, diag, c0, c1);
 }
 
 // Supernode s's parent in the elimination tree (the supernode of its first row below the
@@ -363,16 +373,16 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
     for (int q = 0; q < k; ++q)
       for (const auto& c : top_cols_) std::fill(a[q] + c.first, a[q] + c.second, 0.0);
     for (const auto& r : bins_[bin]) {
-      if (k == 2) forward_2(layout, r.first, r.second, y, a, t);
-      else forward_1(layout, r.first, r.second, y, a, t);
+      if (k == 2) forward_2(layout, r.first, r.second, y, a, t, true, 0, -1);
+      else forward_1(layout, r.first, r.second, y, a, t, true, 0, -1);
     }
   };
   auto backward_bin = [&](int bin) {
     double* t[2];
     t_of(bin, t);
     for (auto r = bins_[bin].rbegin(); r != bins_[bin].rend(); ++r) {
-      if (k == 2) backward_2(layout, r->first, r->second, y, t);
-      else backward_1(layout, r->first, r->second, y, t);
+      if (k == 2) backward_2(layout, r->first, r->second, y, t, true, 0, -1);
+      else backward_1(layout, r->first, r->second, y, t, true, 0, -1);
     }
   };
   const bool split = !bins_[0].empty() || !bins_[1].empty();
@@ -388,13 +398,50 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
   double *t[2], *a[2];
   t_of(0, t);
   acc_of(0, a);
+  auto fwd = [&](int first, int last, bool diag, int r0, int r1) {
+    if (k == 2) forward_2(layout, first, last, y, a, t, diag, r0, r1);
+    else forward_1(layout, first, last, y, a, t, diag, r0, r1);
+  };
+  auto bwd = [&](int first, int last, double* const* tb, bool diag, int c0, int c1) {
+    if (k == 2) backward_2(layout, first, last, y, tb, diag, c0, c1);
+    else backward_1(layout, first, last, y, tb, diag, c0, c1);
+  };
+  // The top's wide supernodes share their rows below (forward) and their columns (backward)
+  // between two tasks; the narrow ones, and everything with one thread, go in one call.
+  const bool share = team && team->size() > 1;
+  auto wide = [&](int sn, int* m, int* ncol) {
+    *ncol = super_[sn + 1] - super_[sn];
+    *m = pi_[sn + 1] - pi_[sn] - *ncol;
+    return share && static_cast<long>(*m) * *ncol >= kWideEntries;
+  };
   for (const auto& r : top_) {
-    if (k == 2) forward_2(layout, r.first, r.second, y, a, t);
-    else forward_1(layout, r.first, r.second, y, a, t);
+    int run = r.first;
+    for (int sn = r.first; sn < r.second; ++sn) {
+      int m, ncol;
+      if (!wide(sn, &m, &ncol)) continue;
+      if (run < sn) fwd(run, sn, true, 0, -1);
+      fwd(sn, sn + 1, true, 0, 0);
+      const int half = m / 2;
+      team->run(2, [&](int task) { fwd(sn, sn + 1, false, task == 0 ? 0 : half, task == 0 ? half : m); });
+      run = sn + 1;
+    }
+    if (run < r.second) fwd(run, r.second, true, 0, -1);
   }
   for (auto r = top_.rbegin(); r != top_.rend(); ++r) {
-    if (k == 2) backward_2(layout, r->first, r->second, y, t);
-    else backward_1(layout, r->first, r->second, y, t);
+    int run = r->second;
+    for (int sn = r->second - 1; sn >= r->first; --sn) {
+      int m, ncol;
+      if (!wide(sn, &m, &ncol) || ncol < 8) continue;
+      if (sn + 1 < run) bwd(sn + 1, run, t, true, 0, -1);
+      const int half = ncol / 8 * 4;
+      team->run(2, [&](int task) {
+        double* tb[2] = {t_[task][0].data(), t_[task][1].data()};
+        bwd(sn, sn + 1, tb, false, task == 0 ? 0 : half, task == 0 ? half : ncol);
+      });
+      bwd(sn, sn + 1, t, true, 0, 0);
+      run = sn;
+    }
+    if (r->first < run) bwd(r->first, run, t, true, 0, -1);
   }
   if (split) {
     if (team) team->run(kBins, backward_bin);

@@ -52,6 +52,9 @@ class FloatFactor {
 
   // The schedule's two bins of independent subtrees (for tests): supernode ranges.
   static constexpr int kBins = 2;
+  // A top supernode with at least this many entries below its diagonal block is shared between
+  // two threads (when there are two).
+  static constexpr long kWideEntries = 16384;
   using Range = std::pair<int, int>;
   const std::vector<Range>& bin(int b) const { return bins_[b]; }
   const std::vector<Range>& top() const { return top_; }

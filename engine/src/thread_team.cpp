@@ -2,8 +2,9 @@
 
 namespace lfdem::detail {
 
-ThreadTeam::ThreadTeam(int threads) {
-  for (int k = 1; k < threads; ++k) workers_.emplace_back([this, k] { member(k); });
+ThreadTeam::ThreadTeam(int threads) : members_(threads < 1 ? 1 : threads) {
+  workers_.reserve(members_ - 1);
+  for (int k = 1; k < members_; ++k) workers_.emplace_back([this, k] { member(k); });
 }
 
 ThreadTeam::~ThreadTeam() {
@@ -16,7 +17,7 @@ ThreadTeam::~ThreadTeam() {
 }
 
 void ThreadTeam::run(int tasks, const std::function<void(int)>& f) {
-  const int members = size();
+  const int members = members_;
   if (members == 1 || tasks <= 1) {
     for (int t = 0; t < tasks; ++t) f(t);
     return;
@@ -36,7 +37,7 @@ void ThreadTeam::run(int tasks, const std::function<void(int)>& f) {
 }
 
 void ThreadTeam::member(int index) {
-  const int members = size();
+  const int members = members_;
   unsigned long seen = 0;
   for (;;) {
     const std::function<void(int)>* job;

@@ -23,13 +23,14 @@ class ThreadTeam {
   ThreadTeam(const ThreadTeam&) = delete;
   ThreadTeam& operator=(const ThreadTeam&) = delete;
 
-  int size() const { return static_cast<int>(workers_.size()) + 1; }
+  int size() const { return members_; }
   // f must not throw.
   void run(int tasks, const std::function<void(int)>& f);
 
  private:
   void member(int index);
 
+  const int members_;  // fixed before the workers start (they read it)
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_, done_;
