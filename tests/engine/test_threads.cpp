@@ -141,6 +141,33 @@ TEST(Threads, RunsAgreeForAnyThreadCount) {
   }
 }
 
+// Exact continuation across thread counts: a state exported at an output by a one-thread run
+// and continued with two threads gives the rows of the uninterrupted one-thread run.
+TEST(Threads, ContinuationWithAnotherThreadCountIsExact) {
+  const lfdem::Configuration conf = paper_like(300, 3);
+  lfdem::RunConfig cfg;
+  cfg.control = {lfdem::ControlMode::Stress, 10.0};
+  cfg.model.kn = 5000;
+  cfg.model.kt = 2500;
+  cfg.target_strain = 0.008;
+  cfg.output.every_strain = 0.004;
+  auto whole = lfdem::Simulation::create(cfg, conf).value();
+  lfdem::Sample first, last;
+  ASSERT_TRUE(whole->advance(first).ok());
+  const lfdem::EngineState mid = whole->export_state();
+  ASSERT_TRUE(whole->advance(last).ok());
+  lfdem::RunConfig cfg2 = cfg;
+  cfg2.execution.threads = 2;
+  auto resumed = lfdem::Simulation::create(cfg2, mid).value();
+  lfdem::Sample again;
+  ASSERT_TRUE(resumed->advance(again).ok());
+  EXPECT_EQ(again.strain, last.strain);
+  EXPECT_EQ(again.steps, last.steps);
+  EXPECT_EQ(again.eta_r, last.eta_r);
+  EXPECT_EQ(again.N2, last.N2);
+  EXPECT_EQ(again.min_gap, last.min_gap);
+}
+
 TEST(Threads, ThreadCountIsValidated) {
   const lfdem::Configuration conf = paper_like(300, 2);
   for (int bad : {0, -1, lfdem::kMaxEngineThreads + 1}) {
