@@ -25,10 +25,48 @@ void apply_coulomb(Pair& p, const ModelParams& m, double ai, double aj) {
 
 }  // namespace
 
+// The pairs within their cutoff, sorted by (i, j): those of a fresh cell search, or the
+// candidates still within it (see PairSearchWork).
+static const std::vector<FoundPair>& candidate_search(const Particles& particles, const ModelParams& model,
+                                                      PairSearchWork& work) {
+  const int n = particles.n;
+  const Box& box = particles.box;
+  const std::vector<double>& a = particles.a;
+  if (n < 2) return work.search.find(particles.x, a, box, model.lub_max_gap);
+  const double amin = *std::min_element(a.begin(), a.end());
+  const double margin = kSearchSkin * amin;  // least widening of a cutoff by the skin
+  bool reuse = work.valid && static_cast<int>(work.disp_then.size()) == n;
+  if (reuse) {
+    double ds = box.shift - work.shift_then;
+    ds -= box.Lx * std::floor(ds / box.Lx + 0.5);
+    double moved2 = 0;
+    for (int i = 0; i < n; ++i) moved2 = std::max(moved2, (particles.disp[i] - work.disp_then[i]).squaredNorm());
+    // Two particles close by at most 2 * moved; images across z move by the shift's change
+    // (counted twice, for the images two boxes away in small boxes).
+    reuse = 2 * std::sqrt(moved2) + 2 * std::abs(ds) < margin;
+  }
+  if (!reuse) {
+    const auto& wide = work.search.find(particles.x, a, box, model.lub_max_gap + kSearchSkin);
+    work.candidates.assign(wide.begin(), wide.end());
+    work.disp_then = particles.disp;
+    work.shift_then = box.shift;
+    work.valid = true;
+  }
+  // The cell search's own test on each candidate.
+  work.found.clear();
+  for (const FoundPair& f : work.candidates) {
+    Vec3 r = particles.x[f.j] - particles.x[f.i];
+    box.minimum_image(r);
+    const double cut = pair_cutoff(a[f.i], a[f.j], model.lub_max_gap);
+    if (r.squaredNorm() < cut * cut) work.found.push_back(f);
+  }
+  return work.found;
+}
+
 void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs,
                   PairSearchWork& work) {
   const std::vector<double>& a = particles.a;
-  const auto& found = work.search.find(particles.x, a, particles.box, model.lub_max_gap);
+  const auto& found = candidate_search(particles, model, work);
   std::vector<Pair>& merged = work.merged;
   merged.clear();
   merged.reserve(found.size());

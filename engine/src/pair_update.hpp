@@ -23,7 +23,18 @@ void refresh_pair_geometry(const Particles& particles, Pair& p);
 struct PairSearchWork {
   PairSearch search;
   std::vector<Pair> merged;
+  // Candidates: the pairs within their cutoff widened by kSearchSkin (reduced gap) at the last
+  // cell search, with the displacements and Lees-Edwards shift of then. While every particle
+  // has moved less than a quarter of the skin's width (of the smallest radius) and the shift
+  // has changed by less than half of it, no pair outside the candidates can be within its
+  // cutoff, so the search filters the candidates instead of rebuilding the cell lists; the
+  // result is the same list.
+  std::vector<FoundPair> candidates, found;
+  std::vector<Vec3> disp_then;
+  double shift_then = 0;
+  bool valid = false;
 };
+inline constexpr double kSearchSkin = 0.2;
 
 // Replaces `pairs` by all pairs within their cutoff at the particles' positions, sorted by
 // (i, j): a pair already listed keeps its entry (contact state, stretch); a new one gets its

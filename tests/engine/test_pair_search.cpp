@@ -1,9 +1,13 @@
 // The cell-list pair search against an all-pairs search, with Lees-Edwards shifts.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "geometry.hpp"
+#include "lfdem/config.hpp"
+#include "pair_update.hpp"
+#include "sim_state.hpp"
 
 using namespace lfdem::detail;
 
@@ -62,3 +66,48 @@ TEST(Box, MinimumImageCarriesTheLeesEdwardsFlag) {
 }
 
 }  // namespace
+
+// The step loop's search reuses the candidates of a wider cell search while the particles and
+// the Lees-Edwards shift have moved less than the skin allows (PairSearchWork); its lists must
+// be those of a fresh cell search at every step, through rebuilds and boundary crossings.
+TEST(PairSearch, ReusedCandidatesGiveTheFreshSearchsList) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1), v(-1, 1);
+  Particles p;
+  p.box = Box{16.0, 15.0, 14.0, 0};
+  p.n = static_cast<int>(0.06 * p.box.volume());
+  p.x.resize(p.n);
+  p.disp.assign(p.n, Vec3::Zero());
+  p.a.resize(p.n);
+  for (int k = 0; k < p.n; ++k) {
+    p.x[k] = Vec3(u(rng) * p.box.Lx, u(rng) * p.box.Ly, u(rng) * p.box.Lz);
+    p.a[k] = (k % 4 == 0) ? 1.4 : 1.0;
+  }
+  lfdem::ModelParams model;
+  PairSearchWork work;
+  std::vector<Pair> pairs;
+  int reused = 0;
+  for (int step = 0; step < 300; ++step) {
+    const double rate = 0.05, dt = 0.01;
+    for (int k = 0; k < p.n; ++k) {
+      const Vec3 d = (Vec3(v(rng), v(rng), v(rng)) * 0.2 + Vec3(rate * p.x[k].z(), 0, 0)) * dt;
+      p.x[k] += d;
+      p.disp[k] += d;
+      p.box.wrap(p.x[k]);
+    }
+    p.box.shift += rate * dt * p.box.Lz;
+    p.box.shift -= p.box.Lx * std::floor(p.box.shift / p.box.Lx);
+    const bool had = work.valid;
+    const auto before = work.disp_then;
+    search_pairs(p, model, pairs, work);
+    if (had && work.disp_then == before) ++reused;
+    const auto ref = brute_force(p.x, p.a, p.box, model.lub_max_gap);
+    ASSERT_EQ(pairs.size(), ref.size()) << "step " << step;
+    for (size_t k = 0; k < ref.size(); ++k) {
+      ASSERT_EQ(pairs[k].i, ref[k].i) << "step " << step;
+      ASSERT_EQ(pairs[k].j, ref[k].j) << "step " << step;
+    }
+  }
+  EXPECT_GT(reused, 100) << "the candidates should serve most steps";
+  EXPECT_LT(reused, 299) << "and be rebuilt now and then";
+}
