@@ -110,14 +110,69 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
   }
 }
 
+// The same product particle by particle, for the particles [i0, i1): particle i's six x values
+// and its six y sums stay in registers while its pair blocks go by, and each pair block (i, j)
+// adds B x_i to y_j and B^T x_j to y_i with x_j and y_j loaded once per block (instead of once
+// per column of the block).
+template <int K>
+void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v, const double* x,
+                     double* y, int i0, int i1, int off, int ld) {
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  for (int i = i0; i < i1; ++i) {
+    const int c0 = 6 * i;
+    double xi[K][6], yi[K][6];
+    for (int q = 0; q < K; ++q)
+      for (int c = 0; c < 6; ++c) {
+        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
+        yi[q][c] = 0;
+      }
+    // Diagonal block, lower triangle: column c holds rows c .. 5.
+    for (int c = 0; c < 6; ++c) {
+      const double* d = v + col_ptr[c0 + c];
+      for (int q = 0; q < K; ++q) yi[q][c] += d[0] * xi[q][c];
+      for (int r = c + 1; r < 6; ++r)
+        for (int q = 0; q < K; ++q) {
+          yi[q][r] += d[r - c] * xi[q][c];
+          yi[q][c] += d[r - c] * xi[q][r];
+        }
+    }
+    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
+    const double* vc[6];
+    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
+    const int* brow = rows + col_ptr[c0] + 6;
+    for (int b = 0; b < blocks; ++b) {
+      const int r0 = brow[6 * b];
+      const int e = 6 * b;
+      for (int q = 0; q < K; ++q) {
+        double* yj = y + static_cast<size_t>(q) * ld + r0 - off;
+        const double* xj = x + static_cast<size_t>(q) * n + r0;
+        double t[6];
+        for (int r = 0; r < 6; ++r) t[r] = xj[r];
+        for (int r = 0; r < 6; ++r) {
+          double acc = 0;
+          for (int c = 0; c < 6; ++c) acc += vc[c][e + r] * xi[q][c];
+          yj[r] += acc;
+        }
+        for (int c = 0; c < 6; ++c) {
+          double acc = 0;
+          for (int r = 0; r < 6; ++r) acc += vc[c][e + r] * t[r];
+          yi[q][c] += acc;
+        }
+      }
+    }
+    for (int q = 0; q < K; ++q)
+      for (int c = 0; c < 6; ++c) y[static_cast<size_t>(q) * ld + c0 + c - off] += yi[q][c];
+  }
+}
+
 template <int K>
 void multiply_split(int n, int split, const int* cp, const int* ri, const double* v,
                     const double* x, double* y, ThreadTeam* team, std::vector<double>& work) {
   const int rest = n - split;
   work.resize(static_cast<size_t>(rest) * K);
   auto part = [&](int b) {
-    if (b == 0) multiply_lower<K>(n, cp, ri, v, x, y, 0, split, 0, n);
-    else multiply_lower<K>(n, cp, ri, v, x, work.data(), split, n, split, rest);
+    if (b == 0) multiply_blocks<K>(n, cp, ri, v, x, y, 0, split / 6, 0, n);
+    else multiply_blocks<K>(n, cp, ri, v, x, work.data(), split / 6, n / 6, split, rest);
   };
   if (team) team->run(2, part);
   else {
