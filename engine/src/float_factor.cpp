@@ -207,6 +207,50 @@ LFDEM_KERNEL void backward_2(const Layout& L, int first, int last, double* const
   backward<2>(L, first, last, y, t, diag, c0, c1);
 }
 
+// Pieces of a wide diagonal block (columns k1 .., nrow rows per column of L, yk = y + k1):
+//   diag_rows: forward, y[r] -= L[r][c] y[c] for the columns [ca, cb) and rows [r0, r1), the
+//     columns in ascending order for every row, as the whole-block loop does;
+//   diag_sums: backward, s[c] = sum over rows [r0, r1) of L[r][c] y[r] for columns [c0, c1).
+template <int K>
+inline __attribute__((always_inline)) void diag_rows_k(const float* block, int nrow,
+                                                       double* const* yk, int ca, int cb, int r0,
+                                                       int r1) {
+  for (int c = ca; c < cb; ++c) {
+    const float* col = block + static_cast<long>(c) * nrow;
+    for (int q = 0; q < K; ++q) {
+      double* yq = yk[q];
+      const double v = yq[c];
+#pragma omp simd
+      for (int r = r0; r < r1; ++r) yq[r] -= col[r] * v;
+    }
+  }
+}
+template <int K>
+inline __attribute__((always_inline)) void diag_sums_k(const float* block, int nrow,
+                                                       double* const* yk, int c0, int c1, int r0,
+                                                       int r1, double* const* sums) {
+  for (int c = c0; c < c1; ++c) {
+    const float* col = block + static_cast<long>(c) * nrow;
+    for (int q = 0; q < K; ++q) {
+      const double* yq = yk[q];
+      double acc = 0;
+#pragma omp simd reduction(+ : acc)
+      for (int r = r0; r < r1; ++r) acc += col[r] * yq[r];
+      sums[q][c] = acc;
+    }
+  }
+}
+LFDEM_KERNEL void diag_rows(int k, const float* block, int nrow, double* const* yk, int ca,
+                            int cb, int r0, int r1) {
+  if (k == 2) diag_rows_k<2>(block, nrow, yk, ca, cb, r0, r1);
+  else diag_rows_k<1>(block, nrow, yk, ca, cb, r0, r1);
+}
+LFDEM_KERNEL void diag_sums(int k, const float* block, int nrow, double* const* yk, int c0,
+                            int c1, int r0, int r1, double* const* sums) {
+  if (k == 2) diag_sums_k<2>(block, nrow, yk, c0, c1, r0, r1, sums);
+  else diag_sums_k<1>(block, nrow, yk, c0, c1, r0, r1, sums);
+}
+
 // Supernode s's parent in the elimination tree (the supernode of its first row below the
 // diagonal block), -1 for a root.
 std::vector<int> supernode_parents(int nsuper, const int* super, const int* pi, const int* s,
@@ -341,6 +385,13 @@ bool FloatFactor::load_structure(const cholmod_factor& L) {
       acc_[b][q].assign(n_, 0.0);
     }
   }
+  int widest_cols = 1;
+  for (int sn = 0; sn < nsuper_; ++sn) widest_cols = std::max(widest_cols, super_[sn + 1] - super_[sn]);
+  for (int q = 0; q < 2; ++q) {
+    sums_[q].assign(widest_cols, 0.0);
+    inner_[q].assign(widest_cols, 0.0);
+    sums_inner_[q] = inner_[q].data();
+  }
   schedule(super_.data(), pi_.data(), s_.data());
   values_.resize(static_cast<size_t>(px_[nsuper_]));
   return true;
@@ -414,31 +465,102 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
     *m = pi_[sn + 1] - pi_[sn] - *ncol;
     return share && static_cast<long>(*m) * *ncol >= kWideEntries;
   };
+  // A diagonal block of at least kWideColumns columns goes in chunks of kChunkColumns: forward,
+  // each chunk's triangle, then its columns applied to the rows below the chunk, shared between
+  // two threads (the same subtractions in the same order as the whole-block loop); backward, see
+  // below.
+  auto wide_diag = [&](int sn) { return super_[sn + 1] - super_[sn] >= kWideColumns; };
+  auto diag_forward = [&](int sn) {
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
+    const float* block = values_.data() + px_[sn];
+    double* yk[2] = {y_[0].data() + k1, y_[1].data() + k1};
+    for (int ca = 0; ca < ncol; ca += kChunkColumns) {
+      const int cb = std::min(ncol, ca + kChunkColumns);
+      for (int c = ca; c < cb; ++c) {
+        const float* col = block + static_cast<long>(c) * nrow;
+        for (int q = 0; q < k; ++q) yk[q][c] /= col[c];
+        diag_rows(k, block, nrow, yk, c, c + 1, c + 1, cb);
+      }
+      if (cb == ncol) break;
+      const int mid = cb + (ncol - cb) / 2;
+      team->run(2, [&](int task) {
+        diag_rows(k, block, nrow, yk, ca, cb, task == 0 ? cb : mid, task == 0 ? mid : ncol);
+      });
+    }
+  };
   for (const auto& r : top_) {
     int run = r.first;
     for (int sn = r.first; sn < r.second; ++sn) {
       int m, ncol;
-      if (!wide(sn, &m, &ncol)) continue;
+      const bool off = wide(sn, &m, &ncol), diag = share && wide_diag(sn);
+      if (!off && !diag) continue;
       if (run < sn) fwd(run, sn, true, 0, -1);
-      fwd(sn, sn + 1, true, 0, 0);
-      const int half = m / 2;
-      team->run(2, [&](int task) { fwd(sn, sn + 1, false, task == 0 ? 0 : half, task == 0 ? half : m); });
+      if (diag) diag_forward(sn);
+      else fwd(sn, sn + 1, true, 0, 0);
+      if (off) {
+        const int half = m / 2;
+        team->run(2, [&](int task) { fwd(sn, sn + 1, false, task == 0 ? 0 : half, task == 0 ? half : m); });
+      } else {
+        fwd(sn, sn + 1, false, 0, -1);
+      }
       run = sn + 1;
     }
     if (run < r.second) fwd(run, r.second, true, 0, -1);
   }
+  // Backward, a wide diagonal block's chunks from the last: the sums over the rows below the
+  // chunk for each of its columns (shared between the team's threads by columns), then the
+  // chunk's triangle. The split of each sum at the chunk's end depends on the block's width
+  // alone, so one thread computes exactly what two do.
+  auto diag_backward = [&](int sn) {
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
+    const float* block = values_.data() + px_[sn];
+    double* yk[2] = {y_[0].data() + k1, y_[1].data() + k1};
+    double* sums[2] = {sums_[0].data(), sums_[1].data()};
+    const int chunks = (ncol + kChunkColumns - 1) / kChunkColumns;
+    for (int ch = chunks - 1; ch >= 0; --ch) {
+      const int ca = ch * kChunkColumns, cb = std::min(ncol, ca + kChunkColumns);
+      if (cb < ncol) {
+        const int mid = ca + (cb - ca) / 2;
+        auto part = [&](int task) {
+          diag_sums(k, block, nrow, yk, task == 0 ? ca : mid, task == 0 ? mid : cb, cb, ncol, sums);
+        };
+        if (share) team->run(2, part);
+        else {
+          part(0);
+          part(1);
+        }
+      } else {
+        for (int q = 0; q < k; ++q) std::fill(sums[q] + ca, sums[q] + cb, 0.0);
+      }
+      for (int c = cb - 1; c >= ca; --c) {
+        const float* col = block + static_cast<long>(c) * nrow;
+        double inner[2];
+        diag_sums(k, block, nrow, yk, c, c + 1, c + 1, cb, sums_inner_);
+        for (int q = 0; q < k; ++q) {
+          inner[q] = sums_inner_[q][c];
+          yk[q][c] = (yk[q][c] - (inner[q] + sums[q][c])) / col[c];
+        }
+      }
+    }
+  };
   for (auto r = top_.rbegin(); r != top_.rend(); ++r) {
     int run = r->second;
     for (int sn = r->second - 1; sn >= r->first; --sn) {
       int m, ncol;
-      if (!wide(sn, &m, &ncol) || ncol < 8) continue;
+      const bool off = wide(sn, &m, &ncol) && ncol >= 8, diag = wide_diag(sn);
+      if (!off && !diag) continue;
       if (sn + 1 < run) bwd(sn + 1, run, t, true, 0, -1);
-      const int half = ncol / 8 * 4;
-      team->run(2, [&](int task) {
-        double* tb[2] = {t_[task][0].data(), t_[task][1].data()};
-        bwd(sn, sn + 1, tb, false, task == 0 ? 0 : half, task == 0 ? half : ncol);
-      });
-      bwd(sn, sn + 1, t, true, 0, 0);
+      if (off) {
+        const int half = ncol / 8 * 4;
+        team->run(2, [&](int task) {
+          double* tb[2] = {t_[task][0].data(), t_[task][1].data()};
+          bwd(sn, sn + 1, tb, false, task == 0 ? 0 : half, task == 0 ? half : ncol);
+        });
+      } else {
+        bwd(sn, sn + 1, t, false, 0, -1);
+      }
+      if (diag) diag_backward(sn);
+      else bwd(sn, sn + 1, t, true, 0, 0);
       run = sn;
     }
     if (r->first < run) bwd(r->first, run, t, true, 0, -1);

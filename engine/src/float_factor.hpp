@@ -55,6 +55,10 @@ class FloatFactor {
   // A top supernode with at least this many entries below its diagonal block is shared between
   // two threads (when there are two).
   static constexpr long kWideEntries = 16384;
+  // A top supernode's diagonal block with at least kWideColumns columns is solved in chunks of
+  // kChunkColumns columns, shared between two threads (when there are two); backward, the chunks
+  // are used with one thread too, so that the sums are split the same way.
+  static constexpr int kWideColumns = 384, kChunkColumns = 128;
   using Range = std::pair<int, int>;
   const std::vector<Range>& bin(int b) const { return bins_[b]; }
   const std::vector<Range>& top() const { return top_; }
@@ -76,6 +80,9 @@ class FloatFactor {
   std::vector<float, Aligned64<float>> values_;
   // Permuted solution; per bin, gather/scatter buffers and accumulators of top-row updates.
   std::vector<double, Aligned64<double>> y_[2], t_[kBins][2], acc_[kBins][2];
+  // Per column of the widest supernode: a wide diagonal block's sums below the chunk, and within.
+  std::vector<double, Aligned64<double>> sums_[2], inner_[2];
+  double* sums_inner_[2] = {nullptr, nullptr};
 };
 
 }  // namespace lfdem::detail
