@@ -8,6 +8,8 @@
 # (OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1), and prints the wall seconds of every run, the
 # ratio NEW/OLD of each round, and their median and min-max. On a shared machine only these
 # paired ratios mean anything. Also checks that both binaries wrote the same number of rows.
+# MEASURE=cpu reports the CPU seconds (user + system) of each run instead of its wall time: on
+# an oversubscribed machine (load average above the core count) the steadier figure.
 set -euo pipefail
 if [ $# -lt 3 ]; then
   echo "usage: $0 OLD_LFDEM NEW_LFDEM SPEC.json... (REPS=3 by default)" >&2
@@ -20,17 +22,21 @@ export OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-run_once() {  # BINARY SPEC OUTDIR -> wall seconds on stdout
+run_once() {  # BINARY SPEC OUTDIR -> wall (or CPU) seconds on stdout
   local t0 t1
   rm -rf "$3"
   t0=$(date +%s.%N)
-  if ! "$1" run "$2" --out "$3" >"$3.log" 2>&1; then
+  if ! /usr/bin/time -f "%U %S" -o "$3.time" "$1" run "$2" --out "$3" >"$3.log" 2>&1; then
     echo "run failed: $1 run $2 (log below)" >&2
     cat "$3.log" >&2
     exit 1
   fi
   t1=$(date +%s.%N)
-  awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'
+  if [ "${MEASURE:-wall}" = cpu ]; then
+    awk '{ printf "%.3f", $1 + $2 }' "$3.time"
+  else
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'
+  fi
 }
 
 stats() {  # ratios... -> "median min max"
