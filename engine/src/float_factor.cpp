@@ -215,13 +215,16 @@ template <int K>
 inline __attribute__((always_inline)) void diag_rows_k(const float* block, int nrow,
                                                        double* const* yk, int ca, int cb, int r0,
                                                        int r1) {
+  double* y0 = yk[0];
+  double* y1 = yk[K - 1];
   for (int c = ca; c < cb; ++c) {
     const float* col = block + static_cast<long>(c) * nrow;
-    for (int q = 0; q < K; ++q) {
-      double* yq = yk[q];
-      const double v = yq[c];
+    const double v0 = y0[c], v1 = y1[c];
 #pragma omp simd
-      for (int r = r0; r < r1; ++r) yq[r] -= col[r] * v;
+    for (int r = r0; r < r1; ++r) {
+      const double l = col[r];
+      y0[r] -= l * v0;
+      if constexpr (K == 2) y1[r] -= l * v1;
     }
   }
 }
@@ -229,15 +232,19 @@ template <int K>
 inline __attribute__((always_inline)) void diag_sums_k(const float* block, int nrow,
                                                        double* const* yk, int c0, int c1, int r0,
                                                        int r1, double* const* sums) {
+  const double* y0 = yk[0];
+  const double* y1 = yk[K - 1];
   for (int c = c0; c < c1; ++c) {
     const float* col = block + static_cast<long>(c) * nrow;
-    for (int q = 0; q < K; ++q) {
-      const double* yq = yk[q];
-      double acc = 0;
-#pragma omp simd reduction(+ : acc)
-      for (int r = r0; r < r1; ++r) acc += col[r] * yq[r];
-      sums[q][c] = acc;
+    double s0 = 0, z0 = 0;
+#pragma omp simd reduction(+ : s0, z0)
+    for (int r = r0; r < r1; ++r) {
+      const double l = col[r];
+      s0 += l * y0[r];
+      if constexpr (K == 2) z0 += l * y1[r];
     }
+    sums[0][c] = s0;
+    if constexpr (K == 2) sums[1][c] = z0;
   }
 }
 LFDEM_KERNEL void diag_rows(int k, const float* block, int nrow, double* const* yk, int ca,
