@@ -25,7 +25,8 @@ TEST(FlagsCli, HelpListsEveryFlagWithItsDefault) {
         "--write-timeout", "--header-timeout", "--max-connections-per-client",
         "--progress-interval", "--port-file", "--config-root", "--tls-cert", "--tls-key",
         "--executor", "--slurm-partition", "--slurm-max-jobs", "--slurm-sbatch-args",
-        "--slurm-poll-seconds", "--slurm-worker", "--slurm-max-resubmits", "--allowed-host"})
+        "--slurm-poll-seconds", "--slurm-worker", "--slurm-max-resubmits", "--allowed-host",
+        "--threads-per-job"})
     EXPECT_NE(help.find(flag), std::string::npos) << flag << " missing from:\n" << help;
   // Defaults shown are the struct's.
   for (const char* shown : {"./lfdem-data", "127.0.0.1:8080", "=16", "=256", "=8", "=1048576",
@@ -43,6 +44,8 @@ TEST(FlagsCli, EveryBadValueNamesItsFlag) {
   const Case cases[] = {
       {{"--workers", "-1"}, "--workers: needs an integer in [0, 1024]"},
       {{"--workers", "two"}, "--workers"},
+      {{"--threads-per-job", "0"}, "--threads-per-job"},
+      {{"--threads-per-job", "65"}, "--threads-per-job"},
       {{"--listen", "nonsense"}, "--listen: needs HOST:PORT"},
       {{"--listen", "127.0.0.1:70000"}, "--listen"},
       {{"--http-threads", "1"}, "--http-threads: needs an integer >= 2"},
@@ -105,7 +108,7 @@ TEST(FlagsCli, ValuesReachTheirFields) {
        "--slurm-sbatch-args", "--time=1:00 --mem=1G", "--slurm-poll-seconds", "0.5",
        "--slurm-max-resubmits", "0", "--tls-cert", "c.pem", "--tls-key", "k.pem",
        "--config-root", "/confs", "--port-file", "p", "--header-timeout", "3",
-       "--max-connections-per-client", "5"});
+       "--max-connections-per-client", "5", "--threads-per-job", "2"});
   ASSERT_TRUE(r.error.empty()) << r.error;
   const ServerOptions& o = r.options;
   EXPECT_EQ(o.host, "::1");
@@ -124,6 +127,8 @@ TEST(FlagsCli, ValuesReachTheirFields) {
   EXPECT_EQ(o.port_file, "p");
   EXPECT_EQ(o.header_timeout_s, 3);
   EXPECT_EQ(o.max_connections_per_client, 5);
+  EXPECT_EQ(o.threads_per_job, 2);
+  EXPECT_EQ(parse_flags({}).options.threads_per_job, 1);
 }
 
 int run_lfdemd(const std::string& args, std::string& out) {
