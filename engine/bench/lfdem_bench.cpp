@@ -3,7 +3,7 @@
 // per-phase table (ms per step: pair search, assembly, factorisation, solves, stress, other)
 // and the solver's work per step.
 // Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X] [--direct]
-//                    [--skin G] [--refactor-iterations K] [--factor-speed-ratio R]
+//                    [--skin G] [--refactor-iterations K] [--factor-speed-ratio R] [--threads T]
 // --direct factorises before every solve with no pattern skin (the reference code's schedule).
 #include <chrono>
 #include <ctime>
@@ -56,7 +56,9 @@ int main(int argc, char** argv) {
                  "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
       ->capture_default_str();
   int threads = 1;
-  app.add_option("--threads", threads, "threads of one run (lfdem run --threads)")->capture_default_str();
+  app.add_option("--threads", threads, "threads of one run (lfdem run --threads)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, lfdem::kMaxEngineThreads));
   if (const std::optional<int> rc = parse_bench_args(app, argc, argv)) return *rc;
   if (direct) {
     solver.lagged_factor = false;

@@ -41,7 +41,7 @@ struct Help {
 
 TEST(CommandLines, HelpListsEveryFlagAndExitsZero) {
   const Help cases[] = {
-      {LFDEM_BINARY, "run --help", {"SPEC.json", "--out"}},
+      {LFDEM_BINARY, "run --help", {"SPEC.json", "--out", "--threads"}},
       {LFDEM_BINARY, "generate --help",
        {"--particles", "--phi", "--size-ratio", "--large-fraction", "--seed", "--out"}},
       {LFDEM_BINARY, "fit-jamming --help",
@@ -49,7 +49,8 @@ TEST(CommandLines, HelpListsEveryFlagAndExitsZero) {
         "--exponent", "--prefactor", "--seed"}},
       {LFDEM_BINARY, "fit-wyart-cates --help", {"FILE.csv", "--weights"}},
       {LFDEM_BENCH_BINARY, "--help",
-       {"--strain", "--particles", "--stress", "--direct", "--skin", "--refactor-iterations"}},
+       {"--strain", "--particles", "--stress", "--direct", "--skin", "--refactor-iterations",
+        "--threads"}},
       {LFDEM_FLOW_CURVE_BINARY, "--help",
        {"--particles", "--phi", "--size-ratio", "--large-fraction", "--strain", "--discard",
         "--stresses", "--threads", "--seed"}},
@@ -83,6 +84,8 @@ TEST(CommandLines, BadValuesExitTwoNamingTheFlag) {
       {LFDEM_BINARY, "generate --particles 30 -o c.dat", "--phi is required"},
       {LFDEM_BINARY, "run spec.json", "--out is required"},
       {LFDEM_BINARY, "run spec.json --out d --bogus", "--bogus"},
+      {LFDEM_BINARY, "run spec.json --out d --threads 0", "--threads"},
+      {LFDEM_BINARY, "run spec.json --out d --threads two", "--threads"},
       {LFDEM_BINARY, "fit-jamming", "FILE.csv is required"},
       {LFDEM_BINARY, "fit-jamming t.csv --weights all", "--weights"},
       {LFDEM_BINARY, "fit-jamming t.csv --stress-min nan", "--stress-min: 'nan' is not a finite"},
@@ -91,6 +94,7 @@ TEST(CommandLines, BadValuesExitTwoNamingTheFlag) {
       {LFDEM_BENCH_BINARY, "--particles 200,x", "--particles"},
       {LFDEM_BENCH_BINARY, "--refactor-iterations many", "--refactor-iterations"},
       {LFDEM_BENCH_BINARY, "--bogus", "--bogus"},
+      {LFDEM_BENCH_BINARY, "--threads 0", "--threads"},
       {LFDEM_FLOW_CURVE_BINARY, "--stresses 1,-2", "--stresses"},
       {LFDEM_FLOW_CURVE_BINARY, "--threads 0", "--threads"},
       {LFDEM_FLOW_CURVE_BINARY, "--phi 0.9", "--phi"},
