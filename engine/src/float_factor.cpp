@@ -9,6 +9,8 @@
 
 #include <algorithm>
 
+#include <vector>
+
 namespace lfdem::detail {
 namespace {
 
@@ -21,25 +23,38 @@ struct Layout {
   const int* px;
   const int* s;
   const float* x;
-  int nsuper;
+  // Rows below the diagonal block of supernode s that lie in its own subtree of the schedule
+  // (the first split[s] of them, as rows are sorted): they are updated in y, the rest, rows of
+  // the serial top, in the accumulator of the subtree's bin.
+  const int* split;
 };
 
 // Both kernels take the columns of a supernode four at a time so that each value of the
 // buffers is loaded and stored once per four columns of L; K (1 or 2) right-hand sides share
 // every load of L.
+//
+// Part of one supernode (first + 1 == last) may be done at a time, for the wide supernodes of
+// the serial top: diag false skips the diagonal block, and the rows below it are limited to
+// [r0, r1) (r1 < 0: all) forward, the columns to [c0, c1) (a multiple of 4; c1 < 0: all)
+// backward. The products of a row (forward) or a column (backward) are the same whichever range
+// holds it.
 template <int K>
-inline __attribute__((always_inline)) void forward(const Layout& L, double* const* y,
-                                                   double* const* t) {
+inline __attribute__((always_inline)) void forward(const Layout& L, int first, int last,
+                                                   double* const* y, double* const* acc,
+                                                   double* const* t, bool diag = true,
+                                                   int r0 = 0, int r1 = -1) {
   double* y0 = y[0];
   double* y1 = y[K - 1];
+  double* a0 = acc[0];
+  double* a1 = acc[K - 1];
   double* t0 = t[0];
   double* t1 = t[K - 1];
-  for (int sn = 0; sn < L.nsuper; ++sn) {
+  for (int sn = first; sn < last; ++sn) {
     const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
     const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
     const float* block = L.x + L.px[sn];
     // Diagonal block: y[k1 ..] = L_dd^-1 y[k1 ..], column by column.
-    for (int c = 0; c < ncol; ++c) {
+    for (int c = 0; diag && c < ncol; ++c) {
       const float* col = block + static_cast<long>(c) * nrow;
       const double v0 = y0[k1 + c] /= col[c];
       const double v1 = K == 2 ? (y1[k1 + c] /= col[c]) : 0.0;
@@ -50,10 +65,11 @@ inline __attribute__((always_inline)) void forward(const Layout& L, double* cons
         if constexpr (K == 2) y1[k1 + r] -= l * v1;
       }
     }
-    if (m == 0) continue;
+    const int lo = r0, hi = r1 < 0 ? m : std::min(r1, m);
+    if (lo >= hi) continue;
     // Rows below: t = L_od y[k1 ..], then scattered into y.
-    std::fill(t0, t0 + m, 0.0);
-    if constexpr (K == 2) std::fill(t1, t1 + m, 0.0);
+    std::fill(t0 + lo, t0 + hi, 0.0);
+    if constexpr (K == 2) std::fill(t1 + lo, t1 + hi, 0.0);
     const float* od = block + ncol;
     int c = 0;
     for (; c + 4 <= ncol; c += 4) {
@@ -64,7 +80,7 @@ inline __attribute__((always_inline)) void forward(const Layout& L, double* cons
       const double u0 = y0[k1 + c], u1 = y0[k1 + c + 1], u2 = y0[k1 + c + 2], u3 = y0[k1 + c + 3];
       const double w0 = y1[k1 + c], w1 = y1[k1 + c + 1], w2 = y1[k1 + c + 2], w3 = y1[k1 + c + 3];
 #pragma omp simd
-      for (int r = 0; r < m; ++r) {
+      for (int r = lo; r < hi; ++r) {
         const double la = a[r], lb = b[r], ld = d[r], le = e[r];
         t0[r] += la * u0 + lb * u1 + ld * u2 + le * u3;
         if constexpr (K == 2) t1[r] += la * w0 + lb * w1 + ld * w2 + le * w3;
@@ -74,32 +90,39 @@ inline __attribute__((always_inline)) void forward(const Layout& L, double* cons
       const float* a = od + static_cast<long>(c) * nrow;
       const double u = y0[k1 + c], w = y1[k1 + c];
 #pragma omp simd
-      for (int r = 0; r < m; ++r) {
+      for (int r = lo; r < hi; ++r) {
         const double la = a[r];
         t0[r] += la * u;
         if constexpr (K == 2) t1[r] += la * w;
       }
     }
     const int* rows = L.s + psi + ncol;
-    for (int r = 0; r < m; ++r) {
+    const int own = L.split[sn];
+    for (int r = lo; r < std::min(own, hi); ++r) {
       y0[rows[r]] -= t0[r];
       if constexpr (K == 2) y1[rows[r]] -= t1[r];
+    }
+    for (int r = std::max(own, lo); r < hi; ++r) {
+      a0[rows[r]] -= t0[r];
+      if constexpr (K == 2) a1[rows[r]] -= t1[r];
     }
   }
 }
 
 template <int K>
-inline __attribute__((always_inline)) void backward(const Layout& L, double* const* y,
-                                                    double* const* t) {
+inline __attribute__((always_inline)) void backward(const Layout& L, int first, int last,
+                                                    double* const* y, double* const* t,
+                                                    bool diag = true, int c0 = 0, int c1 = -1) {
   double* y0 = y[0];
   double* y1 = y[K - 1];
   double* t0 = t[0];
   double* t1 = t[K - 1];
-  for (int sn = L.nsuper - 1; sn >= 0; --sn) {
+  for (int sn = last - 1; sn >= first; --sn) {
     const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
     const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
     const float* block = L.x + L.px[sn];
-    if (m > 0) {
+    const int cend = c1 < 0 ? ncol : std::min(c1, ncol);
+    if (m > 0 && c0 < cend) {
       // y[k1 ..] -= L_od^T y[rows below], with those rows gathered first.
       const int* rows = L.s + psi + ncol;
       for (int r = 0; r < m; ++r) {
@@ -107,8 +130,8 @@ inline __attribute__((always_inline)) void backward(const Layout& L, double* con
         if constexpr (K == 2) t1[r] = y1[rows[r]];
       }
       const float* od = block + ncol;
-      int c = 0;
-      for (; c + 4 <= ncol; c += 4) {
+      int c = c0;
+      for (; c + 4 <= cend; c += 4) {
         const float* a = od + static_cast<long>(c) * nrow;
         const float* b = a + nrow;
         const float* d = b + nrow;
@@ -139,7 +162,7 @@ inline __attribute__((always_inline)) void backward(const Layout& L, double* con
           y1[k1 + c + 3] -= z3;
         }
       }
-      for (; c < ncol; ++c) {
+      for (; c < cend; ++c) {
         const float* a = od + static_cast<long>(c) * nrow;
         double s0 = 0, z0 = 0;
 #pragma omp simd reduction(+ : s0, z0)
@@ -152,7 +175,7 @@ inline __attribute__((always_inline)) void backward(const Layout& L, double* con
       }
     }
     // Diagonal block: y[k1 ..] = L_dd^-T y[k1 ..], last column first.
-    for (int c = ncol - 1; c >= 0; --c) {
+    for (int c = ncol - 1; diag && c >= 0; --c) {
       const float* col = block + static_cast<long>(c) * nrow;
       double s0 = 0, z0 = 0;
 #pragma omp simd reduction(+ : s0, z0)
@@ -167,16 +190,184 @@ inline __attribute__((always_inline)) void backward(const Layout& L, double* con
   }
 }
 
-LFDEM_KERNEL void passes_1(const Layout& L, double* const* y, double* const* t) {
-  forward<1>(L, y, t);
-  backward<1>(L, y, t);
+LFDEM_KERNEL void forward_1(const Layout& L, int first, int last, double* const* y,
+                            double* const* acc, double* const* t, bool diag, int r0, int r1) {
+  forward<1>(L, first, last, y, acc, t, diag, r0, r1);
 }
-LFDEM_KERNEL void passes_2(const Layout& L, double* const* y, double* const* t) {
-  forward<2>(L, y, t);
-  backward<2>(L, y, t);
+LFDEM_KERNEL void forward_2(const Layout& L, int first, int last, double* const* y,
+                            double* const* acc, double* const* t, bool diag, int r0, int r1) {
+  forward<2>(L, first, last, y, acc, t, diag, r0, r1);
+}
+LFDEM_KERNEL void backward_1(const Layout& L, int first, int last, double* const* y,
+                             double* const* t, bool diag, int c0, int c1) {
+  backward<1>(L, first, last, y, t, diag, c0, c1);
+}
+LFDEM_KERNEL void backward_2(const Layout& L, int first, int last, double* const* y,
+                             double* const* t, bool diag, int c0, int c1) {
+  backward<2>(L, first, last, y, t, diag, c0, c1);
+}
+
+// Pieces of a wide diagonal block (columns k1 .., nrow rows per column of L, yk = y + k1):
+//   diag_rows: forward, y[r] -= L[r][c] y[c] for the columns [ca, cb) and rows [r0, r1), the
+//     columns in ascending order for every row, as the whole-block loop does;
+//   diag_sums: backward, s[c] = sum over rows [r0, r1) of L[r][c] y[r] for columns [c0, c1).
+template <int K>
+inline __attribute__((always_inline)) void diag_rows_k(const float* block, int nrow,
+                                                       double* const* yk, int ca, int cb, int r0,
+                                                       int r1) {
+  double* y0 = yk[0];
+  double* y1 = yk[K - 1];
+  for (int c = ca; c < cb; ++c) {
+    const float* col = block + static_cast<long>(c) * nrow;
+    const double v0 = y0[c], v1 = y1[c];
+#pragma omp simd
+    for (int r = r0; r < r1; ++r) {
+      const double l = col[r];
+      y0[r] -= l * v0;
+      if constexpr (K == 2) y1[r] -= l * v1;
+    }
+  }
+}
+template <int K>
+inline __attribute__((always_inline)) void diag_sums_k(const float* block, int nrow,
+                                                       double* const* yk, int c0, int c1, int r0,
+                                                       int r1, double* const* sums) {
+  const double* y0 = yk[0];
+  const double* y1 = yk[K - 1];
+  for (int c = c0; c < c1; ++c) {
+    const float* col = block + static_cast<long>(c) * nrow;
+    double s0 = 0, z0 = 0;
+#pragma omp simd reduction(+ : s0, z0)
+    for (int r = r0; r < r1; ++r) {
+      const double l = col[r];
+      s0 += l * y0[r];
+      if constexpr (K == 2) z0 += l * y1[r];
+    }
+    sums[0][c] = s0;
+    if constexpr (K == 2) sums[1][c] = z0;
+  }
+}
+LFDEM_KERNEL void diag_rows(int k, const float* block, int nrow, double* const* yk, int ca,
+                            int cb, int r0, int r1) {
+  if (k == 2) diag_rows_k<2>(block, nrow, yk, ca, cb, r0, r1);
+  else diag_rows_k<1>(block, nrow, yk, ca, cb, r0, r1);
+}
+LFDEM_KERNEL void diag_sums(int k, const float* block, int nrow, double* const* yk, int c0,
+                            int c1, int r0, int r1, double* const* sums) {
+  if (k == 2) diag_sums_k<2>(block, nrow, yk, c0, c1, r0, r1, sums);
+  else diag_sums_k<1>(block, nrow, yk, c0, c1, r0, r1, sums);
+}
+
+// Supernode s's parent in the elimination tree (the supernode of its first row below the
+// diagonal block), -1 for a root.
+std::vector<int> supernode_parents(int nsuper, const int* super, const int* pi, const int* s,
+                                   int n) {
+  std::vector<int> of_column(n);
+  for (int sn = 0; sn < nsuper; ++sn)
+    for (int c = super[sn]; c < super[sn + 1]; ++c) of_column[c] = sn;
+  std::vector<int> parent(nsuper, -1);
+  for (int sn = 0; sn < nsuper; ++sn) {
+    const int ncol = super[sn + 1] - super[sn];
+    if (pi[sn + 1] - pi[sn] > ncol) parent[sn] = of_column[s[pi[sn] + ncol]];
+  }
+  return parent;
 }
 
 }  // namespace
+
+void FloatFactor::schedule(const int* super, const int* pi, const int* s) {
+  const int ns = nsuper_;
+  for (auto& b : bins_) b.clear();
+  top_.clear();
+  top_cols_.clear();
+  split_.resize(ns);
+  for (int sn = 0; sn < ns; ++sn)
+    split_[sn] = (pi[sn + 1] - pi[sn]) - (super[sn + 1] - super[sn]);
+  const std::vector<int> parent = supernode_parents(ns, super, pi, s, n_);
+  // The split needs postordered supernodes (every subtree a contiguous range ending at its root)
+  // with sorted rows; CHOLMOD's analysis gives both, and without them everything is serial.
+  bool usable = true;
+  std::vector<int> first(ns), count(ns, 1);
+  for (int sn = 0; sn < ns; ++sn) first[sn] = sn;
+  std::vector<double> work(ns), subtree(ns);
+  for (int sn = 0; sn < ns && usable; ++sn) {
+    const int ncol = super[sn + 1] - super[sn], nrow = pi[sn + 1] - pi[sn];
+    for (int r = pi[sn] + 1; r < pi[sn + 1]; ++r) usable = usable && s[r] > s[r - 1];
+    if (parent[sn] != -1 && parent[sn] <= sn) usable = false;
+    work[sn] = static_cast<double>(nrow) * ncol;
+  }
+  if (usable) {
+    for (int sn = 0; sn < ns; ++sn) subtree[sn] = work[sn];
+    for (int sn = 0; sn < ns; ++sn)
+      if (const int p = parent[sn]; p != -1) {
+        first[p] = std::min(first[p], first[sn]);
+        count[p] += count[sn];
+        subtree[p] += subtree[sn];
+      }
+    for (int sn = 0; sn < ns; ++sn) usable = usable && count[sn] == sn - first[sn] + 1;
+  }
+  if (usable && ns > 1) {
+    std::vector<std::vector<int>> children(ns);
+    std::vector<int> roots;
+    for (int sn = 0; sn < ns; ++sn) (parent[sn] == -1 ? roots : children[parent[sn]]).push_back(sn);
+    // Greedy: split the heaviest subtree into its children (its root joining the serial top)
+    // and pack the subtrees into the bins, heaviest first into the lighter bin; keep the
+    // partition with the smallest estimated time, top plus heaviest bin.
+    std::vector<int> front = roots, best_front;
+    std::vector<int> best_bin;
+    double top_work = 0, best_cost = 1e300;
+    auto heavier = [&](int a, int b) { return subtree[a] != subtree[b] ? subtree[a] > subtree[b] : a < b; };
+    for (int round = 0; round < 256 && !front.empty(); ++round) {
+      std::sort(front.begin(), front.end(), heavier);
+      double load[kBins] = {0, 0};
+      std::vector<int> bin(front.size());
+      for (size_t q = 0; q < front.size(); ++q) {
+        const int b = load[1] < load[0] ? 1 : 0;
+        bin[q] = b;
+        load[b] += subtree[front[q]];
+      }
+      const double cost = top_work + std::max(load[0], load[1]);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_front = front;
+        best_bin = bin;
+      }
+      const int r = front.front();
+      if (children[r].empty()) break;
+      front.erase(front.begin());
+      top_work += work[r];
+      front.insert(front.end(), children[r].begin(), children[r].end());
+    }
+    std::vector<char> in_bin(ns, 0);
+    for (size_t q = 0; q < best_front.size(); ++q) {
+      const int root = best_front[q];
+      bins_[best_bin[q]].push_back({first[root], root + 1});
+      const int hi = super[root + 1];
+      for (int sn = first[root]; sn <= root; ++sn) {
+        in_bin[sn] = 1;
+        const int ncol = super[sn + 1] - super[sn];
+        const int* rows = s + pi[sn] + ncol;
+        const int m = pi[sn + 1] - pi[sn] - ncol;
+        split_[sn] = static_cast<int>(std::lower_bound(rows, rows + m, hi) - rows);
+      }
+    }
+    for (auto& b : bins_) std::sort(b.begin(), b.end());
+    for (int sn = 0; sn < ns;) {
+      if (in_bin[sn]) {
+        ++sn;
+        continue;
+      }
+      int end = sn;
+      while (end < ns && !in_bin[end]) ++end;
+      top_.push_back({sn, end});
+      top_cols_.push_back({super[sn], super[end]});
+      sn = end;
+    }
+  } else {
+    top_.push_back({0, ns});
+    top_cols_.push_back({0, n_});
+  }
+}
 
 bool FloatFactor::load_structure(const cholmod_factor& L) {
   ready_ = false;
@@ -196,8 +387,19 @@ bool FloatFactor::load_structure(const cholmod_factor& L) {
     widest = std::max(widest, (pi_[sn + 1] - pi_[sn]) - (super_[sn + 1] - super_[sn]));
   for (int q = 0; q < 2; ++q) {
     y_[q].assign(n_, 0.0);
-    t_[q].assign(std::max(widest, 1), 0.0);
+    for (int b = 0; b < kBins; ++b) {
+      t_[b][q].assign(std::max(widest, 1), 0.0);
+      acc_[b][q].assign(n_, 0.0);
+    }
   }
+  int widest_cols = 1;
+  for (int sn = 0; sn < nsuper_; ++sn) widest_cols = std::max(widest_cols, super_[sn + 1] - super_[sn]);
+  for (int q = 0; q < 2; ++q) {
+    sums_[q].assign(widest_cols, 0.0);
+    inner_[q].assign(widest_cols, 0.0);
+    sums_inner_[q] = inner_[q].data();
+  }
+  schedule(super_.data(), pi_.data(), s_.data());
   values_.resize(static_cast<size_t>(px_[nsuper_]));
   return true;
 }
@@ -208,15 +410,172 @@ void FloatFactor::load_values(const cholmod_factor& L) {
   ready_ = true;
 }
 
-void FloatFactor::solve(int k, const double* const* b, double* const* x) {
+void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadTeam* team) {
   // y = P b, solve L L^T z = y, x = P^T z (CHOLMOD: row i of L L^T is row Perm[i] of A).
   for (int q = 0; q < k; ++q)
     for (int i = 0; i < n_; ++i) y_[q][i] = b[q][perm_[i]];
-  const Layout layout{super_.data(), pi_.data(), px_.data(), s_.data(), values_.data(), nsuper_};
+  const Layout layout{super_.data(), pi_.data(), px_.data(), s_.data(), values_.data(), split_.data()};
   double* y[2] = {y_[0].data(), y_[1].data()};
-  double* t[2] = {t_[0].data(), t_[1].data()};
-  if (k == 2) passes_2(layout, y, t);
-  else passes_1(layout, y, t);
+  auto t_of = [&](int bin, double** t) {
+    t[0] = t_[bin][0].data();
+    t[1] = t_[bin][1].data();
+  };
+  auto acc_of = [&](int bin, double** a) {
+    a[0] = acc_[bin][0].data();
+    a[1] = acc_[bin][1].data();
+  };
+  auto forward_bin = [&](int bin) {
+    double *t[2], *a[2];
+    t_of(bin, t);
+    acc_of(bin, a);
+    for (int q = 0; q < k; ++q)
+      for (const auto& c : top_cols_) std::fill(a[q] + c.first, a[q] + c.second, 0.0);
+    for (const auto& r : bins_[bin]) {
+      if (k == 2) forward_2(layout, r.first, r.second, y, a, t, true, 0, -1);
+      else forward_1(layout, r.first, r.second, y, a, t, true, 0, -1);
+    }
+  };
+  auto backward_bin = [&](int bin) {
+    double* t[2];
+    t_of(bin, t);
+    for (auto r = bins_[bin].rbegin(); r != bins_[bin].rend(); ++r) {
+      if (k == 2) backward_2(layout, r->first, r->second, y, t, true, 0, -1);
+      else backward_1(layout, r->first, r->second, y, t, true, 0, -1);
+    }
+  };
+  const bool split = !bins_[0].empty() || !bins_[1].empty();
+  if (split) {
+    if (team) team->run(kBins, forward_bin);
+    else for (int bin = 0; bin < kBins; ++bin) forward_bin(bin);
+    // The bins' updates of the top rows, in bin order.
+    for (int q = 0; q < k; ++q)
+      for (int bin = 0; bin < kBins; ++bin)
+        for (const auto& c : top_cols_)
+          for (int i = c.first; i < c.second; ++i) y_[q][i] += acc_[bin][q][i];
+  }
+  double *t[2], *a[2];
+  t_of(0, t);
+  acc_of(0, a);
+  auto fwd = [&](int first, int last, bool diag, int r0, int r1) {
+    if (k == 2) forward_2(layout, first, last, y, a, t, diag, r0, r1);
+    else forward_1(layout, first, last, y, a, t, diag, r0, r1);
+  };
+  auto bwd = [&](int first, int last, double* const* tb, bool diag, int c0, int c1) {
+    if (k == 2) backward_2(layout, first, last, y, tb, diag, c0, c1);
+    else backward_1(layout, first, last, y, tb, diag, c0, c1);
+  };
+  // The top's wide supernodes share their rows below (forward) and their columns (backward)
+  // between two tasks; the narrow ones, and everything with one thread, go in one call.
+  const bool share = team && team->size() > 1;
+  auto wide = [&](int sn, int* m, int* ncol) {
+    *ncol = super_[sn + 1] - super_[sn];
+    *m = pi_[sn + 1] - pi_[sn] - *ncol;
+    return share && static_cast<long>(*m) * *ncol >= kWideEntries;
+  };
+  // A diagonal block of at least kWideColumns columns goes in chunks of kChunkColumns: forward,
+  // each chunk's triangle, then its columns applied to the rows below the chunk, shared between
+  // two threads (the same subtractions in the same order as the whole-block loop); backward, see
+  // below.
+  auto wide_diag = [&](int sn) { return super_[sn + 1] - super_[sn] >= kWideColumns; };
+  auto diag_forward = [&](int sn) {
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
+    const float* block = values_.data() + px_[sn];
+    double* yk[2] = {y_[0].data() + k1, y_[1].data() + k1};
+    for (int ca = 0; ca < ncol; ca += kChunkColumns) {
+      const int cb = std::min(ncol, ca + kChunkColumns);
+      for (int c = ca; c < cb; ++c) {
+        const float* col = block + static_cast<long>(c) * nrow;
+        for (int q = 0; q < k; ++q) yk[q][c] /= col[c];
+        diag_rows(k, block, nrow, yk, c, c + 1, c + 1, cb);
+      }
+      if (cb == ncol) break;
+      const int mid = cb + (ncol - cb) / 2;
+      team->run(2, [&](int task) {
+        diag_rows(k, block, nrow, yk, ca, cb, task == 0 ? cb : mid, task == 0 ? mid : ncol);
+      });
+    }
+  };
+  for (const auto& r : top_) {
+    int run = r.first;
+    for (int sn = r.first; sn < r.second; ++sn) {
+      int m, ncol;
+      const bool off = wide(sn, &m, &ncol), diag = share && wide_diag(sn);
+      if (!off && !diag) continue;
+      if (run < sn) fwd(run, sn, true, 0, -1);
+      if (diag) diag_forward(sn);
+      else fwd(sn, sn + 1, true, 0, 0);
+      if (off) {
+        const int half = m / 2;
+        team->run(2, [&](int task) { fwd(sn, sn + 1, false, task == 0 ? 0 : half, task == 0 ? half : m); });
+      } else {
+        fwd(sn, sn + 1, false, 0, -1);
+      }
+      run = sn + 1;
+    }
+    if (run < r.second) fwd(run, r.second, true, 0, -1);
+  }
+  // Backward, a wide diagonal block's chunks from the last: the sums over the rows below the
+  // chunk for each of its columns (shared between the team's threads by columns), then the
+  // chunk's triangle. The split of each sum at the chunk's end depends on the block's width
+  // alone, so one thread computes exactly what two do.
+  auto diag_backward = [&](int sn) {
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
+    const float* block = values_.data() + px_[sn];
+    double* yk[2] = {y_[0].data() + k1, y_[1].data() + k1};
+    double* sums[2] = {sums_[0].data(), sums_[1].data()};
+    const int chunks = (ncol + kChunkColumns - 1) / kChunkColumns;
+    for (int ch = chunks - 1; ch >= 0; --ch) {
+      const int ca = ch * kChunkColumns, cb = std::min(ncol, ca + kChunkColumns);
+      if (cb < ncol) {
+        const int mid = ca + (cb - ca) / 2;
+        auto part = [&](int task) {
+          diag_sums(k, block, nrow, yk, task == 0 ? ca : mid, task == 0 ? mid : cb, cb, ncol, sums);
+        };
+        if (share) team->run(2, part);
+        else {
+          part(0);
+          part(1);
+        }
+      } else {
+        for (int q = 0; q < k; ++q) std::fill(sums[q] + ca, sums[q] + cb, 0.0);
+      }
+      for (int c = cb - 1; c >= ca; --c) {
+        const float* col = block + static_cast<long>(c) * nrow;
+        double inner[2];
+        diag_sums(k, block, nrow, yk, c, c + 1, c + 1, cb, sums_inner_);
+        for (int q = 0; q < k; ++q) {
+          inner[q] = sums_inner_[q][c];
+          yk[q][c] = (yk[q][c] - (inner[q] + sums[q][c])) / col[c];
+        }
+      }
+    }
+  };
+  for (auto r = top_.rbegin(); r != top_.rend(); ++r) {
+    int run = r->second;
+    for (int sn = r->second - 1; sn >= r->first; --sn) {
+      int m, ncol;
+      const bool off = wide(sn, &m, &ncol) && ncol >= 8, diag = wide_diag(sn);
+      if (!off && !diag) continue;
+      if (sn + 1 < run) bwd(sn + 1, run, t, true, 0, -1);
+      if (off) {
+        const int half = ncol / 8 * 4;
+        team->run(2, [&](int task) {
+          double* tb[2] = {t_[task][0].data(), t_[task][1].data()};
+          bwd(sn, sn + 1, tb, false, task == 0 ? 0 : half, task == 0 ? half : ncol);
+        });
+      } else {
+        bwd(sn, sn + 1, t, false, 0, -1);
+      }
+      if (diag) diag_backward(sn);
+      else bwd(sn, sn + 1, t, true, 0, 0);
+      run = sn;
+    }
+    if (r->first < run) bwd(r->first, run, t, true, 0, -1);
+  }
+  if (split) {
+    if (team) team->run(kBins, backward_bin);
+    else for (int bin = 0; bin < kBins; ++bin) backward_bin(bin);
+  }
   for (int q = 0; q < k; ++q)
     for (int i = 0; i < n_; ++i) x[q][perm_[i]] = y_[q][i];
 }

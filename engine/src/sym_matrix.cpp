@@ -34,6 +34,14 @@ void SymBlockMatrix::set_pattern(int particles, const std::vector<std::pair<int,
     }
   }
   values_.assign(row_idx_.size(), 0.0);
+  // The column where the two halves of the split product meet: about half the entries before
+  // it, on a particle boundary.
+  split_col_ = n;
+  for (int i = 0; i < particles; ++i)
+    if (2L * col_ptr_[6 * i] >= static_cast<long>(col_ptr_[n])) {
+      split_col_ = 6 * i;
+      break;
+    }
 }
 
 void SymBlockMatrix::set_zero() { std::fill(values_.begin(), values_.end(), 0.0); }
@@ -58,13 +66,17 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
 
 namespace {
 
-// Y = M X with the lower triangle in CSC. Every column 6i + c holds its diagonal-block rows
-// 6i + c .. 6i + 5, then whole pair blocks of six consecutive rows, which the inner loop uses.
+// Y = M X with the lower triangle in CSC, for the columns [c0, c1): column c adds its entries
+// to rows r >= c of Y, stored at y[q * ld + r - off] (rows below off are never written). Every
+// column 6i + c holds its diagonal-block rows 6i + c .. 6i + 5, then whole pair blocks of six
+// consecutive rows, which the inner loop uses.
 template <int K>
 void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v, const double* x,
-                    double* y) {
-  std::fill(y, y + static_cast<size_t>(n) * K, 0.0);
-  for (int c = 0; c < n; ++c) {
+                    double* y, int c0 = 0, int c1 = -1, int off = 0, int ld = -1) {
+  if (c1 < 0) c1 = n;
+  if (ld < 0) ld = n;
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  for (int c = c0; c < c1; ++c) {
     int p = col_ptr[c];
     const int end = col_ptr[c + 1];
     double xc[K], yc[K];
@@ -77,14 +89,14 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
     for (++p; p < end && rows[p] < block_end; ++p) {
       const int r = rows[p];
       for (int q = 0; q < K; ++q) {
-        y[static_cast<size_t>(q) * n + r] += v[p] * xc[q];
+        y[static_cast<size_t>(q) * ld + r - off] += v[p] * xc[q];
         yc[q] += v[p] * x[static_cast<size_t>(q) * n + r];
       }
     }
     for (; p < end; p += 6) {
       const int r0 = rows[p];
       for (int q = 0; q < K; ++q) {
-        double* yq = y + static_cast<size_t>(q) * n + r0;
+        double* yq = y + static_cast<size_t>(q) * ld + r0 - off;
         const double* xq = x + static_cast<size_t>(q) * n + r0;
         double acc = 0;
         for (int r = 0; r < 6; ++r) {
@@ -94,7 +106,83 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
         yc[q] += acc;
       }
     }
-    for (int q = 0; q < K; ++q) y[static_cast<size_t>(q) * n + c] += yc[q];
+    for (int q = 0; q < K; ++q) y[static_cast<size_t>(q) * ld + c - off] += yc[q];
+  }
+}
+
+// The same product particle by particle, for the particles [i0, i1): particle i's six x values
+// and its six y sums stay in registers while its pair blocks go by, and each pair block (i, j)
+// adds B x_i to y_j and B^T x_j to y_i with x_j and y_j loaded once per block (instead of once
+// per column of the block).
+template <int K>
+void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v, const double* x,
+                     double* y, int i0, int i1, int off, int ld) {
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  for (int i = i0; i < i1; ++i) {
+    const int c0 = 6 * i;
+    double xi[K][6], yi[K][6];
+    for (int q = 0; q < K; ++q)
+      for (int c = 0; c < 6; ++c) {
+        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
+        yi[q][c] = 0;
+      }
+    // Diagonal block, lower triangle: column c holds rows c .. 5.
+    for (int c = 0; c < 6; ++c) {
+      const double* d = v + col_ptr[c0 + c];
+      for (int q = 0; q < K; ++q) yi[q][c] += d[0] * xi[q][c];
+      for (int r = c + 1; r < 6; ++r)
+        for (int q = 0; q < K; ++q) {
+          yi[q][r] += d[r - c] * xi[q][c];
+          yi[q][c] += d[r - c] * xi[q][r];
+        }
+    }
+    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
+    const double* vc[6];
+    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
+    const int* brow = rows + col_ptr[c0] + 6;
+    for (int b = 0; b < blocks; ++b) {
+      const int r0 = brow[6 * b];
+      const int e = 6 * b;
+      for (int q = 0; q < K; ++q) {
+        double* yj = y + static_cast<size_t>(q) * ld + r0 - off;
+        const double* xj = x + static_cast<size_t>(q) * n + r0;
+        double t[6];
+        for (int r = 0; r < 6; ++r) t[r] = xj[r];
+        for (int r = 0; r < 6; ++r) {
+          double acc = 0;
+          for (int c = 0; c < 6; ++c) acc += vc[c][e + r] * xi[q][c];
+          yj[r] += acc;
+        }
+        for (int c = 0; c < 6; ++c) {
+          double acc = 0;
+          for (int r = 0; r < 6; ++r) acc += vc[c][e + r] * t[r];
+          yi[q][c] += acc;
+        }
+      }
+    }
+    for (int q = 0; q < K; ++q)
+      for (int c = 0; c < 6; ++c) y[static_cast<size_t>(q) * ld + c0 + c - off] += yi[q][c];
+  }
+}
+
+template <int K>
+void multiply_split(int n, int split, const int* cp, const int* ri, const double* v,
+                    const double* x, double* y, ThreadTeam* team, std::vector<double>& work) {
+  const int rest = n - split;
+  work.resize(static_cast<size_t>(rest) * K);
+  auto part = [&](int b) {
+    if (b == 0) multiply_blocks<K>(n, cp, ri, v, x, y, 0, split / 6, 0, n);
+    else multiply_blocks<K>(n, cp, ri, v, x, work.data(), split / 6, n / 6, split, rest);
+  };
+  if (team) team->run(2, part);
+  else {
+    part(0);
+    part(1);
+  }
+  for (int q = 0; q < K; ++q) {
+    double* yq = y + static_cast<size_t>(q) * n + split;
+    const double* wq = work.data() + static_cast<size_t>(q) * rest;
+    for (int r = 0; r < rest; ++r) yq[r] += wq[r];
   }
 }
 
@@ -113,6 +201,24 @@ void SymBlockMatrix::multiply(const double* x, double* y, int k) const {
     default:
       for (int q = 0; q < k; ++q)
         multiply_lower<1>(n, cp, ri, v, x + static_cast<size_t>(q) * n, y + static_cast<size_t>(q) * n);
+  }
+}
+
+void SymBlockMatrix::multiply(const double* x, double* y, int k, ThreadTeam* team,
+                              std::vector<double>& work) const {
+  const int n = dimension();
+  const int* cp = col_ptr_.data();
+  const int* ri = row_idx_.data();
+  const double* v = values_.data();
+  switch (k) {
+    case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 3: return multiply_split<3>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 4: return multiply_split<4>(n, split_col_, cp, ri, v, x, y, team, work);
+    default:
+      for (int q = 0; q < k; ++q)
+        multiply_split<1>(n, split_col_, cp, ri, v, x + static_cast<size_t>(q) * n,
+                          y + static_cast<size_t>(q) * n, team, work);
   }
 }
 
