@@ -7,7 +7,11 @@
 // inner loops stream one column of L for both right-hand sides.
 #include "float_factor.hpp"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdint>
 
 namespace lfdem::detail {
 namespace {
@@ -198,13 +202,46 @@ bool FloatFactor::load_structure(const cholmod_factor& L) {
     y_[q].assign(n_, 0.0);
     t_[q].assign(std::max(widest, 1), 0.0);
   }
-  values_.resize(static_cast<size_t>(px_[nsuper_]));
+  entries_ = static_cast<size_t>(px_[nsuper_]);
+  release_values();
   return true;
 }
 
-void FloatFactor::load_values(const cholmod_factor& L) {
+void FloatFactor::load_values(const cholmod_factor& L) { convert(L, false); }
+
+void FloatFactor::take_values(cholmod_factor& L) { convert(L, true); }
+
+void FloatFactor::release_values() {
+  ready_ = false;
+  decltype(values_)().swap(values_);
+}
+
+// The copy goes in slices of 2 MiB of doubles; after each, the whole pages of L.x read so far
+// are dropped (madvise MADV_DONTNEED: private anonymous memory, which malloc's is, reads as
+// zeros afterwards and costs no resident memory until written). The values copied are the
+// same either way, so results do not depend on release_source.
+void FloatFactor::convert(const cholmod_factor& L, bool release_source) {
+  ready_ = false;
+  if (values_.size() != entries_) {
+    release_values();
+    values_.resize(entries_);
+  }
   const double* x = static_cast<const double*>(L.x);
-  for (size_t k = 0; k < values_.size(); ++k) values_[k] = static_cast<float>(x[k]);
+  const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(x);
+  std::uintptr_t dropped = (start + page - 1) / page * page;  // first page not yet dropped
+  constexpr size_t kSlice = size_t(1) << 18;
+  for (size_t k0 = 0; k0 < entries_; k0 += kSlice) {
+    const size_t k1 = std::min(entries_, k0 + kSlice);
+    for (size_t k = k0; k < k1; ++k) values_[k] = static_cast<float>(x[k]);
+    if (!release_source || page == 0) continue;
+    const std::uintptr_t read_end = reinterpret_cast<std::uintptr_t>(x + k1) / page * page;
+    if (read_end > dropped) {
+      // Advice only: if the kernel refuses, the pages simply stay resident.
+      madvise(reinterpret_cast<void*>(dropped), read_end - dropped, MADV_DONTNEED);
+      dropped = read_end;
+    }
+  }
   ready_ = true;
 }
 

@@ -1,6 +1,14 @@
 // CHOLMOD solver: supernodal Cholesky with the symbolic analysis kept while the pattern holds,
-// the factor, the CHOLMOD copy of the matrix and all solve workspaces kept between calls, and
-// the lagged factorisation with preconditioned conjugate gradients described in solver.hpp.
+// the factor and all solve workspaces kept between calls, and the lagged factorisation with
+// preconditioned conjugate gradients described in solver.hpp.
+//
+// Memory (the factor is most of a run's: at N = 8000 its double values are 320 MB, the
+// single-precision copy 160 MB, CHOLMOD's update workspace during a factorisation 62 MB): CHOLMOD
+// reads the matrix through a view of SymBlockMatrix's arrays, not a copy; the double values are
+// needed only by the direct solves right after a factorisation, so the single-precision copy
+// is made when the factor starts to lag, taking over L's pages as it goes (FloatFactor::
+// take_values), and is freed again before the next analysis or factorisation. At no time do the
+// double factor, its single-precision copy and the factorisation's workspace all occupy memory.
 #include <cholmod.h>
 
 #include <chrono>
@@ -50,7 +58,7 @@ class CholmodSolver final : public SymmetricSolver {
     common_.postorder = 1;
   }
   ~CholmodSolver() override {
-    release();
+    if (L_) cholmod_free_factor(&L_, &common_);
     if (work_.X) cholmod_free_dense(&work_.X, &common_);
     if (work_.Y) cholmod_free_dense(&work_.Y, &common_);
     if (work_.E) cholmod_free_dense(&work_.E, &common_);
@@ -61,13 +69,18 @@ class CholmodSolver final : public SymmetricSolver {
     const auto t0 = Clock::now();
     m_ = &m;
     bool ok = true;
-    if (pattern_changed || !L_ || A_->nrow != static_cast<size_t>(m.dimension()) ||
-        A_->nzmax != m.row_indices().size()) {
+    if (pattern_changed || !L_ || A_.nrow != static_cast<size_t>(m.dimension()) ||
+        A_.nzmax != m.row_indices().size()) {
       ok = load_pattern(error) && refactor(error);
     } else if (!params_.lagged_factor || stale_) {
       ok = refactor(error);
     } else {
       lagging_ = true;  // keep the factor of an earlier matrix as the preconditioner
+      // From here on only CG's preconditioner reads the factor: in single precision if it can.
+      if (float_structure_ok_ && !float_.ready()) {
+        float_.take_values(*L_);
+        double_values_ = false;
+      }
     }
     counters_.factor_seconds += seconds_since(t0);
     return ok;
@@ -107,25 +120,35 @@ class CholmodSolver final : public SymmetricSolver {
     cholmod_dense* E = nullptr;
   };
 
-  bool load_pattern(std::string* error) {
-    const auto& p = m_->column_pointers();
-    const auto& ri = m_->row_indices();
+  // Points A_ at the arrays of *m_ (lower triangle, sorted, packed; stype -1). CHOLMOD reads A
+  // in analysis and factorisation only, both called with *m_ as it stands.
+  void view_matrix() {
     const size_t n = m_->dimension();
-    if (!A_ || A_->nrow != n || A_->nzmax != ri.size()) {
-      release();
-      A_ = cholmod_allocate_sparse(n, n, ri.size(), /*sorted=*/1, /*packed=*/1, /*stype=*/-1,
-                                   CHOLMOD_REAL, &common_);
-      if (!A_) return fail(error, "cholmod_allocate_sparse failed");
-    }
-    std::memcpy(A_->p, p.data(), sizeof(int) * (n + 1));
-    std::memcpy(A_->i, ri.data(), sizeof(int) * ri.size());
+    A_.nrow = n;
+    A_.ncol = n;
+    A_.nzmax = m_->row_indices().size();
+    A_.p = const_cast<int*>(m_->column_pointers().data());
+    A_.i = const_cast<int*>(m_->row_indices().data());
+    A_.nz = nullptr;
+    A_.x = const_cast<double*>(m_->values().data());
+    A_.z = nullptr;
+    A_.stype = -1;
+    A_.itype = CHOLMOD_INT;
+    A_.xtype = CHOLMOD_REAL;
+    A_.dtype = CHOLMOD_DOUBLE;
+    A_.sorted = 1;
+    A_.packed = 1;
+  }
+
+  bool load_pattern(std::string* error) {
+    view_matrix();
     if (!analyze()) return fail(error, "cholmod_analyze failed");
     return true;
   }
 
   // Numeric factorisation of the current matrix, in place in L_.
   bool refactor(std::string* error) {
-    std::memcpy(A_->x, m_->values().data(), sizeof(double) * m_->values().size());
+    view_matrix();
     lagging_ = false;
     stale_ = false;
     age_.solves = 0;
@@ -232,7 +255,7 @@ class CholmodSolver final : public SymmetricSolver {
     age_.last_cg = iterations;
     if (params_.factor_speed_ratio <= 0 || age_.factor_flops <= 0) return;
     const double iteration_flops =
-        static_cast<double>(k) * 4.0 * (age_.factor_entries + static_cast<double>(A_->nzmax));
+        static_cast<double>(k) * 4.0 * (age_.factor_entries + static_cast<double>(A_.nzmax));
     const double factor_cost = age_.factor_flops / (params_.factor_speed_ratio * iteration_flops);
     if (latest * static_cast<double>(age_.solves) >= factor_cost + static_cast<double>(age_.iterations))
       stale_ = true;
@@ -276,6 +299,7 @@ class CholmodSolver final : public SymmetricSolver {
 
   bool analyze() {
     if (L_) cholmod_free_factor(&L_, &common_);
+    float_.release_values();  // not to sit beside METIS's and then the new factor's memory
     {
       // METIS (through CHOLMOD) keeps its random generator in process-wide state: simulations
       // analysing at the same time in one daemon got orderings, and so results at rounding
@@ -283,7 +307,7 @@ class CholmodSolver final : public SymmetricSolver {
       // identical runs). Serialised, every analysis of a pattern gives the same ordering.
       static std::mutex metis;
       const std::lock_guard<std::mutex> lock(metis);
-      L_ = cholmod_analyze(A_, &common_);
+      L_ = cholmod_analyze(&A_, &common_);
     }
     ++counters_.analyses;
     float_structure_stale_ = true;
@@ -293,19 +317,16 @@ class CholmodSolver final : public SymmetricSolver {
     return L_ != nullptr;
   }
   bool factorize() {
-    const int ok = cholmod_factorize(A_, L_, &common_) && common_.status == CHOLMOD_OK &&
+    float_.release_values();  // the copy of the old factor: made again when this one lags
+    const int ok = cholmod_factorize(&A_, L_, &common_) && common_.status == CHOLMOD_OK &&
                    L_->minor == L_->n;
+    double_values_ = ok;
     if (ok && params_.float_preconditioner) {
       // The structure is that of the analysis; it is copied after its first factorisation.
       if (float_structure_stale_) float_structure_ok_ = float_.load_structure(*L_);
       float_structure_stale_ = false;
-      if (float_structure_ok_) float_.load_values(*L_);
     }
     return ok;
-  }
-  void release() {
-    if (L_) cholmod_free_factor(&L_, &common_);
-    if (A_) cholmod_free_sparse(&A_, &common_);
   }
   static bool fail(std::string* error, const char* what) {
     *error = what;
@@ -314,8 +335,9 @@ class CholmodSolver final : public SymmetricSolver {
 
   const SolverParams params_;
   cholmod_common common_;
-  cholmod_sparse* A_ = nullptr;  // CHOLMOD's copy of the matrix of the last factorisation
+  cholmod_sparse A_{};  // a view of *m_ (view_matrix), as of the last analysis or factorisation
   cholmod_factor* L_ = nullptr;
+  bool double_values_ = false;  // L_->x holds the factor (else its pages went to float_)
   Work work_;
   FloatFactor float_;  // single-precision copy of L_ for the preconditioner
   bool float_structure_stale_ = true, float_structure_ok_ = false;

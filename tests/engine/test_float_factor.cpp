@@ -1,13 +1,18 @@
 // The single-precision supernodal factor (float_factor.hpp) against CHOLMOD's own double solve
 // with the same factor: a layout or permutation slip would be off by O(1), single precision is
 // off by about 1e-7; one and two columns per pass give the same columns; a simplicial factor
-// is refused.
+// is refused. take_values() gives the same copy as load_values(), drops the pages of the double
+// values it has read, and CHOLMOD's next factorisation into those pages gives the same factor.
 #include <gtest/gtest.h>
 
 #include <cholmod.h>
 
+#include <unistd.h>
+
+#include <cstdint>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "chain_matrix.hpp"
 #include "float_factor.hpp"
@@ -76,6 +81,55 @@ TEST(FloatFactor, SolvesLikeTheDoubleFactorToSinglePrecision) {
     EXPECT_LT(err, 1e-5) << "column " << q;
     EXPECT_LT((X1.col(q) - X2.col(q)).norm(), 1e-14 * ref.norm()) << "column " << q;
   }
+}
+
+TEST(FloatFactor, TakingTheValuesDropsTheDoublePagesAndChangesNothing) {
+  const lfdem::test::Chain chain;
+  const auto m = chain.at(0.3);
+  Cholmod chol(m, CHOLMOD_SUPERNODAL);
+  const size_t entries = static_cast<const int*>(chol.L->px)[chol.L->nsuper];
+  double* x = static_cast<double*>(chol.L->x);
+  const std::vector<double> before(x, x + entries);
+  const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE)) / sizeof(double);
+  ASSERT_GT(entries, 3 * page) << "the factor must span whole pages for this test";
+
+  lfdem::detail::FloatFactor kept, taken;
+  ASSERT_TRUE(kept.load_structure(*chol.L));
+  ASSERT_TRUE(taken.load_structure(*chol.L));
+  kept.load_values(*chol.L);
+  taken.take_values(*chol.L);
+  ASSERT_TRUE(taken.ready());
+
+  // The pages wholly inside L.x now read as zeros: the factor's values were all nonzero there.
+  const size_t first = (page - reinterpret_cast<std::uintptr_t>(x) / sizeof(double) % page) % page;
+  size_t zeros = 0, nonzero_before = 0;
+  for (size_t k = first; k < first + page; ++k) {
+    zeros += x[k] == 0.0;
+    nonzero_before += before[k] != 0.0;
+  }
+  EXPECT_GT(nonzero_before, 0u);
+  EXPECT_EQ(zeros, page);
+
+  const int n = m.dimension();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd B(n, 2), Xk(n, 2), Xt(n, 2);
+  for (Eigen::Index k = 0; k < B.size(); ++k) B.data()[k] = u(rng);
+  const double* b[2] = {B.col(0).data(), B.col(1).data()};
+  double* xk[2] = {Xk.col(0).data(), Xk.col(1).data()};
+  double* xt[2] = {Xt.col(0).data(), Xt.col(1).data()};
+  kept.solve(2, b, xk);
+  taken.solve(2, b, xt);
+  EXPECT_EQ((Xk - Xt).cwiseAbs().maxCoeff(), 0.0);
+
+  // Refactorising into the dropped pages gives the factor bit for bit.
+  ASSERT_TRUE(cholmod_factorize(chol.A, chol.L, &chol.c));
+  x = static_cast<double*>(chol.L->x);
+  size_t differ = 0;
+  for (size_t k = 0; k < entries; ++k) differ += x[k] != before[k];
+  EXPECT_EQ(differ, 0u);
+  taken.release_values();
+  EXPECT_FALSE(taken.ready());
 }
 
 TEST(FloatFactor, RefusesASimplicialFactor) {
