@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "lfdem/build_info.hpp"
+#include "lfdem/process_memory.hpp"
 #include "lfdem/threads.hpp"
 
 namespace {
@@ -48,6 +49,7 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
+  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::fputs(kUsage, stderr);

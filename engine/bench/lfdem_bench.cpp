@@ -16,10 +16,12 @@
 #include "lfdem/configuration.hpp"
 #include "lfdem/profile.hpp"
 #include "lfdem/simulation.hpp"
+#include "lfdem/process_memory.hpp"
 #include "lfdem/threads.hpp"
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
+  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
   double strain = 0.2, stress = 10;
   std::vector<int> sizes = {200, 500, 1000};
   lfdem::SolverParams solver;

@@ -24,6 +24,7 @@
 #include "lfdem/analysis/steady_state.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
+#include "lfdem/process_memory.hpp"
 #include "lfdem/threads.hpp"
 
 namespace {
@@ -52,6 +53,7 @@ constexpr int kNumQuantities = sizeof kQuantities / sizeof kQuantities[0];
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
+  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
   lfdem::GenerateParams g = paper_system(200);
   double strain = 5, discard = 1;
   int threads = 2;

@@ -86,15 +86,25 @@ Status check_section(const RunConfig &cfg, const std::string &section) {
 
 } // namespace
 
+double particle_bytes(long long n) {
+  const double per = static_cast<double>(kBytesPerParticle);
+  const double x = static_cast<double>(n) / kMemoryMeasuredAt;
+  return static_cast<double>(n) * per * (x > 1 ? std::pow(x, kFactorGrowth) : 1.0);
+}
+
 long long max_particles() {
   const long pages = sysconf(_SC_PHYS_PAGES);
   const long page_size = sysconf(_SC_PAGE_SIZE);
   if (pages <= 0 || page_size <= 0)
     return kMaxParticlesCeiling;
-  const long double bytes = static_cast<long double>(pages) * page_size;
-  const long double fits = bytes / kBytesPerParticle;
-  return fits < kMaxParticlesCeiling ? static_cast<long long>(fits)
-                                     : kMaxParticlesCeiling;
+  const double bytes = static_cast<double>(pages) * page_size;
+  // particle_bytes inverted: linear up to kMemoryMeasuredAt, then n^(1 + kFactorGrowth).
+  double fits = bytes / kBytesPerParticle;
+  if (fits > kMemoryMeasuredAt)
+    fits = kMemoryMeasuredAt * std::pow(fits / kMemoryMeasuredAt, 1 / (1 + kFactorGrowth));
+  long long n = fits < kMaxParticlesCeiling ? static_cast<long long>(fits) : kMaxParticlesCeiling;
+  while (n > 2 && particle_bytes(n) > bytes) --n;  // rounding of pow
+  return n;
 }
 
 Status check_particle_count(const std::string &field, long long n) {
@@ -105,7 +115,7 @@ Status check_particle_count(const std::string &field, long long n) {
                     std::to_string(n) + ")";
   if (most < kMaxParticlesCeiling)
     why += ": " + std::to_string(most) + " particles of about " +
-           std::to_string(kBytesPerParticle / 1024) +
+           std::to_string(static_cast<long long>(particle_bytes(most) / most / 1024)) +
            " KiB each fill this machine's memory";
   return Error::invalid(field, why);
 }

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace lfdem::detail {
@@ -33,6 +34,16 @@ struct Aligned64 {
     return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64)));
   }
   void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
+  // resize() leaves new elements uninitialised instead of zeroing them, so that a fresh array
+  // costs no resident memory until written (take_values writes it as it frees L's pages).
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(args)...);
+  }
   template <class U>
   bool operator==(const Aligned64<U>&) const { return true; }
   template <class U>

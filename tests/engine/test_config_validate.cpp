@@ -1,5 +1,6 @@
 // check(RunConfig), check(GenerateParams) and default_kn: each rule names its field.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <functional>
@@ -109,3 +110,19 @@ TEST(DefaultKn, ScalesWithStressAboveFour) {
 
 }  // namespace
 }  // namespace lfdem
+
+// The particle budget: the measured figure per particle up to the measured size, growing with
+// the factor beyond it; max_particles() is the largest count whose budget fits in memory.
+TEST(ParticleBudget, FollowsTheMeasuredFigureAndFitsMemory) {
+  EXPECT_EQ(lfdem::particle_bytes(1000), 1000.0 * lfdem::kBytesPerParticle);
+  const long long m = lfdem::kMemoryMeasuredAt;
+  EXPECT_EQ(lfdem::particle_bytes(m), static_cast<double>(m) * lfdem::kBytesPerParticle);
+  EXPECT_NEAR(lfdem::particle_bytes(8 * m) / (8.0 * m * lfdem::kBytesPerParticle),
+              std::pow(8.0, lfdem::kFactorGrowth), 1e-12);
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * sysconf(_SC_PAGE_SIZE);
+  const long long most = lfdem::max_particles();
+  if (most < lfdem::kMaxParticlesCeiling) {
+    EXPECT_LE(lfdem::particle_bytes(most), memory);
+    EXPECT_GT(lfdem::particle_bytes(most + 1), memory);
+  }
+}

@@ -16,11 +16,13 @@
 
 #include "lfdem/server/daemon.hpp"
 #include "lfdem/server/options.hpp"
+#include "lfdem/process_memory.hpp"
 #include "lfdem/threads.hpp"
 
 int main(int argc, char** argv) {
   // One OpenMP thread per simulation (may re-execute this program with the limit set).
   lfdem::limit_openmp_threads(argv);
+  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
   using lfdem::server::ParseOutcome;
   ParseOutcome parsed = lfdem::server::parse_flags(std::vector<std::string>(argv + 1, argv + argc));
   if (parsed.help) {
