@@ -2,7 +2,7 @@
 # The runs behind validation/step_size/README.md (issue 19, item 4), in DIR:
 #   validation/step_size/run.sh LFDEM DIR
 # Six N = 200 runs of 7 strains (sigma/sigma0 = 0.1 and 10, integrator.disp_max = 1e-3, 2e-3,
-# 5e-3), the step-count runs at sigma/sigma0 = 0.01 and 1 (1.5 strains) and one at
+# 5e-3), the step-count runs at sigma/sigma0 = 0.01 and 1 (1.5 strains) and 100 (0.8), and one at
 # sigma/sigma0 = 10 with model.contact_relaxation_time = 5e-4; then the tables.
 set -euo pipefail
 lfdem=$1 dir=$2
