@@ -169,13 +169,13 @@ constexpr double kMaxControlValue = 1e8;
 // Generated particle counts: at least 2, at most what the memory of this machine holds
 // (particle_bytes below), and never above 10^6. kBytesPerParticle is the measured peak
 // resident memory per particle at kMemoryMeasuredAt particles (engine/bench/growth.sh,
-// validation/growth_h19.txt: 63.1 KiB, rounded up; phi 0.57, delta 3, one run over 0.015
-// strain at sigma/sigma0 = 1, /usr/bin/time -v); most of it is the Cholesky factor (engine/README.md, "Memory"), whose size
+// validation/growth_h19.txt: `lfdem run` 65.1 KiB, rounded up; phi 0.57, delta 3, one run
+// over 0.015 strain at sigma/sigma0 = 1, /usr/bin/time -v); most of it is the Cholesky factor (engine/README.md, "Memory"), whose size
 // per particle grows about as N^kFactorGrowth (nested dissection in 3-d: 47 MB at N = 2000,
 // 320 MB at 8000), so beyond that size the budget per particle grows with it.
 constexpr long long kMaxParticlesCeiling = 1000000;
 constexpr long long kMemoryMeasuredAt = 8000;
-constexpr long long kBytesPerParticle = 64 * 1024;
+constexpr long long kBytesPerParticle = 66 * 1024;
 constexpr double kFactorGrowth = 0.38;
 // The budget of a run of n particles: n kBytesPerParticle (n / kMemoryMeasuredAt)^kFactorGrowth
 // above kMemoryMeasuredAt, n kBytesPerParticle below.
