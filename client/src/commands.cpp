@@ -219,29 +219,8 @@ int cmd_action(Ctx& c, const std::string& action, const char* path, const json& 
 
 int cmd_download(Ctx& c) {
   const std::string name = c.inv.positional[1];
-  const std::string file = c.inv.get("-o", fs::path(name).filename().string());
-  const std::string tmp = file + ".part";
-  ApiResponse r;
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) {
-      c.err << "error: cannot write " << tmp << "\n";
-      return kExitUsage;
-    }
-    r = c.api.download(route_path(route::getJobFile, c.inv.positional[0], name), f);
-  }
-  std::error_code ec;
-  if (!r.ok()) {
-    fs::remove(tmp, ec);
-    return fail(c, r);
-  }
-  fs::rename(tmp, file, ec);
-  if (ec) {
-    c.err << "error: cannot rename " << tmp << ": " << ec.message() << "\n";
-    return kExitUsage;
-  }
-  if (!c.inv.json) c.out << "wrote " << file << "\n";
-  return kExitOk;
+  return download_to_file(c, route_path(route::getJobFile, c.inv.positional[0], name),
+                          c.inv.get("-o", fs::path(name).filename().string()));
 }
 
 }  // namespace

@@ -54,29 +54,7 @@ int cmd_snapshot(Ctx& c) {
     ApiResponse r = c.api.download(path, c.out);
     return r.ok() ? kExitOk : fail(c, r);
   }
-  const std::string file = c.inv.get("-o");
-  const std::string tmp = file + ".part";
-  ApiResponse r;
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) {
-      c.err << "error: cannot write " << tmp << "\n";
-      return kExitUsage;
-    }
-    r = c.api.download(path, f);
-  }
-  std::error_code ec;
-  if (!r.ok()) {
-    fs::remove(tmp, ec);
-    return fail(c, r);
-  }
-  fs::rename(tmp, file, ec);
-  if (ec) {
-    c.err << "error: cannot rename " << tmp << ": " << ec.message() << "\n";
-    return kExitUsage;
-  }
-  if (!c.inv.json) c.out << "wrote " << file << "\n";
-  return kExitOk;
+  return download_to_file(c, path, c.inv.get("-o"));
 }
 
 int cmd_fit(Ctx& c) {
