@@ -49,7 +49,7 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
-  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
+  lfdem::set_process_memory_policy();  // freed factor-sized blocks leave, large ones on huge pages
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::fputs(kUsage, stderr);

@@ -21,7 +21,7 @@
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
-  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
+  lfdem::set_process_memory_policy();  // freed factor-sized blocks leave, large ones on huge pages
   double strain = 0.2, stress = 10;
   std::vector<int> sizes = {200, 500, 1000};
   lfdem::SolverParams solver;

@@ -53,7 +53,7 @@ constexpr int kNumQuantities = sizeof kQuantities / sizeof kQuantities[0];
 
 int main(int argc, char** argv) {
   lfdem::limit_openmp_threads(argv);
-  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
+  lfdem::set_process_memory_policy();  // freed factor-sized blocks leave, large ones on huge pages
   lfdem::GenerateParams g = paper_system(200);
   double strain = 5, discard = 1;
   int threads = 2;

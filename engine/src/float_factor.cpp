@@ -7,8 +7,6 @@
 // inner loops stream one column of L for both right-hand sides.
 #include "float_factor.hpp"
 
-#include <sys/mman.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -415,34 +413,29 @@ void FloatFactor::take_values(cholmod_factor& L) { convert(L, true); }
 
 void FloatFactor::release_values() {
   ready_ = false;
-  decltype(values_)().swap(values_);
+  // The pages go back, the allocation stays: the next copy of the same size is faulted in as
+  // huge pages again instead of as a fresh mapping's 4 KiB pages.
+  drop_huge_extents(reinterpret_cast<char*>(values_.data()), values_.size() * sizeof(float));
 }
 
-// The copy goes in slices of 2 MiB of doubles; after each, the whole pages of L.x read so far
-// are dropped (madvise MADV_DONTNEED: private anonymous memory, which malloc's is, reads as
-// zeros afterwards and costs no resident memory until written). The values copied are the
-// same either way, so results do not depend on release_source.
+// The copy goes in slices of 2 MiB of doubles; after each, the whole huge-page extents of L.x
+// read so far are given back (drop_huge_extents: they read as zeros afterwards and cost no
+// resident memory until written). The values copied are the same either way, so results do not
+// depend on release_source.
 void FloatFactor::convert(const cholmod_factor& L, bool release_source) {
   ready_ = false;
   if (values_.size() != entries_) {
-    release_values();
+    decltype(values_)().swap(values_);
     values_.resize(entries_);
   }
   const double* x = static_cast<const double*>(L.x);
-  const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(x);
-  std::uintptr_t dropped = (start + page - 1) / page * page;  // first page not yet dropped
+  char* dropped = reinterpret_cast<char*>(L.x);  // the first byte not yet given back
   constexpr size_t kSlice = size_t(1) << 18;
   for (size_t k0 = 0; k0 < entries_; k0 += kSlice) {
     const size_t k1 = std::min(entries_, k0 + kSlice);
     for (size_t k = k0; k < k1; ++k) values_[k] = static_cast<float>(x[k]);
-    if (!release_source || page == 0) continue;
-    const std::uintptr_t read_end = reinterpret_cast<std::uintptr_t>(x + k1) / page * page;
-    if (read_end > dropped) {
-      // Advice only: if the kernel refuses, the pages simply stay resident.
-      madvise(reinterpret_cast<void*>(dropped), read_end - dropped, MADV_DONTNEED);
-      dropped = read_end;
-    }
+    if (release_source)
+      dropped = drop_huge_extents(dropped, static_cast<size_t>(reinterpret_cast<const char*>(x + k1) - dropped));
   }
   ready_ = true;
 }

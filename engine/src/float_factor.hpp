@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "lfdem/process_memory.hpp"
 #include "thread_team.hpp"
 
 namespace lfdem::detail {
@@ -32,10 +33,15 @@ struct Aligned64 {
   Aligned64() = default;
   template <class U>
   Aligned64(const Aligned64<U>&) {}
+  // Large blocks (the single-precision factor) start on a huge page and are advised as such
+  // (lfdem/process_memory.hpp).
+  static std::size_t alignment(std::size_t n) { return n * sizeof(T) >= kHugePageBlock ? kHugePage : 64; }
   T* allocate(std::size_t n) {
-    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64)));
+    T* p = static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(alignment(n))));
+    advise_huge_pages(p, n * sizeof(T));
+    return p;
   }
-  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
+  void deallocate(T* p, std::size_t n) { ::operator delete(p, std::align_val_t(alignment(n))); }
   // resize() leaves new elements uninitialised instead of zeroing them, so that a fresh array
   // costs no resident memory until written (take_values writes it as it frees L's pages).
   template <class U>

@@ -1,12 +1,65 @@
 #include "lfdem/process_memory.hpp"
 
+#include <SuiteSparse_config.h>
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdlib>
 
 namespace lfdem {
+namespace {
 
-void return_large_blocks_to_system() {
+// CHOLMOD's allocator (SuiteSparse_config's function pointers): the C library's, with the
+// large blocks advised. calloc of a fresh mapping does not touch it, so the advice comes before
+// the first fault either way.
+void* cholmod_malloc(size_t n) {
+  // Large blocks start on a huge-page boundary, so that none of their extents straddles one.
+  void* p = n >= kHugePageBlock ? std::aligned_alloc(kHugePage, (n + kHugePage - 1) / kHugePage * kHugePage)
+                                : std::malloc(n);
+  advise_huge_pages(p, n);
+  return p;
+}
+void* cholmod_calloc(size_t n, size_t size) {
+  void* p = std::calloc(n, size);
+  if (size == 0 || n <= SIZE_MAX / size) advise_huge_pages(p, n * size);
+  return p;
+}
+void* cholmod_realloc(void* old, size_t n) {
+  void* p = std::realloc(old, n);
+  advise_huge_pages(p, n);
+  return p;
+}
+
+}  // namespace
+
+void advise_huge_pages(void* p, std::size_t bytes) {
+  if (p == nullptr || bytes < kHugePageBlock) return;
+  const long page = sysconf(_SC_PAGESIZE);
+  if (page <= 0) return;
+  const auto step = static_cast<std::uintptr_t>(page);
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + step - 1) / step * step;
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / step * step;
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
+
+char* drop_huge_extents(char* p, std::size_t bytes) {
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) / kHugePage * kHugePage;
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / kHugePage * kHugePage;
+  if (end <= begin) return p;
+  // Advice only: if the kernel refuses, the pages simply stay resident.
+  madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+  return reinterpret_cast<char*>(end);
+}
+
+void set_process_memory_policy() {
   // Advice to the allocator only: if refused, the adaptive bound stays and nothing else changes.
   mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  SuiteSparse_config.malloc_func = cholmod_malloc;
+  SuiteSparse_config.calloc_func = cholmod_calloc;
+  SuiteSparse_config.realloc_func = cholmod_realloc;
+  SuiteSparse_config.free_func = std::free;
 }
 
 }  // namespace lfdem

@@ -20,11 +20,12 @@ struct Chain {
   int particles = 120;
   std::vector<std::pair<int, int>> pairs;
   std::vector<Mat6> blocks;
-  Chain() {
+  // Particle i is coupled to i + d for each d of offsets (the widest sets the factor's band).
+  explicit Chain(int n = 120, std::vector<int> offsets = {1, 2, 7}) : particles(n) {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(-1, 1);
     for (int i = 0; i < particles; ++i)
-      for (int d : {1, 2, 7})
+      for (int d : offsets)
         if (i + d < particles) pairs.emplace_back(i, i + d);
     std::sort(pairs.begin(), pairs.end());
     for (size_t k = 0; k < pairs.size(); ++k) {

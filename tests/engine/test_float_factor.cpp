@@ -1,21 +1,22 @@
 // The single-precision supernodal factor (float_factor.hpp) against CHOLMOD's own double solve
 // with the same factor: a layout or permutation slip would be off by O(1), single precision is
 // off by about 1e-7; one and two columns per pass give the same columns; a simplicial factor
-// is refused. take_values() gives the same copy as load_values(), drops the pages of the double
-// values it has read, and CHOLMOD's next factorisation into those pages gives the same factor.
+// is refused. take_values() gives the same copy as load_values(), drops the whole huge-page
+// extents of the double values it has read (and nothing else), and CHOLMOD's next
+// factorisation into those pages gives the same factor.
 #include <gtest/gtest.h>
 
 #include <cholmod.h>
 
-#include <unistd.h>
-
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <vector>
 
 #include "chain_matrix.hpp"
 #include "float_factor.hpp"
+#include "lfdem/process_memory.hpp"
 
 namespace {
 
@@ -84,14 +85,16 @@ TEST(FloatFactor, SolvesLikeTheDoubleFactorToSinglePrecision) {
 }
 
 TEST(FloatFactor, TakingTheValuesDropsTheDoublePagesAndChangesNothing) {
-  const lfdem::test::Chain chain;
+  // A factor of about 5 MB: it holds at least one whole 2 MiB extent of address space.
+  const lfdem::test::Chain chain(600, {1, 2, 7, 30});
   const auto m = chain.at(0.3);
   Cholmod chol(m, CHOLMOD_SUPERNODAL);
   const size_t entries = static_cast<const int*>(chol.L->px)[chol.L->nsuper];
   double* x = static_cast<double*>(chol.L->x);
   const std::vector<double> before(x, x + entries);
-  const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE)) / sizeof(double);
-  ASSERT_GT(entries, 3 * page) << "the factor must span whole pages for this test";
+  const size_t huge = lfdem::kHugePage / sizeof(double);
+  const size_t first = (huge - reinterpret_cast<std::uintptr_t>(x) / sizeof(double) % huge) % huge;
+  ASSERT_GE(entries, first + huge) << "the factor must span a whole huge-page extent for this test";
 
   lfdem::detail::FloatFactor kept, taken;
   ASSERT_TRUE(kept.load_structure(*chol.L));
@@ -100,15 +103,18 @@ TEST(FloatFactor, TakingTheValuesDropsTheDoublePagesAndChangesNothing) {
   taken.take_values(*chol.L);
   ASSERT_TRUE(taken.ready());
 
-  // The pages wholly inside L.x now read as zeros: the factor's values were all nonzero there.
-  const size_t first = (page - reinterpret_cast<std::uintptr_t>(x) / sizeof(double) % page) % page;
+  // The first whole extent inside L.x now reads as zeros (the factor's values were not all zero
+  // there); what comes before it was not given back, so no huge page was split.
   size_t zeros = 0, nonzero_before = 0;
-  for (size_t k = first; k < first + page; ++k) {
+  for (size_t k = first; k < first + huge; ++k) {
     zeros += x[k] == 0.0;
     nonzero_before += before[k] != 0.0;
   }
   EXPECT_GT(nonzero_before, 0u);
-  EXPECT_EQ(zeros, page);
+  EXPECT_EQ(zeros, huge);
+  size_t kept_head = 0;
+  for (size_t k = 0; k < first; ++k) kept_head += x[k] == before[k];
+  EXPECT_EQ(kept_head, first);
 
   const int n = m.dimension();
   std::mt19937_64 rng(5);
@@ -130,6 +136,26 @@ TEST(FloatFactor, TakingTheValuesDropsTheDoublePagesAndChangesNothing) {
   EXPECT_EQ(differ, 0u);
   taken.release_values();
   EXPECT_FALSE(taken.ready());
+}
+
+// drop_huge_extents gives back exactly the whole 2 MiB extents inside the range it is given
+// (they read as zeros after), nothing around them, and says where it stopped.
+TEST(FloatFactor, DropHugeExtentsGivesBackWholeExtentsOnly) {
+  const size_t huge = lfdem::kHugePage;
+  char* p = static_cast<char*>(std::aligned_alloc(huge, 4 * huge));
+  ASSERT_NE(p, nullptr);
+  std::memset(p, 1, 4 * huge);
+  EXPECT_EQ(lfdem::drop_huge_extents(p + 100, huge), p + 100);  // no whole extent inside
+  char* end = lfdem::drop_huge_extents(p + 100, 2 * huge + huge / 2);
+  EXPECT_EQ(end, p + 2 * huge);  // [huge, 2 huge) is the one whole extent
+  size_t ones_before = 0, zeros = 0, ones_after = 0;
+  for (size_t k = 0; k < huge; ++k) ones_before += p[k] == 1;
+  for (size_t k = huge; k < 2 * huge; ++k) zeros += p[k] == 0;
+  for (size_t k = 2 * huge; k < 4 * huge; ++k) ones_after += p[k] == 1;
+  EXPECT_EQ(ones_before, huge);
+  EXPECT_EQ(zeros, huge);
+  EXPECT_EQ(ones_after, 2 * huge);
+  std::free(p);
 }
 
 TEST(FloatFactor, RefusesASimplicialFactor) {

@@ -22,7 +22,7 @@
 int main(int argc, char** argv) {
   // One OpenMP thread per simulation (may re-execute this program with the limit set).
   lfdem::limit_openmp_threads(argv);
-  lfdem::return_large_blocks_to_system();  // freed factor-sized blocks leave the process
+  lfdem::set_process_memory_policy();  // freed factor-sized blocks leave, large ones on huge pages
   using lfdem::server::ParseOutcome;
   ParseOutcome parsed = lfdem::server::parse_flags(std::vector<std::string>(argv + 1, argv + argc));
   if (parsed.help) {
