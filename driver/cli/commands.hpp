@@ -24,5 +24,8 @@ int fit_wyart_cates_command(const std::vector<std::string>& args);
 // lfdem worker --job-dir DIR (worker_command.cpp): 0 completed, 1 failed (reason in
 // DIR/status.json), 2 bad usage, 3 checkpointed on a signal.
 int worker_command(const std::vector<std::string>& args);
+// Blocks SIGTERM and SIGUSR1, first thing in main for `lfdem worker`: a signal that Slurm sends
+// before the worker's watcher thread runs then waits for it instead of killing the process.
+void block_stop_signals();
 
 }  // namespace lfdem::cli

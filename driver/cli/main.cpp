@@ -48,6 +48,7 @@ const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "worker") lfdem::cli::block_stop_signals();
   lfdem::limit_openmp_threads(argv);
   lfdem::set_process_memory_policy();  // freed factor-sized blocks leave, large ones on huge pages
   std::vector<std::string> args(argv + 1, argv + argc);

@@ -26,11 +26,17 @@ namespace {
 
 std::atomic<int> g_signal{0};  // which signal asked the worker to stop (0: none)
 
-void watch_signals() {
-  static sigset_t set;
+sigset_t stop_signals() {
+  sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGUSR1);
+  return set;
+}
+
+// Takes the signals blocked since main (block_stop_signals), including one already pending.
+void watch_signals() {
+  static const sigset_t set = stop_signals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   std::thread([] {
     for (int sig = 0; sigwait(&set, &sig) == 0;) {
@@ -82,6 +88,11 @@ int run_job_dir(const std::string& dir) {
 }
 
 }  // namespace
+
+void block_stop_signals() {
+  const sigset_t set = stop_signals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
 
 int worker_command(const std::vector<std::string>& args) {
   std::string dir;
