@@ -98,18 +98,22 @@ std::string format_structure(const json& doc) {
     << number(at(first, "psi_baseline", "small"), 3) << "), N_large "
     << number(at(first, "count", "large"), 10) << " (psi of random "
     << number(at(first, "psi_baseline", "large"), 3) << ")\n";
-  s << "index  strain    psi_s  psi_l  spacing_s spacing_l  contacts ss/sl/ll\n";
+  // One format for the header and the rows, wide enough for each column's longest number
+  // (3 or 4 significant digits with a sign and a decimal exponent: "-1.23e-05" is 9 characters).
+  const char* kRow = "%5s  %-9s  %-9s  %-9s  %-10s  %-10s  %s\n";
+  char line[200];
+  std::snprintf(line, sizeof line, kRow, "index", "strain", "psi_s", "psi_l", "spacing_s", "spacing_l",
+                "contacts ss/sl/ll");
+  s << line;
   for (const json& f : frames) {
-    char line[160];
-    std::snprintf(line, sizeof line, "%5s  %-8s  %-5s  %-5s  %-9s %-9s  %s/%s/%s\n",
-                  number(f.value("index", json()), 10).c_str(),
+    const std::string contacts = number(at(f, "contacts_per_particle", "ss"), 3) + "/" +
+                                 number(at(f, "contacts_per_particle", "sl"), 3) + "/" +
+                                 number(at(f, "contacts_per_particle", "ll"), 3);
+    std::snprintf(line, sizeof line, kRow, number(f.value("index", json()), 10).c_str(),
                   number(f.value("strain", json()), 5).c_str(),
                   number(at(f, "psi", "small"), 3).c_str(), number(at(f, "psi", "large"), 3).c_str(),
                   number(at(f, "layer_spacing", "small"), 4).c_str(),
-                  number(at(f, "layer_spacing", "large"), 4).c_str(),
-                  number(at(f, "contacts_per_particle", "ss"), 3).c_str(),
-                  number(at(f, "contacts_per_particle", "sl"), 3).c_str(),
-                  number(at(f, "contacts_per_particle", "ll"), 3).c_str());
+                  number(at(f, "layer_spacing", "large"), 4).c_str(), contacts.c_str());
     s << line;
   }
   const json g = doc.value("g_r", json::object());

@@ -11,6 +11,7 @@
 #include "format.hpp"
 #include "harness.hpp"
 #include "lfdem/configuration.hpp"
+#include "structure_commands.hpp"
 
 namespace lfdem::testing {
 namespace {
@@ -110,6 +111,39 @@ TEST(LfdemctlFormat, ResultTableShowsBlocksAndDrift) {
 
 // Route templates from the generated contract, filled: {id}, then a second placeholder of any
 // name ({name}, {k}), each percent-encoded.
+// The structure table's columns start at the same place in the header and in every row, for
+// numbers of every length the frames give (signs, exponents, a missing value).
+TEST(LfdemctlFormat, StructureColumnsLineUpWithTheirHeader) {
+  auto frame = [](int index, double strain, double psi_s, double spacing) {
+    return nlohmann::json{{"index", index},
+                           {"strain", strain},
+                           {"psi", {{"small", psi_s}, {"large", -0.000123}}},
+                           {"layer_spacing", {{"small", spacing}, {"large", nullptr}}},
+                           {"contacts_per_particle", {{"ss", 1.5}, {"sl", 0.25}, {"ll", 0}}}};
+  };
+  const nlohmann::json doc{
+      {"frames", {frame(0, 0, 0.5, 1.25), frame(12, 12.345, -1.23e-5, 0.000123), frame(7, 3, 0.987, 10.5)}},
+      {"g_r", nlohmann::json::object()}};
+  std::istringstream text(lfdemctl::format_structure(doc));
+  std::string line, header;
+  std::getline(text, line);  // N_small ... N_large ...
+  std::getline(text, header);
+  // The start of each column after the (right-aligned) index: the positions after a run of two
+  // or more spaces.
+  auto starts = [](const std::string& l) {
+    std::vector<size_t> at;
+    for (size_t k = 6; k < l.size(); ++k)
+      if (l[k] != ' ' && l[k - 1] == ' ' && l[k - 2] == ' ') at.push_back(k);
+    return at;
+  };
+  const std::vector<size_t> want = starts(header);
+  ASSERT_EQ(want.size(), 6u) << header;
+  for (int row = 0; row < 3; ++row) {
+    ASSERT_TRUE(std::getline(text, line));
+    EXPECT_EQ(starts(line), want) << header << "\n" << line;
+  }
+}
+
 TEST(LfdemctlContract, RoutePathFillsIdAndTheSecondPlaceholder) {
   namespace route = lfdemctl::contract::route;
   EXPECT_EQ(lfdemctl::route_path(route::getJobSnapshot, "j-000002", "7"), "/v1/jobs/j-000002/snapshots/7");
