@@ -216,6 +216,30 @@ TEST(WyartCates, NoisyFlowCurvesRecoverTheParametersWithinTheirErrors) {
   EXPECT_NEAR(chi2 / draws, 1.0, 0.2);
 }
 
+// A sweep that sees only the frictionless branch (every stress far below sigma*) cannot tell
+// the onset apart from the two branches: the fit still answers, and its warning names each
+// undetermined parameter with its error (here sigma* and beta, which it puts below every
+// point's stress) instead of printing errors of 1e6 without comment.
+TEST(WyartCates, AParameterThePointsDoNotDetermineIsNamedInTheWarning) {
+  const WyartCatesParams truth{0.64, 0.58, 20.0, 1.2};
+  std::vector<FlowPoint> pts;
+  for (double phi : {0.50, 0.55})
+    for (double sigma : {0.01, 0.02, 0.03, 0.05}) {
+      const double eta = wyart_cates_eta(phi, sigma, truth);
+      pts.push_back({phi, sigma, eta, 0.02 * eta});
+    }
+  const WyartCatesOutcome o = fit_wyart_cates(pts);
+  ASSERT_TRUE(o.ok) << o.problem.reason;
+  EXPECT_NE(o.fit.warning.find("not determined by these points"), std::string::npos) << o.fit.warning;
+  for (int a = 0; a < 4; ++a) {
+    const bool loose = !(o.fit.std_errors[a] <= (a < 2 ? 0.05 : std::fabs(a == 2 ? o.fit.params.sigma_star
+                                                                                 : o.fit.params.beta)));
+    const std::string name = std::string(wyart_cates_parameter_names()[a]) + " = ";
+    EXPECT_EQ(o.fit.warning.find(name) != std::string::npos, loose) << name << o.fit.warning;
+  }
+  EXPECT_GT(o.fit.std_errors[2], o.fit.params.sigma_star);
+}
+
 TEST(WyartCates, RefusalsNameThePointTheComponentAndTheReason) {
   const WyartCatesParams truth{0.64, 0.58, 2.0, 1.2};
   auto pts = wc_points(truth, 0.02, nullptr);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "least_squares.hpp"
@@ -195,6 +196,26 @@ WyartCatesOutcome fit_wyart_cates(const std::vector<FlowPoint>& points, FitWeigh
     fit.warning = "sigma* = " + std::to_string(fit.params.sigma_star) +
                   " lies outside the points' stresses: the onset is extrapolated and its error "
                   "is large";
+  // A parameter the points do not pin down: a jamming fraction uncertain by more than
+  // kLooseJammingError, or sigma* or beta by more than their own value (or no error at all).
+  constexpr double kLooseJammingError = 0.05;
+  const double value[4] = {fit.params.phi_j0, fit.params.phi_jmu, fit.params.sigma_star, fit.params.beta};
+  std::string loose;
+  for (int a = 0; a < 4; ++a) {
+    const double se = fit.std_errors[a];
+    if (std::isfinite(se) && se <= (a < 2 ? kLooseJammingError : std::fabs(value[a]))) continue;
+    char item[96];
+    std::snprintf(item, sizeof item, "%s%s = %.4g +- %.3g", loose.empty() ? "" : ", ",
+                  wyart_cates_parameter_names()[a], value[a], se);
+    loose += item;
+  }
+  if (!loose.empty()) {
+    if (!fit.warning.empty()) fit.warning += "; ";
+    fit.warning += loose +
+                   ": not determined by these points (an error above 0.05 on a jamming fraction, "
+                   "or above the value of sigma* or beta); add phi values nearer jamming and "
+                   "stresses on both sides of the onset";
+  }
   out.ok = true;
   return out;
 }
