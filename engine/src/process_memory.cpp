@@ -11,24 +11,28 @@
 namespace lfdem {
 namespace {
 
+thread_local std::size_t t_no_huge_size = 0;  // NoHugePagesForSize's size on this thread (0: none)
+
+bool wants_huge(size_t n) { return n >= kHugePageBlock && n != t_no_huge_size; }
+
 // CHOLMOD's allocator (SuiteSparse_config's function pointers): the C library's, with the
 // large blocks advised. calloc of a fresh mapping does not touch it, so the advice comes before
 // the first fault either way.
 void* cholmod_malloc(size_t n) {
+  if (!wants_huge(n)) return std::malloc(n);
   // Large blocks start on a huge-page boundary, so that none of their extents straddles one.
-  void* p = n >= kHugePageBlock ? std::aligned_alloc(kHugePage, (n + kHugePage - 1) / kHugePage * kHugePage)
-                                : std::malloc(n);
+  void* p = std::aligned_alloc(kHugePage, (n + kHugePage - 1) / kHugePage * kHugePage);
   advise_huge_pages(p, n);
   return p;
 }
 void* cholmod_calloc(size_t n, size_t size) {
   void* p = std::calloc(n, size);
-  if (size == 0 || n <= SIZE_MAX / size) advise_huge_pages(p, n * size);
+  if ((size == 0 || n <= SIZE_MAX / size) && wants_huge(n * size)) advise_huge_pages(p, n * size);
   return p;
 }
 void* cholmod_realloc(void* old, size_t n) {
   void* p = std::realloc(old, n);
-  advise_huge_pages(p, n);
+  if (wants_huge(n)) advise_huge_pages(p, n);
   return p;
 }
 
@@ -43,6 +47,11 @@ void advise_huge_pages(void* p, std::size_t bytes) {
   const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / step * step;
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
+
+NoHugePagesForSize::NoHugePagesForSize(std::size_t bytes) : previous_(t_no_huge_size) {
+  t_no_huge_size = bytes;
+}
+NoHugePagesForSize::~NoHugePagesForSize() { t_no_huge_size = previous_; }
 
 char* drop_huge_extents(char* p, std::size_t bytes) {
   const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) / kHugePage * kHugePage;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "float_factor.hpp"
+#include "lfdem/process_memory.hpp"
 #include "solver.hpp"
 #include "thread_team.hpp"
 
@@ -325,6 +326,8 @@ class CholmodSolver final : public SymmetricSolver {
   }
   bool factorize() {
     float_.release_values();  // the copy of the old factor: made again when this one lags
+    // The update workspace of maxcsize doubles stays on 4 KiB pages (lfdem/process_memory.hpp).
+    const NoHugePagesForSize workspace(L_->is_super ? L_->maxcsize * sizeof(double) : 0);
     const int ok = cholmod_factorize(&A_, L_, &common_) && common_.status == CHOLMOD_OK &&
                    L_->minor == L_->n;
     double_values_ = ok;

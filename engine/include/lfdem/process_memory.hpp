@@ -38,6 +38,21 @@ void set_process_memory_policy();
 // kHugePageBlock. Advice only: refused or unsupported, nothing changes.
 void advise_huge_pages(void* p, std::size_t bytes);
 
+// While one lives, CHOLMOD's allocations of exactly `bytes` bytes on this thread are not
+// advised as huge pages. For the supernodal factorisation's update workspace (maxcsize
+// doubles, allocated afresh by each factorisation): it is touched only in part, and as huge
+// pages its touched 2 MiB extents would be resident whole (+16 MB at N = 8000, for no speed).
+class NoHugePagesForSize {
+ public:
+  explicit NoHugePagesForSize(std::size_t bytes);
+  ~NoHugePagesForSize();
+  NoHugePagesForSize(const NoHugePagesForSize&) = delete;
+  NoHugePagesForSize& operator=(const NoHugePagesForSize&) = delete;
+
+ private:
+  std::size_t previous_;
+};
+
 // Returns the memory of the whole kHugePage-aligned extents inside [p, p + bytes) to the system
 // (madvise MADV_DONTNEED: they read as zeros afterwards and cost nothing until written), so
 // that a huge page is never split by giving back part of it (a split extent would be faulted
