@@ -76,7 +76,8 @@ void print_study(Ctx& c, const json& d) {
     if (f.is_object())
       c.out << "phi_J " << num(f.value("phi_j", json()), "%.5f") << " +- "
             << num(f.value("std_error", json()), "%.2g") << "  chi2/dof "
-            << num(f.value("chi2_per_dof", json()), "%.3g") << "\n";
+            << num(f.value("chi2_per_dof", json()), "%.3g") << "  steering error "
+            << num(d.value("errors", json::object()).value(regime, json()), "%.2g") << "\n";
     else
       c.out << "none (" << text(problems.value(regime, json())) << ")\n";
   }

@@ -192,6 +192,46 @@ TEST(StudyPlanner, SameRunsSameDecisionAndAReason) {
   EXPECT_EQ(next_study_decision(runs, o).action, StudyAction::kWait);
 }
 
+StudyRun finished(int regime, double phi, double eta, double se) {
+  StudyRun r;
+  r.regime = regime;
+  r.phi = phi;
+  r.strain = 2;
+  r.core_hours = 0.01;
+  r.eta_r = eta;
+  r.eta_r_se = se;
+  return r;
+}
+
+// Two replicas of phi 0.58 that disagree (26 and 34, each +- 0.8) are one point of the fit, as in
+// the sweep table the study reports from: mean 30, error the between-replica 4.0 (sd / sqrt 2),
+// not two independent points that would make phi_J look four times surer. And a law that misses
+// its points by more than their errors (chi2/dof > 1) widens the error the study steers by to
+// std_error sqrt(chi2/dof).
+TEST(StudyPlanner, ItsFitPoolsReplicasAsTheTableDoesAndAMisfitWidensItsError) {
+  const std::vector<StudyRun> runs = {finished(0, 0.50, 10, 0.3), finished(0, 0.54, 16, 0.5),
+                                      finished(0, 0.58, 26, 0.8), finished(0, 0.58, 34, 0.8)};
+  const StudyFits f = study_fits(runs);
+  ASSERT_TRUE(f.fits[0].ok) << f.fits[0].problem.reason;
+  JammingFitOptions fo;
+  fo.weights = FitWeights::kStdError;
+  fo.bootstrap_draws = 0;
+  const JammingFitOutcome pooled = fit_jamming({{0.50, 10, 0.3}, {0.54, 16, 0.5}, {0.58, 30, 4.0}}, fo);
+  ASSERT_TRUE(pooled.ok);
+  EXPECT_NEAR(f.fits[0].fit.phi_j, pooled.fit.phi_j, 1e-12);
+  EXPECT_NEAR(f.fits[0].fit.std_error, pooled.fit.std_error, 1e-12);
+  const double chi2 = pooled.fit.chi2_per_dof;
+  ASSERT_GT(chi2, 1.5) << "these points must misfit the law for the second half of the test";
+  EXPECT_NEAR(f.error[0], pooled.fit.std_error * std::sqrt(chi2), 1e-12);
+  EXPECT_DOUBLE_EQ(study_error(0.002, 0.5), 0.002);  // a good fit keeps its error
+  EXPECT_DOUBLE_EQ(study_error(0.002, 4.0), 0.004);
+  EXPECT_TRUE(std::isinf(study_error(StudyRun::kNaN, 1.0)));
+  // Three phi are needed, replicas or not: two phi with replicas give no fit.
+  const StudyFits two = study_fits({finished(0, 0.5, 10, 0.3), finished(0, 0.5, 11, 0.3),
+                                    finished(0, 0.54, 16, 0.5)});
+  EXPECT_FALSE(std::isfinite(two.error[0]));
+}
+
 TEST(StudyPlanner, StopsOnItsBudgetAndSaysSo) {
   StudyPlanOptions o = options();
   // The first design's cost, plus half a core-hour: far short of what the target needs.

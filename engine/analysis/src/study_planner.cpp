@@ -4,6 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <utility>
+
+#include "lfdem/analysis/flow_table.hpp"
 
 namespace lfdem::analysis {
 namespace {
@@ -98,15 +102,30 @@ const char* study_action_name(StudyAction a) {
   return "?";
 }
 
+double study_error(double std_error, double chi2_per_dof) {
+  if (!std::isfinite(std_error)) return kInf;
+  return std::isfinite(chi2_per_dof) && chi2_per_dof > 1 ? std_error * std::sqrt(chi2_per_dof)
+                                                          : std_error;
+}
+
 StudyFits study_fits(const std::vector<StudyRun>& runs) {
   StudyFits out;
   for (int g = 0; g < kStudyRegimes; ++g) {
-    std::vector<JammingPoint> pts;
+    // The replicas of each phi (a replica runs its phi exactly), pooled as the table pools them.
+    std::map<double, std::pair<std::vector<double>, std::vector<double>>> by_phi;
     for (const StudyRun& r : runs)
-      if (r.regime == g && usable(r)) pts.push_back({r.phi, r.eta_r, r.eta_r_se});
+      if (r.regime == g && usable(r)) {
+        by_phi[r.phi].first.push_back(r.eta_r);
+        by_phi[r.phi].second.push_back(r.eta_r_se);
+      }
+    std::vector<JammingPoint> pts;
+    for (const auto& [phi, runs_at] : by_phi) {
+      const PooledEstimate pooled = pool_replicas(runs_at.first, runs_at.second);
+      pts.push_back({phi, pooled.mean, pooled.std_error});
+    }
     out.error[g] = kInf;
     if (pts.size() < 3) {
-      out.fits[g].problem.reason = "fewer than 3 finished runs";
+      out.fits[g].problem.reason = "fewer than 3 phi with a finished run";
       continue;
     }
     JammingFitOptions fo;
@@ -114,7 +133,7 @@ StudyFits study_fits(const std::vector<StudyRun>& runs) {
     fo.bootstrap_draws = 0;
     out.fits[g] = fit_jamming(pts, fo);
     const JammingFit& f = out.fits[g].fit;
-    if (out.fits[g].ok && std::isfinite(f.std_error) && f.phi_j < 1) out.error[g] = f.std_error;
+    if (out.fits[g].ok && f.phi_j < 1) out.error[g] = study_error(f.std_error, f.chi2_per_dof);
   }
   return out;
 }
@@ -151,7 +170,8 @@ StudyDecision next_study_decision(const std::vector<StudyRun>& runs, const Study
   if (fits.error[0] < o.target_error && fits.error[1] < o.target_error) {
     d.action = StudyAction::kStop;
     d.stopped = "target";
-    d.reason = "both phi_J " + errs + " are below the target " + fmt("%.4g", o.target_error);
+    d.reason = "both phi_J " + errs + " are below the target " + fmt("%.4g", o.target_error) +
+               " (standard errors, times sqrt(chi2/dof) where that exceeds 1)";
     return d;
   }
   if (spent >= o.budget_core_hours) {

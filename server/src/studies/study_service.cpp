@@ -33,16 +33,30 @@ json parsed(const std::string& text) {
   return j.is_discarded() ? json() : j;
 }
 
-// The planner's fits of the runs, as a decision records them: {regime: {phi_j, std_error} | null}.
+// The planner's fits of the runs, as a decision records them:
+// {regime: {phi_j, std_error, chi2_per_dof, error} | null}, error being what it steers by.
 json planner_fits(const std::vector<analysis::StudyRun>& runs) {
   const analysis::StudyFits f = analysis::study_fits(runs);
   json out = json::object();
-  for (int g = 0; g < analysis::kStudyRegimes; ++g)
+  for (int g = 0; g < analysis::kStudyRegimes; ++g) {
+    const analysis::JammingFit& fit = f.fits[g].fit;
     out[analysis::study_regime_name(g)] =
         std::isfinite(f.error[g])
-            ? json{{"phi_j", f.fits[g].fit.phi_j}, {"std_error", f.error[g]}}
+            ? json{{"phi_j", fit.phi_j}, {"std_error", fit.std_error},
+                   {"chi2_per_dof", std::isfinite(fit.chi2_per_dof) ? json(fit.chi2_per_dof) : json()},
+                   {"error", f.error[g]}}
             : json();
+  }
   return out;
+}
+
+// A jamming-fit reply's study_error (null without a fit).
+json reply_error(const json& fit) {
+  if (!fit.is_object() || !fit.value("std_error", json()).is_number()) return json();
+  const json chi2 = fit.value("chi2_per_dof", json());
+  const double e = analysis::study_error(fit["std_error"].get<double>(),
+                                         chi2.is_number() ? chi2.get<double>() : analysis::StudyRun::kNaN);
+  return std::isfinite(e) ? json(e) : json();
 }
 
 // The zip axes of a study's sweep: its distinct (phi, stress) points in index order, plus
@@ -197,7 +211,7 @@ json StudyService::document(const store::Study& t, bool full) const {
       decisions.push_back(std::move(one));
     }
     doc["decisions"] = std::move(decisions);
-    json fits = json::object(), problems = json::object();
+    json fits = json::object(), problems = json::object(), errors = json::object();
     const json windows = request.contains("windows") && request["windows"].is_object()
                              ? request["windows"] : json::object();
     for (int g = 0; g < analysis::kStudyRegimes; ++g) {
@@ -208,9 +222,11 @@ json StudyService::document(const store::Study& t, bool full) const {
         fit = sweep_jamming_fit(jobs_, json{{"sweep", t.sweep_id}, {"stress_min", w[0]},
                                             {"stress_max", w[1]}});
       fits[name] = fit.ok() ? fit.value() : json();
+      errors[name] = reply_error(fits[name]);
       if (!fit.ok()) problems[name] = fit.problem().detail;
     }
     doc["fits"] = std::move(fits);
+    doc["errors"] = std::move(errors);
     doc["fit_problems"] = std::move(problems);
     doc["request"] = request;
   }

@@ -49,7 +49,8 @@ class StudyService {
   // "stress", "strain", "replica", "point", "predicted_core_hours", "predicted_error",
   // "fits_before", "decided_at", "applied_at"}], "fits": {"frictionless", "frictional"} (each
   // the reply of POST /v1/analysis/jamming-fit on the sweep in the regime's stress window, or
-  // null with the reason in "fit_problems"), "sweep" (its id), "request", "created_at",
+  // null with the reason in "fit_problems"), "errors" (per regime the error it steers by:
+  // analysis::study_error of that fit, or null), "sweep" (its id), "request", "created_at",
   // "updated_at", "links"}.
   Outcome<nlohmann::json> get(const std::string& id) const;
   // POST /v1/studies/{id}/cancel: the study decides nothing more (state "cancelled") and every

@@ -5,7 +5,11 @@
 // continued after a daemon restart decides as it would have. Thread-safe.
 //
 // Model. Each regime is fitted with the weighted jamming fit (fit_jamming, alpha = 2, A = 1,
-// no bootstrap), one point per finished run. A run's information on phi_J is
+// no bootstrap), one point per phi: the replicas of a phi pooled as the sweep table pools them
+// (pool_replicas, flow_table.hpp), so that the planner's fit is the one the study reports (the
+// jamming-fit route on its sweep's window). The error it steers by and stops on is
+// study_error: the fit's standard error, scaled up by sqrt(chi2/dof) when the law misses the
+// points by more than their errors allow. A run's information on phi_J is
 // I = (d eta / d phi_J)^2 / se^2 with d eta / d phi_J = -2 (1 - phi/phi_J)^-3 phi / phi_J^2,
 // and the fit's error is 1/sqrt(sum I). A run's noise follows se = k eta / sqrt(strain - discard)
 // (k the regime's median over its runs) and its cost core_hours = strain c eta^b (c, b fitted
@@ -82,8 +86,14 @@ struct StudyFits {
   std::array<double, kStudyRegimes> error{};  // +inf without a fit
 };
 
-// The two regimes' fits of the finished runs.
+// The two regimes' fits of the finished runs, replicas pooled per phi.
 StudyFits study_fits(const std::vector<StudyRun>& runs);
+
+// The error a study steers by and stops on, from a fit's standard error and chi2/dof:
+// std_error * max(1, sqrt(chi2_per_dof)) (the Birge ratio: a law that misfits its points by
+// more than their errors makes phi_J less certain than the curvature alone says); NaN
+// chi2_per_dof (no degree of freedom) leaves std_error; +inf when std_error is not finite.
+double study_error(double std_error, double chi2_per_dof);
 
 // The first design: initial_phi phi per regime, evenly over the lower half of phi_range
 // (phi_lo, then up to its middle), at the initial strain; each an add_phi decision.
