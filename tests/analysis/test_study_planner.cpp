@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
+#include "lfdem/analysis/flow_table.hpp"
 #include "lfdem/analysis/study_planner.hpp"
 
 namespace lfdem::analysis {
@@ -203,26 +205,42 @@ StudyRun finished(int regime, double phi, double eta, double se) {
   return r;
 }
 
-// Two replicas of phi 0.58 that disagree (26 and 34, each +- 0.8) are one point of the fit, as in
-// the sweep table the study reports from: mean 30, error the between-replica 4.0 (sd / sqrt 2),
-// not two independent points that would make phi_J look four times surer. And a law that misses
-// its points by more than their errors (chi2/dof > 1) widens the error the study steers by to
+// The planner's fit is the one the study reports: the jamming-fit route's reading of the study's
+// sweep table (read_flow_table, group_by_phi over the window, the weighted fit), where a
+// replica is a row of its own at the same phi and stress. And a law that misses its points by
+// more than their errors allow (chi2/dof > 1) widens the error the study steers by to
 // std_error sqrt(chi2/dof).
-TEST(StudyPlanner, ItsFitPoolsReplicasAsTheTableDoesAndAMisfitWidensItsError) {
+TEST(StudyPlanner, ItsFitIsTheReportedOneAndAMisfitWidensItsError) {
   const std::vector<StudyRun> runs = {finished(0, 0.50, 10, 0.3), finished(0, 0.54, 16, 0.5),
-                                      finished(0, 0.58, 26, 0.8), finished(0, 0.58, 34, 0.8)};
+                                      finished(0, 0.58, 26, 2.2), finished(0, 0.58, 22.6, 0.46)};
   const StudyFits f = study_fits(runs);
   ASSERT_TRUE(f.fits[0].ok) << f.fits[0].problem.reason;
+  // The table the daemon serves for such a study, one row per run, stress 0.173 imposed.
+  const std::vector<std::string> cols = {"point", "configuration.generate.phi", "replica", "state",
+                                         "eta_r_mean", "eta_r_std_error", "shear_stress_mean"};
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    char phi[32], eta[32], se[32];
+    std::snprintf(phi, sizeof phi, "%.17g", runs[k].phi);
+    std::snprintf(eta, sizeof eta, "%.17g", runs[k].eta_r);
+    std::snprintf(se, sizeof se, "%.17g", runs[k].eta_r_se);
+    rows.push_back({std::to_string(k), phi, k == 3 ? "1" : "0", "completed", eta, se,
+                    "0.17320508075688767"});
+  }
+  const FlowTableRead table = read_flow_table(cols, rows);
+  ASSERT_TRUE(table.ok) << table.error;
   JammingFitOptions fo;
   fo.weights = FitWeights::kStdError;
   fo.bootstrap_draws = 0;
-  const JammingFitOutcome pooled = fit_jamming({{0.50, 10, 0.3}, {0.54, 16, 0.5}, {0.58, 30, 4.0}}, fo);
-  ASSERT_TRUE(pooled.ok);
-  EXPECT_NEAR(f.fits[0].fit.phi_j, pooled.fit.phi_j, 1e-12);
-  EXPECT_NEAR(f.fits[0].fit.std_error, pooled.fit.std_error, 1e-12);
-  const double chi2 = pooled.fit.chi2_per_dof;
+  const JammingFitOutcome reported =
+      fit_jamming(group_by_phi(table.points, {FlowWindow::By::kStress, 0.1, 0.3}).points, fo);
+  ASSERT_TRUE(reported.ok);
+  EXPECT_NEAR(f.fits[0].fit.phi_j, reported.fit.phi_j, 1e-12);
+  EXPECT_NEAR(f.fits[0].fit.std_error, reported.fit.std_error, 1e-12);
+  EXPECT_EQ(f.fits[0].fit.normalized_residuals.size(), 3u);  // three phi, not four runs
+  const double chi2 = reported.fit.chi2_per_dof;
   ASSERT_GT(chi2, 1.5) << "these points must misfit the law for the second half of the test";
-  EXPECT_NEAR(f.error[0], pooled.fit.std_error * std::sqrt(chi2), 1e-12);
+  EXPECT_NEAR(f.error[0], reported.fit.std_error * std::sqrt(chi2), 1e-12);
   EXPECT_DOUBLE_EQ(study_error(0.002, 0.5), 0.002);  // a good fit keeps its error
   EXPECT_DOUBLE_EQ(study_error(0.002, 4.0), 0.004);
   EXPECT_TRUE(std::isinf(study_error(StudyRun::kNaN, 1.0)));

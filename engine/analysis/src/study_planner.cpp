@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <utility>
 
 #include "lfdem/analysis/flow_table.hpp"
 
@@ -111,27 +109,30 @@ double study_error(double std_error, double chi2_per_dof) {
 StudyFits study_fits(const std::vector<StudyRun>& runs) {
   StudyFits out;
   for (int g = 0; g < kStudyRegimes; ++g) {
-    // The replicas of each phi (a replica runs its phi exactly), pooled as the table pools them.
-    std::map<double, std::pair<std::vector<double>, std::vector<double>>> by_phi;
+    // The runs of each phi (replicas, a phi run again) combined by the rule the jamming-fit
+    // route applies to the study's sweep table (group_by_phi): every run of a regime lies in
+    // its window by construction, so the window here is everything.
+    std::vector<TablePoint> table;
     for (const StudyRun& r : runs)
       if (r.regime == g && usable(r)) {
-        by_phi[r.phi].first.push_back(r.eta_r);
-        by_phi[r.phi].second.push_back(r.eta_r_se);
+        TablePoint p;
+        p.row = table.size();
+        p.phi = r.phi;
+        p.sigma = 1;
+        p.eta_r = r.eta_r;
+        p.eta_r_se = r.eta_r_se;
+        table.push_back(p);
       }
-    std::vector<JammingPoint> pts;
-    for (const auto& [phi, runs_at] : by_phi) {
-      const PooledEstimate pooled = pool_replicas(runs_at.first, runs_at.second);
-      pts.push_back({phi, pooled.mean, pooled.std_error});
-    }
+    const PhiGroups groups = group_by_phi(table, {FlowWindow::By::kStress, -kInf, kInf});
     out.error[g] = kInf;
-    if (pts.size() < 3) {
+    if (groups.points.size() < 3) {
       out.fits[g].problem.reason = "fewer than 3 phi with a finished run";
       continue;
     }
     JammingFitOptions fo;
     fo.weights = FitWeights::kStdError;
     fo.bootstrap_draws = 0;
-    out.fits[g] = fit_jamming(pts, fo);
+    out.fits[g] = fit_jamming(groups.points, fo);
     const JammingFit& f = out.fits[g].fit;
     if (out.fits[g].ok && f.phi_j < 1) out.error[g] = study_error(f.std_error, f.chi2_per_dof);
   }

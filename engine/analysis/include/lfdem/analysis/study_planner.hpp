@@ -5,9 +5,10 @@
 // continued after a daemon restart decides as it would have. Thread-safe.
 //
 // Model. Each regime is fitted with the weighted jamming fit (fit_jamming, alpha = 2, A = 1,
-// no bootstrap), one point per phi: the replicas of a phi pooled as the sweep table pools them
-// (pool_replicas, flow_table.hpp), so that the planner's fit is the one the study reports (the
-// jamming-fit route on its sweep's window). The error it steers by and stops on is
+// no bootstrap), one point per phi: the runs of a phi (a replica is a point of the study's
+// sweep of its own) combined as the jamming-fit route combines the rows of a phi in a window
+// (group_by_phi, flow_table.hpp: their mean, with error sqrt(sum se^2) / n), so that the
+// planner's fit is the one the study reports (that route on its sweep's window). The error it steers by and stops on is
 // study_error: the fit's standard error, scaled up by sqrt(chi2/dof) when the law misses the
 // points by more than their errors allow. A run's information on phi_J is
 // I = (d eta / d phi_J)^2 / se^2 with d eta / d phi_J = -2 (1 - phi/phi_J)^-3 phi / phi_J^2,
@@ -86,7 +87,7 @@ struct StudyFits {
   std::array<double, kStudyRegimes> error{};  // +inf without a fit
 };
 
-// The two regimes' fits of the finished runs, replicas pooled per phi.
+// The two regimes' fits of the finished runs, the runs of a phi combined as group_by_phi does.
 StudyFits study_fits(const std::vector<StudyRun>& runs);
 
 // The error a study steers by and stops on, from a fit's standard error and chi2/dof:
