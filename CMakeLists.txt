@@ -39,26 +39,24 @@ target_link_libraries(lfdem_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_C
 set(LFDEM_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The code version, written once for every binary (lfdem_build_info: lfdem/build_info.hpp):
-# `git describe --always --dirty` at configure time, else the release number alone.
+# `git describe --always --dirty` at build time (cmake/build_info.cmake, run by every build),
+# else the release number alone.
 find_package(Git QUIET)
-set(LFDEM_GIT_DESCRIBE "")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
-                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                  OUTPUT_VARIABLE LFDEM_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
-                  RESULT_VARIABLE LFDEM_GIT_RC ERROR_QUIET)
-  if(NOT LFDEM_GIT_RC EQUAL 0)
-    set(LFDEM_GIT_DESCRIBE "")
-  endif()
-endif()
-if(LFDEM_GIT_DESCRIBE STREQUAL "")
-  set(LFDEM_CODE_VERSION "${PROJECT_VERSION}")
-else()
-  set(LFDEM_CODE_VERSION "${PROJECT_VERSION}+${LFDEM_GIT_DESCRIBE}")
-endif()
-configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/lfdem/build_info.hpp @ONLY)
+set(LFDEM_BUILD_INFO_HEADER ${CMAKE_BINARY_DIR}/generated/lfdem/build_info.hpp)
+set(LFDEM_BUILD_INFO_ARGS
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUTPUT=${LFDEM_BUILD_INFO_HEADER}
+    -DPROJECT_VERSION=${PROJECT_VERSION} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DCMAKE_CXX_COMPILER_ID=${CMAKE_CXX_COMPILER_ID}
+    -DCMAKE_CXX_COMPILER_VERSION=${CMAKE_CXX_COMPILER_VERSION} -DGIT_EXECUTABLE=${GIT_EXECUTABLE})
+# Once now, so that the header exists for the first build's dependency scan.
+execute_process(COMMAND ${CMAKE_COMMAND} ${LFDEM_BUILD_INFO_ARGS} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_info.cmake)
+add_custom_target(lfdem_build_info_gen
+                  COMMAND ${CMAKE_COMMAND} ${LFDEM_BUILD_INFO_ARGS} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_info.cmake
+                  BYPRODUCTS ${LFDEM_BUILD_INFO_HEADER}
+                  COMMENT "code version for lfdem/build_info.hpp")
 add_library(lfdem_build_info INTERFACE)
 target_include_directories(lfdem_build_info INTERFACE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(lfdem_build_info lfdem_build_info_gen)
 # The shared reference data sit beside the checkout; tests that need them skip when absent.
 get_filename_component(LFDEM_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" ABSOLUTE)
 
