@@ -111,12 +111,26 @@ TEST(Dashboard, JobPageKeepsDrawingWhileTheJobRuns) {
   EXPECT_GT(first, 0);
   EXPECT_GT(last, first) << "the page did not add the rows written after its first draw";
   EXPECT_LE(last, static_cast<long>(row_count(http, id)));
-  EXPECT_EQ(page.number("chart-normal", "data-points"), 2 * last);
+  // N1 and N2 are drawn for every row the page holds; eta_r, on a log axis, only where it is
+  // > 0 (a row taken at a moment of negative shear rate under imposed stress has no place on
+  // it). So the eta chart shows exactly the rows among those with a positive eta_r.
+  const long normal_points = page.number("chart-normal", "data-points");
+  EXPECT_EQ(normal_points % 2, 0);
+  const json ts = http.get("/v1/jobs/" + id + "/timeseries?columns=eta_r").json();
+  long drawable = 0;
+  for (long k = 0; k < normal_points / 2 && k < static_cast<long>(ts["rows"].size()); ++k) {
+    const json& v = ts["rows"][k][1];
+    drawable += v.is_number() && v.get<double>() > 0;
+  }
+  EXPECT_EQ(last, drawable) << "of " << normal_points / 2 << " rows";
   // The particle view followed the new frames to the newest, psi with it.
   const long newest = page.number("frame-slider", "max");
   EXPECT_GT(newest + 1, frames_before) << "no frame added while the page ran";
   EXPECT_EQ(page.number("particles", "data-frame"), newest);
-  EXPECT_EQ(page.number("chart-psi", "data-points"), 2 * (newest + 1));
+  // The psi chart comes from the structure route, asked after the frame list: while the job
+  // runs it may not hold the newest frame yet (seen under load), never more.
+  const long psi_points = page.number("chart-psi", "data-points");
+  EXPECT_TRUE(psi_points == 2 * (newest + 1) || psi_points == 2 * newest) << psi_points;
   http.post("/v1/jobs/" + id + "/cancel", "");
 }
 
