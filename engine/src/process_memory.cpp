@@ -36,16 +36,24 @@ void* cholmod_realloc(void* old, size_t n) {
   return p;
 }
 
+// The whole units of `unit` bytes (aligned to `unit`) inside [p, p + bytes): begin and end,
+// end <= begin when there is none.
+struct Units {
+  std::uintptr_t begin, end;
+};
+Units whole_units(const void* p, std::size_t bytes, std::uintptr_t unit) {
+  const auto at = reinterpret_cast<std::uintptr_t>(p);
+  return {(at + unit - 1) / unit * unit, (at + bytes) / unit * unit};
+}
+
 }  // namespace
 
 void advise_huge_pages(void* p, std::size_t bytes) {
   if (p == nullptr || bytes < kHugePageBlock) return;
   const long page = sysconf(_SC_PAGESIZE);
   if (page <= 0) return;
-  const auto step = static_cast<std::uintptr_t>(page);
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + step - 1) / step * step;
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / step * step;
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  const Units u = whole_units(p, bytes, static_cast<std::uintptr_t>(page));
+  if (u.end > u.begin) madvise(reinterpret_cast<void*>(u.begin), u.end - u.begin, MADV_HUGEPAGE);
 }
 
 NoHugePagesForSize::NoHugePagesForSize(std::size_t bytes) : previous_(t_no_huge_size) {
@@ -54,12 +62,11 @@ NoHugePagesForSize::NoHugePagesForSize(std::size_t bytes) : previous_(t_no_huge_
 NoHugePagesForSize::~NoHugePagesForSize() { t_no_huge_size = previous_; }
 
 char* drop_huge_extents(char* p, std::size_t bytes) {
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) / kHugePage * kHugePage;
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / kHugePage * kHugePage;
-  if (end <= begin) return p;
+  const Units u = whole_units(p, bytes, kHugePage);
+  if (u.end <= u.begin) return p;
   // Advice only: if the kernel refuses, the pages simply stay resident.
-  madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
-  return reinterpret_cast<char*>(end);
+  madvise(reinterpret_cast<void*>(u.begin), u.end - u.begin, MADV_DONTNEED);
+  return reinterpret_cast<char*>(u.end);
 }
 
 void set_process_memory_policy() {

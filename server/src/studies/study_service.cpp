@@ -43,7 +43,7 @@ json planner_fits(const std::vector<analysis::StudyRun>& runs) {
     out[analysis::study_regime_name(g)] =
         std::isfinite(f.error[g])
             ? json{{"phi_j", fit.phi_j}, {"std_error", fit.std_error},
-                   {"chi2_per_dof", std::isfinite(fit.chi2_per_dof) ? json(fit.chi2_per_dof) : json()},
+                   {"chi2_per_dof", num_or_null(fit.chi2_per_dof)},
                    {"error", f.error[g]}}
             : json();
   }
@@ -54,9 +54,8 @@ json planner_fits(const std::vector<analysis::StudyRun>& runs) {
 json reply_error(const json& fit) {
   if (!fit.is_object() || !fit.value("std_error", json()).is_number()) return json();
   const json chi2 = fit.value("chi2_per_dof", json());
-  const double e = analysis::study_error(fit["std_error"].get<double>(),
-                                         chi2.is_number() ? chi2.get<double>() : analysis::StudyRun::kNaN);
-  return std::isfinite(e) ? json(e) : json();
+  return num_or_null(analysis::study_error(fit["std_error"].get<double>(),
+                                          chi2.is_number() ? chi2.get<double>() : analysis::StudyRun::kNaN));
 }
 
 // The zip axes of a study's sweep: its distinct (phi, stress) points in index order, plus

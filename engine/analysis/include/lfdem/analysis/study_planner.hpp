@@ -8,9 +8,9 @@
 // no bootstrap), one point per phi: the runs of a phi (a replica is a point of the study's
 // sweep of its own) combined as the jamming-fit route combines the rows of a phi in a window
 // (group_by_phi, flow_table.hpp: their mean, with error sqrt(sum se^2) / n), so that the
-// planner's fit is the one the study reports (that route on its sweep's window). The error it steers by and stops on is
-// study_error: the fit's standard error, scaled up by sqrt(chi2/dof) when the law misses the
-// points by more than their errors allow. A run's information on phi_J is
+// planner's fit is the one the study reports (that route on its sweep's window). The error it
+// steers by and stops on is study_error: the fit's standard error, scaled up by sqrt(chi2/dof)
+// when the law misses the points by more than their errors allow. A run's information on phi_J is
 // I = (d eta / d phi_J)^2 / se^2 with d eta / d phi_J = -2 (1 - phi/phi_J)^-3 phi / phi_J^2,
 // and the fit's error is 1/sqrt(sum I). A run's noise follows se = k eta / sqrt(strain - discard)
 // (k the regime's median over its runs) and its cost core_hours = strain c eta^b (c, b fitted
