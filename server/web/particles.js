@@ -128,8 +128,10 @@
         caption.textContent = "no snapshot yet (output.snapshot_every_strain)";
         return;
       }
+      // Asked after the list, the structure may already hold frames the list did not: the
+      // chart keeps to the frames the slider offers, so the two always show the same set.
       const structure = await api.get(route("getJobStructure", { id }));
-      rows = structure.frames || [];
+      rows = (structure.frames || []).filter((r) => r.index < count);
       for (const ds of psiChart.data.datasets)
         ds.data = rows.map((r) => ({ x: r.strain, y: r[ds.key[0]][ds.key[1]] }));
       psiChart.update("none");

@@ -127,10 +127,12 @@ TEST(Dashboard, JobPageKeepsDrawingWhileTheJobRuns) {
   const long newest = page.number("frame-slider", "max");
   EXPECT_GT(newest + 1, frames_before) << "no frame added while the page ran";
   EXPECT_EQ(page.number("particles", "data-frame"), newest);
-  // The psi chart comes from the structure route, asked after the frame list: while the job
-  // runs it may not hold the newest frame yet (seen under load), never more.
+  // The psi chart comes from the structure route, asked after the frame list. It may hold a
+  // frame the list did not (seen under CI's load: 157 frames against 156), which the page
+  // leaves out, or miss the newest (a tail the full parse does not take yet, seen under load).
   const long psi_points = page.number("chart-psi", "data-points");
-  EXPECT_TRUE(psi_points == 2 * (newest + 1) || psi_points == 2 * newest) << psi_points;
+  EXPECT_TRUE(psi_points == 2 * (newest + 1) || psi_points == 2 * newest)
+      << psi_points << " psi points, newest frame " << newest;
   http.post("/v1/jobs/" + id + "/cancel", "");
 }
 
