@@ -34,7 +34,11 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)
 add_library(lfdem_cholmod INTERFACE)
 target_include_directories(lfdem_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(lfdem_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+# The engine's single-precision factorisation calls BLAS and LAPACK itself (the same ones
+# CHOLMOD uses: Debian's liblapack-dev and libblas-dev, which libsuitesparse-dev depends on).
+find_package(LAPACK REQUIRED)
+target_link_libraries(lfdem_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY}
+                                              ${LAPACK_LIBRARIES})
 
 set(LFDEM_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 

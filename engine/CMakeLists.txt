@@ -1,4 +1,5 @@
-# The physics engine links only Eigen, CHOLMOD and the standard library.
+# The physics engine links only Eigen, CHOLMOD (with the BLAS and LAPACK under it) and the
+# standard library.
 file(GLOB LFDEM_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(lfdem_engine STATIC ${LFDEM_ENGINE_SOURCES})
 target_include_directories(lfdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

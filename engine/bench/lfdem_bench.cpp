@@ -54,6 +54,9 @@ int main(int argc, char** argv) {
   app.add_option("--float-preconditioner", solver.float_preconditioner,
                  "precondition CG with a single-precision copy of the factor (0: CHOLMOD's)")
       ->capture_default_str();
+  app.add_option("--float-factorisation", solver.float_factorisation,
+                 "factorise in single precision (0: CHOLMOD in double, then the copy)")
+      ->capture_default_str();
   app.add_option("--extrapolate", solver.extrapolate_guess,
                  "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
       ->capture_default_str();

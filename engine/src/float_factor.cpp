@@ -373,7 +373,11 @@ void FloatFactor::schedule(const int* super, const int* pi, const int* s) {
 
 bool FloatFactor::load_structure(const cholmod_factor& L) {
   ready_ = false;
-  if (!L.is_super || !L.is_ll || L.xtype != CHOLMOD_REAL || L.itype != CHOLMOD_INT) return false;
+  a_map_ok_ = false;
+  a_map_nnz_ = 0;
+  // A supernodal symbolic factor is always for LL^T (CHOLMOD has no supernodal LDL^T).
+  if (!L.is_super || L.itype != CHOLMOD_INT) return false;
+  if (!(L.xtype == CHOLMOD_REAL && L.is_ll) && L.xtype != CHOLMOD_PATTERN) return false;
   n_ = static_cast<int>(L.n);
   nsuper_ = static_cast<int>(L.nsuper);
   const int* super = static_cast<const int*>(L.super);

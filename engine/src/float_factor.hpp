@@ -15,6 +15,7 @@
 #include <cholmod.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <new>
 #include <utility>
 #include <vector>
@@ -60,8 +61,17 @@ struct Aligned64 {
 
 class FloatFactor {
  public:
-  // False if L is not a supernodal LL^T factor (then the caller keeps CHOLMOD's solves).
+  // False if L is not a supernodal LL^T factor (then the caller keeps CHOLMOD's solves). L may
+  // be symbolic (the analysis alone) or numeric; only its structure is read.
   bool load_structure(const cholmod_factor& L);
+  // The numeric factorisation in single precision of the matrix A (lower triangle, the pattern
+  // of the analysis behind load_structure), on CHOLMOD's supernodes and permutation: P A P^T =
+  // L L^T with L in this object's values, CHOLMOD's double factor never filled. Left-looking,
+  // with single-precision BLAS and LAPACK for the dense blocks (float_factorize.cpp). False if a
+  // pivot is not positive in single precision (the caller then factorises with CHOLMOD in
+  // double), or if A's pattern is not within L's. Deterministic: the same A, the same values,
+  // with or without the team (which factorises the schedule's two bins concurrently).
+  bool factorize(const cholmod_sparse& A, ThreadTeam* team = nullptr);
   void load_values(const cholmod_factor& L);
   // load_values(L), returning the memory pages of L.x to the system as they are read: L's
   // values are zero or garbage afterwards, until a numeric factorisation writes them again
@@ -97,6 +107,26 @@ class FloatFactor {
   void schedule(const int* super, const int* pi, const int* s);
 
   void convert(const cholmod_factor& L, bool release_source);
+  // Where each stored entry of A goes in values_ (factorize), made for the pattern of A at the
+  // first factorisation after load_structure; supernode of each column; a factorisation's
+  // workspaces (descendant lists, relative rows, the update block).
+  bool map_matrix(const cholmod_sparse& A);
+  bool factor_supernode(int sn, int ws, int* top_head);
+  bool factor_wide_supernode(int sn, ThreadTeam* team);
+  // A top supernode with at least this many entries is factorised in two parts by rows
+  // (factor_wide_supernode), in panels of kPanelColumns columns; both from the structure alone.
+  static constexpr long kWideFactorEntries = 256 * 256;
+  static constexpr int kPanelColumns = 192;
+  struct PendingUpdate {
+    int d, p, q;
+  };
+  std::vector<PendingUpdate> pending_;
+  std::vector<std::uint32_t> a_map_;
+  std::size_t a_map_nnz_ = 0;
+  bool a_map_ok_ = false;
+  std::vector<int> col_super_, head_, bin_head_[kBins], next_, lpos_, rel_[kBins];
+  std::vector<char> in_top_;
+  std::vector<float> update_[kBins];
 
   bool ready_ = false;
   int n_ = 0, nsuper_ = 0;

@@ -33,6 +33,7 @@ struct SolverCounters {
   long factorisations = 0;   // numeric factorisations
   long solves = 0;           // calls of solve()
   long cg_iterations = 0;    // summed over solves (each iteration covers all columns)
+  long float_pivot_failures = 0;  // single-precision factorisations handed back to CHOLMOD
   double factor_seconds = 0; // wall time in analysis and numeric factorisation
   double solve_seconds = 0;  // wall time in solve()
 };

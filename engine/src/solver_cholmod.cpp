@@ -101,7 +101,7 @@ class CholmodSolver final : public SymmetricSolver {
       account(it, true, B.cols());
     } else {
       const auto t1 = Clock::now();
-      ok = refactor(error);
+      ok = refactor(error, /*allow_float=*/false);  // the direct solve needs the double factor
       counters_.factor_seconds += seconds_since(t1);
       if (ok) direct(B, X);
     }
@@ -149,8 +149,10 @@ class CholmodSolver final : public SymmetricSolver {
     return true;
   }
 
-  // Numeric factorisation of the current matrix, in place in L_.
-  bool refactor(std::string* error) {
+  // Numeric factorisation of the current matrix: in single precision into float_ where it can
+  // (SolverParams::float_factorisation; the solves are then CG from the first on), else with
+  // CHOLMOD in double, in place in L_, and the next solve is direct.
+  bool refactor(std::string* error, bool allow_float = true) {
     view_matrix();
     lagging_ = false;
     stale_ = false;
@@ -158,6 +160,10 @@ class CholmodSolver final : public SymmetricSolver {
     age_.iterations = 0;
     age_.last_cg = -1;
     ++counters_.factorisations;
+    if (allow_float && factorize_in_single_precision()) {
+      lagging_ = true;
+      return true;
+    }
     if (factorize()) return true;
     // Retry once with a simplicial factorisation, as the reference does.
     common_.supernodal = CHOLMOD_SIMPLICIAL;
@@ -323,6 +329,20 @@ class CholmodSolver final : public SymmetricSolver {
     age_.factor_flops = common_.fl;  // of the ordering cholmod_analyze chose
     age_.factor_entries = common_.lnz;
     return L_ != nullptr;
+  }
+  // The single-precision factorisation on the analysis's supernodes (FloatFactor::factorize);
+  // false when it does not apply (a simplicial analysis, options off) or a pivot failed in
+  // single precision, and the caller factorises with CHOLMOD.
+  bool factorize_in_single_precision() {
+    if (!params_.float_factorisation || !params_.lagged_factor || !params_.float_preconditioner)
+      return false;
+    if (float_structure_stale_) float_structure_ok_ = float_.load_structure(*L_);
+    float_structure_stale_ = false;
+    if (!float_structure_ok_) return false;
+    double_values_ = false;
+    if (float_.factorize(A_, team_.get())) return true;
+    ++counters_.float_pivot_failures;
+    return false;
   }
   bool factorize() {
     float_.release_values();  // the copy of the old factor: made again when this one lags

@@ -3,8 +3,13 @@
 // off by about 1e-7; one and two columns per pass give the same columns; a simplicial factor
 // is refused. take_values() gives the same copy as load_values(), drops the whole huge-page
 // extents of the double values it has read (and nothing else), and CHOLMOD's next
-// factorisation into those pages gives the same factor.
+// factorisation into those pages gives the same factor. The single-precision factorisation
+// on the analysis alone agrees with CHOLMOD's double one to single precision, reproduces itself
+// bit for bit, and reports a pivot lost in single precision, which the solver then hands to
+// CHOLMOD.
 #include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
 
 #include <cholmod.h>
 
@@ -17,6 +22,8 @@
 #include "chain_matrix.hpp"
 #include "float_factor.hpp"
 #include "lfdem/process_memory.hpp"
+#include "solver.hpp"
+#include "thread_team.hpp"
 
 namespace {
 
@@ -156,6 +163,127 @@ TEST(FloatFactor, DropHugeExtentsGivesBackWholeExtentsOnly) {
   EXPECT_EQ(zeros, huge);
   EXPECT_EQ(ones_after, 2 * huge);
   std::free(p);
+}
+
+// The symbolic analysis alone, as the solver has it before its first factorisation.
+struct Symbolic {
+  cholmod_common c;
+  cholmod_sparse A;
+  cholmod_factor* L = nullptr;
+  explicit Symbolic(const lfdem::detail::SymBlockMatrix& m) : A{} {
+    cholmod_start(&c);
+    c.print = 0;
+    c.supernodal = CHOLMOD_SUPERNODAL;
+    A.nrow = A.ncol = m.dimension();
+    A.nzmax = m.row_indices().size();
+    A.p = const_cast<int*>(m.column_pointers().data());
+    A.i = const_cast<int*>(m.row_indices().data());
+    A.x = const_cast<double*>(m.values().data());
+    A.stype = -1;
+    A.itype = CHOLMOD_INT;
+    A.xtype = CHOLMOD_REAL;
+    A.dtype = CHOLMOD_DOUBLE;
+    A.sorted = A.packed = 1;
+    L = cholmod_analyze(&A, &c);
+  }
+  ~Symbolic() {
+    cholmod_free_factor(&L, &c);
+    cholmod_finish(&c);
+  }
+};
+
+Eigen::MatrixXd random_columns(int n, int k, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd B(n, k);
+  for (Eigen::Index e = 0; e < B.size(); ++e) B.data()[e] = u(rng);
+  return B;
+}
+
+// factorize() on the analysis alone gives the factor CHOLMOD computes in double, to single
+// precision: solves with it agree with CHOLMOD's double solves to about 1e-6 (a slip in the
+// scatter of A or of an update, or in the order of the supernodes, is off by O(1)), and the
+// same matrix factorised twice gives the same values bit for bit. A factor spanning many
+// supernodes with wide updates (offsets up to 30), and a band one.
+TEST(FloatFactor, FactorisesInSinglePrecisionWhatCholmodFactorisesInDouble) {
+  for (const auto& offsets : {std::vector<int>{1, 2, 7}, std::vector<int>{1, 2, 7, 30}}) {
+    const lfdem::test::Chain chain(600, offsets);
+    const auto m = chain.at(0.3);
+    Cholmod chol(m, CHOLMOD_SUPERNODAL);
+    Symbolic sym(m);
+    ASSERT_TRUE(sym.L->is_super);
+    ASSERT_EQ(sym.L->xtype, CHOLMOD_PATTERN);
+    lfdem::detail::FloatFactor f;
+    ASSERT_TRUE(f.load_structure(*sym.L));
+    ASSERT_TRUE(f.factorize(sym.A));
+    ASSERT_TRUE(f.ready());
+    const int n = m.dimension();
+    const Eigen::MatrixXd B = random_columns(n, 2, 7);
+    Eigen::MatrixXd X(n, 2), again(n, 2);
+    const double* b[2] = {B.col(0).data(), B.col(1).data()};
+    double* x[2] = {X.col(0).data(), X.col(1).data()};
+    f.solve(2, b, x);
+    for (int q = 0; q < 2; ++q) {
+      const Eigen::VectorXd ref = chol.solve(B.col(q));
+      EXPECT_LT((X.col(q) - ref).norm() / ref.norm(), 1e-5) << "offsets " << offsets.size() << ", column " << q;
+    }
+    ASSERT_TRUE(f.factorize(sym.A));
+    double* y[2] = {again.col(0).data(), again.col(1).data()};
+    f.solve(2, b, y);
+    EXPECT_EQ((X - again).cwiseAbs().maxCoeff(), 0.0);
+    // The bins factorised concurrently by a team of 2 or 3: the same factor.
+    ASSERT_FALSE(f.bin(0).empty() || f.bin(1).empty()) << "the schedule has no two bins to share";
+    for (int threads : {2, 3}) {
+      lfdem::detail::ThreadTeam team(threads);
+      ASSERT_TRUE(f.factorize(sym.A, &team));
+      again.setZero();
+      f.solve(2, b, y);
+      EXPECT_EQ((X - again).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
+    }
+  }
+}
+
+// A matrix positive definite in double but singular in single precision: particles 0 and 1
+// form a block of their own, [(1 + 1e-9) I, -I; -I, (1 + 1e-9) I] (eigenvalues 1e-9 and 2), whose
+// diagonal rounds to 1 in single precision, so that a pivot is exactly 0 there. factorize()
+// says so instead of returning a factor, and the solver behind it counts the failure,
+// factorises with CHOLMOD in double and solves directly.
+TEST(FloatFactor, APivotLostInSinglePrecisionFallsBackToTheDoubleFactor) {
+  const lfdem::test::Chain chain(120, {1, 2, 7});
+  using Mat6 = lfdem::detail::SymBlockMatrix::Mat6;
+  lfdem::detail::SymBlockMatrix m;
+  m.set_pattern(chain.particles, chain.pairs);
+  m.set_zero();
+  std::vector<double> row_sum(chain.particles, 0);
+  for (size_t k = 0; k < chain.pairs.size(); ++k) {
+    const auto [i, j] = chain.pairs[k];
+    if (i < 2) {  // particles 0 and 1 are coupled to each other only
+      if (j == 1) m.add_pair_block(static_cast<int>(k), -Mat6::Identity());
+      continue;
+    }
+    m.add_pair_block(static_cast<int>(k), chain.blocks[k]);
+    row_sum[i] += chain.blocks[k].cwiseAbs().sum();
+    row_sum[j] += chain.blocks[k].cwiseAbs().sum();
+  }
+  for (int i = 0; i < chain.particles; ++i)
+    m.add_diagonal(i, (i < 2 ? 1 + 1e-9 : 1 + row_sum[i]) * Mat6::Identity());
+  Symbolic sym(m);
+  lfdem::detail::FloatFactor f;
+  ASSERT_TRUE(f.load_structure(*sym.L));
+  EXPECT_FALSE(f.factorize(sym.A));
+  EXPECT_FALSE(f.ready());
+
+  auto solver = lfdem::detail::make_cholmod_solver();
+  std::string err;
+  ASSERT_TRUE(solver->factor(m, true, &err)) << err;
+  const Eigen::MatrixXd B = random_columns(m.dimension(), 2, 9);
+  Eigen::MatrixXd X;
+  ASSERT_TRUE(solver->solve(B, X, &err)) << err;
+  EXPECT_EQ(solver->counters().float_pivot_failures, 1);
+  EXPECT_EQ(solver->counters().cg_iterations, 0);  // the direct solve with the double factor
+  const Eigen::MatrixXd A = m.to_dense();
+  for (int q = 0; q < 2; ++q)
+    EXPECT_LT((B.col(q) - A * X.col(q)).norm(), 1e-6 * B.col(q).norm()) << "column " << q;
 }
 
 TEST(FloatFactor, RefusesASimplicialFactor) {

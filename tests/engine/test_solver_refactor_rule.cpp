@@ -1,6 +1,6 @@
 // The CHOLMOD solver's cost rule for refactoring (SolverParams::factor_speed_ratio) on a
 // drifting sequence of matrices with one pattern, as the step loop makes: the rule's two ends
-// (a factorisation deemed free is redone after every CG solve, one deemed dear never), a
+// (a factorisation deemed free is redone as soon as the solves grow dearer, one deemed dear never), a
 // schedule in between that refactors some of the time, every solve at the residual bound, and
 // the same schedule from the same matrices.
 #include <gtest/gtest.h>
@@ -29,8 +29,10 @@ double relative_residual(const SymBlockMatrix& m, const Eigen::MatrixXd& B, cons
 
 // Runs the solver over `steps` matrices 0.02 apart, two right-hand sides each, and returns its
 // counters; every solve must meet the bound.
-lfdem::detail::SolverCounters run(const Chain& chain, double ratio, int steps) {
+lfdem::detail::SolverCounters run(const Chain& chain, double ratio, int steps,
+                                  bool float_factorisation = true) {
   lfdem::SolverParams p;
+  p.float_factorisation = float_factorisation;
   p.factor_speed_ratio = ratio;
   p.refactor_iterations = 1000;  // only the cost rule refactors
   p.max_cg_iterations = 1000;
@@ -51,13 +53,20 @@ lfdem::detail::SolverCounters run(const Chain& chain, double ratio, int steps) {
   return solver->counters();
 }
 
-// Free: every CG solve costs more than the direct solve after a factorisation, so each one is
-// followed by a factorisation; solves alternate direct, CG, direct, ...
+// Free, with CHOLMOD's double factorisation: every CG solve costs more than the direct solve
+// after a factorisation, so each one is followed by a factorisation; solves alternate direct,
+// CG, direct, ... With the single-precision factorisation every solve is CG, the first after a
+// factorisation too, and the rule (on the mean of the last two solves) first finds the latest
+// solves dearer than the mean since the factorisation after the third: 12 solves, 4
+// factorisations.
 TEST(SolverRefactorRule, AFreeFactorisationIsRedoneAfterEveryCGSolve) {
   const Chain chain;
-  const auto c = run(chain, 1e9, 12);
-  EXPECT_EQ(c.factorisations, 6);
-  EXPECT_GE(c.cg_iterations, 6);
+  const auto d = run(chain, 1e9, 12, /*float_factorisation=*/false);
+  EXPECT_EQ(d.factorisations, 6);
+  EXPECT_GE(d.cg_iterations, 6);
+  const auto f = run(chain, 1e9, 12);
+  EXPECT_EQ(f.factorisations, 4);
+  EXPECT_GE(f.cg_iterations, 12);
 }
 
 TEST(SolverRefactorRule, ADearFactorisationIsKeptAndOffMeansOff) {

@@ -122,6 +122,11 @@ struct SolverParams {
   // (CHOLMOD's double factor, one column at a time, otherwise). The acceptance bound is the same
   // (cg_tolerance on the true residual in double); direct solves keep the double factor.
   bool float_preconditioner = true;
+  // With lagged_factor and float_preconditioner: factorise in single precision (our own
+  // supernodal factorisation on CHOLMOD's analysis) instead of CHOLMOD's double factorisation
+  // and its copy; every solve is then CG, the first after a factorisation too. A pivot that
+  // fails in single precision falls back to CHOLMOD in double for that factorisation.
+  bool float_factorisation = true;
 };
 
 struct OutputParams {
