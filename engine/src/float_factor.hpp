@@ -97,6 +97,8 @@ class FloatFactor {
   using Range = std::pair<int, int>;
   const std::vector<Range>& bin(int b) const { return bins_[b]; }
   const std::vector<Range>& top() const { return top_; }
+  // Top supernodes that factorize() takes in two parts (for tests).
+  int wide_top_supernodes() const;
 
  private:
   // Splits the elimination tree of the supernodes into a serial top (the separators near the
@@ -113,6 +115,7 @@ class FloatFactor {
   bool map_matrix(const cholmod_sparse& A);
   bool factor_supernode(int sn, int ws, int* top_head);
   bool factor_wide_supernode(int sn, ThreadTeam* team);
+  bool wide_supernode(int sn) const;
   // A top supernode with at least this many entries is factorised in two parts by rows
   // (factor_wide_supernode), in panels of kPanelColumns columns; both from the structure alone.
   static constexpr long kWideFactorEntries = 256 * 256;

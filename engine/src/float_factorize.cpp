@@ -123,6 +123,17 @@ bool FloatFactor::map_matrix(const cholmod_sparse& A) {
   return true;
 }
 
+bool FloatFactor::wide_supernode(int sn) const {
+  return static_cast<long>(super_[sn + 1] - super_[sn]) * (pi_[sn + 1] - pi_[sn]) >= kWideFactorEntries;
+}
+
+int FloatFactor::wide_top_supernodes() const {
+  int count = 0;
+  for (const auto& r : top_)
+    for (int sn = r.first; sn < r.second; ++sn) count += wide_supernode(sn);
+  return count;
+}
+
 bool FloatFactor::factorize(const cholmod_sparse& A, ThreadTeam* team) {
   ready_ = false;
   if (!a_map_ok_ || static_cast<std::size_t>(static_cast<const int*>(A.p)[n_]) != a_map_nnz_) {
@@ -150,8 +161,8 @@ bool FloatFactor::factorize(const cholmod_sparse& A, ThreadTeam* team) {
   if (!ok[0] || !ok[1]) return false;
   for (const auto& r : top_)
     for (int sn = r.first; sn < r.second; ++sn) {
-      const bool wide = static_cast<long>(super_[sn + 1] - super_[sn]) * (pi_[sn + 1] - pi_[sn]) >= kWideFactorEntries;
-      if (!(wide ? factor_wide_supernode(sn, team) : factor_supernode(sn, 0, head_.data()))) return false;
+      if (!(wide_supernode(sn) ? factor_wide_supernode(sn, team) : factor_supernode(sn, 0, head_.data())))
+        return false;
     }
   ready_ = true;
   return true;

@@ -13,6 +13,7 @@
 
 #include <cholmod.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -241,6 +242,60 @@ TEST(FloatFactor, FactorisesInSinglePrecisionWhatCholmodFactorisesInDouble) {
       EXPECT_EQ((X - again).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
     }
   }
+}
+
+// Particles on a 10 x 10 x 10 periodic lattice coupled to their six neighbours (the graph of a
+// dense suspension's resistance matrix, roughly): nested dissection puts a separator of some
+// hundred particles at the root, a top supernode that the factorisation takes in two parts
+// (factor_wide_supernode) and in panels. The factor agrees with CHOLMOD's to single precision
+// and is the same with a team of 2 as without.
+TEST(FloatFactor, AWideRootSupernodeIsFactorisedInTwoPartsAlike) {
+  using Mat6 = lfdem::detail::SymBlockMatrix::Mat6;
+  const int side = 10, n = side * side * side;
+  auto at = [&](int i, int j, int k) { return ((i % side) * side + (j % side)) * side + (k % side); };
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j)
+      for (int k = 0; k < side; ++k) {
+        const int a = at(i, j, k);
+        for (int b : {at(i + 1, j, k), at(i, j + 1, k), at(i, j, k + 1)}) pairs.emplace_back(std::min(a, b), std::max(a, b));
+      }
+  std::sort(pairs.begin(), pairs.end());
+  lfdem::detail::SymBlockMatrix m;
+  m.set_pattern(n, pairs);
+  m.set_zero();
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> row_sum(n, 0);
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    Mat6 b;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) b(r, c) = u(rng);
+    m.add_pair_block(static_cast<int>(p), b);
+    row_sum[pairs[p].first] += b.cwiseAbs().sum();
+    row_sum[pairs[p].second] += b.cwiseAbs().sum();
+  }
+  for (int i = 0; i < n; ++i) m.add_diagonal(i, (0.05 + row_sum[i]) * Mat6::Identity());
+  Cholmod chol(m, CHOLMOD_SUPERNODAL);
+  Symbolic sym(m);
+  lfdem::detail::FloatFactor f;
+  ASSERT_TRUE(f.load_structure(*sym.L));
+  ASSERT_GE(f.wide_top_supernodes(), 1) << "no top supernode is wide enough to be split";
+  ASSERT_TRUE(f.factorize(sym.A));
+  const Eigen::MatrixXd B = random_columns(m.dimension(), 2, 17);
+  Eigen::MatrixXd X(m.dimension(), 2), Y(m.dimension(), 2);
+  const double* b[2] = {B.col(0).data(), B.col(1).data()};
+  double* x[2] = {X.col(0).data(), X.col(1).data()};
+  double* y[2] = {Y.col(0).data(), Y.col(1).data()};
+  f.solve(2, b, x);
+  for (int q = 0; q < 2; ++q) {
+    const Eigen::VectorXd ref = chol.solve(B.col(q));
+    EXPECT_LT((X.col(q) - ref).norm() / ref.norm(), 1e-6) << "column " << q;  // 8e-8 measured
+  }
+  lfdem::detail::ThreadTeam team(2);
+  ASSERT_TRUE(f.factorize(sym.A, &team));
+  f.solve(2, b, y);
+  EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0);
 }
 
 // A matrix positive definite in double but singular in single precision: particles 0 and 1
