@@ -106,10 +106,10 @@ struct SolverParams {
   // dense kernels of the factorisation run that many times faster per flop than the memory-bound
   // triangular solves. The next factor() refactors once the latest solves need at least as many
   // iterations as the mean cost per solve since the last factorisation, itself included (the
-  // interval that minimises the mean when iterations grow as the factor ages). 1.4 is the ratio
-  // lfdem_orderings measures at N = 1000 with the single-precision preconditioner (OpenBLAS,
-  // the 2-core AMD EPYC test machines; engine/README.md).
-  double factor_speed_ratio = 1.4;
+  // interval that minimises the mean when iterations grow as the factor ages). 3 fits the
+  // single-precision factorisation (float_factorisation, 2.3-3x faster than CHOLMOD's in double,
+  // whose ratio was 1.4) on the 2-core AMD EPYC test machines (engine/README.md).
+  double factor_speed_ratio = 3;
   int max_cg_iterations = 30;   // past this the solve refactors at once and solves directly
   // Reduced gap beyond model.lub_max_gap whose pairs stay in the matrix pattern (as explicit
   // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
