@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -302,6 +303,18 @@ TEST(FlowTable, ReplicasArePooledAndAggregatedRowsAreTheOnesFitted) {
   at_bound.sigma = 0.099999999999999784;
   EXPECT_EQ(group_by_phi({at_bound}, {FlowWindow::By::kStress, 0.1, 0.3}).points.size(), 1u);
   EXPECT_TRUE(group_by_phi({at_bound}, {FlowWindow::By::kStress, 0.1001, 0.3}).points.empty());
+
+  // A phi whose pooled eta_r is not above 1 (or not finite) is left out of a fit, by index.
+  PhiGroups mixed;
+  for (double eta : {3.0, 1.0, -132.0, 8.0, std::numeric_limits<double>::quiet_NaN()}) {
+    mixed.points.push_back({0.5 + 0.01 * static_cast<double>(mixed.points.size()), eta, 1.0});
+    mixed.members.push_back({mixed.points.size() - 1});
+  }
+  const FittableGroups f = fittable_groups(mixed);
+  ASSERT_EQ(f.kept.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.kept.points[1].eta_r, 8.0);
+  EXPECT_EQ(f.kept.members[1], std::vector<std::size_t>{3});
+  EXPECT_EQ(f.left_out, (std::vector<std::size_t>{1, 2, 4}));
 
   const FlowTableRead bad = read_flow_table({"point", "eta_r_mean"}, {});
   EXPECT_FALSE(bad.ok);

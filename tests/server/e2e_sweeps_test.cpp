@@ -176,8 +176,9 @@ TEST_F(SweepsE2E, FourPointSweepCompletesAndItsTableAgreesWithEveryResult) {
   EXPECT_EQ(fit.json()["field"], "sweep");
   const std::string detail = fit.json().value("detail", "");
   EXPECT_NE(detail.find("sweep " + id + ": the jamming fit needs at least 3 phi values with a "
-                        "completed point whose measured stress lies in [0, 100], and has 2 "
-                        "(phi 0.45, 0.5): add phi values to the sweep (lfdemctl sweep add " + id),
+                        "completed point whose measured stress lies in [0, 100] and an eta_r above 1, "
+                        "and has 2 (phi 0.45, 0.5): add phi values to the sweep (lfdemctl sweep "
+                        "add " + id),
             std::string::npos)
       << detail;
 }

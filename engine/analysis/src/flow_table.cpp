@@ -137,6 +137,19 @@ PhiGroups group_by_phi(const std::vector<TablePoint>& points, const FlowWindow& 
   return g;
 }
 
+FittableGroups fittable_groups(const PhiGroups& all) {
+  FittableGroups f;
+  for (std::size_t g = 0; g < all.points.size(); ++g) {
+    if (std::isfinite(all.points[g].eta_r) && all.points[g].eta_r > 1) {
+      f.kept.points.push_back(all.points[g]);
+      f.kept.members.push_back(all.members[g]);
+    } else {
+      f.left_out.push_back(g);
+    }
+  }
+  return f;
+}
+
 std::vector<FlowPoint> flow_points(const std::vector<TablePoint>& points) {
   std::vector<FlowPoint> out;
   for (const TablePoint& p : points) out.push_back({p.phi, p.sigma, p.eta_r, p.eta_r_se});

@@ -120,8 +120,13 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
   auto rows = sweep_rows(jobs, body);
   if (!rows.ok()) return rows.problem();
   const std::string id = body.at("sweep").get<std::string>();
-  const analysis::PhiGroups groups = analysis::group_by_phi(rows->read.points, window);
-  if (groups.points.empty())
+  const analysis::PhiGroups all = analysis::group_by_phi(rows->read.points, window);
+  // A phi whose pooled eta_r is not above 1 is left out of the fit and listed (sweep.left_out),
+  // as the study planner leaves it out of its decisions.
+  const analysis::FittableGroups fittable = analysis::fittable_groups(all);
+  const analysis::PhiGroups& groups = fittable.kept;
+  const std::vector<std::size_t>& left_out = fittable.left_out;
+  if (all.points.empty())
     return Problem::bad_request(
         "sweep " + id + " has no completed point with a generated phi and an eta_r mean whose "
         "measured " + w + " lies in [" + body[names[0]].dump() + ", " + body[names[1]].dump() + "]",
@@ -134,8 +139,11 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
     return Problem::bad_request(
         "sweep " + id + ": the jamming fit needs at least 3 phi values with a completed point "
         "whose measured " + w + " lies in [" + shortest_text(bounds[0]) + ", " +
-        shortest_text(bounds[1]) + "], and has " + std::to_string(groups.points.size()) + " (phi " + found + "): add phi "
-        "values to the sweep (lfdemctl sweep add " + id + " FILE, FILE holding {\"axes\": "
+        shortest_text(bounds[1]) + "] and an eta_r above 1, and has " +
+        std::to_string(groups.points.size()) + " (phi " + found + ")" +
+        (left_out.empty() ? std::string()
+                          : "; " + std::to_string(left_out.size()) + " more with eta_r not above 1 are left out") +
+        ": add phi values to the sweep (lfdemctl sweep add " + id + " FILE, FILE holding {\"axes\": "
         "{\"configuration.generate.phi\": [...]}}) or widen the window",
         "sweep");
   }
@@ -143,22 +151,28 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
   std::map<std::size_t, std::size_t> point_of_row;
   for (std::size_t i = 0; i < rows->read.points.size(); ++i)
     point_of_row[rows->read.points[i].row] = i;
-  json group_docs = json::array();
-  for (std::size_t g = 0; g < groups.points.size(); ++g) {
+  auto group_doc = [&](const analysis::PhiGroups& from, std::size_t g) {
     json ids = json::array();
-    for (std::size_t row : groups.members[g])
+    for (std::size_t row : from.members[g])
       for (const json& j : rows->job_ids[point_of_row[row]]) ids.push_back(j);
-    group_docs.push_back({{"phi", groups.points[g].phi},
-                          {"eta_r", groups.points[g].eta_r},
-                          {"eta_r_se", number_or_null(groups.points[g].eta_r_se)},
-                          {"points", groups.members[g].size()},
-                          {"job_ids", std::move(ids)}});
+    return json{{"phi", from.points[g].phi},
+                {"eta_r", number_or_null(from.points[g].eta_r)},
+                {"eta_r_se", number_or_null(from.points[g].eta_r_se)},
+                {"points", from.members[g].size()},
+                {"job_ids", std::move(ids)}};
+  };
+  json group_docs = json::array(), left_out_docs = json::array();
+  for (std::size_t g = 0; g < groups.points.size(); ++g) group_docs.push_back(group_doc(groups, g));
+  for (std::size_t g : left_out) {
+    json doc = group_doc(all, g);
+    doc["reason"] = "eta_r is not above 1, where the law has no phi";
+    left_out_docs.push_back(std::move(doc));
   }
   auto reply = jamming_fit_reply(groups.points, options.value(), "sweep");
   if (!reply.ok()) return about_the_sweep(reply.problem());
   json doc = reply.value();
   doc["sweep"] = {{"id", id}, {"window", w}, {names[0], bounds[0]}, {names[1], bounds[1]},
-                  {"groups", std::move(group_docs)}};
+                  {"groups", std::move(group_docs)}, {"left_out", std::move(left_out_docs)}};
   return doc;
 }
 
