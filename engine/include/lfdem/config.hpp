@@ -181,9 +181,13 @@ constexpr double kMinControlValue = 1e-4;
 constexpr double kMaxControlValue = 1e8;
 // Generated particle counts: at least 2, at most what the memory of this machine holds
 // (particle_bytes below), and never above 10^6. kBytesPerParticle is the measured peak
-// resident memory per particle at kMemoryMeasuredAt particles (engine/bench/growth.sh,
-// validation/growth_h19.txt: `lfdem run` 65.1 KiB, rounded up; phi 0.57, delta 3, one run
-// over 0.015 strain at sigma/sigma0 = 1, /usr/bin/time -v); most of it is the Cholesky factor (engine/README.md, "Memory"), whose size
+// resident memory per particle at kMemoryMeasuredAt particles of a run whose factorisation
+// falls back to CHOLMOD in double (a pivot lost in single precision, solver.float_factorisation):
+// `lfdem run` 65.1 KiB with CHOLMOD's factor (validation/growth_huge_pages.txt), rounded up;
+// phi 0.57, delta 3, one run over 0.015 strain at sigma/sigma0 = 1, /usr/bin/time. A run that
+// never falls back peaks at 48.8 KiB (validation/memory_float_factor.txt), but the fallback can
+// come at any step, so the budget keeps the larger figure. Most of it is the Cholesky factor
+// (engine/README.md, "Memory"), whose size
 // per particle grows about as N^kFactorGrowth (nested dissection in 3-d: 47 MB at N = 2000,
 // 320 MB at 8000), so beyond that size the budget per particle grows with it.
 constexpr long long kMaxParticlesCeiling = 1000000;
