@@ -71,6 +71,7 @@ void lower_product(const float* a, int lda, int k, int cols, int r0, int r1, flo
 // The row that splits the lower trapezoid of `rows` x `cols` (rows >= cols) into two parts of
 // about equal area: the work of an update of those rows, split by rows.
 int balanced_row(int rows, int cols) {
+  if (rows < 2) return rows;  // nothing to split
   const double total = 0.5 * cols * static_cast<double>(cols) + static_cast<double>(rows - cols) * cols;
   const double half = 0.5 * total;
   if (half <= 0.5 * cols * static_cast<double>(cols))
