@@ -7,7 +7,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   g++ make cmake pkg-config ca-certificates curl procps iproute2 openssl \
-  libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
+  libeigen3-dev libsuitesparse-dev libopenblas0-pthread liblapack-dev libblas-dev \
   libhdf5-dev hdf5-tools libsqlite3-dev sqlite3 \
   libcpp-httplib-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libcli11-dev \
