@@ -413,6 +413,14 @@ bool FloatFactor::load_structure(const cholmod_factor& L) {
 
 void FloatFactor::load_values(const cholmod_factor& L) { convert(L, false); }
 
+// values_ of entries_ floats, not zeroed; a new size is a fresh allocation, not one grown beside
+// the old (which would double the peak).
+void FloatFactor::size_values() {
+  if (values_.size() == entries_) return;
+  decltype(values_)().swap(values_);
+  values_.resize(entries_);
+}
+
 void FloatFactor::take_values(cholmod_factor& L) { convert(L, true); }
 
 void FloatFactor::release_values() {
@@ -428,10 +436,7 @@ void FloatFactor::release_values() {
 // depend on release_source.
 void FloatFactor::convert(const cholmod_factor& L, bool release_source) {
   ready_ = false;
-  if (values_.size() != entries_) {
-    decltype(values_)().swap(values_);
-    values_.resize(entries_);
-  }
+  size_values();
   const double* x = static_cast<const double*>(L.x);
   char* dropped = reinterpret_cast<char*>(L.x);  // the first byte not yet given back
   constexpr size_t kSlice = size_t(1) << 18;

@@ -109,6 +109,7 @@ class FloatFactor {
   void schedule(const int* super, const int* pi, const int* s);
 
   void convert(const cholmod_factor& L, bool release_source);
+  void size_values();
   // Where each stored entry of A goes in values_ (factorize), made for the pattern of A at the
   // first factorisation after load_structure; supernode of each column; a factorisation's
   // workspaces (descendant lists, relative rows, the update block).
@@ -116,6 +117,9 @@ class FloatFactor {
   bool factor_supernode(int sn, int ws, int* top_head);
   bool factor_wide_supernode(int sn, ThreadTeam* team);
   bool wide_supernode(int sn) const;
+  int rows_before(int d, int p, int k2) const;
+  void apply_update(int sn, int d, int p, int q, int r0, int r1, const int* rel, std::vector<float>& update);
+  void move_on(int d, int q, int* top_head);
   // A top supernode with at least this many entries is factorised in two parts by rows
   // (factor_wide_supernode), in panels of kPanelColumns columns; both from the structure alone.
   static constexpr long kWideFactorEntries = 256 * 256;

@@ -140,10 +140,7 @@ bool FloatFactor::factorize(const cholmod_sparse& A, ThreadTeam* team) {
   if (!a_map_ok_ || static_cast<std::size_t>(static_cast<const int*>(A.p)[n_]) != a_map_nnz_) {
     if (!map_matrix(A)) return false;
   }
-  if (values_.size() != entries_) {
-    decltype(values_)().swap(values_);
-    values_.resize(entries_);
-  }
+  size_values();
   float* x = values_.data();
   std::memset(x, 0, entries_ * sizeof(float));
   const double* ax = static_cast<const double*>(A.x);
@@ -169,26 +166,61 @@ bool FloatFactor::factorize(const cholmod_sparse& A, ThreadTeam* team) {
   return true;
 }
 
+// The first of d's rows from position p on that lies at or beyond column k2.
+int FloatFactor::rows_before(int d, int p, int k2) const {
+  const int pdi = pi_[d], ndrow = pi_[d + 1] - pdi;
+  int q = p;
+  while (q < ndrow && s_[pdi + q] < k2) ++q;
+  return q;
+}
+
+// Rows [r0, r1) (counted from d's row p) of supernode d's update of supernode sn, whose columns
+// are d's rows [p, q): C = L_d(rows, :) L_d(rows p..q, :)^T in `update`, subtracted from sn's
+// block through rel (sn's relative row of each row index).
+void FloatFactor::apply_update(int sn, int d, int p, int q, int r0, int r1, const int* rel,
+                               std::vector<float>& update) {
+  if (r0 >= r1) return;
+  const int k1 = super_[sn], nrow = pi_[sn + 1] - pi_[sn];
+  const int pdi = pi_[d], ndrow = pi_[d + 1] - pdi, ndcol = super_[d + 1] - super_[d];
+  const int ndrow1 = q - p, ndrow2 = ndrow - p;
+  const std::size_t need = static_cast<std::size_t>(ndrow2) * ndrow1;
+  if (update.size() < need) update.resize(need);
+  float* c = update.data();
+  lower_product(values_.data() + px_[d] + p, ndrow, ndcol, ndrow1, r0, r1, 1.0f, 0.0f, c, ndrow2);
+  float* block = values_.data() + px_[sn];
+  const int* drows = s_.data() + pdi + p;
+  for (int j = 0; j < ndrow1; ++j) {
+    float* target = block + static_cast<long>(drows[j] - k1) * nrow;
+    const float* cj = c + static_cast<long>(j) * ndrow2;
+    for (int i = std::max(j, r0); i < r1; ++i) target[rel[drows[i]]] -= cj[i];
+  }
+}
+
+// Supernode d, done with its rows before position q, waits for the supernode of its row q (if
+// any): in top_head's list when that one is in the top, else in head_.
+void FloatFactor::move_on(int d, int q, int* top_head) {
+  lpos_[d] = q;
+  if (q >= pi_[d + 1] - pi_[d]) return;
+  const int to = col_super_[s_[pi_[d] + q]];
+  int* head = in_top_[to] ? top_head : head_.data();
+  next_[d] = head[to];
+  head[to] = d;
+}
+
 // Supernode sn: the updates of the supernodes waiting for it (a top supernode's first from
 // bin 0's list, then bin 1's, then the top's own), then its diagonal block and the rows below.
 // A supernode moving on to a top supernode waits in top_head's list (its bin's, or the top's),
 // to a bin supernode in head_ (only its own bin's thread reads and writes those). ws: the
 // workspace of the calling thread.
 bool FloatFactor::factor_supernode(int sn, int ws, int* top_head) {
-  float* x = values_.data();
-  const float one = 1.0f, zero = 0.0f;
+  const float one = 1.0f;
   int* rel = rel_[ws].data();
   std::vector<float>& update = update_[ws];
   const int k1 = super_[sn], k2 = super_[sn + 1], ncol = k2 - k1;
   const int psi = pi_[sn], nrow = pi_[sn + 1] - psi;
   const int* rows = s_.data() + psi;
-  float* block = x + px_[sn];
+  float* block = values_.data() + px_[sn];
   for (int r = 0; r < nrow; ++r) rel[rows[r]] = r;
-  auto wait_for = [&](int d, int to) {
-    int* head = in_top_[to] ? top_head : head_.data();
-    next_[d] = head[to];
-    head[to] = d;
-  };
   int* lists[kBins + 1] = {head_.data(), nullptr, nullptr};
   int nlists = 1;
   if (in_top_[sn]) {
@@ -202,27 +234,9 @@ bool FloatFactor::factor_supernode(int sn, int ws, int* top_head) {
     lists[l][sn] = -1;
     while (d != -1) {
       const int after = next_[d];
-      const int pdi = pi_[d], ndrow = pi_[d + 1] - pdi, ndcol = super_[d + 1] - super_[d];
-      const int p = lpos_[d];
-      int q = p;
-      while (q < ndrow && s_[pdi + q] < k2) ++q;
-      const int ndrow1 = q - p, ndrow2 = ndrow - p, ndrow3 = ndrow2 - ndrow1;
-      const float* ld = x + px_[d] + p;
-      const std::size_t need = static_cast<std::size_t>(ndrow2) * ndrow1;
-      if (update.size() < need) update.resize(need);
-      float* c = update.data();
-      ssyrk_("L", "N", &ndrow1, &ndcol, &one, ld, &ndrow, &zero, c, &ndrow2, 1, 1);
-      if (ndrow3 > 0)
-        sgemm_("N", "T", &ndrow3, &ndrow1, &ndcol, &one, ld + ndrow1, &ndrow, ld, &ndrow, &zero,
-               c + ndrow1, &ndrow2, 1, 1);
-      const int* drows = s_.data() + pdi + p;
-      for (int j = 0; j < ndrow1; ++j) {
-        float* target = block + static_cast<long>(drows[j] - k1) * nrow;
-        const float* cj = c + static_cast<long>(j) * ndrow2;
-        for (int i = j; i < ndrow2; ++i) target[rel[drows[i]]] -= cj[i];
-      }
-      lpos_[d] = q;
-      if (q < ndrow) wait_for(d, col_super_[s_[pdi + q]]);
+      const int p = lpos_[d], q = rows_before(d, p, k2);
+      apply_update(sn, d, p, q, 0, pi_[d + 1] - pi_[d] - p, rel, update);
+      move_on(d, q, top_head);
       d = after;
     }
   }
@@ -230,11 +244,9 @@ bool FloatFactor::factor_supernode(int sn, int ws, int* top_head) {
   spotrf_("L", &ncol, block, &nrow, &info, 1);
   if (info != 0) return false;
   const int below = nrow - ncol;
-  if (below > 0) {
+  if (below > 0)
     strsm_("R", "L", "T", "N", &below, &ncol, &one, block, &nrow, block + ncol, &nrow, 1, 1, 1, 1);
-    lpos_[sn] = ncol;
-    wait_for(sn, col_super_[rows[ncol]]);
-  }
+  move_on(sn, ncol, top_head);
   return true;
 }
 
@@ -260,16 +272,9 @@ bool FloatFactor::factor_wide_supernode(int sn, ThreadTeam* team) {
     list[sn] = -1;
     while (d != -1) {
       const int after = next_[d];
-      const int pdi = pi_[d], ndrow = pi_[d + 1] - pdi, p = lpos_[d];
-      int q = p;
-      while (q < ndrow && s_[pdi + q] < k2) ++q;
+      const int p = lpos_[d], q = rows_before(d, p, k2);
       pending_.push_back({d, p, q});
-      lpos_[d] = q;
-      if (q < ndrow) {
-        const int to = col_super_[s_[pdi + q]];
-        next_[d] = head_[to];
-        head_[to] = d;
-      }
+      move_on(d, q, head_.data());  // d's next target is an ancestor of sn: in the top
       d = after;
     }
   }
@@ -277,21 +282,10 @@ bool FloatFactor::factor_wide_supernode(int sn, ThreadTeam* team) {
   auto updates = [&](int part) {
     std::vector<float>& update = update_[part];
     for (const auto& [d, p, q] : pending_) {
-      const int pdi = pi_[d], ndrow = pi_[d + 1] - pdi, ndcol = super_[d + 1] - super_[d];
-      const int ndrow1 = q - p, ndrow2 = ndrow - p;
-      const int* drows = s_.data() + pdi + p;
+      const int ndrow2 = pi_[d + 1] - pi_[d] - p;
+      const int* drows = s_.data() + pi_[d] + p;
       const int h = static_cast<int>(std::lower_bound(drows, drows + ndrow2, split_row) - drows);
-      const int r0 = part == 0 ? 0 : h, r1 = part == 0 ? h : ndrow2;
-      if (r0 >= r1) continue;
-      const std::size_t need = static_cast<std::size_t>(ndrow2) * ndrow1;
-      if (update.size() < need) update.resize(need);
-      float* c = update.data();
-      lower_product(x + px_[d] + p, ndrow, ndcol, ndrow1, r0, r1, 1.0f, 0.0f, c, ndrow2);
-      for (int j = 0; j < ndrow1; ++j) {
-        float* target = block + static_cast<long>(drows[j] - k1) * nrow;
-        const float* cj = c + static_cast<long>(j) * ndrow2;
-        for (int i = std::max(j, r0); i < r1; ++i) target[rel[drows[i]]] -= cj[i];
-      }
+      apply_update(sn, d, p, q, part == 0 ? 0 : h, part == 0 ? h : ndrow2, rel, update);
     }
   };
   auto both = [&](const std::function<void(int)>& f) {
@@ -321,13 +315,7 @@ bool FloatFactor::factor_wide_supernode(int sn, ThreadTeam* team) {
                     block + c1 + static_cast<long>(c1) * nrow, nrow);
     });
   }
-  const int below = nrow - ncol;
-  if (below > 0) {
-    lpos_[sn] = ncol;
-    const int to = col_super_[rows[ncol]];
-    next_[sn] = head_[to];  // a top supernode's next target is in the top
-    head_[to] = sn;
-  }
+  move_on(sn, ncol, head_.data());  // a top supernode's next target is in the top
   return true;
 }
 
