@@ -310,11 +310,16 @@ TEST(FlowTable, ReplicasArePooledAndAggregatedRowsAreTheOnesFitted) {
     mixed.points.push_back({0.5 + 0.01 * static_cast<double>(mixed.points.size()), eta, 1.0});
     mixed.members.push_back({mixed.points.size() - 1});
   }
-  const FittableGroups f = fittable_groups(mixed);
+  const FittableGroups f = fittable_groups(mixed, jamming_eta_floor(JammingFitOptions{}));
   ASSERT_EQ(f.kept.points.size(), 2u);
   EXPECT_DOUBLE_EQ(f.kept.points[1].eta_r, 8.0);
   EXPECT_EQ(f.kept.members[1], std::vector<std::size_t>{3});
   EXPECT_EQ(f.left_out, (std::vector<std::size_t>{1, 2, 4}));
+  // The floor is the fit's own: with a free prefactor any eta_r > 0 is on the law.
+  JammingFitOptions free_prefactor;
+  free_prefactor.fit_prefactor = true;
+  EXPECT_EQ(fittable_groups(mixed, jamming_eta_floor(free_prefactor)).left_out,
+            (std::vector<std::size_t>{2, 4}));
 
   const FlowTableRead bad = read_flow_table({"point", "eta_r_mean"}, {});
   EXPECT_FALSE(bad.ok);

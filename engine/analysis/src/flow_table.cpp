@@ -137,10 +137,10 @@ PhiGroups group_by_phi(const std::vector<TablePoint>& points, const FlowWindow& 
   return g;
 }
 
-FittableGroups fittable_groups(const PhiGroups& all) {
+FittableGroups fittable_groups(const PhiGroups& all, double eta_floor) {
   FittableGroups f;
   for (std::size_t g = 0; g < all.points.size(); ++g) {
-    if (std::isfinite(all.points[g].eta_r) && all.points[g].eta_r > 1) {
+    if (std::isfinite(all.points[g].eta_r) && all.points[g].eta_r > eta_floor) {
       f.kept.points.push_back(all.points[g]);
       f.kept.members.push_back(all.members[g]);
     } else {

@@ -140,6 +140,8 @@ FitProblem problem(std::size_t point, int component, std::string reason) {
 
 }  // namespace
 
+double jamming_eta_floor(const JammingFitOptions& o) { return o.fit_prefactor ? 0.0 : o.prefactor; }
+
 const char* fit_weights_name(FitWeights w) {
   switch (w) {
     case FitWeights::kStdError: return "se";
@@ -160,7 +162,7 @@ double jamming_law(double phi, double phi_j, double alpha, double prefactor) {
 JammingFitOutcome fit_jamming(const std::vector<JammingPoint>& points,
                               const JammingFitOptions& o) {
   JammingFitOutcome out;
-  const double floor = o.fit_prefactor ? 0.0 : o.prefactor;
+  const double floor = jamming_eta_floor(o);
   std::size_t with_se = 0, first_without = FitProblem::npos, first_with = FitProblem::npos;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const JammingPoint& p = points[i];

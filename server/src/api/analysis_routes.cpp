@@ -134,7 +134,7 @@ void analysis_openapi_operations(json& ops) {
         {"sweep", {{"type", "object"},
                    {"description", "the sweep form: {id, window, <window>_min, <window>_max, "
                                    "groups: [{phi, eta_r, eta_r_se, points, job_ids}], left_out: the "
-                                   "same for each phi whose pooled eta_r is not above 1, with a reason, "
+                                   "same for each phi whose pooled eta_r is not above the law's floor (1, A, or 0 with a free prefactor), with a reason, "
                                    "not fitted}"}}}}}};
   ops["fitJamming"] = {
       {"summary", "Fit phi_J in eta_r = A (1 - phi/phi_J)^-alpha, weighted by the points' errors"},

@@ -121,9 +121,11 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
   if (!rows.ok()) return rows.problem();
   const std::string id = body.at("sweep").get<std::string>();
   const analysis::PhiGroups all = analysis::group_by_phi(rows->read.points, window);
-  // A phi whose pooled eta_r is not above 1 is left out of the fit and listed (sweep.left_out),
-  // as the study planner leaves it out of its decisions.
-  const analysis::FittableGroups fittable = analysis::fittable_groups(all);
+  // A phi whose pooled eta_r is not above the law's floor (1 by default) is left out of the fit
+  // and listed (sweep.left_out). (The study planner also leaves such runs out, but run by run,
+  // before pooling.)
+  const double floor = analysis::jamming_eta_floor(options.value());
+  const analysis::FittableGroups fittable = analysis::fittable_groups(all, floor);
   const analysis::PhiGroups& groups = fittable.kept;
   const std::vector<std::size_t>& left_out = fittable.left_out;
   if (all.points.empty())
@@ -139,10 +141,11 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
     return Problem::bad_request(
         "sweep " + id + ": the jamming fit needs at least 3 phi values with a completed point "
         "whose measured " + w + " lies in [" + shortest_text(bounds[0]) + ", " +
-        shortest_text(bounds[1]) + "] and an eta_r above 1, and has " +
+        shortest_text(bounds[1]) + "] and an eta_r above " + shortest_text(floor) + ", and has " +
         std::to_string(groups.points.size()) + " (phi " + found + ")" +
         (left_out.empty() ? std::string()
-                          : "; " + std::to_string(left_out.size()) + " more with eta_r not above 1 are left out") +
+                          : "; " + std::to_string(left_out.size()) + " more with eta_r not above " +
+                                shortest_text(floor) + " are left out") +
         ": add phi values to the sweep (lfdemctl sweep add " + id + " FILE, FILE holding {\"axes\": "
         "{\"configuration.generate.phi\": [...]}}) or widen the window",
         "sweep");
@@ -165,7 +168,7 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
   for (std::size_t g = 0; g < groups.points.size(); ++g) group_docs.push_back(group_doc(groups, g));
   for (std::size_t g : left_out) {
     json doc = group_doc(all, g);
-    doc["reason"] = "eta_r is not above 1, where the law has no phi";
+    doc["reason"] = "eta_r is not above " + shortest_text(floor) + ", where the law has no phi";
     left_out_docs.push_back(std::move(doc));
   }
   auto reply = jamming_fit_reply(groups.points, options.value(), "sweep");

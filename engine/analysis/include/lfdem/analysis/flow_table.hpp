@@ -80,15 +80,15 @@ struct PhiGroups {
 };
 PhiGroups group_by_phi(const std::vector<TablePoint>& points, const FlowWindow& window);
 
-// The groups the jamming law can take (eta_r finite and above 1: the law gives eta_r > 1 for
-// any phi > 0) and the indices into `all` of the rest. A small box under imposed stress that
-// jams on and off can average to eta_r <= 1; that is a run's result, left out of a fit, not
-// an error of the caller's.
+// The groups the jamming law can take (eta_r finite and above eta_floor, jamming_eta_floor of
+// the fit's options: 1 by default, as the law gives eta_r > A for any phi > 0) and the indices
+// into `all` of the rest. A small box under imposed stress that jams on and off can average to
+// eta_r <= 1; that is a run's result, left out of a fit, not an error of the caller's.
 struct FittableGroups {
   PhiGroups kept;
   std::vector<std::size_t> left_out;
 };
-FittableGroups fittable_groups(const PhiGroups& all);
+FittableGroups fittable_groups(const PhiGroups& all, double eta_floor);
 
 // The points as Wyart-Cates points (sigma the measured stress), input order.
 std::vector<FlowPoint> flow_points(const std::vector<TablePoint>& points);

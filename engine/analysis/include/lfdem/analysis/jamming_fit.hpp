@@ -53,6 +53,10 @@ struct JammingFitOptions {
   std::uint64_t seed = 1;     // of the bootstrap's generator
 };
 
+// What eta_r must exceed for the law to have a phi_J: the prefactor A when it is fixed (A = 1
+// by default: eta_r > 1), 0 when it is fitted.
+double jamming_eta_floor(const JammingFitOptions& o);
+
 struct JammingFit {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   FitWeights weights = FitWeights::kNone;  // the weighting used (never kAuto)
