@@ -154,7 +154,10 @@ TEST(SlurmE2E, ScontrolRequeueResumesFromTheCheckpoint) {
   LFDEM_REQUIRE_SLURM(cluster);
   const auto t0 = std::chrono::steady_clock::now();
   TempDir dir;
-  const json spec = small_spec(0.5, 0.05);
+  // Long enough that the requeue lands while the run goes on: at 0.5 strain the faster engine
+  // (single-precision factorisation) finished before Slurm acted, under a loaded machine.
+  const double strain = 2.0;
+  const json spec = small_spec(strain, 0.05);
   DaemonProcess d(dir.file("data"), slurm_flags());
   ASSERT_TRUE(d.start()) << d.log();
   Http http(d.port());
@@ -162,7 +165,7 @@ TEST(SlurmE2E, ScontrolRequeueResumesFromTheCheckpoint) {
   json doc = wait_running_in_slurm(http, id, 120s, 2);
   const std::string sid = sid_of(doc);
   ASSERT_EQ(doc["state"], "running") << doc.dump() << d.log();
-  ASSERT_LT(doc["progress"]["strain"].get<double>(), 0.5);
+  ASSERT_LT(doc["progress"]["strain"].get<double>(), strain);
   ASSERT_EQ(shell("scontrol requeue " + sid).status, 0);
   // Slurm holds a requeued job (BeginTime) for about two minutes; release it now.
   const auto deadline = std::chrono::steady_clock::now() + 120s;
