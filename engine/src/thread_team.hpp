@@ -4,9 +4,17 @@
 // and returns when all have finished. The work of a task never depends on which member runs it
 // or on how many members there are, so the callers' results are the same for every team size.
 //
+// A step calls run() a few hundred times, often for tens of microseconds of work each, so the
+// hand-over does not go through the kernel while it can be avoided: an idle member first
+// watches the job counter for kSpinSeconds (spinning, with the CPU's pause hint), and only
+// then sleeps on a condition variable; the caller waits for the members the same way. A member
+// that sleeps is woken by the next run(). With one member (the default of a run) no thread is
+// started and nothing spins.
+//
 // Owned by one simulation (no process-wide state); run() is called by one thread at a time.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -27,18 +35,28 @@ class ThreadTeam {
   // f must not throw.
   void run(int tasks, const std::function<void(int)>& f);
 
+  // How long a waiting member (or the caller) spins before it sleeps.
+  static constexpr double kSpinSeconds = 200e-6;
+
  private:
   void member(int index);
+  // Spins until done() holds or kSpinSeconds pass; true if done() holds.
+  template <class Done>
+  static bool spin(Done done);
 
   const int members_;  // fixed before the workers start (they read it)
   std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable start_, done_;
+  // The current job; written by run() before it publishes the generation, read by the members
+  // after they see it.
   const std::function<void(int)>* job_ = nullptr;
   int tasks_ = 0;
-  unsigned long generation_ = 0;  // counts run() calls; a change wakes the workers
-  int pending_ = 0;               // workers still busy with the current generation
-  bool stop_ = false;
+  std::atomic<unsigned long> generation_{0};  // counts run() calls; a change starts the members
+  std::atomic<int> pending_{0};               // members still busy with the current generation
+  std::atomic<int> sleeping_{0};              // members asleep on start_
+  std::atomic<bool> caller_sleeping_{false};  // run() asleep on done_
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
 };
 
 }  // namespace lfdem::detail

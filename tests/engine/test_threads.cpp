@@ -7,8 +7,10 @@
 #include <cholmod.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "assembled.hpp"
@@ -45,6 +47,28 @@ TEST(ThreadTeam, RunsEveryTaskOnceOnItsMember) {
       // Tasks t and t + size run on the same member; task 0 on the caller.
       EXPECT_EQ(who[0], std::this_thread::get_id());
       for (int t = size; t < tasks; ++t) EXPECT_EQ(who[t], who[t - size]);
+    }
+  }
+}
+
+TEST(ThreadTeam, HandsOverAfterSpinningAndAfterSleeping) {
+  // Idle members spin for kSpinSeconds, then sleep; the caller waits for slow members the same
+  // way. Every pause (none, shorter than the spin, longer), and members slower than the spin,
+  // must still run each task once and return only when all are done.
+  using lfdem::detail::ThreadTeam;
+  const auto spin = std::chrono::duration<double>(ThreadTeam::kSpinSeconds);
+  for (int size : {2, 3}) {
+    ThreadTeam team(size);
+    for (int round = 0; round < 60; ++round) {
+      if (round % 3 == 1) std::this_thread::sleep_for(spin / 4);
+      if (round % 3 == 2) std::this_thread::sleep_for(spin * 5);
+      const bool slow = round % 4 == 3;
+      std::vector<std::atomic<int>> runs(size);
+      team.run(size, [&](int t) {
+        if (slow && t > 0) std::this_thread::sleep_for(spin * 3);
+        ++runs[t];
+      });
+      for (int t = 0; t < size; ++t) EXPECT_EQ(runs[t].load(), 1) << "round " << round << " task " << t;
     }
   }
 }
