@@ -47,11 +47,14 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
   }
   const auto t0 = PhaseClock::now();
   if (control_.mode == ControlMode::Stress) {
+    // Only the shear components of S0 and S1 enter the rate (the sums' ShearComponent form).
+    using Shear = ShearComponent;
     const StressBySource stress(model_, particles, state.pairs, assembly_);
     const double V = particles.box.volume();
-    const Mat3 S0 = (stress.gu(U0_) + stress.dashpot(U0_, 0) + stress.springs() + stress.repulsion()) / V;
-    const Mat3 S1 = (stress.gu(U1_) + stress.dashpot(U1_, 1) + stress.me()) / V + 2 * kEta0 * unit_shear_rate_tensor();
-    const double s0 = 0.5 * (S0(0, 2) + S0(2, 0)), s1 = 0.5 * (S1(0, 2) + S1(2, 0));
+    const double s0 = (stress.gu<Shear>(U0_) + stress.dashpot<Shear>(U0_, 0) + stress.springs<Shear>() +
+                       stress.repulsion<Shear>()) / V;
+    const double s1 = (stress.gu<Shear>(U1_) + stress.dashpot<Shear>(U1_, 1) + stress.me<Shear>()) / V +
+                      2 * kEta0 * Shear::of(unit_shear_rate_tensor());
     sol.rate = s1 != 0 ? (sigma_ - s0) / s1 : 1.0;
   } else {
     sol.rate = control_.value;

@@ -33,13 +33,65 @@ PairBlocks resistance_blocks(const PairResistance& r, const Vec3& n);
 // R_FE:E for a lubricated pair: forces and torques on i and j (stacked F;T).
 void rfe_forces(const PairResistance& r, const Vec3& n, const Mat3& E, Vec6& fi, Vec6& fj);
 
+// What the stress laws below produce of a symmetric tensor: the whole tensor (WholeTensor), or
+// only its shear component sym(S)_xz (ShearComponent), the one number stress control's rate
+// needs from each sum. The laws are written once, in terms of outer(a, b) = sym(a b^T); with the
+// shear projection they evaluate the (0, 2) element of the same formula (equal to rounding),
+// at a ninth of the arithmetic.
+struct WholeTensor {
+  using Type = Mat3;
+  static Mat3 zero() { return Mat3::Zero(); }
+  static Mat3 outer(const Vec3& a, const Vec3& b) { return sym_outer(a, b); }
+};
+struct ShearComponent {
+  using Type = double;
+  static double zero() { return 0; }
+  static double outer(const Vec3& a, const Vec3& b) { return 0.5 * (a.x() * b.z() + b.x() * a.z()); }
+  static double of(const Mat3& m) { return 0.5 * (m(0, 2) + m(2, 0)); }
+};
+
+namespace laws {
+// One particle's GU stresslet from the two velocities with coefficients (X1, X2), (Y1, Y2),
+// (Z1, Z2) multiplying the contributions of particle i and particle j respectively.
+template <class T>
+typename T::Type gu_one(const Vec3& n, const typename T::Type& P, const Vec6& ui, const Vec6& uj,
+                        double X1, double X2, double Y1, double Y2, double Z1, double Z2) {
+  const Vec3 Ui = ui.head<3>(), Uj = uj.head<3>();
+  const Vec3 Wi = ui.tail<3>(), Wj = uj.tail<3>();
+  const double nUi = n.dot(Ui), nUj = n.dot(Uj);
+  typename T::Type s = -(X1 * nUi + X2 * nUj) * P;
+  s -= 2 * Y1 * (T::outer(n, Ui) - nUi * P);
+  s -= 2 * Y2 * (T::outer(n, Uj) - nUj * P);
+  s -= 2 * Z1 * T::outer(n, Wi.cross(n));
+  s -= 2 * Z2 * T::outer(n, Wj.cross(n));
+  return s;
+}
+}  // namespace laws
+
 // -G.U' - H.Omega' stresslets of i and j (spec §8). ui/uj are (U';Omega') of i and j.
 // use_YH selects Y^H for the Omega' term instead of the reference's Y^M.
+template <class T = WholeTensor>
 void gu_stresslets(const PairResistance& r, const Vec3& n, const Vec6& ui, const Vec6& uj,
-                   bool use_YH, Mat3& si, Mat3& sj);
+                   bool use_YH, typename T::Type& si, typename T::Type& sj) {
+  const typename T::Type P = T::outer(n, n);
+  const double Z11 = use_YH ? r.YH11 : r.YM11;
+  const double Z12 = use_YH ? r.YH12 : r.YM12;
+  const double Z21 = use_YH ? r.YH21 : r.YM12;
+  const double Z22 = use_YH ? r.YH22 : r.YM22;
+  si = laws::gu_one<T>(n, P, ui, uj, r.XG11, r.XG12, r.YG11, r.YG12, Z11, Z12);
+  sj = laws::gu_one<T>(n, P, ui, uj, r.XG21, r.XG22, r.YG21, r.YG22, Z21, Z22);
+}
 
 // M:E stresslet of the pair (i and j summed), trace terms omitted as in the reference.
-Mat3 me_stresslet(const PairResistance& r, const Vec3& n, const Mat3& E);
+template <class T = WholeTensor>
+typename T::Type me_stresslet(const PairResistance& r, const Vec3& n, const Mat3& E) {
+  const typename T::Type P = T::outer(n, n);
+  const Vec3 En = E * n;
+  const double nEn = n.dot(En);
+  const double xm = (r.XM11 + r.XM12) + (r.XM12 + r.XM22);
+  const double ym = (r.YM11 + r.YM12) + (r.YM12 + r.YM22);
+  return 1.5 * xm * nEn * P + 2 * ym * (T::outer(n, En) - nEn * P);
+}
 
 // Contact normal spring on i: k_n abar^2 xi n (xi <= 0 pushes i away from j).
 inline Vec3 normal_spring_on_i(double kn, double abar, double xi, const Vec3& n) {

@@ -24,16 +24,23 @@ class StressBySource {
                  const std::vector<Pair>& pairs, const Assembly& assembly)
       : model_(model), particles_(particles), pairs_(pairs), assembly_(assembly) {}
 
+  // Each sum gives the whole tensor (T = WholeTensor, the output samples) or its shear
+  // component alone (T = ShearComponent, stress control's rate); pair_laws.hpp.
   // -G.U' - H.Omega' of the lubricated (non-contact) resisting pairs for velocities U (6N).
-  Mat3 gu(const Eigen::VectorXd& U) const;
+  template <class T = WholeTensor>
+  typename T::Type gu(const Eigen::VectorXd& U) const;
   // Dashpot dipoles of the contacts for velocities U; rate multiplies the affine (U-inf) term.
-  Mat3 dashpot(const Eigen::VectorXd& U, double rate) const;
+  template <class T = WholeTensor>
+  typename T::Type dashpot(const Eigen::VectorXd& U, double rate) const;
   // Normal and tangential spring dipoles of the contacts.
-  Mat3 springs() const;
+  template <class T = WholeTensor>
+  typename T::Type springs() const;
   // Repulsion dipoles of every listed pair (zero when repulsion is off).
-  Mat3 repulsion() const;
+  template <class T = WholeTensor>
+  typename T::Type repulsion() const;
   // M:E stresslets of the lubricated resisting pairs at unit rate.
-  Mat3 me() const;
+  template <class T = WholeTensor>
+  typename T::Type me() const;
 
  private:
   const ModelParams& model_;

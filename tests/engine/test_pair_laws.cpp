@@ -165,6 +165,34 @@ TEST(PairBlocks, FreePairInStrainingFlowStopsApproaching) {
   }
 }
 
+TEST(StressLaws, TheShearProjectionIsTheWholeTensorsShearComponent) {
+  // Stress control's rate reads only sym(S)_xz of each sum (ShearComponent); it must be the
+  // element of the whole tensor, for every velocity component and orientation.
+  const Mat3 E = (Mat3() << 0, 0, 0.5, 0, 0, 0, 0.5, 0, 0).finished();
+  for (double lam : kRatios) {
+    for (const Vec3& n : {unit(0.6, 0.1, -0.8), unit(-0.2, 0.9, 0.4), unit(0, 0, 1)}) {
+      const PairResistance r = lubrication_resistance(1.0, lam, lubrication_gap_factors(0.02, 1e-3), true);
+      for (int k = 0; k < 12; ++k) {
+        Vec6 ui = Vec6::Zero(), uj = Vec6::Zero();
+        (k < 6 ? ui : uj)(k % 6) = 1.0 + 0.1 * k;
+        for (bool yh : {false, true}) {
+          Mat3 si, sj;
+          double shi, shj;
+          gu_stresslets(r, n, ui, uj, yh, si, sj);
+          gu_stresslets<ShearComponent>(r, n, ui, uj, yh, shi, shj);
+          const double scale = si.norm() + sj.norm() + 1e-300;
+          EXPECT_NEAR(shi, 0.5 * (si(0, 2) + si(2, 0)), 1e-14 * scale) << "lambda " << lam << " k " << k;
+          EXPECT_NEAR(shj, 0.5 * (sj(0, 2) + sj(2, 0)), 1e-14 * scale) << "lambda " << lam << " k " << k;
+        }
+      }
+      const Mat3 me = me_stresslet(r, n, E);
+      EXPECT_NEAR(me_stresslet<ShearComponent>(r, n, E), 0.5 * (me(0, 2) + me(2, 0)), 1e-14 * me.norm());
+      const Vec3 f(0.3, -1.2, 0.7);
+      EXPECT_NEAR(ShearComponent::outer(n, f), sym_outer(n, f)(0, 2), 1e-15);
+    }
+  }
+}
+
 TEST(Repulsion, ExponentialWithTheContactCap) {
   const Vec3 n = unit(1, 2, 3);
   const double F = 1.0, debye = 0.05, ai = 1, aj = 3;
