@@ -9,9 +9,13 @@
 
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
-
 #include <vector>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace lfdem::detail {
 namespace {
@@ -29,7 +33,307 @@ struct Layout {
   // (the first split[s] of them, as rows are sorted): they are updated in y, the rest, rows of
   // the serial top, in the accumulator of the subtree's bin.
   const int* split;
+  // After FloatFactor::compress(): the values as IEEE binary16 bits (x unused), column k of L
+  // scaled by scale[k], a power of two.
+  const std::uint16_t* h = nullptr;
+  const float* scale = nullptr;
 };
+
+// The passes over a compressed factor (FloatFactor::compress), for CPUs with AVX2, FMA and
+// F16C (compress() checks): the same walk as forward() and backward() below, with the values
+// converted from half precision as they are loaded, and every product in double with fused
+// multiply-adds in a fixed order, the scalar tails included (std::fma), so that a row's or a
+// column's sum is the same whichever range of rows holds it.
+#if defined(__x86_64__)
+#define LFDEM_HALF __attribute__((target("avx2,fma,f16c")))
+namespace half {
+
+LFDEM_HALF inline __m256 load8(const std::uint16_t* p) {
+  return _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+LFDEM_HALF inline __m256d low4(__m256 v) { return _mm256_cvtps_pd(_mm256_castps256_ps128(v)); }
+LFDEM_HALF inline __m256d high4(__m256 v) { return _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)); }
+LFDEM_HALF inline double one(std::uint16_t v) { return _cvtsh_ss(v); }
+// Sum of the four lanes, in a fixed order.
+LFDEM_HALF inline double lanes(__m256d v) {
+  alignas(32) double d[4];
+  _mm256_store_pd(d, v);
+  return (d[0] + d[1]) + (d[2] + d[3]);
+}
+
+// y_q[r] -= h[r] a_q for r in [r0, r1) (a_q: the column's scale times the multiplier).
+template <int K>
+LFDEM_HALF inline void axpy(const std::uint16_t* h, double* y0, double* y1, double a0, double a1, int r0, int r1) {
+  const __m256d A0 = _mm256_set1_pd(a0), A1 = _mm256_set1_pd(a1);
+  int r = r0;
+  for (; r + 8 <= r1; r += 8) {
+    const __m256 f = load8(h + r);
+    const __m256d l0 = low4(f), l1 = high4(f);
+    _mm256_storeu_pd(y0 + r, _mm256_fnmadd_pd(l0, A0, _mm256_loadu_pd(y0 + r)));
+    _mm256_storeu_pd(y0 + r + 4, _mm256_fnmadd_pd(l1, A0, _mm256_loadu_pd(y0 + r + 4)));
+    if constexpr (K == 2) {
+      _mm256_storeu_pd(y1 + r, _mm256_fnmadd_pd(l0, A1, _mm256_loadu_pd(y1 + r)));
+      _mm256_storeu_pd(y1 + r + 4, _mm256_fnmadd_pd(l1, A1, _mm256_loadu_pd(y1 + r + 4)));
+    }
+  }
+  for (; r < r1; ++r) {
+    const double l = one(h[r]);
+    y0[r] = std::fma(-l, a0, y0[r]);
+    if constexpr (K == 2) y1[r] = std::fma(-l, a1, y1[r]);
+  }
+}
+
+// s_q = sum over r in [r0, r1) of h[r] y_q[r] (unscaled).
+template <int K>
+LFDEM_HALF inline void dot(const std::uint16_t* h, const double* y0, const double* y1, int r0, int r1, double* s) {
+  __m256d S0 = _mm256_setzero_pd(), S1 = _mm256_setzero_pd();
+  int r = r0;
+  for (; r + 8 <= r1; r += 8) {
+    const __m256 f = load8(h + r);
+    const __m256d l0 = low4(f), l1 = high4(f);
+    S0 = _mm256_fmadd_pd(l0, _mm256_loadu_pd(y0 + r), S0);
+    S0 = _mm256_fmadd_pd(l1, _mm256_loadu_pd(y0 + r + 4), S0);
+    if constexpr (K == 2) {
+      S1 = _mm256_fmadd_pd(l0, _mm256_loadu_pd(y1 + r), S1);
+      S1 = _mm256_fmadd_pd(l1, _mm256_loadu_pd(y1 + r + 4), S1);
+    }
+  }
+  double s0 = lanes(S0), s1 = K == 2 ? lanes(S1) : 0.0;
+  for (; r < r1; ++r) {
+    const double l = one(h[r]);
+    s0 = std::fma(l, y0[r], s0);
+    if constexpr (K == 2) s1 = std::fma(l, y1[r], s1);
+  }
+  s[0] = s0;
+  s[1] = s1;
+}
+
+// Forward, four columns a, b, d, e (multipliers u, w already scaled): t_q[r] += the four
+// products for r in [lo, hi).
+template <int K>
+LFDEM_HALF inline void four_forward(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* d,
+                                    const std::uint16_t* e, const double* u, const double* w,
+                                    double* t0, double* t1, int lo, int hi) {
+  const __m256d U0 = _mm256_set1_pd(u[0]), U1 = _mm256_set1_pd(u[1]), U2 = _mm256_set1_pd(u[2]),
+                U3 = _mm256_set1_pd(u[3]);
+  const __m256d W0 = _mm256_set1_pd(w[0]), W1 = _mm256_set1_pd(w[1]), W2 = _mm256_set1_pd(w[2]),
+                W3 = _mm256_set1_pd(w[3]);
+  int r = lo;
+  for (; r + 8 <= hi; r += 8) {
+    const __m256 fa = load8(a + r), fb = load8(b + r), fd = load8(d + r), fe = load8(e + r);
+    for (int half = 0; half < 2; ++half) {
+      const __m256d la = half ? high4(fa) : low4(fa), lb = half ? high4(fb) : low4(fb);
+      const __m256d ld = half ? high4(fd) : low4(fd), le = half ? high4(fe) : low4(fe);
+      double* p0 = t0 + r + 4 * half;
+      __m256d s0 = _mm256_loadu_pd(p0);
+      s0 = _mm256_fmadd_pd(la, U0, s0);
+      s0 = _mm256_fmadd_pd(lb, U1, s0);
+      s0 = _mm256_fmadd_pd(ld, U2, s0);
+      s0 = _mm256_fmadd_pd(le, U3, s0);
+      _mm256_storeu_pd(p0, s0);
+      if constexpr (K == 2) {
+        double* p1 = t1 + r + 4 * half;
+        __m256d s1 = _mm256_loadu_pd(p1);
+        s1 = _mm256_fmadd_pd(la, W0, s1);
+        s1 = _mm256_fmadd_pd(lb, W1, s1);
+        s1 = _mm256_fmadd_pd(ld, W2, s1);
+        s1 = _mm256_fmadd_pd(le, W3, s1);
+        _mm256_storeu_pd(p1, s1);
+      }
+    }
+  }
+  for (; r < hi; ++r) {
+    const double la = one(a[r]), lb = one(b[r]), ld = one(d[r]), le = one(e[r]);
+    double s0 = t0[r];
+    s0 = std::fma(la, u[0], s0);
+    s0 = std::fma(lb, u[1], s0);
+    s0 = std::fma(ld, u[2], s0);
+    s0 = std::fma(le, u[3], s0);
+    t0[r] = s0;
+    if constexpr (K == 2) {
+      double s1 = t1[r];
+      s1 = std::fma(la, w[0], s1);
+      s1 = std::fma(lb, w[1], s1);
+      s1 = std::fma(ld, w[2], s1);
+      s1 = std::fma(le, w[3], s1);
+      t1[r] = s1;
+    }
+  }
+}
+
+// Backward, four columns: s[c] and z[c] = sum over r in [0, m) of column c times t_q (unscaled).
+template <int K>
+LFDEM_HALF inline void four_backward(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* d,
+                                     const std::uint16_t* e, const double* t0, const double* t1, int m,
+                                     double* s, double* z) {
+  __m256d S[4], Z[4];
+  for (int c = 0; c < 4; ++c) S[c] = Z[c] = _mm256_setzero_pd();
+  int r = 0;
+  for (; r + 8 <= m; r += 8) {
+    const __m256 f[4] = {load8(a + r), load8(b + r), load8(d + r), load8(e + r)};
+    for (int half = 0; half < 2; ++half) {
+      const __m256d p = _mm256_loadu_pd(t0 + r + 4 * half);
+      const __m256d q = K == 2 ? _mm256_loadu_pd(t1 + r + 4 * half) : p;
+      for (int c = 0; c < 4; ++c) {
+        const __m256d l = half ? high4(f[c]) : low4(f[c]);
+        S[c] = _mm256_fmadd_pd(l, p, S[c]);
+        if constexpr (K == 2) Z[c] = _mm256_fmadd_pd(l, q, Z[c]);
+      }
+    }
+  }
+  for (int c = 0; c < 4; ++c) {
+    s[c] = lanes(S[c]);
+    z[c] = K == 2 ? lanes(Z[c]) : 0.0;
+  }
+  const std::uint16_t* col[4] = {a, b, d, e};
+  for (; r < m; ++r)
+    for (int c = 0; c < 4; ++c) {
+      const double l = one(col[c][r]);
+      s[c] = std::fma(l, t0[r], s[c]);
+      if constexpr (K == 2) z[c] = std::fma(l, t1[r], z[c]);
+    }
+}
+
+template <int K>
+LFDEM_HALF void forward(const Layout& L, int first, int last, double* const* y, double* const* acc,
+                        double* const* t, bool diag, int r0, int r1) {
+  double* y0 = y[0];
+  double* y1 = y[K - 1];
+  double* t0 = t[0];
+  double* t1 = t[K - 1];
+  for (int sn = first; sn < last; ++sn) {
+    const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
+    const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
+    const std::uint16_t* block = L.h + L.px[sn];
+    const float* scale = L.scale + k1;
+    for (int c = 0; diag && c < ncol; ++c) {
+      const std::uint16_t* col = block + static_cast<long>(c) * nrow;
+      const double pivot = one(col[c]) * scale[c];
+      const double v0 = y0[k1 + c] /= pivot;
+      const double v1 = K == 2 ? (y1[k1 + c] /= pivot) : 0.0;
+      axpy<K>(col, y0 + k1, y1 + k1, scale[c] * v0, scale[c] * v1, c + 1, ncol);
+    }
+    const int lo = r0, hi = r1 < 0 ? m : std::min(r1, m);
+    if (lo >= hi) continue;
+    std::fill(t0 + lo, t0 + hi, 0.0);
+    if constexpr (K == 2) std::fill(t1 + lo, t1 + hi, 0.0);
+    const std::uint16_t* od = block + ncol;
+    int c = 0;
+    for (; c + 4 <= ncol; c += 4) {
+      const std::uint16_t* a = od + static_cast<long>(c) * nrow;
+      double u[4], w[4];
+      for (int j = 0; j < 4; ++j) {
+        u[j] = y0[k1 + c + j] * scale[c + j];
+        w[j] = y1[k1 + c + j] * scale[c + j];
+      }
+      four_forward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, u, w, t0, t1, lo, hi);
+    }
+    // The last columns: t -= h (-u), the same fused steps.
+    for (; c < ncol; ++c)
+      axpy<K>(od + static_cast<long>(c) * nrow, t0, t1, -(y0[k1 + c] * scale[c]), -(y1[k1 + c] * scale[c]), lo, hi);
+    const int* rows = L.s + psi + ncol;
+    const int own = L.split[sn];
+    for (int r = lo; r < std::min(own, hi); ++r) {
+      y0[rows[r]] -= t0[r];
+      if constexpr (K == 2) y1[rows[r]] -= t1[r];
+    }
+    for (int r = std::max(own, lo); r < hi; ++r) {
+      acc[0][rows[r]] -= t0[r];
+      if constexpr (K == 2) acc[K - 1][rows[r]] -= t1[r];
+    }
+  }
+}
+
+template <int K>
+LFDEM_HALF void backward(const Layout& L, int first, int last, double* const* y, double* const* t,
+                         bool diag, int c0, int c1) {
+  double* y0 = y[0];
+  double* y1 = y[K - 1];
+  double* t0 = t[0];
+  double* t1 = t[K - 1];
+  for (int sn = last - 1; sn >= first; --sn) {
+    const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
+    const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
+    const std::uint16_t* block = L.h + L.px[sn];
+    const float* scale = L.scale + k1;
+    const int cend = c1 < 0 ? ncol : std::min(c1, ncol);
+    if (m > 0 && c0 < cend) {
+      const int* rows = L.s + psi + ncol;
+      for (int r = 0; r < m; ++r) {
+        t0[r] = y0[rows[r]];
+        if constexpr (K == 2) t1[r] = y1[rows[r]];
+      }
+      const std::uint16_t* od = block + ncol;
+      int c = c0;
+      for (; c + 4 <= cend; c += 4) {
+        const std::uint16_t* a = od + static_cast<long>(c) * nrow;
+        double s[4], z[4];
+        four_backward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, t0, t1, m, s, z);
+        for (int j = 0; j < 4; ++j) {
+          y0[k1 + c + j] -= s[j] * scale[c + j];
+          if constexpr (K == 2) y1[k1 + c + j] -= z[j] * scale[c + j];
+        }
+      }
+      for (; c < cend; ++c) {
+        double s[2];
+        dot<K>(od + static_cast<long>(c) * nrow, t0, t1, 0, m, s);
+        y0[k1 + c] -= s[0] * scale[c];
+        if constexpr (K == 2) y1[k1 + c] -= s[1] * scale[c];
+      }
+    }
+    for (int c = ncol - 1; diag && c >= 0; --c) {
+      const std::uint16_t* col = block + static_cast<long>(c) * nrow;
+      double s[2];
+      dot<K>(col, y0 + k1, y1 + k1, c + 1, ncol, s);
+      const double pivot = one(col[c]) * scale[c];
+      y0[k1 + c] = (y0[k1 + c] - s[0] * scale[c]) / pivot;
+      if constexpr (K == 2) y1[k1 + c] = (y1[k1 + c] - s[1] * scale[c]) / pivot;
+    }
+  }
+}
+
+// The wide diagonal blocks' pieces (diag_rows, diag_sums below) on a compressed factor.
+template <int K>
+LFDEM_HALF void diag_rows(const Layout& L, int sn, double* const* yk, int ca, int cb, int r0, int r1) {
+  const int k1 = L.super[sn], nrow = L.pi[sn + 1] - L.pi[sn];
+  for (int c = ca; c < cb; ++c) {
+    const std::uint16_t* col = L.h + L.px[sn] + static_cast<long>(c) * nrow;
+    const double sc = L.scale[k1 + c];
+    axpy<K>(col, yk[0], yk[K - 1], sc * yk[0][c], sc * yk[K - 1][c], r0, r1);
+  }
+}
+template <int K>
+LFDEM_HALF void diag_sums(const Layout& L, int sn, double* const* yk, int c0, int c1, int r0, int r1,
+                          double* const* sums) {
+  const int k1 = L.super[sn], nrow = L.pi[sn + 1] - L.pi[sn];
+  for (int c = c0; c < c1; ++c) {
+    const std::uint16_t* col = L.h + L.px[sn] + static_cast<long>(c) * nrow;
+    double s[2];
+    dot<K>(col, yk[0], yk[K - 1], r0, r1, s);
+    sums[0][c] = s[0] * L.scale[k1 + c];
+    if constexpr (K == 2) sums[1][c] = s[1] * L.scale[k1 + c];
+  }
+}
+
+// Half-precision bits of x / scale, column by column (compress()).
+LFDEM_HALF void encode(const float* x, float inverse_scale, std::uint16_t* h, int n) {
+  const __m256 s = _mm256_set1_ps(inverse_scale);
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m128i v = _mm256_cvtps_ph(_mm256_mul_ps(_mm256_loadu_ps(x + i), s), _MM_FROUND_TO_NEAREST_INT);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(h + i), v);
+  }
+  for (; i < n; ++i) h[i] = _cvtss_sh(x[i] * inverse_scale, _MM_FROUND_TO_NEAREST_INT);
+}
+LFDEM_HALF double value(std::uint16_t h, float scale) { return one(h) * scale; }
+
+}  // namespace half
+bool half_supported() {
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("f16c");
+}
+#else
+bool half_supported() { return false; }
+#endif
 
 // Both kernels take the columns of a supernode four at a time so that each value of the
 // buffers is loaded and stored once per four columns of L; K (1 or 2) right-hand sides share
@@ -209,6 +513,32 @@ LFDEM_KERNEL void backward_2(const Layout& L, int first, int last, double* const
   backward<2>(L, first, last, y, t, diag, c0, c1);
 }
 
+// The passes for k columns, on whichever values the layout holds.
+void forward_k(int k, const Layout& L, int first, int last, double* const* y, double* const* acc,
+               double* const* t, bool diag, int r0, int r1) {
+#if defined(__x86_64__)
+  if (L.h) {
+    if (k == 2) half::forward<2>(L, first, last, y, acc, t, diag, r0, r1);
+    else half::forward<1>(L, first, last, y, acc, t, diag, r0, r1);
+    return;
+  }
+#endif
+  if (k == 2) forward_2(L, first, last, y, acc, t, diag, r0, r1);
+  else forward_1(L, first, last, y, acc, t, diag, r0, r1);
+}
+void backward_k(int k, const Layout& L, int first, int last, double* const* y, double* const* t,
+                bool diag, int c0, int c1) {
+#if defined(__x86_64__)
+  if (L.h) {
+    if (k == 2) half::backward<2>(L, first, last, y, t, diag, c0, c1);
+    else half::backward<1>(L, first, last, y, t, diag, c0, c1);
+    return;
+  }
+#endif
+  if (k == 2) backward_2(L, first, last, y, t, diag, c0, c1);
+  else backward_1(L, first, last, y, t, diag, c0, c1);
+}
+
 // Pieces of a wide diagonal block (columns k1 .., nrow rows per column of L, yk = y + k1):
 //   diag_rows: forward, y[r] -= L[r][c] y[c] for the columns [ca, cb) and rows [r0, r1), the
 //     columns in ascending order for every row, as the whole-block loop does;
@@ -249,15 +579,45 @@ inline __attribute__((always_inline)) void diag_sums_k(const float* block, int n
     if constexpr (K == 2) sums[1][c] = z0;
   }
 }
-LFDEM_KERNEL void diag_rows(int k, const float* block, int nrow, double* const* yk, int ca,
-                            int cb, int r0, int r1) {
+LFDEM_KERNEL void diag_rows_float(int k, const float* block, int nrow, double* const* yk, int ca,
+                                  int cb, int r0, int r1) {
   if (k == 2) diag_rows_k<2>(block, nrow, yk, ca, cb, r0, r1);
   else diag_rows_k<1>(block, nrow, yk, ca, cb, r0, r1);
 }
-LFDEM_KERNEL void diag_sums(int k, const float* block, int nrow, double* const* yk, int c0,
-                            int c1, int r0, int r1, double* const* sums) {
+LFDEM_KERNEL void diag_sums_float(int k, const float* block, int nrow, double* const* yk, int c0,
+                                  int c1, int r0, int r1, double* const* sums) {
   if (k == 2) diag_sums_k<2>(block, nrow, yk, c0, c1, r0, r1, sums);
   else diag_sums_k<1>(block, nrow, yk, c0, c1, r0, r1, sums);
+}
+// The pieces of supernode sn's diagonal block (yk = y + its first column), on either values.
+void diag_rows(int k, const Layout& L, int sn, double* const* yk, int ca, int cb, int r0, int r1) {
+#if defined(__x86_64__)
+  if (L.h) {
+    if (k == 2) half::diag_rows<2>(L, sn, yk, ca, cb, r0, r1);
+    else half::diag_rows<1>(L, sn, yk, ca, cb, r0, r1);
+    return;
+  }
+#endif
+  diag_rows_float(k, L.x + L.px[sn], L.pi[sn + 1] - L.pi[sn], yk, ca, cb, r0, r1);
+}
+void diag_sums(int k, const Layout& L, int sn, double* const* yk, int c0, int c1, int r0, int r1,
+               double* const* sums) {
+#if defined(__x86_64__)
+  if (L.h) {
+    if (k == 2) half::diag_sums<2>(L, sn, yk, c0, c1, r0, r1, sums);
+    else half::diag_sums<1>(L, sn, yk, c0, c1, r0, r1, sums);
+    return;
+  }
+#endif
+  diag_sums_float(k, L.x + L.px[sn], L.pi[sn + 1] - L.pi[sn], yk, c0, c1, r0, r1, sums);
+}
+// L(c, c) of supernode sn, c counted from its first column.
+double pivot(const Layout& L, int sn, int c) {
+  const long at = L.px[sn] + static_cast<long>(c) * (L.pi[sn + 1] - L.pi[sn]) + c;
+#if defined(__x86_64__)
+  if (L.h) return half::value(L.h[at], L.scale[L.super[sn] + c]);
+#endif
+  return L.x[at];
 }
 
 // Supernode s's parent in the elimination tree (the supernode of its first row below the
@@ -407,6 +767,8 @@ bool FloatFactor::load_structure(const cholmod_factor& L) {
   }
   schedule(super_.data(), pi_.data(), s_.data());
   entries_ = static_cast<size_t>(px_[nsuper_]);
+  scale_.assign(n_, 1.0f);
+  decltype(half_)().swap(half_);
   release_values();
   return true;
 }
@@ -425,6 +787,8 @@ void FloatFactor::take_values(cholmod_factor& L) { convert(L, true); }
 
 void FloatFactor::release_values() {
   ready_ = false;
+  compressed_ = false;
+  drop_huge_extents(reinterpret_cast<char*>(half_.data()), half_.size() * sizeof(std::uint16_t));
   // The pages go back, the allocation stays: the next copy of the same size is faulted in as
   // huge pages again instead of as a fresh mapping's 4 KiB pages.
   drop_huge_extents(reinterpret_cast<char*>(values_.data()), values_.size() * sizeof(float));
@@ -436,6 +800,7 @@ void FloatFactor::release_values() {
 // depend on release_source.
 void FloatFactor::convert(const cholmod_factor& L, bool release_source) {
   ready_ = false;
+  compressed_ = false;
   size_values();
   const double* x = static_cast<const double*>(L.x);
   char* dropped = reinterpret_cast<char*>(L.x);  // the first byte not yet given back
@@ -449,11 +814,50 @@ void FloatFactor::convert(const cholmod_factor& L, bool release_source) {
   ready_ = true;
 }
 
+// Column by column; after each supernode the whole huge-page extents of the single-precision
+// values converted so far go back (drop_huge_extents), so that the two copies never occupy
+// memory in full together.
+bool FloatFactor::compress(std::size_t min_bytes) {
+#if defined(__x86_64__)
+  if (!ready_ || compressed_ || entries_ * sizeof(float) < min_bytes || !half_supported()) return false;
+  if (half_.size() != entries_) {
+    decltype(half_)().swap(half_);
+    half_.resize(entries_);
+  }
+  char* dropped = reinterpret_cast<char*>(values_.data());
+  for (int sn = 0; sn < nsuper_; ++sn) {
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
+    for (int c = 0; c < ncol; ++c) {
+      const long at = px_[sn] + static_cast<long>(c) * nrow;
+      const float* col = values_.data() + at;
+      float largest = 0;
+      for (int r = 0; r < nrow; ++r) largest = std::max(largest, std::fabs(col[r]));
+      int e = 0;
+      if (largest > 0) std::frexp(largest, &e);  // largest in [2^(e-1), 2^e)
+      const int shift = largest > 0 ? e - kHalfTopExponent : 0;
+      scale_[k1 + c] = std::ldexp(1.0f, shift);
+      half::encode(col, std::ldexp(1.0f, -shift), half_.data() + at, nrow);
+    }
+    const char* end = reinterpret_cast<const char*>(values_.data() + px_[sn + 1]);
+    dropped = drop_huge_extents(dropped, static_cast<std::size_t>(end - dropped));
+  }
+  compressed_ = true;
+  return true;
+#else
+  (void)min_bytes;
+  return false;
+#endif
+}
+
 void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadTeam* team) {
   // y = P b, solve L L^T z = y, x = P^T z (CHOLMOD: row i of L L^T is row Perm[i] of A).
   for (int q = 0; q < k; ++q)
     for (int i = 0; i < n_; ++i) y_[q][i] = b[q][perm_[i]];
-  const Layout layout{super_.data(), pi_.data(), px_.data(), s_.data(), values_.data(), split_.data()};
+  Layout layout{super_.data(), pi_.data(), px_.data(), s_.data(), values_.data(), split_.data()};
+  if (compressed_) {
+    layout.h = half_.data();
+    layout.scale = scale_.data();
+  }
   double* y[2] = {y_[0].data(), y_[1].data()};
   auto t_of = [&](int bin, double** t) {
     t[0] = t_[bin][0].data();
@@ -470,16 +874,14 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
     for (int q = 0; q < k; ++q)
       for (const auto& c : top_cols_) std::fill(a[q] + c.first, a[q] + c.second, 0.0);
     for (const auto& r : bins_[bin]) {
-      if (k == 2) forward_2(layout, r.first, r.second, y, a, t, true, 0, -1);
-      else forward_1(layout, r.first, r.second, y, a, t, true, 0, -1);
+      forward_k(k, layout, r.first, r.second, y, a, t, true, 0, -1);
     }
   };
   auto backward_bin = [&](int bin) {
     double* t[2];
     t_of(bin, t);
     for (auto r = bins_[bin].rbegin(); r != bins_[bin].rend(); ++r) {
-      if (k == 2) backward_2(layout, r->first, r->second, y, t, true, 0, -1);
-      else backward_1(layout, r->first, r->second, y, t, true, 0, -1);
+      backward_k(k, layout, r->first, r->second, y, t, true, 0, -1);
     }
   };
   const bool split = !bins_[0].empty() || !bins_[1].empty();
@@ -496,12 +898,10 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
   t_of(0, t);
   acc_of(0, a);
   auto fwd = [&](int first, int last, bool diag, int r0, int r1) {
-    if (k == 2) forward_2(layout, first, last, y, a, t, diag, r0, r1);
-    else forward_1(layout, first, last, y, a, t, diag, r0, r1);
+    forward_k(k, layout, first, last, y, a, t, diag, r0, r1);
   };
   auto bwd = [&](int first, int last, double* const* tb, bool diag, int c0, int c1) {
-    if (k == 2) backward_2(layout, first, last, y, tb, diag, c0, c1);
-    else backward_1(layout, first, last, y, tb, diag, c0, c1);
+    backward_k(k, layout, first, last, y, tb, diag, c0, c1);
   };
   // The top's wide supernodes share their rows below (forward) and their columns (backward)
   // between two tasks; the narrow ones, and everything with one thread, go in one call.
@@ -517,20 +917,19 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
   // below.
   auto wide_diag = [&](int sn) { return super_[sn + 1] - super_[sn] >= kWideColumns; };
   auto diag_forward = [&](int sn) {
-    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
-    const float* block = values_.data() + px_[sn];
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1;
     double* yk[2] = {y_[0].data() + k1, y_[1].data() + k1};
     for (int ca = 0; ca < ncol; ca += kChunkColumns) {
       const int cb = std::min(ncol, ca + kChunkColumns);
       for (int c = ca; c < cb; ++c) {
-        const float* col = block + static_cast<long>(c) * nrow;
-        for (int q = 0; q < k; ++q) yk[q][c] /= col[c];
-        diag_rows(k, block, nrow, yk, c, c + 1, c + 1, cb);
+        const double d = pivot(layout, sn, c);
+        for (int q = 0; q < k; ++q) yk[q][c] /= d;
+        diag_rows(k, layout, sn, yk, c, c + 1, c + 1, cb);
       }
       if (cb == ncol) break;
       const int mid = cb + (ncol - cb) / 2;
       team->run(2, [&](int task) {
-        diag_rows(k, block, nrow, yk, ca, cb, task == 0 ? cb : mid, task == 0 ? mid : ncol);
+        diag_rows(k, layout, sn, yk, ca, cb, task == 0 ? cb : mid, task == 0 ? mid : ncol);
       });
     }
   };
@@ -558,8 +957,7 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
   // chunk's triangle. The split of each sum at the chunk's end depends on the block's width
   // alone, so one thread computes exactly what two do.
   auto diag_backward = [&](int sn) {
-    const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
-    const float* block = values_.data() + px_[sn];
+    const int k1 = super_[sn], ncol = super_[sn + 1] - k1;
     double* yk[2] = {y_[0].data() + k1, y_[1].data() + k1};
     double* sums[2] = {sums_[0].data(), sums_[1].data()};
     const int chunks = (ncol + kChunkColumns - 1) / kChunkColumns;
@@ -568,7 +966,7 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
       if (cb < ncol) {
         const int mid = ca + (cb - ca) / 2;
         auto part = [&](int task) {
-          diag_sums(k, block, nrow, yk, task == 0 ? ca : mid, task == 0 ? mid : cb, cb, ncol, sums);
+          diag_sums(k, layout, sn, yk, task == 0 ? ca : mid, task == 0 ? mid : cb, cb, ncol, sums);
         };
         if (share) team->run(2, part);
         else {
@@ -579,12 +977,12 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
         for (int q = 0; q < k; ++q) std::fill(sums[q] + ca, sums[q] + cb, 0.0);
       }
       for (int c = cb - 1; c >= ca; --c) {
-        const float* col = block + static_cast<long>(c) * nrow;
+        const double d = pivot(layout, sn, c);
         double inner[2];
-        diag_sums(k, block, nrow, yk, c, c + 1, c + 1, cb, sums_inner_);
+        diag_sums(k, layout, sn, yk, c, c + 1, c + 1, cb, sums_inner_);
         for (int q = 0; q < k; ++q) {
           inner[q] = sums_inner_[q][c];
-          yk[q][c] = (yk[q][c] - (inner[q] + sums[q][c])) / col[c];
+          yk[q][c] = (yk[q][c] - (inner[q] + sums[q][c])) / d;
         }
       }
     }

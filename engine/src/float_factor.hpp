@@ -77,9 +77,24 @@ class FloatFactor {
   // values are zero or garbage afterwards, until a numeric factorisation writes them again
   // (CHOLMOD's supernodal factorisation clears each supernode before it fills it).
   void take_values(cholmod_factor& L);
-  // Frees the single-precision values (ready() is then false); the structure stays.
+  // Frees the values (ready() is then false); the structure stays.
   void release_values();
   bool ready() const { return ready_; }
+  // Replaces the ready single-precision values by half-precision ones for the solves: IEEE
+  // binary16, each column of L divided by the power of two that puts its largest magnitude in
+  // [2^(kHalfTopExponent - 1), 2^kHalfTopExponent), giving the single-precision pages back as
+  // it goes. A pass then reads two bytes per entry instead of four; the passes convert the
+  // values as they load them and compute in double as before. False, and nothing changed,
+  // where the CPU lacks AVX2, FMA or F16C, or no values are ready, or the single-precision
+  // values take less than min_bytes.
+  bool compress(std::size_t min_bytes = 0);
+  // Below this a pass runs from the cache and is not bound by memory bandwidth: the halved
+  // bytes do not pay for the precision lost (N = 1000, 8 MiB: 11 % more CG iterations and a
+  // 7 % slower step; N = 2000, 23 MiB: 10 % faster). About a core's share of the last-level
+  // cache on the 2-core AMD EPYC test machines.
+  static constexpr std::size_t kHalfMinBytes = std::size_t(16) << 20;
+  bool compressed() const { return compressed_; }
+  static constexpr int kHalfTopExponent = 15;  // binary16 holds up to 65504 < 2^16
   // x_c = A^-1 b_c for c < k (k = 1 or 2), columns of length n (the matrix dimension). The
   // bins' parts run on the team's members when team is given; the result is the same with or
   // without it, for any team size.
@@ -143,6 +158,10 @@ class FloatFactor {
   std::vector<Range> bins_[kBins], top_;  // supernode ranges, ascending
   std::vector<Range> top_cols_;           // the top's column ranges
   std::vector<float, Aligned64<float>> values_;
+  // compress(): the half-precision values (in values_'s layout) and each column's scale.
+  bool compressed_ = false;
+  std::vector<std::uint16_t, Aligned64<std::uint16_t>> half_;
+  std::vector<float> scale_;
   // Permuted solution; per bin, gather/scatter buffers and accumulators of top-row updates.
   std::vector<double, Aligned64<double>> y_[2], t_[kBins][2], acc_[kBins][2];
   // Per column of the widest supernode: a wide diagonal block's sums below the chunk, and within.

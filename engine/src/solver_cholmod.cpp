@@ -83,6 +83,7 @@ class CholmodSolver final : public SymmetricSolver {
       if (float_structure_ok_ && !float_.ready()) {
         float_.take_values(*L_);
         double_values_ = false;
+        if (params_.half_preconditioner) float_.compress(FloatFactor::kHalfMinBytes);
       }
     }
     counters_.factor_seconds += seconds_since(t0);
@@ -340,7 +341,10 @@ class CholmodSolver final : public SymmetricSolver {
     float_structure_stale_ = false;
     if (!float_structure_ok_) return false;
     double_values_ = false;
-    if (float_.factorize(A_, team_.get())) return true;
+    if (float_.factorize(A_, team_.get())) {
+      if (params_.half_preconditioner) float_.compress(FloatFactor::kHalfMinBytes);
+      return true;
+    }
     ++counters_.float_pivot_failures;
     return false;
   }

@@ -14,6 +14,7 @@
 #include <cholmod.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -249,9 +250,11 @@ TEST(FloatFactor, FactorisesInSinglePrecisionWhatCholmodFactorisesInDouble) {
 // hundred particles at the root, a top supernode that the factorisation takes in two parts
 // (factor_wide_supernode) and in panels. The factor agrees with CHOLMOD's to single precision
 // and is the same with a team of 2 as without.
-TEST(FloatFactor, AWideRootSupernodeIsFactorisedInTwoPartsAlike) {
+// A periodic side^3 lattice of particles, random pair blocks, diagonally dominant: a wide root
+// separator (600 columns at side 10) over two bins of subtrees.
+lfdem::detail::SymBlockMatrix lattice_matrix(int side, std::uint64_t seed) {
   using Mat6 = lfdem::detail::SymBlockMatrix::Mat6;
-  const int side = 10, n = side * side * side;
+  const int n = side * side * side;
   auto at = [&](int i, int j, int k) { return ((i % side) * side + (j % side)) * side + (k % side); };
   std::vector<std::pair<int, int>> pairs;
   for (int i = 0; i < side; ++i)
@@ -264,7 +267,7 @@ TEST(FloatFactor, AWideRootSupernodeIsFactorisedInTwoPartsAlike) {
   lfdem::detail::SymBlockMatrix m;
   m.set_pattern(n, pairs);
   m.set_zero();
-  std::mt19937_64 rng(13);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<double> row_sum(n, 0);
   for (size_t p = 0; p < pairs.size(); ++p) {
@@ -276,6 +279,11 @@ TEST(FloatFactor, AWideRootSupernodeIsFactorisedInTwoPartsAlike) {
     row_sum[pairs[p].second] += b.cwiseAbs().sum();
   }
   for (int i = 0; i < n; ++i) m.add_diagonal(i, (0.05 + row_sum[i]) * Mat6::Identity());
+  return m;
+}
+
+TEST(FloatFactor, AWideRootSupernodeIsFactorisedInTwoPartsAlike) {
+  const lfdem::detail::SymBlockMatrix m = lattice_matrix(10, 13);
   Cholmod chol(m, CHOLMOD_SUPERNODAL);
   Symbolic sym(m);
   lfdem::detail::FloatFactor f;
@@ -296,6 +304,94 @@ TEST(FloatFactor, AWideRootSupernodeIsFactorisedInTwoPartsAlike) {
   ASSERT_TRUE(f.factorize(sym.A, &team));
   f.solve(2, b, y);
   EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// binary16 rounding of v (|v| < 2^15), to nearest with ties to even, subnormal below 2^-14: the
+// rule FloatFactor::compress() applies to each value divided by its column's scale.
+double to_binary16(double v) {
+  if (std::fabs(v) < std::ldexp(1.0, -14)) return std::nearbyint(std::ldexp(v, 24)) * std::ldexp(1.0, -24);
+  int e = 0;
+  std::frexp(v, &e);  // |v| in [2^(e-1), 2^e): 11 significant bits
+  return std::nearbyint(std::ldexp(v, 11 - e)) * std::ldexp(1.0, e - 11);
+}
+
+TEST(FloatFactor, CompressedPassesApplyTheHalfPrecisionFactor) {
+  // compress() keeps each value as binary16 times a power of two per column of L, the one that
+  // puts the column's largest magnitude in [2^14, 2^15). Its passes must apply exactly that
+  // factor: the same solves, to double rounding, as the single-precision passes over a factor
+  // rounded so in the test; for any team (the wide root's shared rows, columns and chunks);
+  // and a preconditioner still (about 1e-3 from the exact solve, single precision 1e-7).
+  const lfdem::detail::SymBlockMatrix m = lattice_matrix(10, 29);
+  Cholmod chol(m, CHOLMOD_SUPERNODAL);
+  lfdem::detail::FloatFactor half, rounded;
+  ASSERT_TRUE(half.load_structure(*chol.L));
+  ASSERT_TRUE(rounded.load_structure(*chol.L));
+  half.load_values(*chol.L);
+  if (!half.compress()) {
+    if (std::getenv("CI")) FAIL() << "compress() refused: this CPU lacks AVX2, FMA or F16C";
+    GTEST_SKIP() << "this CPU lacks AVX2, FMA or F16C: no half-precision passes";
+  }
+  EXPECT_TRUE(half.compressed());
+  EXPECT_FALSE(half.compress());  // once
+  EXPECT_FALSE(rounded.compress(std::size_t(1) << 40));  // below min_bytes: left as it is
+  // The same rounding in the test, on a copy of CHOLMOD's factor.
+  const cholmod_factor& L = *chol.L;
+  std::vector<double> x(static_cast<const double*>(L.x), static_cast<const double*>(L.x) + static_cast<const int*>(L.px)[L.nsuper]);
+  const int* super = static_cast<const int*>(L.super);
+  const int* pi = static_cast<const int*>(L.pi);
+  const int* px = static_cast<const int*>(L.px);
+  long changed = 0;
+  for (size_t sn = 0; sn < L.nsuper; ++sn) {
+    const int ncol = super[sn + 1] - super[sn], nrow = pi[sn + 1] - pi[sn];
+    for (int c = 0; c < ncol; ++c) {
+      double* col = x.data() + px[sn] + static_cast<long>(c) * nrow;
+      float largest = 0;
+      for (int r = 0; r < nrow; ++r) largest = std::max(largest, std::fabs(static_cast<float>(col[r])));
+      int e = 0;
+      std::frexp(largest, &e);
+      const double scale = std::ldexp(1.0, e - 15);
+      for (int r = 0; r < nrow; ++r) {
+        const double v = static_cast<float>(col[r]);
+        col[r] = to_binary16(v / scale) * scale;
+        changed += col[r] != v;
+      }
+    }
+  }
+  ASSERT_GT(changed, 0);
+  cholmod_factor copy = L;
+  copy.x = x.data();
+  rounded.load_values(copy);
+  const Eigen::MatrixXd B = random_columns(m.dimension(), 2, 31);
+  Eigen::MatrixXd X(m.dimension(), 2), R(m.dimension(), 2), Y(m.dimension(), 2), X1(m.dimension(), 1);
+  const double* b[2] = {B.col(0).data(), B.col(1).data()};
+  double* xp[2] = {X.col(0).data(), X.col(1).data()};
+  double* rp[2] = {R.col(0).data(), R.col(1).data()};
+  double* yp[2] = {Y.col(0).data(), Y.col(1).data()};
+  double* x1[1] = {X1.data()};
+  half.solve(2, b, xp);
+  rounded.solve(2, b, rp);
+  for (int q = 0; q < 2; ++q) {
+    EXPECT_LT((X.col(q) - R.col(q)).norm(), 1e-12 * R.col(q).norm()) << "column " << q;
+    const Eigen::VectorXd ref = chol.solve(B.col(q));
+    const double err = (X.col(q) - ref).norm() / ref.norm();
+    EXPECT_LT(err, 1e-2) << "column " << q;
+    EXPECT_GT(err, 1e-6) << "column " << q << ": as close as single precision, not half";
+  }
+  half.solve(1, b, x1);
+  EXPECT_EQ((X1.col(0) - X.col(0)).cwiseAbs().maxCoeff(), 0.0);  // one column as in two
+  for (int threads : {2, 3}) {
+    lfdem::detail::ThreadTeam team(threads);
+    half.solve(2, b, yp, &team);
+    EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
+  }
+  // A new factorisation replaces the half-precision copy.
+  Symbolic sym(m);
+  lfdem::detail::FloatFactor f;
+  ASSERT_TRUE(f.load_structure(*sym.L));
+  ASSERT_TRUE(f.factorize(sym.A));
+  ASSERT_TRUE(f.compress());
+  ASSERT_TRUE(f.factorize(sym.A));
+  EXPECT_FALSE(f.compressed());
 }
 
 // A matrix positive definite in double but singular in single precision: particles 0 and 1
