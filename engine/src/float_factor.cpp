@@ -292,24 +292,47 @@ LFDEM_HALF void backward(const Layout& L, int first, int last, double* const* y,
   }
 }
 
-// The wide diagonal blocks' pieces (diag_rows, diag_sums below) on a compressed factor.
+// The wide diagonal blocks' pieces (diag_rows, diag_sums below) on a compressed factor, four
+// columns at a time: forward each row takes the columns' subtractions one fused step after the
+// other in column order, exactly as axpy() column by column (and as the whole-block loop of
+// forward()) would; backward each column's sum has the lanes and tail of dot().
 template <int K>
 LFDEM_HALF void diag_rows(const Layout& L, int sn, double* const* yk, int ca, int cb, int r0, int r1) {
   const int k1 = L.super[sn], nrow = L.pi[sn + 1] - L.pi[sn];
-  for (int c = ca; c < cb; ++c) {
-    const std::uint16_t* col = L.h + L.px[sn] + static_cast<long>(c) * nrow;
+  const std::uint16_t* block = L.h + L.px[sn];
+  int c = ca;
+  for (; c + 4 <= cb; c += 4) {
+    const std::uint16_t* a = block + static_cast<long>(c) * nrow;
+    double u[4], w[4];
+    for (int j = 0; j < 4; ++j) {
+      u[j] = -(L.scale[k1 + c + j] * yk[0][c + j]);
+      w[j] = -(L.scale[k1 + c + j] * yk[K - 1][c + j]);
+    }
+    four_forward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, u, w, yk[0], yk[K - 1], r0, r1);
+  }
+  for (; c < cb; ++c) {
     const double sc = L.scale[k1 + c];
-    axpy<K>(col, yk[0], yk[K - 1], sc * yk[0][c], sc * yk[K - 1][c], r0, r1);
+    axpy<K>(block + static_cast<long>(c) * nrow, yk[0], yk[K - 1], sc * yk[0][c], sc * yk[K - 1][c], r0, r1);
   }
 }
 template <int K>
 LFDEM_HALF void diag_sums(const Layout& L, int sn, double* const* yk, int c0, int c1, int r0, int r1,
                           double* const* sums) {
   const int k1 = L.super[sn], nrow = L.pi[sn + 1] - L.pi[sn];
-  for (int c = c0; c < c1; ++c) {
-    const std::uint16_t* col = L.h + L.px[sn] + static_cast<long>(c) * nrow;
+  const std::uint16_t* block = L.h + L.px[sn];
+  int c = c0;
+  for (; c + 4 <= c1; c += 4) {
+    const std::uint16_t* a = block + static_cast<long>(c) * nrow + r0;
+    double s[4], z[4];
+    four_backward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, yk[0] + r0, yk[K - 1] + r0, r1 - r0, s, z);
+    for (int j = 0; j < 4; ++j) {
+      sums[0][c + j] = s[j] * L.scale[k1 + c + j];
+      if constexpr (K == 2) sums[1][c + j] = z[j] * L.scale[k1 + c + j];
+    }
+  }
+  for (; c < c1; ++c) {
     double s[2];
-    dot<K>(col, yk[0], yk[K - 1], r0, r1, s);
+    dot<K>(block + static_cast<long>(c) * nrow, yk[0], yk[K - 1], r0, r1, s);
     sums[0][c] = s[0] * L.scale[k1 + c];
     if constexpr (K == 2) sums[1][c] = s[1] * L.scale[k1 + c];
   }
@@ -817,15 +840,35 @@ void FloatFactor::convert(const cholmod_factor& L, bool release_source) {
 // Column by column; after each supernode the whole huge-page extents of the single-precision
 // values converted so far go back (drop_huge_extents), so that the two copies never occupy
 // memory in full together.
-bool FloatFactor::compress(std::size_t min_bytes) {
+bool FloatFactor::compress(std::size_t min_bytes, ThreadTeam* team) {
 #if defined(__x86_64__)
   if (!ready_ || compressed_ || entries_ * sizeof(float) < min_bytes || !half_supported()) return false;
   if (half_.size() != entries_) {
     decltype(half_)().swap(half_);
     half_.resize(entries_);
   }
-  char* dropped = reinterpret_cast<char*>(values_.data());
-  for (int sn = 0; sn < nsuper_; ++sn) {
+  // Two parts at the supernode that halves the entries, each column converted alike by either.
+  int mid = 0;
+  while (mid < nsuper_ && 2 * static_cast<std::size_t>(px_[mid]) < entries_) ++mid;
+  auto part = [&](int task) { compress_range(task == 0 ? 0 : mid, task == 0 ? mid : nsuper_); };
+  if (team) team->run(2, part);
+  else {
+    part(0);
+    part(1);
+  }
+  compressed_ = true;
+  return true;
+#else
+  (void)min_bytes;
+  (void)team;
+  return false;
+#endif
+}
+
+void FloatFactor::compress_range(int first, int last) {
+#if defined(__x86_64__)
+  char* dropped = reinterpret_cast<char*>(values_.data() + px_[first]);
+  for (int sn = first; sn < last; ++sn) {
     const int k1 = super_[sn], ncol = super_[sn + 1] - k1, nrow = pi_[sn + 1] - pi_[sn];
     for (int c = 0; c < ncol; ++c) {
       const long at = px_[sn] + static_cast<long>(c) * nrow;
@@ -841,11 +884,9 @@ bool FloatFactor::compress(std::size_t min_bytes) {
     const char* end = reinterpret_cast<const char*>(values_.data() + px_[sn + 1]);
     dropped = drop_huge_extents(dropped, static_cast<std::size_t>(end - dropped));
   }
-  compressed_ = true;
-  return true;
 #else
-  (void)min_bytes;
-  return false;
+  (void)first;
+  (void)last;
 #endif
 }
 

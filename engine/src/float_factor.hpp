@@ -87,7 +87,8 @@ class FloatFactor {
   // values as they load them and compute in double as before. False, and nothing changed,
   // where the CPU lacks AVX2, FMA or F16C, or no values are ready, or the single-precision
   // values take less than min_bytes.
-  bool compress(std::size_t min_bytes = 0);
+  // The team converts two halves of the supernodes concurrently (the same values either way).
+  bool compress(std::size_t min_bytes = 0, ThreadTeam* team = nullptr);
   // Below this a pass runs from the cache and is not bound by memory bandwidth: the halved
   // bytes do not pay for the precision lost (N = 1000, 8 MiB: 11 % more CG iterations and a
   // 7 % slower step; N = 2000, 23 MiB: 10 % faster). About a core's share of the last-level
@@ -124,6 +125,7 @@ class FloatFactor {
   void schedule(const int* super, const int* pi, const int* s);
 
   void convert(const cholmod_factor& L, bool release_source);
+  void compress_range(int first, int last);  // supernodes [first, last) of compress()
   void size_values();
   // Where each stored entry of A goes in values_ (factorize), made for the pattern of A at the
   // first factorisation after load_structure; supernode of each column; a factorisation's

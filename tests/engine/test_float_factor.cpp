@@ -383,6 +383,13 @@ TEST(FloatFactor, CompressedPassesApplyTheHalfPrecisionFactor) {
     lfdem::detail::ThreadTeam team(threads);
     half.solve(2, b, yp, &team);
     EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
+    // Compressed by the team (two halves of the supernodes at once): the same values.
+    lfdem::detail::FloatFactor shared;
+    ASSERT_TRUE(shared.load_structure(*chol.L));
+    shared.load_values(*chol.L);
+    ASSERT_TRUE(shared.compress(0, &team));
+    shared.solve(2, b, yp);
+    EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << "compressed by " << threads << " threads";
   }
   // A new factorisation replaces the half-precision copy.
   Symbolic sym(m);
