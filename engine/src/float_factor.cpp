@@ -14,6 +14,7 @@
 #include <vector>
 
 #if defined(__x86_64__)
+#include <cpuid.h>
 #include <immintrin.h>
 #endif
 
@@ -351,8 +352,12 @@ LFDEM_HALF void encode(const float* x, float inverse_scale, std::uint16_t* h, in
 LFDEM_HALF double value(std::uint16_t h, float scale) { return one(h) * scale; }
 
 }  // namespace half
+// AVX2 and FMA from the compiler's CPU model (which checks that the OS saves the vector
+// registers); F16C from CPUID leaf 1 (ECX bit 29), as clang's model does not name it.
 bool half_supported() {
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("f16c");
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  const bool f16c = __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & (1u << 29)) != 0;
+  return f16c && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 #else
 bool half_supported() { return false; }
