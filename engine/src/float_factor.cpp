@@ -109,16 +109,32 @@ LFDEM_HALF inline void dot(const std::uint16_t* h, const double* y0, const doubl
   s[1] = s1;
 }
 
+// s + la m[0] + lb m[1] + ld m[2] + le m[3] as four fused steps in that order, in vector lanes
+// or for one row (the scalar tails), so that a row's sum is the same whichever code takes it.
+LFDEM_HALF inline __m256d four_steps(__m256d s, __m256d la, __m256d lb, __m256d ld, __m256d le, const __m256d* m) {
+  s = _mm256_fmadd_pd(la, m[0], s);
+  s = _mm256_fmadd_pd(lb, m[1], s);
+  s = _mm256_fmadd_pd(ld, m[2], s);
+  return _mm256_fmadd_pd(le, m[3], s);
+}
+LFDEM_HALF inline double four_steps(double s, double la, double lb, double ld, double le, const double* m) {
+  s = std::fma(la, m[0], s);
+  s = std::fma(lb, m[1], s);
+  s = std::fma(ld, m[2], s);
+  return std::fma(le, m[3], s);
+}
+
 // Forward, four columns a, b, d, e (multipliers u, w already scaled): t_q[r] += the four
 // products for r in [lo, hi).
 template <int K>
 LFDEM_HALF inline void four_forward(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* d,
                                     const std::uint16_t* e, const double* u, const double* w,
                                     double* t0, double* t1, int lo, int hi) {
-  const __m256d U0 = _mm256_set1_pd(u[0]), U1 = _mm256_set1_pd(u[1]), U2 = _mm256_set1_pd(u[2]),
-                U3 = _mm256_set1_pd(u[3]);
-  const __m256d W0 = _mm256_set1_pd(w[0]), W1 = _mm256_set1_pd(w[1]), W2 = _mm256_set1_pd(w[2]),
-                W3 = _mm256_set1_pd(w[3]);
+  __m256d U[4], W[4];
+  for (int j = 0; j < 4; ++j) {
+    U[j] = _mm256_set1_pd(u[j]);
+    W[j] = _mm256_set1_pd(w[j]);
+  }
   int r = lo;
   for (; r + 8 <= hi; r += 8) {
     const __m256 fa = load8(a + r), fb = load8(b + r), fd = load8(d + r), fe = load8(e + r);
@@ -126,39 +142,17 @@ LFDEM_HALF inline void four_forward(const std::uint16_t* a, const std::uint16_t*
       const __m256d la = half ? high4(fa) : low4(fa), lb = half ? high4(fb) : low4(fb);
       const __m256d ld = half ? high4(fd) : low4(fd), le = half ? high4(fe) : low4(fe);
       double* p0 = t0 + r + 4 * half;
-      __m256d s0 = _mm256_loadu_pd(p0);
-      s0 = _mm256_fmadd_pd(la, U0, s0);
-      s0 = _mm256_fmadd_pd(lb, U1, s0);
-      s0 = _mm256_fmadd_pd(ld, U2, s0);
-      s0 = _mm256_fmadd_pd(le, U3, s0);
-      _mm256_storeu_pd(p0, s0);
+      _mm256_storeu_pd(p0, four_steps(_mm256_loadu_pd(p0), la, lb, ld, le, U));
       if constexpr (K == 2) {
         double* p1 = t1 + r + 4 * half;
-        __m256d s1 = _mm256_loadu_pd(p1);
-        s1 = _mm256_fmadd_pd(la, W0, s1);
-        s1 = _mm256_fmadd_pd(lb, W1, s1);
-        s1 = _mm256_fmadd_pd(ld, W2, s1);
-        s1 = _mm256_fmadd_pd(le, W3, s1);
-        _mm256_storeu_pd(p1, s1);
+        _mm256_storeu_pd(p1, four_steps(_mm256_loadu_pd(p1), la, lb, ld, le, W));
       }
     }
   }
   for (; r < hi; ++r) {
     const double la = one(a[r]), lb = one(b[r]), ld = one(d[r]), le = one(e[r]);
-    double s0 = t0[r];
-    s0 = std::fma(la, u[0], s0);
-    s0 = std::fma(lb, u[1], s0);
-    s0 = std::fma(ld, u[2], s0);
-    s0 = std::fma(le, u[3], s0);
-    t0[r] = s0;
-    if constexpr (K == 2) {
-      double s1 = t1[r];
-      s1 = std::fma(la, w[0], s1);
-      s1 = std::fma(lb, w[1], s1);
-      s1 = std::fma(ld, w[2], s1);
-      s1 = std::fma(le, w[3], s1);
-      t1[r] = s1;
-    }
+    t0[r] = four_steps(t0[r], la, lb, ld, le, u);
+    if constexpr (K == 2) t1[r] = four_steps(t1[r], la, lb, ld, le, w);
   }
 }
 
@@ -195,6 +189,50 @@ LFDEM_HALF inline void four_backward(const std::uint16_t* a, const std::uint16_t
     }
 }
 
+// out_q[r] += sign sum over the columns c in [c0, c1) of h_c[r] scale[c] v_q[c] for r in
+// [lo, hi), h_c = cols + c nrow (sign +1 or -1): four columns at a time, the rest one by one,
+// every column one fused step per row in column order. The forward pass's rows below a
+// diagonal block (into its buffer) and a wide diagonal block's rows below a chunk (into y).
+template <int K>
+LFDEM_HALF inline void add_columns(const std::uint16_t* cols, int nrow, const float* scale, const double* v0,
+                                   const double* v1, double sign, int c0, int c1, double* out0,
+                                   double* out1, int lo, int hi) {
+  int c = c0;
+  for (; c + 4 <= c1; c += 4) {
+    const std::uint16_t* a = cols + static_cast<long>(c) * nrow;
+    double u[4], w[4];
+    for (int j = 0; j < 4; ++j) {
+      u[j] = sign * (v0[c + j] * scale[c + j]);
+      w[j] = sign * (v1[c + j] * scale[c + j]);
+    }
+    four_forward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, u, w, out0, out1, lo, hi);
+  }
+  for (; c < c1; ++c)
+    axpy<K>(cols + static_cast<long>(c) * nrow, out0, out1, -sign * (v0[c] * scale[c]),
+            -sign * (v1[c] * scale[c]), lo, hi);
+}
+
+// emit(c, s0, s1) with s_q the unscaled sum over r in [0, m) of h_c[r] t_q[r], for the columns
+// c in [c0, c1), h_c = cols + c nrow: four at a time, the rest one by one, with the same lanes
+// and tail either way. The backward pass's rows below a diagonal block and a wide diagonal
+// block's sums below a chunk.
+template <int K, class Emit>
+LFDEM_HALF inline void column_sums(const std::uint16_t* cols, int nrow, int c0, int c1, const double* t0,
+                                   const double* t1, int m, Emit emit) {
+  int c = c0;
+  for (; c + 4 <= c1; c += 4) {
+    const std::uint16_t* a = cols + static_cast<long>(c) * nrow;
+    double s[4], z[4];
+    four_backward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, t0, t1, m, s, z);
+    for (int j = 0; j < 4; ++j) emit(c + j, s[j], z[j]);
+  }
+  for (; c < c1; ++c) {
+    double s[2];
+    dot<K>(cols + static_cast<long>(c) * nrow, t0, t1, 0, m, s);
+    emit(c, s[0], s[1]);
+  }
+}
+
 template <int K>
 LFDEM_HALF void forward(const Layout& L, int first, int last, double* const* y, double* const* acc,
                         double* const* t, bool diag, int r0, int r1) {
@@ -218,20 +256,7 @@ LFDEM_HALF void forward(const Layout& L, int first, int last, double* const* y, 
     if (lo >= hi) continue;
     std::fill(t0 + lo, t0 + hi, 0.0);
     if constexpr (K == 2) std::fill(t1 + lo, t1 + hi, 0.0);
-    const std::uint16_t* od = block + ncol;
-    int c = 0;
-    for (; c + 4 <= ncol; c += 4) {
-      const std::uint16_t* a = od + static_cast<long>(c) * nrow;
-      double u[4], w[4];
-      for (int j = 0; j < 4; ++j) {
-        u[j] = y0[k1 + c + j] * scale[c + j];
-        w[j] = y1[k1 + c + j] * scale[c + j];
-      }
-      four_forward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, u, w, t0, t1, lo, hi);
-    }
-    // The last columns: t -= h (-u), the same fused steps.
-    for (; c < ncol; ++c)
-      axpy<K>(od + static_cast<long>(c) * nrow, t0, t1, -(y0[k1 + c] * scale[c]), -(y1[k1 + c] * scale[c]), lo, hi);
+    add_columns<K>(block + ncol, nrow, scale, y0 + k1, y1 + k1, 1.0, 0, ncol, t0, t1, lo, hi);
     const int* rows = L.s + psi + ncol;
     const int own = L.split[sn];
     for (int r = lo; r < std::min(own, hi); ++r) {
@@ -264,23 +289,10 @@ LFDEM_HALF void backward(const Layout& L, int first, int last, double* const* y,
         t0[r] = y0[rows[r]];
         if constexpr (K == 2) t1[r] = y1[rows[r]];
       }
-      const std::uint16_t* od = block + ncol;
-      int c = c0;
-      for (; c + 4 <= cend; c += 4) {
-        const std::uint16_t* a = od + static_cast<long>(c) * nrow;
-        double s[4], z[4];
-        four_backward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, t0, t1, m, s, z);
-        for (int j = 0; j < 4; ++j) {
-          y0[k1 + c + j] -= s[j] * scale[c + j];
-          if constexpr (K == 2) y1[k1 + c + j] -= z[j] * scale[c + j];
-        }
-      }
-      for (; c < cend; ++c) {
-        double s[2];
-        dot<K>(od + static_cast<long>(c) * nrow, t0, t1, 0, m, s);
-        y0[k1 + c] -= s[0] * scale[c];
-        if constexpr (K == 2) y1[k1 + c] -= s[1] * scale[c];
-      }
+      column_sums<K>(block + ncol, nrow, c0, cend, t0, t1, m, [&](int c, double s0, double s1) {
+        y0[k1 + c] -= s0 * scale[c];
+        if constexpr (K == 2) y1[k1 + c] -= s1 * scale[c];
+      });
     }
     for (int c = ncol - 1; diag && c >= 0; --c) {
       const std::uint16_t* col = block + static_cast<long>(c) * nrow;
@@ -299,44 +311,18 @@ LFDEM_HALF void backward(const Layout& L, int first, int last, double* const* y,
 // forward()) would; backward each column's sum has the lanes and tail of dot().
 template <int K>
 LFDEM_HALF void diag_rows(const Layout& L, int sn, double* const* yk, int ca, int cb, int r0, int r1) {
-  const int k1 = L.super[sn], nrow = L.pi[sn + 1] - L.pi[sn];
-  const std::uint16_t* block = L.h + L.px[sn];
-  int c = ca;
-  for (; c + 4 <= cb; c += 4) {
-    const std::uint16_t* a = block + static_cast<long>(c) * nrow;
-    double u[4], w[4];
-    for (int j = 0; j < 4; ++j) {
-      u[j] = -(L.scale[k1 + c + j] * yk[0][c + j]);
-      w[j] = -(L.scale[k1 + c + j] * yk[K - 1][c + j]);
-    }
-    four_forward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, u, w, yk[0], yk[K - 1], r0, r1);
-  }
-  for (; c < cb; ++c) {
-    const double sc = L.scale[k1 + c];
-    axpy<K>(block + static_cast<long>(c) * nrow, yk[0], yk[K - 1], sc * yk[0][c], sc * yk[K - 1][c], r0, r1);
-  }
+  add_columns<K>(L.h + L.px[sn], L.pi[sn + 1] - L.pi[sn], L.scale + L.super[sn], yk[0], yk[K - 1], -1.0, ca, cb,
+                 yk[0], yk[K - 1], r0, r1);
 }
 template <int K>
 LFDEM_HALF void diag_sums(const Layout& L, int sn, double* const* yk, int c0, int c1, int r0, int r1,
                           double* const* sums) {
-  const int k1 = L.super[sn], nrow = L.pi[sn + 1] - L.pi[sn];
-  const std::uint16_t* block = L.h + L.px[sn];
-  int c = c0;
-  for (; c + 4 <= c1; c += 4) {
-    const std::uint16_t* a = block + static_cast<long>(c) * nrow + r0;
-    double s[4], z[4];
-    four_backward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, yk[0] + r0, yk[K - 1] + r0, r1 - r0, s, z);
-    for (int j = 0; j < 4; ++j) {
-      sums[0][c + j] = s[j] * L.scale[k1 + c + j];
-      if constexpr (K == 2) sums[1][c + j] = z[j] * L.scale[k1 + c + j];
-    }
-  }
-  for (; c < c1; ++c) {
-    double s[2];
-    dot<K>(block + static_cast<long>(c) * nrow, yk[0], yk[K - 1], r0, r1, s);
-    sums[0][c] = s[0] * L.scale[k1 + c];
-    if constexpr (K == 2) sums[1][c] = s[1] * L.scale[k1 + c];
-  }
+  const float* scale = L.scale + L.super[sn];
+  column_sums<K>(L.h + L.px[sn] + r0, L.pi[sn + 1] - L.pi[sn], c0, c1, yk[0] + r0, yk[K - 1] + r0, r1 - r0,
+                 [&](int c, double s0, double s1) {
+                   sums[0][c] = s0 * scale[c];
+                   if constexpr (K == 2) sums[1][c] = s1 * scale[c];
+                 });
 }
 
 // Half-precision bits of x / scale, column by column (compress()).
