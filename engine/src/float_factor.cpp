@@ -801,8 +801,7 @@ void FloatFactor::take_values(cholmod_factor& L) { convert(L, true); }
 
 void FloatFactor::release_values() {
   ready_ = false;
-  compressed_ = false;
-  drop_huge_extents(reinterpret_cast<char*>(half_.data()), half_.size() * sizeof(std::uint16_t));
+  release_half();
   // The pages go back, the allocation stays: the next copy of the same size is faulted in as
   // huge pages again instead of as a fresh mapping's 4 KiB pages.
   drop_huge_extents(reinterpret_cast<char*>(values_.data()), values_.size() * sizeof(float));
@@ -854,6 +853,11 @@ bool FloatFactor::compress(std::size_t min_bytes, ThreadTeam* team) {
   (void)team;
   return false;
 #endif
+}
+
+void FloatFactor::release_half() {
+  compressed_ = false;
+  drop_huge_extents(reinterpret_cast<char*>(half_.data()), half_.size() * sizeof(std::uint16_t));
 }
 
 void FloatFactor::compress_range(int first, int last) {

@@ -126,6 +126,7 @@ class FloatFactor {
 
   void convert(const cholmod_factor& L, bool release_source);
   void compress_range(int first, int last);  // supernodes [first, last) of compress()
+  void release_half();  // not compressed any more; the half-precision pages go back
   void size_values();
   // Where each stored entry of A goes in values_ (factorize), made for the pattern of A at the
   // first factorisation after load_structure; supernode of each column; a factorisation's

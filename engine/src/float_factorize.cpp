@@ -137,11 +137,7 @@ int FloatFactor::wide_top_supernodes() const {
 
 bool FloatFactor::factorize(const cholmod_sparse& A, ThreadTeam* team) {
   ready_ = false;
-  if (compressed_) {
-    // The half-precision copy of the last factor goes before the new one is made.
-    compressed_ = false;
-    drop_huge_extents(reinterpret_cast<char*>(half_.data()), half_.size() * sizeof(std::uint16_t));
-  }
+  release_half();  // the half-precision copy of the last factor goes before the new one is made
   if (!a_map_ok_ || static_cast<std::size_t>(static_cast<const int*>(A.p)[n_]) != a_map_nnz_) {
     if (!map_matrix(A)) return false;
   }
