@@ -1,6 +1,11 @@
 #include "sym_matrix.hpp"
 
 #include <algorithm>
+#include <cmath>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace lfdem::detail {
 
@@ -165,14 +170,119 @@ void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v
   }
 }
 
+#if defined(__x86_64__)
+#define LFDEM_AVX2 __attribute__((target("avx2,fma")))
+namespace avx2 {
+
+// [sum of u0's lanes, of u1's, of u2's, of u3's], in a fixed order.
+LFDEM_AVX2 inline __m256d lane_sums(__m256d u0, __m256d u1, __m256d u2, __m256d u3) {
+  const __m256d a = _mm256_hadd_pd(u0, u1);  // u0 01, u1 01, u0 23, u1 23
+  const __m256d b = _mm256_hadd_pd(u2, u3);
+  return _mm256_add_pd(_mm256_permute2f128_pd(a, b, 0x20), _mm256_permute2f128_pd(a, b, 0x31));
+}
+LFDEM_AVX2 inline __m128d lane_sums(__m256d u0, __m256d u1) {
+  const __m256d a = _mm256_hadd_pd(u0, u1);
+  return _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
+}
+// Column c's part of a pair block's two products for one right-hand side: y_j += b_c x_i(c) (rows
+// 0-3 in y4, 4-5 in y2), and the terms of b_c . x_j, whose lanes sum to the dot product.
+LFDEM_AVX2 inline __m256d column(const double* b, double xc, __m256d xj4, __m128d xj2, __m256d& y4,
+                                 __m128d& y2) {
+  const __m256d b4 = _mm256_loadu_pd(b);
+  const __m128d b2 = _mm_loadu_pd(b + 4);
+  y4 = _mm256_fmadd_pd(b4, _mm256_set1_pd(xc), y4);
+  y2 = _mm_fmadd_pd(b2, _mm_set1_pd(xc), y2);
+  return _mm256_fmadd_pd(b4, xj4, _mm256_insertf128_pd(_mm256_setzero_pd(), _mm_mul_pd(b2, xj2), 0));
+}
+
+// multiply_blocks below with the pair blocks in AVX2 lanes: rows 0-3 and 4-5 of a block's
+// columns as one four- and one two-lane vector, so that B x_i takes 12 fused multiply-adds and
+// B^T x_j six more, its sums taken across lanes in a fixed order. Same arguments and the same
+// result to rounding; the same for any range of particles, as each particle's sums are.
+template <int K>
+LFDEM_AVX2 void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v,
+                                const double* x, double* y, int i0, int i1, int off, int ld) {
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  for (int i = i0; i < i1; ++i) {
+    const int c0 = 6 * i;
+    double xi[K][6], yi[K][6];
+    for (int q = 0; q < K; ++q)
+      for (int c = 0; c < 6; ++c) {
+        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
+        yi[q][c] = 0;
+      }
+    for (int c = 0; c < 6; ++c) {
+      const double* d = v + col_ptr[c0 + c];
+      for (int q = 0; q < K; ++q) yi[q][c] = std::fma(d[0], xi[q][c], yi[q][c]);
+      for (int r = c + 1; r < 6; ++r)
+        for (int q = 0; q < K; ++q) {
+          yi[q][r] = std::fma(d[r - c], xi[q][c], yi[q][r]);
+          yi[q][c] = std::fma(d[r - c], xi[q][r], yi[q][c]);
+        }
+    }
+    __m256d s4[K];
+    __m128d s2[K];
+    for (int q = 0; q < K; ++q) {
+      s4[q] = _mm256_setzero_pd();
+      s2[q] = _mm_setzero_pd();
+    }
+    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
+    const double* vc[6];
+    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
+    const int* brow = rows + col_ptr[c0] + 6;
+    for (int b = 0; b < blocks; ++b) {
+      const int r0 = brow[6 * b];
+      const int e = 6 * b;
+      for (int q = 0; q < K; ++q) {
+        double* yj = y + static_cast<size_t>(q) * ld + r0 - off;
+        const double* xj = x + static_cast<size_t>(q) * n + r0;
+        const __m256d xj4 = _mm256_loadu_pd(xj);
+        const __m128d xj2 = _mm_loadu_pd(xj + 4);
+        __m256d y4 = _mm256_loadu_pd(yj);
+        __m128d y2 = _mm_loadu_pd(yj + 4);
+        const __m256d u0 = column(vc[0] + e, xi[q][0], xj4, xj2, y4, y2);
+        const __m256d u1 = column(vc[1] + e, xi[q][1], xj4, xj2, y4, y2);
+        const __m256d u2 = column(vc[2] + e, xi[q][2], xj4, xj2, y4, y2);
+        const __m256d u3 = column(vc[3] + e, xi[q][3], xj4, xj2, y4, y2);
+        s4[q] = _mm256_add_pd(s4[q], lane_sums(u0, u1, u2, u3));
+        const __m256d u4 = column(vc[4] + e, xi[q][4], xj4, xj2, y4, y2);
+        const __m256d u5 = column(vc[5] + e, xi[q][5], xj4, xj2, y4, y2);
+        s2[q] = _mm_add_pd(s2[q], lane_sums(u4, u5));
+        _mm256_storeu_pd(yj, y4);
+        _mm_storeu_pd(yj + 4, y2);
+      }
+    }
+    for (int q = 0; q < K; ++q) {
+      alignas(32) double s[6];
+      _mm256_store_pd(s, s4[q]);
+      _mm_store_pd(s + 4, s2[q]);
+      for (int c = 0; c < 6; ++c) y[static_cast<size_t>(q) * ld + c0 + c - off] += yi[q][c] + s[c];
+    }
+  }
+}
+
+}  // namespace avx2
+
+bool avx2_supported() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
+#else
+bool avx2_supported() { return false; }
+#endif
+
 template <int K>
 void multiply_split(int n, int split, const int* cp, const int* ri, const double* v,
-                    const double* x, double* y, ThreadTeam* team, std::vector<double>& work) {
+                    const double* x, double* y, ThreadTeam* team, std::vector<double>& work,
+                    bool vector) {
   const int rest = n - split;
   work.resize(static_cast<size_t>(rest) * K);
+  auto half = [&](double* out, int i0, int i1, int off, int ld) {
+#if defined(__x86_64__)
+    if (vector) return avx2::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
+#endif
+    multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
+  };
   auto part = [&](int b) {
-    if (b == 0) multiply_blocks<K>(n, cp, ri, v, x, y, 0, split / 6, 0, n);
-    else multiply_blocks<K>(n, cp, ri, v, x, work.data(), split / 6, n / 6, split, rest);
+    if (b == 0) half(y, 0, split / 6, 0, n);
+    else half(work.data(), split / 6, n / 6, split, rest);
   };
   if (team) team->run(2, part);
   else {
@@ -187,6 +297,8 @@ void multiply_split(int n, int split, const int* cp, const int* ri, const double
 }
 
 }  // namespace
+
+bool SymBlockMatrix::vector_product_supported() { return avx2_supported(); }
 
 void SymBlockMatrix::multiply(const double* x, double* y, int k) const {
   const int n = dimension();
@@ -211,14 +323,14 @@ void SymBlockMatrix::multiply(const double* x, double* y, int k, ThreadTeam* tea
   const int* ri = row_idx_.data();
   const double* v = values_.data();
   switch (k) {
-    case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work);
-    case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work);
-    case 3: return multiply_split<3>(n, split_col_, cp, ri, v, x, y, team, work);
-    case 4: return multiply_split<4>(n, split_col_, cp, ri, v, x, y, team, work);
+    case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
+    case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
+    case 3: return multiply_split<3>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
+    case 4: return multiply_split<4>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
     default:
       for (int q = 0; q < k; ++q)
         multiply_split<1>(n, split_col_, cp, ri, v, x + static_cast<size_t>(q) * n,
-                          y + static_cast<size_t>(q) * n, team, work);
+                          y + static_cast<size_t>(q) * n, team, work, vector_product_);
   }
 }
 

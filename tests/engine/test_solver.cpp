@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "assembled.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 #include "solver.hpp"
+#include "thread_team.hpp"
 
 namespace {
 
@@ -58,6 +61,35 @@ TEST(Solver, MultiplyMatchesTheDenseProduct) {
     m.multiply(x.data(), y.data(), k);
     const Eigen::MatrixXd ref = m.to_dense() * x;
     EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm()) << k << " columns";
+  }
+}
+
+// CG's split product, with the pair blocks in vector lanes and in the portable loop: each is the
+// dense product to rounding, for 1-4 columns, and the same with a team of any size.
+TEST(Solver, SplitProductMatchesTheDenseProductInEitherKernel) {
+  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  SymBlockMatrix m = sys.matrix();
+  const Eigen::MatrixXd dense = m.to_dense();
+  std::vector<bool> kernels = {false};
+  if (SymBlockMatrix::vector_product_supported()) kernels.push_back(true);
+  else std::printf("this CPU has no AVX2 and FMA: only the portable product is checked\n");
+  for (bool vector : kernels) {
+    m.set_vector_product(vector);
+    ASSERT_EQ(m.vector_product(), vector);
+    for (int k = 1; k <= 4; ++k) {
+      const Eigen::MatrixXd x = Eigen::MatrixXd::Random(m.dimension(), k);
+      const Eigen::MatrixXd ref = dense * x;
+      std::vector<double> work;
+      Eigen::MatrixXd y(m.dimension(), k);
+      m.multiply(x.data(), y.data(), k, nullptr, work);
+      EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm()) << k << " columns, vector lanes " << vector;
+      for (int size : {2, 3}) {
+        lfdem::detail::ThreadTeam team(size);
+        Eigen::MatrixXd yt(m.dimension(), k);
+        m.multiply(x.data(), yt.data(), k, &team, work);
+        EXPECT_TRUE(yt == y) << k << " columns, team " << size << ", vector lanes " << vector;
+      }
+    }
   }
 }
 
