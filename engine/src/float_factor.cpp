@@ -38,292 +38,98 @@ struct Layout {
   // scaled by scale[k], a power of two.
   const std::uint16_t* h = nullptr;
   const float* scale = nullptr;
+  bool wide = false;  // h's passes in AVX-512 lanes (half::avx512), else in AVX2 (half::avx2)
 };
 
 // The passes over a compressed factor (FloatFactor::compress), for CPUs with AVX2, FMA and
 // F16C (compress() checks): the same walk as forward() and backward() below, with the values
 // converted from half precision as they are loaded, and every product in double with fused
 // multiply-adds in a fixed order, the scalar tails included (std::fma), so that a row's or a
-// column's sum is the same whichever range of rows holds it.
+// column's sum is the same whichever range of rows holds it. The kernels (half_kernels.inc)
+// are compiled twice, on eight values of L at a time: as two four-lane AVX2 vectors and, for
+// CPUs with AVX-512, as one eight-lane vector (half the instructions; the passes are bound by
+// them once the values take two bytes). A row's products are the same in both; a column's
+// sums are taken over four or eight lanes, so the two sets differ in the last bits. One set
+// is chosen per machine (FloatFactor::wide_half_kernels), and the results do not depend on
+// the team either way.
 #if defined(__x86_64__)
 #define LFDEM_HALF __attribute__((target("avx2,fma,f16c")))
 namespace half {
 
+LFDEM_HALF inline double one(std::uint16_t v) { return _cvtsh_ss(v); }
 LFDEM_HALF inline __m256 load8(const std::uint16_t* p) {
   return _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
 }
-LFDEM_HALF inline __m256d low4(__m256 v) { return _mm256_cvtps_pd(_mm256_castps256_ps128(v)); }
-LFDEM_HALF inline __m256d high4(__m256 v) { return _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)); }
-LFDEM_HALF inline double one(std::uint16_t v) { return _cvtsh_ss(v); }
-// Sum of the four lanes, in a fixed order.
-LFDEM_HALF inline double lanes(__m256d v) {
+
+namespace avx2 {
+// Eight values as rows 0-3 and 4-7; a sum accumulates both halves into four lanes, low first.
+struct Vals {
+  __m256d lo, hi;
+};
+using Acc = __m256d;
+LFDEM_HALF inline Vals load_half(const std::uint16_t* p) {
+  const __m256 f = load8(p);
+  return {_mm256_cvtps_pd(_mm256_castps256_ps128(f)), _mm256_cvtps_pd(_mm256_extractf128_ps(f, 1))};
+}
+LFDEM_HALF inline Vals load(const double* p) { return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)}; }
+LFDEM_HALF inline void store(double* p, Vals v) {
+  _mm256_storeu_pd(p, v.lo);
+  _mm256_storeu_pd(p + 4, v.hi);
+}
+LFDEM_HALF inline Vals splat(double a) { return {_mm256_set1_pd(a), _mm256_set1_pd(a)}; }
+LFDEM_HALF inline Vals fmadd(Vals a, Vals b, Vals c) {
+  return {_mm256_fmadd_pd(a.lo, b.lo, c.lo), _mm256_fmadd_pd(a.hi, b.hi, c.hi)};
+}
+LFDEM_HALF inline Vals fnmadd(Vals a, Vals b, Vals c) {
+  return {_mm256_fnmadd_pd(a.lo, b.lo, c.lo), _mm256_fnmadd_pd(a.hi, b.hi, c.hi)};
+}
+LFDEM_HALF inline Acc acc_zero() { return _mm256_setzero_pd(); }
+LFDEM_HALF inline Acc accumulate(Vals l, Vals y, Acc s) {
+  return _mm256_fmadd_pd(l.hi, y.hi, _mm256_fmadd_pd(l.lo, y.lo, s));
+}
+LFDEM_HALF inline double total(Acc v) {
   alignas(32) double d[4];
   _mm256_store_pd(d, v);
   return (d[0] + d[1]) + (d[2] + d[3]);
 }
 
-// y_q[r] -= h[r] a_q for r in [r0, r1) (a_q: the column's scale times the multiplier).
-template <int K>
-LFDEM_HALF inline void axpy(const std::uint16_t* h, double* y0, double* y1, double a0, double a1, int r0, int r1) {
-  const __m256d A0 = _mm256_set1_pd(a0), A1 = _mm256_set1_pd(a1);
-  int r = r0;
-  for (; r + 8 <= r1; r += 8) {
-    const __m256 f = load8(h + r);
-    const __m256d l0 = low4(f), l1 = high4(f);
-    _mm256_storeu_pd(y0 + r, _mm256_fnmadd_pd(l0, A0, _mm256_loadu_pd(y0 + r)));
-    _mm256_storeu_pd(y0 + r + 4, _mm256_fnmadd_pd(l1, A0, _mm256_loadu_pd(y0 + r + 4)));
-    if constexpr (K == 2) {
-      _mm256_storeu_pd(y1 + r, _mm256_fnmadd_pd(l0, A1, _mm256_loadu_pd(y1 + r)));
-      _mm256_storeu_pd(y1 + r + 4, _mm256_fnmadd_pd(l1, A1, _mm256_loadu_pd(y1 + r + 4)));
-    }
-  }
-  for (; r < r1; ++r) {
-    const double l = one(h[r]);
-    y0[r] = std::fma(-l, a0, y0[r]);
-    if constexpr (K == 2) y1[r] = std::fma(-l, a1, y1[r]);
-  }
+#include "half_kernels.inc"
+}  // namespace avx2
+
+#undef LFDEM_HALF
+#define LFDEM_HALF __attribute__((target("avx512f,avx512vl,avx2,fma,f16c")))
+// GCC 12's _mm512_cvtps_pd starts from _mm512_undefined_pd(), which -Wmaybe-uninitialized
+// flags in every caller.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+namespace avx512 {
+// Eight values in one vector; a sum accumulates eight lanes.
+using Vals = __m512d;
+using Acc = __m512d;
+LFDEM_HALF inline Vals load_half(const std::uint16_t* p) { return _mm512_cvtps_pd(load8(p)); }
+LFDEM_HALF inline Vals load(const double* p) { return _mm512_loadu_pd(p); }
+LFDEM_HALF inline void store(double* p, Vals v) { _mm512_storeu_pd(p, v); }
+LFDEM_HALF inline Vals splat(double a) { return _mm512_set1_pd(a); }
+LFDEM_HALF inline Vals fmadd(Vals a, Vals b, Vals c) { return _mm512_fmadd_pd(a, b, c); }
+LFDEM_HALF inline Vals fnmadd(Vals a, Vals b, Vals c) { return _mm512_fnmadd_pd(a, b, c); }
+LFDEM_HALF inline Acc acc_zero() { return _mm512_setzero_pd(); }
+LFDEM_HALF inline Acc accumulate(Vals l, Vals y, Acc s) { return _mm512_fmadd_pd(l, y, s); }
+LFDEM_HALF inline double total(Acc v) {
+  alignas(64) double d[8];
+  _mm512_store_pd(d, v);
+  return ((d[0] + d[1]) + (d[2] + d[3])) + ((d[4] + d[5]) + (d[6] + d[7]));
 }
 
-// s_q = sum over r in [r0, r1) of h[r] y_q[r] (unscaled).
-template <int K>
-LFDEM_HALF inline void dot(const std::uint16_t* h, const double* y0, const double* y1, int r0, int r1, double* s) {
-  __m256d S0 = _mm256_setzero_pd(), S1 = _mm256_setzero_pd();
-  int r = r0;
-  for (; r + 8 <= r1; r += 8) {
-    const __m256 f = load8(h + r);
-    const __m256d l0 = low4(f), l1 = high4(f);
-    S0 = _mm256_fmadd_pd(l0, _mm256_loadu_pd(y0 + r), S0);
-    S0 = _mm256_fmadd_pd(l1, _mm256_loadu_pd(y0 + r + 4), S0);
-    if constexpr (K == 2) {
-      S1 = _mm256_fmadd_pd(l0, _mm256_loadu_pd(y1 + r), S1);
-      S1 = _mm256_fmadd_pd(l1, _mm256_loadu_pd(y1 + r + 4), S1);
-    }
-  }
-  double s0 = lanes(S0), s1 = K == 2 ? lanes(S1) : 0.0;
-  for (; r < r1; ++r) {
-    const double l = one(h[r]);
-    s0 = std::fma(l, y0[r], s0);
-    if constexpr (K == 2) s1 = std::fma(l, y1[r], s1);
-  }
-  s[0] = s0;
-  s[1] = s1;
-}
+#include "half_kernels.inc"
+}  // namespace avx512
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
-// s + la m[0] + lb m[1] + ld m[2] + le m[3] as four fused steps in that order, in vector lanes
-// or for one row (the scalar tails), so that a row's sum is the same whichever code takes it.
-LFDEM_HALF inline __m256d four_steps(__m256d s, __m256d la, __m256d lb, __m256d ld, __m256d le, const __m256d* m) {
-  s = _mm256_fmadd_pd(la, m[0], s);
-  s = _mm256_fmadd_pd(lb, m[1], s);
-  s = _mm256_fmadd_pd(ld, m[2], s);
-  return _mm256_fmadd_pd(le, m[3], s);
-}
-LFDEM_HALF inline double four_steps(double s, double la, double lb, double ld, double le, const double* m) {
-  s = std::fma(la, m[0], s);
-  s = std::fma(lb, m[1], s);
-  s = std::fma(ld, m[2], s);
-  return std::fma(le, m[3], s);
-}
-
-// Forward, four columns a, b, d, e (multipliers u, w already scaled): t_q[r] += the four
-// products for r in [lo, hi).
-template <int K>
-LFDEM_HALF inline void four_forward(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* d,
-                                    const std::uint16_t* e, const double* u, const double* w,
-                                    double* t0, double* t1, int lo, int hi) {
-  __m256d U[4], W[4];
-  for (int j = 0; j < 4; ++j) {
-    U[j] = _mm256_set1_pd(u[j]);
-    W[j] = _mm256_set1_pd(w[j]);
-  }
-  int r = lo;
-  for (; r + 8 <= hi; r += 8) {
-    const __m256 fa = load8(a + r), fb = load8(b + r), fd = load8(d + r), fe = load8(e + r);
-    for (int half = 0; half < 2; ++half) {
-      const __m256d la = half ? high4(fa) : low4(fa), lb = half ? high4(fb) : low4(fb);
-      const __m256d ld = half ? high4(fd) : low4(fd), le = half ? high4(fe) : low4(fe);
-      double* p0 = t0 + r + 4 * half;
-      _mm256_storeu_pd(p0, four_steps(_mm256_loadu_pd(p0), la, lb, ld, le, U));
-      if constexpr (K == 2) {
-        double* p1 = t1 + r + 4 * half;
-        _mm256_storeu_pd(p1, four_steps(_mm256_loadu_pd(p1), la, lb, ld, le, W));
-      }
-    }
-  }
-  for (; r < hi; ++r) {
-    const double la = one(a[r]), lb = one(b[r]), ld = one(d[r]), le = one(e[r]);
-    t0[r] = four_steps(t0[r], la, lb, ld, le, u);
-    if constexpr (K == 2) t1[r] = four_steps(t1[r], la, lb, ld, le, w);
-  }
-}
-
-// Backward, four columns: s[c] and z[c] = sum over r in [0, m) of column c times t_q (unscaled).
-template <int K>
-LFDEM_HALF inline void four_backward(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* d,
-                                     const std::uint16_t* e, const double* t0, const double* t1, int m,
-                                     double* s, double* z) {
-  __m256d S[4], Z[4];
-  for (int c = 0; c < 4; ++c) S[c] = Z[c] = _mm256_setzero_pd();
-  int r = 0;
-  for (; r + 8 <= m; r += 8) {
-    const __m256 f[4] = {load8(a + r), load8(b + r), load8(d + r), load8(e + r)};
-    for (int half = 0; half < 2; ++half) {
-      const __m256d p = _mm256_loadu_pd(t0 + r + 4 * half);
-      const __m256d q = K == 2 ? _mm256_loadu_pd(t1 + r + 4 * half) : p;
-      for (int c = 0; c < 4; ++c) {
-        const __m256d l = half ? high4(f[c]) : low4(f[c]);
-        S[c] = _mm256_fmadd_pd(l, p, S[c]);
-        if constexpr (K == 2) Z[c] = _mm256_fmadd_pd(l, q, Z[c]);
-      }
-    }
-  }
-  for (int c = 0; c < 4; ++c) {
-    s[c] = lanes(S[c]);
-    z[c] = K == 2 ? lanes(Z[c]) : 0.0;
-  }
-  const std::uint16_t* col[4] = {a, b, d, e};
-  for (; r < m; ++r)
-    for (int c = 0; c < 4; ++c) {
-      const double l = one(col[c][r]);
-      s[c] = std::fma(l, t0[r], s[c]);
-      if constexpr (K == 2) z[c] = std::fma(l, t1[r], z[c]);
-    }
-}
-
-// out_q[r] += sign sum over the columns c in [c0, c1) of h_c[r] scale[c] v_q[c] for r in
-// [lo, hi), h_c = cols + c nrow (sign +1 or -1): four columns at a time, the rest one by one,
-// every column one fused step per row in column order. The forward pass's rows below a
-// diagonal block (into its buffer) and a wide diagonal block's rows below a chunk (into y).
-template <int K>
-LFDEM_HALF inline void add_columns(const std::uint16_t* cols, int nrow, const float* scale, const double* v0,
-                                   const double* v1, double sign, int c0, int c1, double* out0,
-                                   double* out1, int lo, int hi) {
-  int c = c0;
-  for (; c + 4 <= c1; c += 4) {
-    const std::uint16_t* a = cols + static_cast<long>(c) * nrow;
-    double u[4], w[4];
-    for (int j = 0; j < 4; ++j) {
-      u[j] = sign * (v0[c + j] * scale[c + j]);
-      w[j] = sign * (v1[c + j] * scale[c + j]);
-    }
-    four_forward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, u, w, out0, out1, lo, hi);
-  }
-  for (; c < c1; ++c)
-    axpy<K>(cols + static_cast<long>(c) * nrow, out0, out1, -sign * (v0[c] * scale[c]),
-            -sign * (v1[c] * scale[c]), lo, hi);
-}
-
-// emit(c, s0, s1) with s_q the unscaled sum over r in [0, m) of h_c[r] t_q[r], for the columns
-// c in [c0, c1), h_c = cols + c nrow: four at a time, the rest one by one, with the same lanes
-// and tail either way. The backward pass's rows below a diagonal block and a wide diagonal
-// block's sums below a chunk.
-template <int K, class Emit>
-LFDEM_HALF inline void column_sums(const std::uint16_t* cols, int nrow, int c0, int c1, const double* t0,
-                                   const double* t1, int m, Emit emit) {
-  int c = c0;
-  for (; c + 4 <= c1; c += 4) {
-    const std::uint16_t* a = cols + static_cast<long>(c) * nrow;
-    double s[4], z[4];
-    four_backward<K>(a, a + nrow, a + 2 * nrow, a + 3 * nrow, t0, t1, m, s, z);
-    for (int j = 0; j < 4; ++j) emit(c + j, s[j], z[j]);
-  }
-  for (; c < c1; ++c) {
-    double s[2];
-    dot<K>(cols + static_cast<long>(c) * nrow, t0, t1, 0, m, s);
-    emit(c, s[0], s[1]);
-  }
-}
-
-template <int K>
-LFDEM_HALF void forward(const Layout& L, int first, int last, double* const* y, double* const* acc,
-                        double* const* t, bool diag, int r0, int r1) {
-  double* y0 = y[0];
-  double* y1 = y[K - 1];
-  double* t0 = t[0];
-  double* t1 = t[K - 1];
-  for (int sn = first; sn < last; ++sn) {
-    const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
-    const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
-    const std::uint16_t* block = L.h + L.px[sn];
-    const float* scale = L.scale + k1;
-    for (int c = 0; diag && c < ncol; ++c) {
-      const std::uint16_t* col = block + static_cast<long>(c) * nrow;
-      const double pivot = one(col[c]) * scale[c];
-      const double v0 = y0[k1 + c] /= pivot;
-      const double v1 = K == 2 ? (y1[k1 + c] /= pivot) : 0.0;
-      axpy<K>(col, y0 + k1, y1 + k1, scale[c] * v0, scale[c] * v1, c + 1, ncol);
-    }
-    const int lo = r0, hi = r1 < 0 ? m : std::min(r1, m);
-    if (lo >= hi) continue;
-    std::fill(t0 + lo, t0 + hi, 0.0);
-    if constexpr (K == 2) std::fill(t1 + lo, t1 + hi, 0.0);
-    add_columns<K>(block + ncol, nrow, scale, y0 + k1, y1 + k1, 1.0, 0, ncol, t0, t1, lo, hi);
-    const int* rows = L.s + psi + ncol;
-    const int own = L.split[sn];
-    for (int r = lo; r < std::min(own, hi); ++r) {
-      y0[rows[r]] -= t0[r];
-      if constexpr (K == 2) y1[rows[r]] -= t1[r];
-    }
-    for (int r = std::max(own, lo); r < hi; ++r) {
-      acc[0][rows[r]] -= t0[r];
-      if constexpr (K == 2) acc[K - 1][rows[r]] -= t1[r];
-    }
-  }
-}
-
-template <int K>
-LFDEM_HALF void backward(const Layout& L, int first, int last, double* const* y, double* const* t,
-                         bool diag, int c0, int c1) {
-  double* y0 = y[0];
-  double* y1 = y[K - 1];
-  double* t0 = t[0];
-  double* t1 = t[K - 1];
-  for (int sn = last - 1; sn >= first; --sn) {
-    const int k1 = L.super[sn], ncol = L.super[sn + 1] - k1;
-    const int psi = L.pi[sn], nrow = L.pi[sn + 1] - psi, m = nrow - ncol;
-    const std::uint16_t* block = L.h + L.px[sn];
-    const float* scale = L.scale + k1;
-    const int cend = c1 < 0 ? ncol : std::min(c1, ncol);
-    if (m > 0 && c0 < cend) {
-      const int* rows = L.s + psi + ncol;
-      for (int r = 0; r < m; ++r) {
-        t0[r] = y0[rows[r]];
-        if constexpr (K == 2) t1[r] = y1[rows[r]];
-      }
-      column_sums<K>(block + ncol, nrow, c0, cend, t0, t1, m, [&](int c, double s0, double s1) {
-        y0[k1 + c] -= s0 * scale[c];
-        if constexpr (K == 2) y1[k1 + c] -= s1 * scale[c];
-      });
-    }
-    for (int c = ncol - 1; diag && c >= 0; --c) {
-      const std::uint16_t* col = block + static_cast<long>(c) * nrow;
-      double s[2];
-      dot<K>(col, y0 + k1, y1 + k1, c + 1, ncol, s);
-      const double pivot = one(col[c]) * scale[c];
-      y0[k1 + c] = (y0[k1 + c] - s[0] * scale[c]) / pivot;
-      if constexpr (K == 2) y1[k1 + c] = (y1[k1 + c] - s[1] * scale[c]) / pivot;
-    }
-  }
-}
-
-// The wide diagonal blocks' pieces (diag_rows, diag_sums below) on a compressed factor, four
-// columns at a time: forward each row takes the columns' subtractions one fused step after the
-// other in column order, exactly as axpy() column by column (and as the whole-block loop of
-// forward()) would; backward each column's sum has the lanes and tail of dot().
-template <int K>
-LFDEM_HALF void diag_rows(const Layout& L, int sn, double* const* yk, int ca, int cb, int r0, int r1) {
-  add_columns<K>(L.h + L.px[sn], L.pi[sn + 1] - L.pi[sn], L.scale + L.super[sn], yk[0], yk[K - 1], -1.0, ca, cb,
-                 yk[0], yk[K - 1], r0, r1);
-}
-template <int K>
-LFDEM_HALF void diag_sums(const Layout& L, int sn, double* const* yk, int c0, int c1, int r0, int r1,
-                          double* const* sums) {
-  const float* scale = L.scale + L.super[sn];
-  column_sums<K>(L.h + L.px[sn] + r0, L.pi[sn + 1] - L.pi[sn], c0, c1, yk[0] + r0, yk[K - 1] + r0, r1 - r0,
-                 [&](int c, double s0, double s1) {
-                   sums[0][c] = s0 * scale[c];
-                   if constexpr (K == 2) sums[1][c] = s1 * scale[c];
-                 });
-}
+#undef LFDEM_HALF
+#define LFDEM_HALF __attribute__((target("avx2,fma,f16c")))
 
 // Half-precision bits of x / scale, column by column (compress()).
 LFDEM_HALF void encode(const float* x, float inverse_scale, std::uint16_t* h, int n) {
@@ -345,8 +151,12 @@ bool half_supported() {
   const bool f16c = __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & (1u << 29)) != 0;
   return f16c && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
+bool wide_half_supported() {
+  return half_supported() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+}
 #else
 bool half_supported() { return false; }
+bool wide_half_supported() { return false; }
 #endif
 
 // Both kernels take the columns of a supernode four at a time so that each value of the
@@ -532,8 +342,13 @@ void forward_k(int k, const Layout& L, int first, int last, double* const* y, do
                double* const* t, bool diag, int r0, int r1) {
 #if defined(__x86_64__)
   if (L.h) {
-    if (k == 2) half::forward<2>(L, first, last, y, acc, t, diag, r0, r1);
-    else half::forward<1>(L, first, last, y, acc, t, diag, r0, r1);
+    if (L.wide) {
+      if (k == 2) half::avx512::forward<2>(L, first, last, y, acc, t, diag, r0, r1);
+      else half::avx512::forward<1>(L, first, last, y, acc, t, diag, r0, r1);
+    } else {
+      if (k == 2) half::avx2::forward<2>(L, first, last, y, acc, t, diag, r0, r1);
+      else half::avx2::forward<1>(L, first, last, y, acc, t, diag, r0, r1);
+    }
     return;
   }
 #endif
@@ -544,8 +359,13 @@ void backward_k(int k, const Layout& L, int first, int last, double* const* y, d
                 bool diag, int c0, int c1) {
 #if defined(__x86_64__)
   if (L.h) {
-    if (k == 2) half::backward<2>(L, first, last, y, t, diag, c0, c1);
-    else half::backward<1>(L, first, last, y, t, diag, c0, c1);
+    if (L.wide) {
+      if (k == 2) half::avx512::backward<2>(L, first, last, y, t, diag, c0, c1);
+      else half::avx512::backward<1>(L, first, last, y, t, diag, c0, c1);
+    } else {
+      if (k == 2) half::avx2::backward<2>(L, first, last, y, t, diag, c0, c1);
+      else half::avx2::backward<1>(L, first, last, y, t, diag, c0, c1);
+    }
     return;
   }
 #endif
@@ -607,8 +427,13 @@ LFDEM_KERNEL void diag_sums_float(int k, const float* block, int nrow, double* c
 void diag_rows(int k, const Layout& L, int sn, double* const* yk, int ca, int cb, int r0, int r1) {
 #if defined(__x86_64__)
   if (L.h) {
-    if (k == 2) half::diag_rows<2>(L, sn, yk, ca, cb, r0, r1);
-    else half::diag_rows<1>(L, sn, yk, ca, cb, r0, r1);
+    if (L.wide) {
+      if (k == 2) half::avx512::diag_rows<2>(L, sn, yk, ca, cb, r0, r1);
+      else half::avx512::diag_rows<1>(L, sn, yk, ca, cb, r0, r1);
+    } else {
+      if (k == 2) half::avx2::diag_rows<2>(L, sn, yk, ca, cb, r0, r1);
+      else half::avx2::diag_rows<1>(L, sn, yk, ca, cb, r0, r1);
+    }
     return;
   }
 #endif
@@ -618,8 +443,13 @@ void diag_sums(int k, const Layout& L, int sn, double* const* yk, int c0, int c1
                double* const* sums) {
 #if defined(__x86_64__)
   if (L.h) {
-    if (k == 2) half::diag_sums<2>(L, sn, yk, c0, c1, r0, r1, sums);
-    else half::diag_sums<1>(L, sn, yk, c0, c1, r0, r1, sums);
+    if (L.wide) {
+      if (k == 2) half::avx512::diag_sums<2>(L, sn, yk, c0, c1, r0, r1, sums);
+      else half::avx512::diag_sums<1>(L, sn, yk, c0, c1, r0, r1, sums);
+    } else {
+      if (k == 2) half::avx2::diag_sums<2>(L, sn, yk, c0, c1, r0, r1, sums);
+      else half::avx2::diag_sums<1>(L, sn, yk, c0, c1, r0, r1, sums);
+    }
     return;
   }
 #endif
@@ -855,6 +685,8 @@ bool FloatFactor::compress(std::size_t min_bytes, ThreadTeam* team) {
 #endif
 }
 
+bool FloatFactor::wide_half_kernels_supported() { return wide_half_supported(); }
+
 void FloatFactor::release_half() {
   compressed_ = false;
   drop_huge_extents(reinterpret_cast<char*>(half_.data()), half_.size() * sizeof(std::uint16_t));
@@ -893,6 +725,7 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
   if (compressed_) {
     layout.h = half_.data();
     layout.scale = scale_.data();
+    layout.wide = wide_half_;
   }
   double* y[2] = {y_[0].data(), y_[1].data()};
   auto t_of = [&](int bin, double** t) {

@@ -89,12 +89,23 @@ class FloatFactor {
   // values take less than min_bytes.
   // The team converts two halves of the supernodes concurrently (the same values either way).
   bool compress(std::size_t min_bytes = 0, ThreadTeam* team = nullptr);
-  // Below this a pass runs from the cache and is not bound by memory bandwidth: the halved
-  // bytes do not pay for the precision lost (N = 1000, 8 MiB: 11 % more CG iterations and a
-  // 7 % slower step; N = 2000, 23 MiB: 10 % faster). About a core's share of the last-level
-  // cache on the 2-core AMD EPYC test machines.
+  // Where compression pays (the min_bytes the solver passes): with the AVX2 kernels, from 16
+  // MiB of single-precision values on (N ~ 1500). Below that a pass runs from the cache and
+  // the halved bytes did not pay for the precision lost (N = 1000, 8 MiB: 11 % more CG
+  // iterations and a 7 % slower step; N = 2000, 23 MiB: 10 % faster). With the AVX-512 kernels
+  // a half-precision pass takes fewer instructions than a single-precision one, cache or not,
+  // so always (lfdem_bench, ms per step, single against half: N = 200 1.88 -> 1.83, 500 6.6 ->
+  // 6.3, 1000 15.6 -> 13.9).
   static constexpr std::size_t kHalfMinBytes = std::size_t(16) << 20;
+  static constexpr std::size_t kWideHalfMinBytes = 0;
+  std::size_t half_min_bytes() const { return wide_half_ ? kWideHalfMinBytes : kHalfMinBytes; }
   bool compressed() const { return compressed_; }
+  // The compressed factor's passes in AVX-512 lanes where the CPU has them (the default), else
+  // in AVX2 lanes; the two differ in the last bits of a column's sums (float_factor.cpp). The
+  // setter is for tests, which compare the two.
+  static bool wide_half_kernels_supported();
+  void set_wide_half_kernels(bool on) { wide_half_ = on && wide_half_kernels_supported(); }
+  bool wide_half_kernels() const { return wide_half_; }
   static constexpr int kHalfTopExponent = 15;  // binary16 holds up to 65504 < 2^16
   // x_c = A^-1 b_c for c < k (k = 1 or 2), columns of length n (the matrix dimension). The
   // bins' parts run on the team's members when team is given; the result is the same with or
@@ -163,6 +174,7 @@ class FloatFactor {
   std::vector<float, Aligned64<float>> values_;
   // compress(): the half-precision values (in values_'s layout) and each column's scale.
   bool compressed_ = false;
+  bool wide_half_ = wide_half_kernels_supported();
   std::vector<std::uint16_t, Aligned64<std::uint16_t>> half_;
   std::vector<float> scale_;
   // Permuted solution; per bin, gather/scatter buffers and accumulators of top-row updates.

@@ -83,7 +83,7 @@ class CholmodSolver final : public SymmetricSolver {
       if (float_structure_ok_ && !float_.ready()) {
         float_.take_values(*L_);
         double_values_ = false;
-        if (params_.half_preconditioner) float_.compress(FloatFactor::kHalfMinBytes, team_.get());
+        if (params_.half_preconditioner) float_.compress(float_.half_min_bytes(), team_.get());
       }
     }
     counters_.factor_seconds += seconds_since(t0);
@@ -342,7 +342,7 @@ class CholmodSolver final : public SymmetricSolver {
     if (!float_structure_ok_) return false;
     double_values_ = false;
     if (float_.factorize(A_, team_.get())) {
-      if (params_.half_preconditioner) float_.compress(FloatFactor::kHalfMinBytes, team_.get());
+      if (params_.half_preconditioner) float_.compress(float_.half_min_bytes(), team_.get());
       return true;
     }
     ++counters_.float_pivot_failures;

@@ -9,6 +9,8 @@
 // CHOLMOD.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <Eigen/Eigenvalues>
 
 #include <cholmod.h>
@@ -368,28 +370,38 @@ TEST(FloatFactor, CompressedPassesApplyTheHalfPrecisionFactor) {
   double* rp[2] = {R.col(0).data(), R.col(1).data()};
   double* yp[2] = {Y.col(0).data(), Y.col(1).data()};
   double* x1[1] = {X1.data()};
-  half.solve(2, b, xp);
-  rounded.solve(2, b, rp);
-  for (int q = 0; q < 2; ++q) {
-    EXPECT_LT((X.col(q) - R.col(q)).norm(), 1e-12 * R.col(q).norm()) << "column " << q;
-    const Eigen::VectorXd ref = chol.solve(B.col(q));
-    const double err = (X.col(q) - ref).norm() / ref.norm();
-    EXPECT_LT(err, 1e-2) << "column " << q;
-    EXPECT_GT(err, 1e-6) << "column " << q << ": as close as single precision, not half";
-  }
-  half.solve(1, b, x1);
-  EXPECT_EQ((X1.col(0) - X.col(0)).cwiseAbs().maxCoeff(), 0.0);  // one column as in two
-  for (int threads : {2, 3}) {
-    lfdem::detail::ThreadTeam team(threads);
-    half.solve(2, b, yp, &team);
-    EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
-    // Compressed by the team (two halves of the supernodes at once): the same values.
-    lfdem::detail::FloatFactor shared;
-    ASSERT_TRUE(shared.load_structure(*chol.L));
-    shared.load_values(*chol.L);
-    ASSERT_TRUE(shared.compress(0, &team));
-    shared.solve(2, b, yp);
-    EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << "compressed by " << threads << " threads";
+  // Both kernel sets (AVX2 lanes, and AVX-512 lanes where the CPU has them) apply that factor.
+  std::vector<bool> sets = {false};
+  if (lfdem::detail::FloatFactor::wide_half_kernels_supported()) sets.push_back(true);
+  else std::printf("this CPU has no AVX-512: only the AVX2 half-precision passes are checked\n");
+  for (bool wide : sets) {
+    SCOPED_TRACE(wide ? "AVX-512 lanes" : "AVX2 lanes");
+    half.set_wide_half_kernels(wide);
+    ASSERT_EQ(half.wide_half_kernels(), wide);
+    half.solve(2, b, xp);
+    rounded.solve(2, b, rp);
+    for (int q = 0; q < 2; ++q) {
+      EXPECT_LT((X.col(q) - R.col(q)).norm(), 1e-12 * R.col(q).norm()) << "column " << q;
+      const Eigen::VectorXd ref = chol.solve(B.col(q));
+      const double err = (X.col(q) - ref).norm() / ref.norm();
+      EXPECT_LT(err, 1e-2) << "column " << q;
+      EXPECT_GT(err, 1e-6) << "column " << q << ": as close as single precision, not half";
+    }
+    half.solve(1, b, x1);
+    EXPECT_EQ((X1.col(0) - X.col(0)).cwiseAbs().maxCoeff(), 0.0);  // one column as in two
+    for (int threads : {2, 3}) {
+      lfdem::detail::ThreadTeam team(threads);
+      half.solve(2, b, yp, &team);
+      EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
+      // Compressed by the team (two halves of the supernodes at once): the same values.
+      lfdem::detail::FloatFactor shared;
+      ASSERT_TRUE(shared.load_structure(*chol.L));
+      shared.load_values(*chol.L);
+      ASSERT_TRUE(shared.compress(0, &team));
+      shared.set_wide_half_kernels(wide);
+      shared.solve(2, b, yp);
+      EXPECT_EQ((X - Y).cwiseAbs().maxCoeff(), 0.0) << "compressed by " << threads << " threads";
+    }
   }
   // A new factorisation replaces the half-precision copy.
   Symbolic sym(m);

@@ -129,9 +129,9 @@ struct SolverParams {
   bool float_factorisation = true;
   // With float_preconditioner: the preconditioner's passes read the factor in half precision
   // (IEEE binary16, a power-of-two scale per column of L; FloatFactor::compress), half the
-  // bytes of a single-precision pass, which is bound by memory bandwidth once L outgrows the
-  // cache: from FloatFactor::kHalfMinBytes (16 MiB of single-precision values, N ~ 1500) on.
-  // Where the CPU lacks AVX2, FMA or F16C the single-precision factor is read.
+  // bytes of a single-precision pass: at every size where the CPU has AVX-512, else from
+  // 16 MiB of single-precision values (N ~ 1500) on (FloatFactor::half_min_bytes). Where the
+  // CPU lacks AVX2, FMA or F16C the single-precision factor is read.
   bool half_preconditioner = true;
 };
 
