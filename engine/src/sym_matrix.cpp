@@ -263,20 +263,109 @@ LFDEM_AVX2 void multiply_blocks(int n, const int* col_ptr, const int* rows, cons
 
 }  // namespace avx2
 
+// GCC 12's masked AVX-512 loads start from _mm512_undefined_pd(), which -Wmaybe-uninitialized
+// flags in every caller.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#define LFDEM_AVX512 __attribute__((target("avx512f,avx2,fma")))
+namespace avx512 {
+
+// multiply_blocks with a block column's six rows in six lanes of an AVX-512 vector (masked
+// loads and stores). B x_i goes straight into y_j; for B^T x_j, each column's lane-wise products
+// are summed over all of particle i's blocks, and across the lanes once at the end, in a fixed
+// order: the result is the same for any range of particles.
+template <int K>
+LFDEM_AVX512 void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v,
+                                  const double* x, double* y, int i0, int i1, int off, int ld) {
+  constexpr __mmask8 six = 0x3f;
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  for (int i = i0; i < i1; ++i) {
+    const int c0 = 6 * i;
+    // s[q][c]: lane-wise terms of y_i(c) from the entries below the diagonal in column c (the
+    // diagonal block's rows below c, then every pair block's six rows); yd[q]: the diagonal
+    // block's lower triangle times x_i, lane r for row r.
+    __m512d s[K][6], xb[K][6], xv[K], yd[K];
+    for (int q = 0; q < K; ++q) {
+      const double* xq = x + static_cast<size_t>(q) * n + c0;
+      xv[q] = _mm512_maskz_loadu_pd(six, xq);
+      yd[q] = _mm512_setzero_pd();
+      for (int c = 0; c < 6; ++c) {
+        s[q][c] = _mm512_setzero_pd();
+        xb[q][c] = _mm512_set1_pd(xq[c]);
+      }
+    }
+    // Diagonal block column c: rows c .. 5 stored from col_ptr[c0 + c], loaded into lanes c .. 5.
+    for (int c = 0; c < 6; ++c) {
+      const __mmask8 lower = static_cast<__mmask8>(six & (0xff << c));
+      const __mmask8 below = static_cast<__mmask8>(six & (0xff << (c + 1)));
+      const __m512d d = _mm512_maskz_loadu_pd(lower, v + col_ptr[c0 + c] - c);
+      const __m512d db = _mm512_maskz_mov_pd(below, d);
+      for (int q = 0; q < K; ++q) {
+        yd[q] = _mm512_fmadd_pd(d, xb[q][c], yd[q]);
+        s[q][c] = _mm512_fmadd_pd(db, xv[q], s[q][c]);
+      }
+    }
+    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
+    const double* vc[6];
+    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
+    const int* brow = rows + col_ptr[c0] + 6;
+    for (int b = 0; b < blocks; ++b) {
+      const int r0 = brow[6 * b];
+      const int e = 6 * b;
+      __m512d xj[K], yj[K];
+      for (int q = 0; q < K; ++q) {
+        xj[q] = _mm512_maskz_loadu_pd(six, x + static_cast<size_t>(q) * n + r0);
+        yj[q] = _mm512_maskz_loadu_pd(six, y + static_cast<size_t>(q) * ld + r0 - off);
+      }
+      for (int c = 0; c < 6; ++c) {
+        const __m512d bc = _mm512_maskz_loadu_pd(six, vc[c] + e);
+        for (int q = 0; q < K; ++q) {
+          yj[q] = _mm512_fmadd_pd(bc, xb[q][c], yj[q]);
+          s[q][c] = _mm512_fmadd_pd(bc, xj[q], s[q][c]);
+        }
+      }
+      for (int q = 0; q < K; ++q) _mm512_mask_storeu_pd(y + static_cast<size_t>(q) * ld + r0 - off, six, yj[q]);
+    }
+    for (int q = 0; q < K; ++q) {
+      alignas(64) double d[8];
+      _mm512_store_pd(d, yd[q]);
+      double* yq = y + static_cast<size_t>(q) * ld + c0 - off;
+      for (int c = 0; c < 6; ++c) {
+        alignas(64) double t[8];
+        _mm512_store_pd(t, s[q][c]);
+        yq[c] += d[c] + (((t[0] + t[1]) + (t[2] + t[3])) + (t[4] + t[5]));
+      }
+    }
+  }
+}
+
+}  // namespace avx512
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+bool avx512_supported() {
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+
 bool avx2_supported() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
 #else
 bool avx2_supported() { return false; }
+bool avx512_supported() { return false; }
 #endif
 
 template <int K>
 void multiply_split(int n, int split, const int* cp, const int* ri, const double* v,
                     const double* x, double* y, ThreadTeam* team, std::vector<double>& work,
-                    bool vector) {
+                    int vector) {
   const int rest = n - split;
   work.resize(static_cast<size_t>(rest) * K);
   auto half = [&](double* out, int i0, int i1, int off, int ld) {
 #if defined(__x86_64__)
-    if (vector) return avx2::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
+    if (vector == 2) return avx512::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
+    if (vector == 1) return avx2::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
 #endif
     multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
   };
@@ -298,7 +387,7 @@ void multiply_split(int n, int split, const int* cp, const int* ri, const double
 
 }  // namespace
 
-bool SymBlockMatrix::vector_product_supported() { return avx2_supported(); }
+int SymBlockMatrix::widest_vector_product() { return avx512_supported() ? 2 : avx2_supported() ? 1 : 0; }
 
 void SymBlockMatrix::multiply(const double* x, double* y, int k) const {
   const int n = dimension();

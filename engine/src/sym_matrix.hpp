@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -38,12 +39,12 @@ class SymBlockMatrix {
   // the same with or without the team, for any team size (it may differ from the one-pass
   // product above in the last bits). k in 1..4.
   void multiply(const double* x, double* y, int k, ThreadTeam* team, std::vector<double>& work) const;
-  // The split product's pair blocks in AVX2 and FMA lanes (on by default where the CPU has
-  // them; the same result to rounding, and the same for every team size either way). Off, the
-  // portable loop runs; tests compare the two.
-  static bool vector_product_supported();
-  void set_vector_product(bool on) { vector_product_ = on && vector_product_supported(); }
-  bool vector_product() const { return vector_product_; }
+  // The split product's pair blocks in vector lanes: 0 the portable loop, 1 AVX2 and FMA, 2
+  // AVX-512 (the default is the widest the CPU has). Each is the product to rounding, and each
+  // gives the same result for every team size; tests compare them.
+  static int widest_vector_product();
+  void set_vector_product(int lanes) { vector_product_ = std::min(lanes, widest_vector_product()); }
+  int vector_product() const { return vector_product_; }
   Eigen::MatrixXd to_dense() const;  // full symmetric matrix, for tests and the dense solver
 
  private:
@@ -53,7 +54,7 @@ class SymBlockMatrix {
   std::vector<int> slot_col_;   // particle i of each pair slot
   std::vector<int> slot_rank_;  // rank of j among the neighbours of i
   int split_col_ = 0;           // first column of the split product's second half
-  bool vector_product_ = vector_product_supported();
+  int vector_product_ = widest_vector_product();
 };
 
 }  // namespace lfdem::detail

@@ -64,16 +64,15 @@ TEST(Solver, MultiplyMatchesTheDenseProduct) {
   }
 }
 
-// CG's split product, with the pair blocks in vector lanes and in the portable loop: each is the
+// CG's split product, with the pair blocks in each kernel the CPU has (portable, AVX2, AVX-512): each is the
 // dense product to rounding, for 1-4 columns, and the same with a team of any size.
 TEST(Solver, SplitProductMatchesTheDenseProductInEitherKernel) {
   const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
   SymBlockMatrix m = sys.matrix();
   const Eigen::MatrixXd dense = m.to_dense();
-  std::vector<bool> kernels = {false};
-  if (SymBlockMatrix::vector_product_supported()) kernels.push_back(true);
-  else std::printf("this CPU has no AVX2 and FMA: only the portable product is checked\n");
-  for (bool vector : kernels) {
+  const int widest = SymBlockMatrix::widest_vector_product();
+  if (widest < 2) std::printf("this CPU lacks AVX-512 (kernels up to %d checked)\n", widest);
+  for (int vector = 0; vector <= widest; ++vector) {
     m.set_vector_product(vector);
     ASSERT_EQ(m.vector_product(), vector);
     for (int k = 1; k <= 4; ++k) {
