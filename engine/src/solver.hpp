@@ -58,8 +58,13 @@ class SymmetricSolver {
 };
 
 // threads: members of the team that runs the preconditioner's passes and CG's products (the
-// results do not depend on it).
+// results do not depend on it). Pins the BLAS to one thread first (pin_blas_threads).
 std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {}, int threads = 1);
+// Sets OpenBLAS, when it is the process's BLAS, to one thread whatever OPENBLAS_NUM_THREADS
+// says: its threads in the factorisation's sgemm made a factor, and so a run, depend on the
+// machine's load at rounding level (a daemon's job and the same run in-process differed from
+// strain 0.12 on) and a two-thread run 2x slower. Process-wide; serialised between callers.
+void pin_blas_threads();
 std::unique_ptr<SymmetricSolver> make_dense_solver();
 
 }  // namespace lfdem::detail

@@ -10,6 +10,7 @@
 // take_values), and is freed again before the next analysis or factorisation. At no time do the
 // double factor, its single-precision copy and the factorisation's workspace all occupy memory.
 #include <cholmod.h>
+#include <dlfcn.h>
 
 #include <chrono>
 #include <algorithm>
@@ -401,7 +402,20 @@ class CholmodSolver final : public SymmetricSolver {
 
 }  // namespace
 
+void pin_blas_threads() {
+  // The BLAS library is whichever the system's alternative names; only OpenBLAS has threads of
+  // its own to pin. Looked up at run time so that the engine links against any BLAS.
+  using Get = int (*)();
+  using Set = void (*)(int);
+  static std::mutex m;
+  const std::lock_guard<std::mutex> lock(m);
+  const auto get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  const auto set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (get && set && get() != 1) set(1);
+}
+
 std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, int threads) {
+  pin_blas_threads();
   return std::make_unique<CholmodSolver>(params, threads);
 }
 

@@ -3,6 +3,8 @@
 // pattern (explicit zeros) without changing the matrix.
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -90,6 +92,20 @@ TEST(Solver, SplitProductMatchesTheDenseProductInEitherKernel) {
       }
     }
   }
+}
+
+// Whatever the environment or an earlier caller set, making a solver leaves OpenBLAS at one
+// thread (skipped where the process's BLAS is not OpenBLAS, or has no threads).
+TEST(Solver, MakingASolverPinsOpenBlasToOneThread) {
+  using Get = int (*)();
+  using Set = void (*)(int);
+  const auto get = reinterpret_cast<Get>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  const auto set = reinterpret_cast<Set>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (!get || !set) GTEST_SKIP() << "the BLAS of this process is not OpenBLAS";
+  set(2);
+  if (get() != 2) GTEST_SKIP() << "this OpenBLAS runs one thread only";
+  const auto solver = lfdem::detail::make_cholmod_solver();
+  EXPECT_EQ(get(), 1);
 }
 
 TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
