@@ -1,9 +1,20 @@
-// y_q[r] -= h[r] a_q for r in [r0, r1) (a_q: the column's scale times the multiplier).
+// Asks for the cache line of value i of the column at base (one a pass reads next). The
+// address may lie beyond L (past the last supernode's last column), which a prefetch ignores,
+// so it is computed as an integer. The loops below ask once every 32 values (64 bytes).
+LFDEM_HALF inline void prefetch(const std::uint16_t* base, long i) {
+  _mm_prefetch(reinterpret_cast<const char*>(reinterpret_cast<std::uintptr_t>(base) + 2 * i), _MM_HINT_T0);
+}
+constexpr bool line_start(int r) { return (r & 31) == 0; }
+
+// y_q[r] -= h[r] a_q for r in [r0, r1) (a_q: the column's scale times the multiplier); ahead:
+// the column read next, or null.
 template <int K>
-LFDEM_HALF inline void axpy(const std::uint16_t* h, double* y0, double* y1, double a0, double a1, int r0, int r1) {
+LFDEM_HALF inline void axpy(const std::uint16_t* h, double* y0, double* y1, double a0, double a1, int r0, int r1,
+                            const std::uint16_t* ahead = nullptr) {
   const Vals A0 = splat(a0), A1 = splat(a1);
   int r = r0;
   for (; r + 8 <= r1; r += 8) {
+    if (ahead && line_start(r)) prefetch(ahead, r);
     const Vals l = load_half(h + r);
     store(y0 + r, fnmadd(l, A0, load(y0 + r)));
     if constexpr (K == 2) store(y1 + r, fnmadd(l, A1, load(y1 + r)));
@@ -15,12 +26,14 @@ LFDEM_HALF inline void axpy(const std::uint16_t* h, double* y0, double* y1, doub
   }
 }
 
-// s_q = sum over r in [r0, r1) of h[r] y_q[r] (unscaled).
+// s_q = sum over r in [r0, r1) of h[r] y_q[r] (unscaled); ahead as in axpy.
 template <int K>
-LFDEM_HALF inline void dot(const std::uint16_t* h, const double* y0, const double* y1, int r0, int r1, double* s) {
+LFDEM_HALF inline void dot(const std::uint16_t* h, const double* y0, const double* y1, int r0, int r1, double* s,
+                           const std::uint16_t* ahead = nullptr) {
   Acc S0 = acc_zero(), S1 = acc_zero();
   int r = r0;
   for (; r + 8 <= r1; r += 8) {
+    if (ahead && line_start(r)) prefetch(ahead, r);
     const Vals l = load_half(h + r);
     S0 = accumulate(l, load(y0 + r), S0);
     if constexpr (K == 2) S1 = accumulate(l, load(y1 + r), S1);
@@ -62,7 +75,10 @@ LFDEM_HALF inline void four_forward(const std::uint16_t* a, const std::uint16_t*
     W[j] = splat(w[j]);
   }
   int r = lo;
+  const long stride = b - a;  // the four columns are consecutive; the next four follow
   for (; r + 8 <= hi; r += 8) {
+    if (line_start(r))
+      for (int j = 1; j <= 4; ++j) prefetch(e, r + j * stride);
     const Vals la = load_half(a + r), lb = load_half(b + r), ld = load_half(d + r), le = load_half(e + r);
     store(t0 + r, four_steps(load(t0 + r), la, lb, ld, le, U));
     if constexpr (K == 2) store(t1 + r, four_steps(load(t1 + r), la, lb, ld, le, W));
@@ -82,7 +98,10 @@ LFDEM_HALF inline void four_backward(const std::uint16_t* a, const std::uint16_t
   Acc S[4], Z[4];
   for (int c = 0; c < 4; ++c) S[c] = Z[c] = acc_zero();
   int r = 0;
+  const long stride = b - a;  // the four columns are consecutive; the next four follow
   for (; r + 8 <= m; r += 8) {
+    if (line_start(r))
+      for (int j = 1; j <= 4; ++j) prefetch(e, r + j * stride);
     const Vals f[4] = {load_half(a + r), load_half(b + r), load_half(d + r), load_half(e + r)};
     const Vals p = load(t0 + r);
     const Vals q = K == 2 ? load(t1 + r) : p;
@@ -165,7 +184,7 @@ LFDEM_HALF void forward(const Layout& L, int first, int last, double* const* y, 
       const double pivot = one(col[c]) * scale[c];
       const double v0 = y0[k1 + c] /= pivot;
       const double v1 = K == 2 ? (y1[k1 + c] /= pivot) : 0.0;
-      axpy<K>(col, y0 + k1, y1 + k1, scale[c] * v0, scale[c] * v1, c + 1, ncol);
+      axpy<K>(col, y0 + k1, y1 + k1, scale[c] * v0, scale[c] * v1, c + 1, ncol, c + 1 < ncol ? col + nrow : nullptr);
     }
     const int lo = r0, hi = r1 < 0 ? m : std::min(r1, m);
     if (lo >= hi) continue;
@@ -212,7 +231,7 @@ LFDEM_HALF void backward(const Layout& L, int first, int last, double* const* y,
     for (int c = ncol - 1; diag && c >= 0; --c) {
       const std::uint16_t* col = block + static_cast<long>(c) * nrow;
       double s[2];
-      dot<K>(col, y0 + k1, y1 + k1, c + 1, ncol, s);
+      dot<K>(col, y0 + k1, y1 + k1, c + 1, ncol, s, c > 0 ? col - nrow : nullptr);
       const double pivot = one(col[c]) * scale[c];
       y0[k1 + c] = (y0[k1 + c] - s[0] * scale[c]) / pivot;
       if constexpr (K == 2) y1[k1 + c] = (y1[k1 + c] - s[1] * scale[c]) / pivot;
