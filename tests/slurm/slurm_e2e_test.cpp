@@ -333,7 +333,10 @@ TEST(SlurmE2E, Kill9OfTheDaemonThenRestartAdoptsBothJobs) {
   const auto t0 = std::chrono::steady_clock::now();
   TempDir dir;
   const std::string data = dir.file("data");
-  const json a = small_spec(0.4, 0.05, 60, 3), b = small_spec(0.4, 0.05, 60, 4);
+  // Long enough (3 strain units, several seconds each) that both are still running in Slurm
+  // when the daemon dies: at 0.4 strain a job took 0.65 s, and the second was sometimes done
+  // before the test saw it running.
+  const json a = small_spec(3.0, 0.1, 60, 3), b = small_spec(3.0, 0.1, 60, 4);
   std::string ja, jb;
   {
     DaemonProcess d(data, slurm_flags());
