@@ -5,14 +5,13 @@
 #include <cmath>
 
 #include "lfdem/analysis/msd.hpp"
+#include "lfdem/server/json_number.hpp"
 
 namespace lfdem::server {
 
 using nlohmann::json;
 
 namespace {
-
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
 
 std::string element(const std::string& field, std::size_t i) {
   return field + "[" + std::to_string(i) + "]";
@@ -113,22 +112,22 @@ Outcome<json> jamming_fit_reply(const std::vector<analysis::JammingPoint>& point
     json pt = json::array({points[i].phi, points[i].eta_r});
     if (!std::isnan(points[i].eta_r_se)) pt.push_back(points[i].eta_r_se);
     pts.push_back(std::move(pt));
-    residuals.push_back(number_or_null(o.fit.residuals[i]));
-    normalized.push_back(number_or_null(o.fit.normalized_residuals[i]));
+    residuals.push_back(finite_or_null(o.fit.residuals[i]));
+    normalized.push_back(finite_or_null(o.fit.normalized_residuals[i]));
   }
   const bool weighted = o.fit.weights == analysis::FitWeights::kStdError;
   json doc;
   doc["phi_j"] = o.fit.phi_j;
-  doc["std_error"] = number_or_null(o.fit.std_error);
-  doc["bootstrap_std_error"] = number_or_null(o.fit.bootstrap_std_error);
-  doc["chi2_per_dof"] = number_or_null(o.fit.chi2_per_dof);
+  doc["std_error"] = finite_or_null(o.fit.std_error);
+  doc["bootstrap_std_error"] = finite_or_null(o.fit.bootstrap_std_error);
+  doc["chi2_per_dof"] = finite_or_null(o.fit.chi2_per_dof);
   doc["dof"] = o.fit.dof;
   doc["weights"] = analysis::fit_weights_name(o.fit.weights);
   doc["exponent"] = {{"value", o.fit.exponent},
-                     {"std_error", number_or_null(o.fit.exponent_std_error)}};
+                     {"std_error", finite_or_null(o.fit.exponent_std_error)}};
   doc["prefactor"] = {{"value", o.fit.prefactor},
-                      {"std_error", number_or_null(o.fit.prefactor_std_error)}};
-  doc["rss"] = number_or_null(o.fit.rss);
+                      {"std_error", finite_or_null(o.fit.prefactor_std_error)}};
+  doc["rss"] = finite_or_null(o.fit.rss);
   doc["residuals"] = std::move(residuals);
   doc["normalized_residuals"] = std::move(normalized);
   doc["points"] = std::move(pts);
@@ -182,17 +181,17 @@ Outcome<json> wyart_cates_reply(const std::vector<analysis::FlowPoint>& points,
   json doc, errors = json::object(), corr = json::object();
   for (int a = 0; a < 4; ++a) {
     doc[names[a]] = values[a];
-    errors[names[a]] = number_or_null(o.fit.std_errors[a]);
-    for (int b = 0; b < 4; ++b) corr[names[a]][names[b]] = number_or_null(o.fit.correlation[a][b]);
+    errors[names[a]] = finite_or_null(o.fit.std_errors[a]);
+    for (int b = 0; b < 4; ++b) corr[names[a]][names[b]] = finite_or_null(o.fit.correlation[a][b]);
   }
   json residuals = json::array(), normalized = json::array();
   for (std::size_t i = 0; i < points.size(); ++i) {
-    residuals.push_back(number_or_null(o.fit.residuals[i]));
-    normalized.push_back(number_or_null(o.fit.normalized_residuals[i]));
+    residuals.push_back(finite_or_null(o.fit.residuals[i]));
+    normalized.push_back(finite_or_null(o.fit.normalized_residuals[i]));
   }
   doc["std_errors"] = std::move(errors);
   doc["correlation"] = std::move(corr);
-  doc["chi2_per_dof"] = number_or_null(o.fit.chi2_per_dof);
+  doc["chi2_per_dof"] = finite_or_null(o.fit.chi2_per_dof);
   doc["dof"] = o.fit.dof;
   doc["weights"] = analysis::fit_weights_name(o.fit.weights);
   doc["residuals"] = std::move(residuals);
@@ -273,15 +272,15 @@ Outcome<json> msd_document(const JobService& service, const std::string& id) {
     for (const auto& r : t.rows) msd.push_back(r[k + 1]);  // column 0 is strain
     const analysis::MsdSlope m = analysis::msd_slope(strain, msd, discard);
     json values = json::array();
-    for (double v : msd) values.push_back(number_or_null(v));
+    for (double v : msd) values.push_back(finite_or_null(v));
     species[s.species][s.axis] = std::move(values);
-    slopes[s.species][s.axis] = json{{"slope", number_or_null(m.slope)},
-                                     {"std_error", number_or_null(m.std_error)},
-                                     {"from_strain", number_or_null(m.from_strain)},
-                                     {"to_strain", number_or_null(m.to_strain)}};
+    slopes[s.species][s.axis] = json{{"slope", finite_or_null(m.slope)},
+                                     {"std_error", finite_or_null(m.std_error)},
+                                     {"from_strain", finite_or_null(m.from_strain)},
+                                     {"to_strain", finite_or_null(m.to_strain)}};
   }
   json strain_json = json::array();
-  for (double v : strain) strain_json.push_back(number_or_null(v));
+  for (double v : strain) strain_json.push_back(finite_or_null(v));
   json doc;
   doc["id"] = id;
   doc["discard_strain"] = discard;

@@ -10,6 +10,7 @@
 
 #include "lfdem/analysis/relaxation_fit.hpp"
 #include "lfdem/analysis/structure.hpp"
+#include "lfdem/server/json_number.hpp"
 #include "lfdem/store/frame_export.hpp"
 #include "lfdem/store/frame_structure.hpp"
 #include "lfdem/store/layout.hpp"
@@ -20,8 +21,6 @@ namespace lfdem::server {
 using nlohmann::json;
 
 namespace {
-
-json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
 
 // g(r) bins: fine enough to resolve the contact peak, out to half the box or 10 a_s.
 constexpr double kGrBin = 0.05;

@@ -6,6 +6,7 @@
 
 #include "lfdem/number_text.hpp"
 #include "lfdem/server/job_service.hpp"
+#include "lfdem/server/json_number.hpp"
 
 namespace lfdem::server {
 
@@ -43,7 +44,7 @@ json Table::to_json() const {
   for (const auto& row : rows) {
     json r = json::array();
     // JSON has no NaN or infinity: those travel as null.
-    for (double v : row) r.push_back(std::isfinite(v) ? json(v) : json());
+    for (double v : row) r.push_back(finite_or_null(v));
     rows_json.push_back(std::move(r));
   }
   return json{{"columns", columns}, {"rows", std::move(rows_json)}};

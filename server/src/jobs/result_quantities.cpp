@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "lfdem/server/json_number.hpp"
+
 namespace lfdem::server {
 
 using nlohmann::json;
@@ -28,7 +30,7 @@ const std::vector<std::string>& estimate_fields() {
 }
 
 json estimate_json(const analysis::SteadyEstimate& e) {
-  auto number = [](double v) { return std::isfinite(v) ? json(v) : json(); };
+  const auto number = finite_or_null;
   const bool has_error = e.has_error();
   json j = json::object();
   j["mean"] = e.valid() ? number(e.mean) : json();

@@ -6,6 +6,7 @@
 #include <optional>
 #include <set>
 
+#include "lfdem/server/json_number.hpp"
 #include "lfdem/server/sweep_service.hpp"
 #include "lfdem/store/checksum.hpp"
 #include "parse/sweep_grid.hpp"
@@ -16,8 +17,6 @@ namespace lfdem::server {
 using nlohmann::json;
 
 namespace {
-
-json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
 
 // A member of a stored decision's detail, or `fallback` when it is missing or of another type
 // (json::value would throw on a null).
@@ -43,7 +42,7 @@ json planner_fits(const std::vector<analysis::StudyRun>& runs) {
     out[analysis::study_regime_name(g)] =
         std::isfinite(f.error[g])
             ? json{{"phi_j", fit.phi_j}, {"std_error", fit.std_error},
-                   {"chi2_per_dof", num_or_null(fit.chi2_per_dof)},
+                   {"chi2_per_dof", finite_or_null(fit.chi2_per_dof)},
                    {"error", f.error[g]}}
             : json();
   }
@@ -54,7 +53,7 @@ json planner_fits(const std::vector<analysis::StudyRun>& runs) {
 json reply_error(const json& fit) {
   if (!fit.is_object() || !fit.value("std_error", json()).is_number()) return json();
   const json chi2 = fit.value("chi2_per_dof", json());
-  return num_or_null(analysis::study_error(fit["std_error"].get<double>(),
+  return finite_or_null(analysis::study_error(fit["std_error"].get<double>(),
                                           chi2.is_number() ? chi2.get<double>() : analysis::StudyRun::kNaN));
 }
 
@@ -291,8 +290,8 @@ void StudyService::advance_study(const store::Study& t, const SubmissionCheck& c
                    {"phi", study_phi(d.phi)},
                    {"stress", r.stress[d.regime]},
                    {"strain", d.strain},
-                   {"predicted_core_hours", num_or_null(d.predicted_core_hours)},
-                   {"predicted_error", num_or_null(d.predicted_error)},
+                   {"predicted_core_hours", finite_or_null(d.predicted_core_hours)},
+                   {"predicted_error", finite_or_null(d.predicted_error)},
                    {"fits_before", planner_fits(runs->runs)}};
     if (d.action == analysis::StudyAction::kExtend) {
       detail["replica"] = runs->replica[d.run];

@@ -10,6 +10,7 @@
 #include "lfdem/analysis/flow_table.hpp"
 #include "lfdem/number_text.hpp"
 #include "lfdem/server/analysis_service.hpp"
+#include "lfdem/server/json_number.hpp"
 #include "lfdem/server/sweep_service.hpp"
 
 namespace lfdem::server {
@@ -17,8 +18,6 @@ namespace lfdem::server {
 using nlohmann::json;
 
 namespace {
-
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
 
 // A fit's refusal of the points built from a sweep names the sweep: the points are the
 // table's, not the request's.
@@ -159,8 +158,8 @@ Outcome<json> sweep_jamming_fit(const JobService& jobs, const json& body) {
     for (std::size_t row : from.members[g])
       for (const json& j : rows->job_ids[point_of_row[row]]) ids.push_back(j);
     return json{{"phi", from.points[g].phi},
-                {"eta_r", number_or_null(from.points[g].eta_r)},
-                {"eta_r_se", number_or_null(from.points[g].eta_r_se)},
+                {"eta_r", finite_or_null(from.points[g].eta_r)},
+                {"eta_r_se", finite_or_null(from.points[g].eta_r_se)},
                 {"points", from.members[g].size()},
                 {"job_ids", std::move(ids)}};
   };
@@ -197,16 +196,16 @@ Outcome<json> sweep_wyart_cates(const JobService& jobs, const json& body) {
   json points = json::array();
   for (std::size_t i = 0; i < pts.size(); ++i)
     points.push_back({{"phi", pts[i].phi},
-                      {"sigma", number_or_null(pts[i].sigma)},
-                      {"sigma_se", number_or_null(pts[i].sigma_se)},
-                      {"rate", number_or_null(pts[i].rate)},
+                      {"sigma", finite_or_null(pts[i].sigma)},
+                      {"sigma_se", finite_or_null(pts[i].sigma_se)},
+                      {"rate", finite_or_null(pts[i].rate)},
                       {"eta_r", pts[i].eta_r},
-                      {"eta_r_se", number_or_null(pts[i].eta_r_se)},
+                      {"eta_r_se", finite_or_null(pts[i].eta_r_se)},
                       {"replicas", pts[i].replicas},
-                      {"f_measured", number_or_null(pts[i].frictional_fraction)},
-                      {"f_fit", number_or_null(analysis::wyart_cates_fraction(
+                      {"f_measured", finite_or_null(pts[i].frictional_fraction)},
+                      {"f_fit", finite_or_null(analysis::wyart_cates_fraction(
                                     pts[i].sigma, p.sigma_star, p.beta))},
-                      {"phi_j_fit", number_or_null(analysis::wyart_cates_phi_j(pts[i].sigma, p))},
+                      {"phi_j_fit", finite_or_null(analysis::wyart_cates_phi_j(pts[i].sigma, p))},
                       {"job_ids", rows->job_ids[i]}});
   doc["points"] = std::move(points);
   doc["sweep"] = body.at("sweep");

@@ -10,6 +10,7 @@
 
 #include "lfdem/analysis/flow_table.hpp"
 
+#include "lfdem/server/json_number.hpp"
 #include "lfdem/server/result_quantities.hpp"
 #include "lfdem/number_text.hpp"
 #include "lfdem/server/sweep_service.hpp"
@@ -92,7 +93,6 @@ double num(const json& v) {
   return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
 
-json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(); }
 
 // The aggregated row of one point's replica rows (indices into `rows`), columns as `cols`.
 std::vector<json> aggregate_row(const std::vector<std::string>& cols,
@@ -131,8 +131,8 @@ std::vector<json> aggregate_row(const std::vector<std::string>& cols,
         any_drift = (any_drift.is_boolean() && any_drift.get<bool>()) || rows[m][drift].get<bool>();
     }
     const analysis::PooledEstimate e = analysis::pool_replicas(means, ses);
-    row[mean] = num_or_null(e.mean);
-    row[se] = num_or_null(e.std_error);
+    row[mean] = finite_or_null(e.mean);
+    row[se] = finite_or_null(e.std_error);
     row[drift] = any_drift;
     if (name == "eta_r") pooled = e.count;
   }
