@@ -86,7 +86,6 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
     for (int c = 3; c < 6; ++c) R_.add_diagonal_entry(6 * i + c, sd * (4.0 / 3.0) * a[i] * a[i] * a[i]);
   }
   res_coeff_.resize(res_pair_.size());
-  res_blocks_.resize(res_pair_.size());
   for (size_t s = 0; s < res_pair_.size(); ++s) {
     const Pair& p = pairs[res_pair_[s]];
     const double ai = a[p.i], aj = a[p.j];
@@ -95,10 +94,10 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
     else
       res_coeff_[s] = lubrication_resistance(
           ai, aj, lubrication_gap_factors(p.xi, model_.lub_regularization), tangential);
-    res_blocks_[s] = resistance_blocks(res_coeff_[s], p.n);
-    R_.add_diagonal(p.i, res_blocks_[s].ii);
-    R_.add_diagonal(p.j, res_blocks_[s].jj);
-    R_.add_pair_block(res_block_[s], res_blocks_[s].ij);
+    const PairBlocks b = resistance_blocks(res_coeff_[s], p.n);
+    R_.add_diagonal(p.i, b.ii);
+    R_.add_diagonal(p.j, b.jj);
+    R_.add_pair_block(res_block_[s], b.ij);
   }
   seconds_ += seconds_since(t0);
   return !covered;
@@ -137,7 +136,7 @@ void Assembly::build_rhs(const Particles& particles, const std::vector<Pair>& pa
       B.block<6, 1>(6 * p.i, 2) += fi;
       B.block<6, 1>(6 * p.j, 2) += fj;
     } else {
-      const Vec3 f = dashpot_uinf_force(res_blocks_[s], p, particles.x[p.i], particles.x[p.j], particles.box.Lz);
+      const Vec3 f = dashpot_uinf_force(blocks(s, p), p, particles.x[p.i], particles.x[p.j], particles.box.Lz);
       B.block<3, 1>(6 * p.i, 3) += f;
       B.block<3, 1>(6 * p.j, 3) -= f;
       if (beta_t_ > 0) {

@@ -45,9 +45,12 @@ class Assembly {
   const SymBlockMatrix& matrix() const { return R_; }
   // The resisting slots of the latest assemble(): pair index into the pair list, and that
   // pair's resistance coefficients and blocks (dashpot for a contact, else lubrication).
+  // The blocks are made again from the coefficients when asked for (p: the slot's pair, at
+  // the assembled state), not kept: 864 bytes a slot, which only the contacts' dashpot sums
+  // and the frames read, written twice a step.
   const std::vector<int>& resisting_pairs() const { return res_pair_; }
   const std::vector<PairResistance>& coefficients() const { return res_coeff_; }
-  const std::vector<PairBlocks>& blocks() const { return res_blocks_; }
+  PairBlocks blocks(std::size_t slot, const Pair& p) const { return resistance_blocks(res_coeff_[slot], p.n); }
   // Wall time in assemble() and build_rhs() so far.
   double seconds() const { return seconds_; }
 
@@ -66,7 +69,6 @@ class Assembly {
   std::vector<int> res_pair_;                  // pair index of each resistance slot
   std::vector<int> res_block_;                 // pattern_ index of each resistance slot
   std::vector<PairResistance> res_coeff_;      // per resistance slot
-  std::vector<PairBlocks> res_blocks_;         // per resistance slot
   double seconds_ = 0;
 };
 

@@ -66,7 +66,7 @@ void fill_frame(const ModelParams& model, const SimState& state, const Assembly&
     push3(out.normal, p.n);
     Vec3 lub = Vec3::Zero(), contact = Vec3::Zero(), repulsion = Vec3::Zero();
     if (slot[k] >= 0) {
-      const PairBlocks& b = assembly.blocks()[slot[k]];
+      const PairBlocks b = assembly.blocks(slot[k], p);
       const Vec3 resist =
           -(b.ii.topRows<3>() * sol.U.segment<6>(6 * p.i) + b.ij.topRows<3>() * sol.U.segment<6>(6 * p.j));
       if (p.contact == kNoContact) {

@@ -37,12 +37,11 @@ template <class T>
 typename T::Type StressBySource::dashpot(const Eigen::VectorXd& U, double rate) const {
   typename T::Type S = T::zero();
   const std::vector<int>& res_pair = assembly_.resisting_pairs();
-  const std::vector<PairBlocks>& blocks = assembly_.blocks();
   const std::vector<Vec3>& x = particles_.x;
   for (size_t s = 0; s < res_pair.size(); ++s) {
     const Pair& p = pairs_[res_pair[s]];
     if (p.contact == kNoContact) continue;
-    const auto& b = blocks[s];
+    const PairBlocks b = assembly_.blocks(s, p);
     Vec3 f = -(b.ii.topRows<3>() * U.segment<6>(6 * p.i) + b.ij.topRows<3>() * U.segment<6>(6 * p.j));
     if (rate != 0) f += rate * dashpot_uinf_force(b, p, x[p.i], x[p.j], particles_.box.Lz);
     S += T::outer(p.rvec, f);
