@@ -6,7 +6,8 @@
 // Owns the matrix, its block pattern (the resisting pairs plus those within
 // solver.pattern_skin beyond the pair range, rebuilt only when a resisting pair falls outside
 // it), and the resisting slots of the latest assembly (pair index, pattern block, resistance
-// coefficients and 6x6 blocks), which the stress sums read. Not thread-safe; one per simulation.
+// coefficients; the 6x6 blocks are made again on demand), which the stress sums read. Not
+// thread-safe; one per simulation.
 // Internal units: 6 pi eta0 = 1, lengths a_s, forces F_R*, velocities a_s/t0.
 #pragma once
 
