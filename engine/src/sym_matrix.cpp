@@ -71,6 +71,54 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
 
 namespace {
 
+// Rows [0, m) of the K columns of y (leading dimension ld) set to zero.
+template <int K>
+inline void zero_rows(double* y, int m, int ld) {
+  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + m, 0.0);
+}
+
+// Where particle i's pair blocks lie in the lower triangle: count blocks, column c of block b at
+// col[c] + 6 b (its six rows), the first of those rows at row[6 b].
+struct PairColumns {
+  int count;
+  const double* col[6];
+  const int* row;
+};
+inline PairColumns pair_columns(const int* col_ptr, const int* rows, const double* v, int i) {
+  const int c0 = 6 * i;
+  PairColumns p;
+  p.count = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
+  for (int c = 0; c < 6; ++c) p.col[c] = v + col_ptr[c0 + c] + (6 - c);
+  p.row = rows + col_ptr[c0] + 6;
+  return p;
+}
+
+// Particle i's six values of each of the K columns of x (xi), and the product of its diagonal
+// block with them (yi): the stored lower triangle, column c holding rows c .. 5, each entry
+// applied to both of its places, one multiply-add per term, fused (std::fma) for the kernels
+// that fuse the rest.
+template <int K, bool Fused>
+inline __attribute__((always_inline)) void diagonal_block(int n, const int* col_ptr, const double* v,
+                                                          const double* x, int i, double (&xi)[K][6],
+                                                          double (&yi)[K][6]) {
+  auto madd = [](double a, double b, double c) { return Fused ? std::fma(a, b, c) : c + a * b; };
+  const int c0 = 6 * i;
+  for (int q = 0; q < K; ++q)
+    for (int c = 0; c < 6; ++c) {
+      xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
+      yi[q][c] = 0;
+    }
+  for (int c = 0; c < 6; ++c) {
+    const double* d = v + col_ptr[c0 + c];
+    for (int q = 0; q < K; ++q) yi[q][c] = madd(d[0], xi[q][c], yi[q][c]);
+    for (int r = c + 1; r < 6; ++r)
+      for (int q = 0; q < K; ++q) {
+        yi[q][r] = madd(d[r - c], xi[q][c], yi[q][r]);
+        yi[q][c] = madd(d[r - c], xi[q][r], yi[q][c]);
+      }
+  }
+}
+
 // Y = M X with the lower triangle in CSC, for the columns [c0, c1): column c adds its entries
 // to rows r >= c of Y, stored at y[q * ld + r - off] (rows below off are never written). Every
 // column 6i + c holds its diagonal-block rows 6i + c .. 6i + 5, then whole pair blocks of six
@@ -80,7 +128,7 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
                     double* y, int c0 = 0, int c1 = -1, int off = 0, int ld = -1) {
   if (c1 < 0) c1 = n;
   if (ld < 0) ld = n;
-  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  zero_rows<K>(y, n - off, ld);
   for (int c = c0; c < c1; ++c) {
     int p = col_ptr[c];
     const int end = col_ptr[c + 1];
@@ -122,31 +170,15 @@ void multiply_lower(int n, const int* col_ptr, const int* rows, const double* v,
 template <int K>
 void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v, const double* x,
                      double* y, int i0, int i1, int off, int ld) {
-  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  zero_rows<K>(y, n - off, ld);
   for (int i = i0; i < i1; ++i) {
     const int c0 = 6 * i;
     double xi[K][6], yi[K][6];
-    for (int q = 0; q < K; ++q)
-      for (int c = 0; c < 6; ++c) {
-        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
-        yi[q][c] = 0;
-      }
-    // Diagonal block, lower triangle: column c holds rows c .. 5.
-    for (int c = 0; c < 6; ++c) {
-      const double* d = v + col_ptr[c0 + c];
-      for (int q = 0; q < K; ++q) yi[q][c] += d[0] * xi[q][c];
-      for (int r = c + 1; r < 6; ++r)
-        for (int q = 0; q < K; ++q) {
-          yi[q][r] += d[r - c] * xi[q][c];
-          yi[q][c] += d[r - c] * xi[q][r];
-        }
-    }
-    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
-    const double* vc[6];
-    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
-    const int* brow = rows + col_ptr[c0] + 6;
-    for (int b = 0; b < blocks; ++b) {
-      const int r0 = brow[6 * b];
+    diagonal_block<K, false>(n, col_ptr, v, x, i, xi, yi);
+    const PairColumns pc = pair_columns(col_ptr, rows, v, i);
+    const double* const* vc = pc.col;
+    for (int b = 0; b < pc.count; ++b) {
+      const int r0 = pc.row[6 * b];
       const int e = 6 * b;
       for (int q = 0; q < K; ++q) {
         double* yj = y + static_cast<size_t>(q) * ld + r0 - off;
@@ -202,36 +234,21 @@ LFDEM_AVX2 inline __m256d column(const double* b, double xc, __m256d xj4, __m128
 template <int K>
 LFDEM_AVX2 void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v,
                                 const double* x, double* y, int i0, int i1, int off, int ld) {
-  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  zero_rows<K>(y, n - off, ld);
   for (int i = i0; i < i1; ++i) {
     const int c0 = 6 * i;
     double xi[K][6], yi[K][6];
-    for (int q = 0; q < K; ++q)
-      for (int c = 0; c < 6; ++c) {
-        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
-        yi[q][c] = 0;
-      }
-    for (int c = 0; c < 6; ++c) {
-      const double* d = v + col_ptr[c0 + c];
-      for (int q = 0; q < K; ++q) yi[q][c] = std::fma(d[0], xi[q][c], yi[q][c]);
-      for (int r = c + 1; r < 6; ++r)
-        for (int q = 0; q < K; ++q) {
-          yi[q][r] = std::fma(d[r - c], xi[q][c], yi[q][r]);
-          yi[q][c] = std::fma(d[r - c], xi[q][r], yi[q][c]);
-        }
-    }
+    diagonal_block<K, true>(n, col_ptr, v, x, i, xi, yi);
     __m256d s4[K];
     __m128d s2[K];
     for (int q = 0; q < K; ++q) {
       s4[q] = _mm256_setzero_pd();
       s2[q] = _mm_setzero_pd();
     }
-    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
-    const double* vc[6];
-    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
-    const int* brow = rows + col_ptr[c0] + 6;
-    for (int b = 0; b < blocks; ++b) {
-      const int r0 = brow[6 * b];
+    const PairColumns pc = pair_columns(col_ptr, rows, v, i);
+    const double* const* vc = pc.col;
+    for (int b = 0; b < pc.count; ++b) {
+      const int r0 = pc.row[6 * b];
       const int e = 6 * b;
       for (int q = 0; q < K; ++q) {
         double* yj = y + static_cast<size_t>(q) * ld + r0 - off;
@@ -280,7 +297,7 @@ template <int K>
 LFDEM_AVX512 void multiply_blocks(int n, const int* col_ptr, const int* rows, const double* v,
                                   const double* x, double* y, int i0, int i1, int off, int ld) {
   constexpr __mmask8 six = 0x3f;
-  for (int q = 0; q < K; ++q) std::fill(y + static_cast<size_t>(q) * ld, y + static_cast<size_t>(q) * ld + (n - off), 0.0);
+  zero_rows<K>(y, n - off, ld);
   for (int i = i0; i < i1; ++i) {
     const int c0 = 6 * i;
     // s[q][c]: lane-wise terms of y_i(c) from the entries below the diagonal in column c (the
@@ -307,12 +324,10 @@ LFDEM_AVX512 void multiply_blocks(int n, const int* col_ptr, const int* rows, co
         s[q][c] = _mm512_fmadd_pd(db, xv[q], s[q][c]);
       }
     }
-    const int blocks = (col_ptr[c0 + 1] - col_ptr[c0] - 6) / 6;
-    const double* vc[6];
-    for (int c = 0; c < 6; ++c) vc[c] = v + col_ptr[c0 + c] + (6 - c);
-    const int* brow = rows + col_ptr[c0] + 6;
-    for (int b = 0; b < blocks; ++b) {
-      const int r0 = brow[6 * b];
+    const PairColumns pc = pair_columns(col_ptr, rows, v, i);
+    const double* const* vc = pc.col;
+    for (int b = 0; b < pc.count; ++b) {
+      const int r0 = pc.row[6 * b];
       const int e = 6 * b;
       __m512d xj[K], yj[K];
       for (int q = 0; q < K; ++q) {
