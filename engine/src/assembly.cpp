@@ -94,7 +94,7 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
     else
       res_coeff_[s] = lubrication_resistance(
           ai, aj, lubrication_gap_factors(p.xi, model_.lub_regularization), tangential);
-    const PairBlocks b = resistance_blocks(res_coeff_[s], p.n);
+    const PairBlocks b = blocks(s, p);
     R_.add_diagonal(p.i, b.ii);
     R_.add_diagonal(p.j, b.jj);
     R_.add_pair_block(res_block_[s], b.ij);
