@@ -3,7 +3,8 @@
 // per-phase table (ms per step: pair search, assembly, factorisation, solves, stress, other)
 // and the solver's work per step.
 // Usage: lfdem_bench [--strain S] [--particles N[,N...]] [--stress X] [--direct]
-//                    [--skin G] [--refactor-iterations K] [--factor-speed-ratio R] [--threads T]
+//                    [--skin G] [--lag-pattern-changes 0/1] [--refactor-iterations K]
+//                    [--factor-speed-ratio R] [--threads T]
 // --direct factorises before every solve with no pattern skin (the reference code's schedule).
 #include <chrono>
 #include <ctime>
@@ -43,6 +44,9 @@ int main(int argc, char** argv) {
   app.add_option("--skin", solver.pattern_skin, "pattern skin (reduced gap)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--lag-pattern-changes", solver.lag_pattern_changes,
+                 "a pattern change keeps the lagged factor until the next refactorisation")
+      ->capture_default_str();
   app.add_option("--refactor-iterations", solver.refactor_iterations,
                  "CG iterations beyond which the factor is refreshed")
       ->capture_default_str()

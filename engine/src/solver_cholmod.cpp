@@ -72,11 +72,13 @@ class CholmodSolver final : public SymmetricSolver {
   bool factor(const SymBlockMatrix& m, bool pattern_changed, std::string* error) override {
     const auto t0 = Clock::now();
     m_ = &m;
+    const size_t n = m.dimension();
+    if (pattern_changed || !L_ || L_->n != n || m.row_indices().size() != pattern_entries_)
+      pattern_pending_ = true;
+    pattern_entries_ = m.row_indices().size();
     bool ok = true;
-    if (pattern_changed || !L_ || A_.nrow != static_cast<size_t>(m.dimension()) ||
-        A_.nzmax != m.row_indices().size()) {
-      ok = load_pattern(error) && refactor(error);
-    } else if (!params_.lagged_factor || stale_) {
+    if (!L_ || L_->n != n || !params_.lagged_factor || stale_ ||
+        (pattern_pending_ && !params_.lag_pattern_changes)) {
       ok = refactor(error);
     } else {
       lagging_ = true;  // keep the factor of an earlier matrix as the preconditioner
@@ -155,6 +157,10 @@ class CholmodSolver final : public SymmetricSolver {
   // (SolverParams::float_factorisation; the solves are then CG from the first on), else with
   // CHOLMOD in double, in place in L_, and the next solve is direct.
   bool refactor(std::string* error, bool allow_float = true) {
+    if (pattern_pending_) {
+      if (!load_pattern(error)) return false;
+      pattern_pending_ = false;
+    }
     view_matrix();
     lagging_ = false;
     stale_ = false;
@@ -266,7 +272,7 @@ class CholmodSolver final : public SymmetricSolver {
     age_.last_cg = iterations;
     if (params_.factor_speed_ratio <= 0 || age_.factor_flops <= 0) return;
     const double iteration_flops =
-        static_cast<double>(k) * 4.0 * (age_.factor_entries + static_cast<double>(A_.nzmax));
+        static_cast<double>(k) * 4.0 * (age_.factor_entries + static_cast<double>(pattern_entries_));
     const double factor_cost = age_.factor_flops / (params_.factor_speed_ratio * iteration_flops);
     if (latest * static_cast<double>(age_.solves) >= factor_cost + static_cast<double>(age_.iterations))
       stale_ = true;
@@ -379,6 +385,9 @@ class CholmodSolver final : public SymmetricSolver {
   FloatFactor float_;  // single-precision copy of L_ for the preconditioner
   bool float_structure_stale_ = true, float_structure_ok_ = false;
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
+  size_t pattern_entries_ = 0;         // stored entries of *m_
+  // *m_'s pattern differs from that of L_'s analysis: the next refactor() analyses it first.
+  bool pattern_pending_ = true;
   bool lagging_ = false;  // L_ factors an earlier matrix than *m_
   bool stale_ = false;    // the next factor() refactors
   // The current factor's cost (from the analysis) and the work of the solves since it was made.

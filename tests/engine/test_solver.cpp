@@ -222,6 +222,7 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
   for (int k = 0; k < 2; ++k) {
     lfdem::RunConfig cfg = stress_run(1);
     cfg.solver.pattern_skin = k == 0 ? 0.0 : 0.3;
+    cfg.solver.lag_pattern_changes = false;  // every pattern change analyses at once
     cfg.target_strain = cfg.output.every_strain = 0.05;
     auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
     lfdem::Simulation& sim = *sim_owned;
@@ -234,6 +235,46 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
   EXPECT_GT(analyses[0], 3);
   EXPECT_LT(analyses[1], analyses[0]);
   EXPECT_NEAR(eta[0], eta[1], 1e-8 * std::abs(eta[0]));
+}
+
+// A new pattern (a wider one here, with other values) while the factor lags: the old factor
+// still preconditions CG on the new matrix, to the same residual bound, and the new pattern is
+// analysed only when the solver next refactorises, whatever pattern_changed says then.
+TEST(Solver, APatternChangeKeepsTheLaggedFactorUntilTheNextRefactorisation) {
+  const lfdem::Configuration conf = configuration(60, 0.55, 7);
+  lfdem::RunConfig narrow = stress_run(1), wide = stress_run(1);
+  narrow.solver.pattern_skin = 0;
+  wide.solver.pattern_skin = 0.3;
+  const lfdem::test::Assembled a(narrow, conf), b(wide, conf);
+  const SymBlockMatrix& m0 = a.matrix();
+  const SymBlockMatrix m1 = perturbed(b.matrix(), 0.05);
+  ASSERT_NE(m1.row_indices().size(), m0.row_indices().size());
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m0.dimension(), 2);
+  std::string err;
+  Eigen::MatrixXd X;
+
+  auto lag = lfdem::detail::make_cholmod_solver();
+  ASSERT_TRUE(lag->factor(m0, true, &err)) << err;
+  ASSERT_TRUE(lag->factor(m1, true, &err)) << err;
+  EXPECT_EQ(lag->counters().analyses, 1);
+  EXPECT_EQ(lag->counters().factorisations, 1);
+  ASSERT_TRUE(lag->solve(B, X, &err)) << err;
+  EXPECT_LE(relative_residual(m1, B, X), 1e-10);
+  EXPECT_GT(lag->counters().cg_iterations, 0);
+  lag->reset();  // the next factor() refactorises: on m1's pattern, analysed first
+  ASSERT_TRUE(lag->factor(m1, false, &err)) << err;
+  EXPECT_EQ(lag->counters().analyses, 2);
+  EXPECT_EQ(lag->counters().factorisations, 2);
+  ASSERT_TRUE(lag->solve(B, X, &err)) << err;
+  EXPECT_LE(relative_residual(m1, B, X), 1e-10);
+
+  lfdem::SolverParams at_once;
+  at_once.lag_pattern_changes = false;
+  auto eager = lfdem::detail::make_cholmod_solver(at_once);
+  ASSERT_TRUE(eager->factor(m0, true, &err)) << err;
+  ASSERT_TRUE(eager->factor(m1, true, &err)) << err;
+  EXPECT_EQ(eager->counters().analyses, 2);
+  EXPECT_EQ(eager->counters().factorisations, 2);
 }
 
 }  // namespace

@@ -114,7 +114,12 @@ struct SolverParams {
   // Reduced gap beyond model.lub_max_gap whose pairs stay in the matrix pattern (as explicit
   // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
   // starts to resist. 0 keeps exactly the resisting pairs.
-  double pattern_skin = 0.2;
+  double pattern_skin = 0.05;
+  // With lagged_factor: a changed pattern keeps the lagged factor, which preconditions the new
+  // matrix as well as it did the old one (CG's products read the matrix, not the factor's
+  // pattern); the analysis of the new pattern waits for the next refactorisation. false
+  // analyses and factorises at every pattern change.
+  bool lag_pattern_changes = true;
   // Start CG from X_{k-1} + X_{k-2} - X_{k-3} (the last solutions of the same width) instead of
   // X_{k-1}.
   bool extrapolate_guess = true;
