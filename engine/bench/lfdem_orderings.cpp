@@ -5,7 +5,8 @@
 // and the numeric factorisation and one-column solve times (best of several, one core), and the
 // time of one two-column solve with the solver's single-precision copy of the factor, then with
 // its half-precision copy (FloatFactor::compress, in the kernels this CPU runs) for two columns
-// and for one (0 where the CPU has no half-precision kernels).
+// and for one, and for two columns on a team of two threads (half2_t2_ms; 0 where the CPU has
+// no half-precision kernels).
 // Usage: lfdem_orderings [--particles 200,500,1000,2000] [--repeats 5]
 #include <cholmod.h>
 
@@ -21,6 +22,7 @@
 #include "float_factor.hpp"
 #include "lfdem/configuration.hpp"
 #include "sim_state.hpp"
+#include "thread_team.hpp"
 
 namespace {
 
@@ -70,7 +72,7 @@ void measure(const lfdem::detail::SymBlockMatrix& m, const Ordering& o, int repe
     cholmod_solve2(CHOLMOD_A, L, b, nullptr, &X, nullptr, &Y, &E, &c);
     solve = std::min(solve, seconds_since(t0));
   }
-  double float2 = 0, half2 = 0, half1 = 0;
+  double float2 = 0, half2 = 0, half1 = 0, half2_team = 0;
   lfdem::detail::FloatFactor f;
   if (f.load_structure(*L)) {
     f.load_values(*L);
@@ -93,13 +95,20 @@ void measure(const lfdem::detail::SymBlockMatrix& m, const Ordering& o, int repe
         f.solve(1, bb, xx);
         half1 = std::min(half1, seconds_since(t0));
       }
+      lfdem::detail::ThreadTeam team(2);
+      half2_team = 1e30;
+      for (int r = 0; r < 4 * repeats; ++r) {
+        const auto t0 = Clock::now();
+        f.solve(2, bb, xx, &team);
+        half2_team = std::min(half2_team, seconds_since(t0));
+      }
     }
   }
   const char* chosen_name = chosen == CHOLMOD_AMD ? "amd" : chosen == CHOLMOD_METIS ? "metis"
                             : chosen == CHOLMOD_NESDIS ? "nesdis" : "other";
-  std::printf("%8d %-8s %-7s %10.2f %10.3f %10.3g %10.2f %10.3f %10.3f %10.3f %10.3f\n", N, o.name,
-              chosen_name, 1e3 * analyse, lnz / 1e6, flops, 1e3 * factor, 1e3 * solve,
-              1e3 * float2, 1e3 * half2, 1e3 * half1);
+  std::printf("%8d %-8s %-7s %10.2f %10.3f %10.3g %10.2f %10.3f %10.3f %10.3f %10.3f %11.3f\n", N,
+              o.name, chosen_name, 1e3 * analyse, lnz / 1e6, flops, 1e3 * factor, 1e3 * solve,
+              1e3 * float2, 1e3 * half2, 1e3 * half1, 1e3 * half2_team);
   cholmod_free_dense(&X, &c);
   cholmod_free_dense(&Y, &c);
   cholmod_free_dense(&E, &c);
@@ -125,9 +134,9 @@ int main(int argc, char** argv) {
                                 {"amd", 1, CHOLMOD_AMD},
                                 {"metis", 1, CHOLMOD_METIS},
                                 {"nesdis", 1, CHOLMOD_NESDIS}};
-  std::printf("%8s %-8s %-7s %10s %10s %10s %10s %10s %10s %10s %10s\n", "N", "asked", "used",
+  std::printf("%8s %-8s %-7s %10s %10s %10s %10s %10s %10s %10s %10s %11s\n", "N", "asked", "used",
               "analyse_ms", "lnz_M", "flops", "factor_ms", "solve1_ms", "float2_ms", "half2_ms",
-              "half1_ms");
+              "half1_ms", "half2_t2_ms");
   for (int N : sizes) {
     const lfdem::GenerateParams g = paper_system(N);
     lfdem::RunConfig cfg;
