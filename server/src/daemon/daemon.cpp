@@ -2,6 +2,9 @@
 #include "lfdem/server/daemon.hpp"
 
 #include <fcntl.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <httplib.h>
 #include <sys/file.h>
 #include <netdb.h>
@@ -35,6 +38,14 @@
 namespace lfdem::server {
 
 namespace {
+
+void release_free_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+constexpr std::chrono::seconds kTrimInterval{2};
 
 // Pending connections the kernel queues before accept (httplib's own is 5).
 constexpr int kListenBacklog = 512;
@@ -188,6 +199,19 @@ Done Daemon::start() {
     }
   });
 
+  // glibc keeps what a thread frees in that thread's arena: what a burst of request threads
+  // freed (the soak: 260 threads at the peak, 20 after), what a worker's run freed when it
+  // ended, the largest documents served. Handing the free pages back every kTrimInterval
+  // (a trim walks every arena) keeps the resident set that of the memory in use, so that a
+  // leak shows as one. Before, the connection pool trimmed when it went idle, and the runs
+  // that ended after the requests did kept the soak's resident set 5-12 % above its start.
+  trim_thread_ = std::thread([this] {
+    while (!board_->stopping()) {
+      board_->wait_for_stop(kTrimInterval);
+      release_free_memory();
+    }
+  });
+
   const GuardSettings guard = guard_settings(options_, log_);
   std::function<int()> listen_fd;
   if (!options_.tls_cert.empty()) {
@@ -255,6 +279,7 @@ void Daemon::stop() {
   if (executor_) executor_->stop();
   if (board_) board_->stop();
   if (chain_thread_.joinable()) chain_thread_.join();
+  if (trim_thread_.joinable()) trim_thread_.join();
   if (http_) http_->stop();
   if (http_thread_.joinable()) http_thread_.join();
   log_("lfdemd stopped");

@@ -1,7 +1,6 @@
 // ConnectionPool: see connection_pool.hpp.
 #include "http/connection_pool.hpp"
 
-#include <malloc.h>
 
 #include <algorithm>
 #include <exception>
@@ -56,13 +55,9 @@ void ConnectionPool::run() {
         finished_.push_back(std::move(*self));
         threads_.erase(self);
       }
-      const bool last = static_cast<int>(threads_.size()) <= base_;
       --idle_;
       lock.unlock();
       for (auto& t : ended) t.join();
-      // glibc keeps what the burst's threads freed in their arenas: without a trim once the
-      // last of them ends, the daemon's RSS stays at the burst's peak.
-      if (last) malloc_trim(0);
       return;
     }
     if (queue_.empty()) break;  // stopping and nothing left
@@ -78,18 +73,6 @@ void ConnectionPool::run() {
     }
     lock.lock();
     ++idle_;
-    // Every thread idle and nothing queued: the load is over for now. What its requests freed
-    // goes back to the system (at most once per kTrimInterval: a trim walks every arena), so
-    // memory does not stay at the size of the largest documents served (a sweep's, or a page
-    // of jobs, grow with the jobs stored).
-    const auto now = std::chrono::steady_clock::now();
-    if (idle_ == static_cast<int>(threads_.size()) && queue_.empty() &&
-        now - last_trim_ >= kTrimInterval) {
-      last_trim_ = now;
-      lock.unlock();
-      malloc_trim(0);
-      lock.lock();
-    }
   }
   --idle_;
 }

@@ -26,8 +26,6 @@ class ConnectionPool final : public httplib::TaskQueue {
  public:
   // How long a thread beyond `base` waits for a connection before it ends.
   static constexpr std::chrono::milliseconds kIdleExit{5000};
-  // The least time between two trims of the allocator's free memory when the pool goes idle.
-  static constexpr std::chrono::milliseconds kTrimInterval{1000};
 
   ConnectionPool(int base, int max, std::chrono::milliseconds idle_exit = kIdleExit);
   ~ConnectionPool() override;
@@ -49,7 +47,6 @@ class ConnectionPool final : public httplib::TaskQueue {
   std::vector<std::thread> finished_;  // ended for idleness, not yet joined
   int idle_ = 0;
   bool stopping_ = false;
-  std::chrono::steady_clock::time_point last_trim_{};
 };
 
 }  // namespace lfdem::server

@@ -65,6 +65,7 @@ class Daemon {
   std::unique_ptr<Executor> executor_;
   std::unique_ptr<httplib::Server> http_;
   std::thread http_thread_;
+  std::thread trim_thread_;   // free heap pages back to the system every few seconds
   std::thread chain_thread_;  // chained sweeps' links as their predecessors complete; studies' decisions
   int port_ = 0;
   int lock_fd_ = -1;  // flock on <data-dir>/lfdemd.lock: one daemon per data directory
