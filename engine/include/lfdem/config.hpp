@@ -194,16 +194,17 @@ constexpr double kMaxControlValue = 1e8;
 // (particle_bytes below), and never above 10^6. kBytesPerParticle is the measured peak
 // resident memory per particle at kMemoryMeasuredAt particles of a run whose factorisation
 // falls back to CHOLMOD in double (a pivot lost in single precision, solver.float_factorisation):
-// `lfdem run` 65.1 KiB with CHOLMOD's factor (validation/growth_huge_pages.txt), rounded up;
-// phi 0.57, delta 3, one run over 0.015 strain at sigma/sigma0 = 1, /usr/bin/time. A run that
-// never falls back peaks at 48.8 KiB (validation/memory_float_factor.txt), but the fallback can
-// come at any step, so the budget keeps the larger figure. Most of it is the Cholesky factor
+// `lfdem_bench --float-factorisation 0` 57.1 KiB with CHOLMOD's factor, plus the 1.5 KiB by
+// which `lfdem run` exceeds lfdem_bench, rounded up (validation/memory_skin.txt); phi 0.57,
+// delta 3, one run over 0.015 strain at sigma/sigma0 = 1, /usr/bin/time. A run that never falls
+// back peaks at 39.9 KiB, but the fallback can come at any step, so the budget keeps the larger
+// figure (66 KiB with the wider pattern skin before be7bbc8). Most of it is the Cholesky factor
 // (engine/README.md, "Memory"), whose size
 // per particle grows about as N^kFactorGrowth (nested dissection in 3-d: 47 MB at N = 2000,
 // 320 MB at 8000), so beyond that size the budget per particle grows with it.
 constexpr long long kMaxParticlesCeiling = 1000000;
 constexpr long long kMemoryMeasuredAt = 8000;
-constexpr long long kBytesPerParticle = 66 * 1024;
+constexpr long long kBytesPerParticle = 60 * 1024;
 constexpr double kFactorGrowth = 0.38;
 // The budget of a run of n particles: n kBytesPerParticle (n / kMemoryMeasuredAt)^kFactorGrowth
 // above kMemoryMeasuredAt, n kBytesPerParticle below.
