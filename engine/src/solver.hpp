@@ -4,7 +4,9 @@
 // thread-safe.
 //
 // The CHOLMOD solver can lag its factorisation (SolverParams::lagged_factor):
-// factor() keeps the factor of an earlier matrix with the same pattern, and solve() runs conjugate
+// factor() keeps the factor of an earlier matrix (of the same pattern, or of an earlier one:
+// with SolverParams::lag_pattern_changes a new pattern is analysed at the next refactorisation,
+// as CG reads the matrix and the factor only preconditions it), and solve() runs conjugate
 // gradients on the new matrix preconditioned by that factor until every column reaches
 // |b - A x| <= cg_tolerance |b| (true residual, checked after the recurrence converges). The
 // next factor() refactors when the cost rule of SolverParams::factor_speed_ratio says the aging
