@@ -39,6 +39,13 @@ lfdem::RunConfig stress_run(double stress) {
   return cfg;
 }
 
+// stress_run(1) with the given pattern skin.
+lfdem::RunConfig skinned(double skin) {
+  lfdem::RunConfig cfg = stress_run(1);
+  cfg.solver.pattern_skin = skin;
+  return cfg;
+}
+
 double relative_residual(const SymBlockMatrix& m, const Eigen::MatrixXd& B, const Eigen::MatrixXd& X) {
   const Eigen::MatrixXd A = m.to_dense();
   double worst = 0;
@@ -203,10 +210,7 @@ TEST(Solver, TooManyIterationsRefactorAtOnceAndExactlyWhenBound) {
 
 TEST(Solver, PatternSkinAddsExplicitZerosOnly) {
   const lfdem::Configuration conf = configuration(60, 0.55, 7);
-  lfdem::RunConfig with = stress_run(1), without = stress_run(1);
-  without.solver.pattern_skin = 0;
-  with.solver.pattern_skin = 0.3;
-  const lfdem::test::Assembled a(without, conf), b(with, conf);
+  const lfdem::test::Assembled a(skinned(0), conf), b(skinned(0.3), conf);
   const SymBlockMatrix& ma = a.matrix();
   const SymBlockMatrix& mb = b.matrix();
   EXPECT_GT(mb.row_indices().size(), ma.row_indices().size());
@@ -220,8 +224,7 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
   int analyses[2];
   double eta[2];
   for (int k = 0; k < 2; ++k) {
-    lfdem::RunConfig cfg = stress_run(1);
-    cfg.solver.pattern_skin = k == 0 ? 0.0 : 0.3;
+    lfdem::RunConfig cfg = skinned(k == 0 ? 0.0 : 0.3);
     cfg.solver.lag_pattern_changes = false;  // every pattern change analyses at once
     cfg.target_strain = cfg.output.every_strain = 0.05;
     auto sim_owned = lfdem::Simulation::create(cfg, conf).value();
@@ -242,10 +245,7 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
 // analysed only when the solver next refactorises, whatever pattern_changed says then.
 TEST(Solver, APatternChangeKeepsTheLaggedFactorUntilTheNextRefactorisation) {
   const lfdem::Configuration conf = configuration(60, 0.55, 7);
-  lfdem::RunConfig narrow = stress_run(1), wide = stress_run(1);
-  narrow.solver.pattern_skin = 0;
-  wide.solver.pattern_skin = 0.3;
-  const lfdem::test::Assembled a(narrow, conf), b(wide, conf);
+  const lfdem::test::Assembled a(skinned(0), conf), b(skinned(0.3), conf);
   const SymBlockMatrix& m0 = a.matrix();
   const SymBlockMatrix m1 = perturbed(b.matrix(), 0.05);
   ASSERT_NE(m1.row_indices().size(), m0.row_indices().size());
