@@ -32,8 +32,8 @@ class Assembly {
  public:
   explicit Assembly(const RunConfig& cfg);
 
-  // Assembles R_FU at the state. Returns true when the pattern changed (the solver must then
-  // redo its symbolic analysis).
+  // Assembles R_FU at the state. Returns true when the pattern changed (the solver analyses
+  // the new one before its next factorisation).
   bool assemble(const Particles& particles, const std::vector<Pair>& pairs);
   // The right-hand sides at the state of the latest assemble(), one column per source:
   // spring, repulsion, E-flow (unit rate), dashpot U-inf (unit rate). B is resized to 6N x 4

@@ -58,8 +58,8 @@ inline bool measure_jobs_rss(int port, const std::vector<long>& counts,
       }
       stored += n;
     }
-    // The reads whose work grows with the jobs stored, then a moment idle (the connection pool
-    // trims the allocator when it goes idle).
+    // The reads whose work grows with the jobs stored, then a moment idle (longer than the
+    // daemon's interval between two trims of the allocator).
     for (const char* path : {"/v1/jobs?limit=100", "/v1/sweeps", "/metrics", "/healthz"}) {
       auto r = c.Get(path);
       if (!r || r->status != 200) {

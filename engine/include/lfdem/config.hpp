@@ -112,8 +112,9 @@ struct SolverParams {
   double factor_speed_ratio = 3;
   int max_cg_iterations = 30;   // past this the solve refactors at once and solves directly
   // Reduced gap beyond model.lub_max_gap whose pairs stay in the matrix pattern (as explicit
-  // zeros until they resist), so the symbolic analysis is redone only when a pair outside it
-  // starts to resist. 0 keeps exactly the resisting pairs.
+  // zeros until they resist), so the pattern changes only when a pair outside it starts to
+  // resist (and the solver then analyses it, see lag_pattern_changes). 0 keeps exactly the
+  // resisting pairs.
   double pattern_skin = 0.05;
   // With lagged_factor: a changed pattern keeps the lagged factor, which preconditions the new
   // matrix as well as it did the old one (CG's products read the matrix, not the factor's

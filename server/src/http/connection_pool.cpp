@@ -1,7 +1,6 @@
 // ConnectionPool: see connection_pool.hpp.
 #include "http/connection_pool.hpp"
 
-
 #include <algorithm>
 #include <exception>
 

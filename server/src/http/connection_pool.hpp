@@ -5,7 +5,8 @@
 // arrives and no thread is idle, up to `max` (--max-connections); beyond that connections wait
 // in order. A thread beyond `base` that has been idle for `idle_exit` ends, and is joined by the
 // next thread to end, the next enqueue or shutdown, so a burst of clients leaves no threads (and
-// no thread stacks) behind. When the pool goes idle it gives the allocator's free memory back.
+// no thread stacks) behind. (The memory their requests freed goes back to the system through
+// the daemon's periodic trim, not here.)
 // enqueue and shutdown are thread-safe.
 #pragma once
 
