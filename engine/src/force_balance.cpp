@@ -14,11 +14,11 @@ constexpr double kSixPi = 6 * M_PI;
 constexpr double kEta0 = 1 / kSixPi;  // solvent viscosity in internal units
 }  // namespace
 
-ForceBalance::ForceBalance(const RunConfig& cfg, std::unique_ptr<SymmetricSolver> solver)
+ForceBalance::ForceBalance(const RunConfig& cfg, ThreadTeam* team, std::unique_ptr<SymmetricSolver> solver)
     : model_(cfg.model),
       control_(cfg.control),
       assembly_(cfg),
-      solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver, cfg.execution.threads)) {
+      solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver, team)) {
   if (control_.mode == ControlMode::Stress) sigma_ = control_.value / kSixPi;
 }
 

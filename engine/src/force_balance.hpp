@@ -31,8 +31,10 @@ struct Solution {
 
 class ForceBalance {
  public:
-  // solver: null for CHOLMOD with cfg.solver.
-  explicit ForceBalance(const RunConfig& cfg, std::unique_ptr<SymmetricSolver> solver = nullptr);
+  // solver: null for CHOLMOD with cfg.solver on `team` (null: one thread; it must outlive the
+  // force balance).
+  explicit ForceBalance(const RunConfig& cfg, ThreadTeam* team = nullptr,
+                        std::unique_ptr<SymmetricSolver> solver = nullptr);
 
   // Solves at the state. split also fills sol.by_source (output samples). Errors: a failed
   // factorisation or solve, non-finite velocities.

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "thread_team.hpp"
+
 namespace lfdem::detail {
 
 using Vec3 = Eigen::Vector3d;
@@ -68,19 +70,36 @@ struct FoundPair {
   int i, j;  // i < j
 };
 
-// All pairs (i < j) with minimum-image distance below pair_cutoff, sorted by (i, j). Uses a
-// cell list whose edge is at least the largest cutoff; cells across z are searched at the
-// Lees-Edwards-shifted x position. A PairSearch keeps its cell lists and result between calls,
-// so a search in the step loop allocates only when the system outgrows them; not thread-safe.
+// All pairs (i < j) with minimum-image distance below pair_cutoff, sorted by (i, j). The
+// particles are split by radius (one class per distinct radius, up to kMaxClasses of them; one
+// class for all beyond that), each class in a cell list of its own, whose edge is the shortest
+// range of a pair with one of its members. A particle scans each class's cells within its range
+// of that class's radius, so that a small particle does not scan the large particles' range for
+// its small neighbours. Cells across z are searched at the Lees-Edwards-shifted x position. A
+// PairSearch keeps its cell lists and result between calls, so a search in the step loop
+// allocates only when the system outgrows them; not thread-safe. With a team, the scan runs in
+// kParts fixed ranges of particles, joined in order (the same result).
 class PairSearch {
  public:
   // The result stays valid until the next find().
   const std::vector<FoundPair>& find(const std::vector<Vec3>& x, const std::vector<double>& a,
-                                     const Box& box, double lub_max_gap);
+                                     const Box& box, double lub_max_gap, ThreadTeam* team = nullptr);
+
+  static constexpr int kMaxClasses = 4;
+  static constexpr int kParts = 2;
 
  private:
-  std::vector<int> cell_, start_, members_, fill_, found_;
-  std::vector<FoundPair> out_;
+  struct Grid {
+    double radius = 0;  // the radius of the class (the largest one when the class mixes radii)
+    int nx = 1, ny = 1, nz = 1;
+    double wx = 0, wy = 0, wz = 0;
+    std::vector<int> start, members, fill;
+  };
+  std::vector<Grid> grids_;
+  bool mixed_ = false;  // one class of many radii: ranges bounded from above
+  std::vector<int> class_of_, cell_;
+  std::vector<int> found_[kParts];
+  std::vector<FoundPair> out_, part_out_[kParts];
 };
 
 // The same, with a search of its own (for tests and one-off callers).

@@ -10,8 +10,8 @@
 
 namespace lfdem::detail {
 
-Integrator::Integrator(const RunConfig& cfg, const SimState& state)
-    : params_(cfg.integrator), model_(cfg.model), every_strain_(cfg.output.every_strain) {
+Integrator::Integrator(const RunConfig& cfg, const SimState& state, ThreadTeam* team)
+    : params_(cfg.integrator), model_(cfg.model), every_strain_(cfg.output.every_strain), team_(team) {
   live_strain_.store(state.strain);
   live_steps_.store(state.steps);
 }
@@ -83,13 +83,13 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
   if (params_.scheme == IntegrationScheme::Euler) {
     move(v0_, dt, nullptr, g);
     const auto t0 = PhaseClock::now();
-    state.max_slip = update_pairs(P, model_, v0_, w0_, g, dt, state.pairs);
+    state.max_slip = update_pairs(P, model_, v0_, w0_, g, dt, state.pairs, team_);
     pair_seconds_ += seconds_since(t0);
   } else {
     v0c_ = v0_;
     move(v0_, dt, &v0c_, g);
     auto t0 = PhaseClock::now();
-    state.max_slip = update_pairs(P, model_, v0_, w0_, g, dt, state.pairs);
+    state.max_slip = update_pairs(P, model_, v0_, w0_, g, dt, state.pairs, team_);
     pair_seconds_ += seconds_since(t0);
     if (Status s = balance.solve(state, false, corr_); !s.ok()) return s;
     total_velocities(state, corr_, v1_, w1_);
@@ -103,11 +103,11 @@ Status Integrator::step(SimState& state, ForceBalance& balance, double target_st
     }
     move(dv_, dt, nullptr, g);
     t0 = PhaseClock::now();
-    state.max_slip = update_pairs(P, model_, vbar_, wbar_, 0.5 * (g + corr_.rate), dt, state.pairs);
+    state.max_slip = update_pairs(P, model_, vbar_, wbar_, 0.5 * (g + corr_.rate), dt, state.pairs, team_);
     pair_seconds_ += seconds_since(t0);
   }
   const auto t1 = PhaseClock::now();
-  search_pairs(P, model_, state.pairs, search_);
+  search_pairs(P, model_, state.pairs, search_, team_);
   pair_seconds_ += seconds_since(t1);
   state.rate = g;
   state.dt = dt;

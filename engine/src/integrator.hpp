@@ -26,8 +26,9 @@ namespace lfdem::detail {
 
 class Integrator {
  public:
-  // Publishes the state's strain and step count as the live progress.
-  Integrator(const RunConfig& cfg, const SimState& state);
+  // Publishes the state's strain and step count as the live progress. team: shares the pair
+  // updates and searches (null: one thread; it must outlive the integrator).
+  Integrator(const RunConfig& cfg, const SimState& state, ThreadTeam* team = nullptr);
 
   // The next output strain after the state's: a multiple of output.every_strain, or
   // target_strain if that comes first.
@@ -64,6 +65,7 @@ class Integrator {
   std::atomic<std::uint64_t> live_steps_{0};
   double pair_seconds_ = 0;
   StopRequest stop_;
+  ThreadTeam* team_;
   PairSearchWork search_;  // the pair search's cell lists and merge buffer
   // Workspaces of step(): predictor and corrector solutions, their total velocities, the
   // predictor's velocities corrected for boundary crossings, and the corrector's move.

@@ -3,8 +3,10 @@
 // stretch, contact on/off and Coulomb sliding. These read the particles and write only the
 // pairs handed to them; the integrator is their one caller in the step loop.
 //
-// Functions of their arguments (the search's workspaces aside), thread-safe on distinct lists. Units: lengths a_s, velocities a_s/t0,
-// rates 1/t0, time t0.
+// Functions of their arguments (the search's workspaces aside), thread-safe on distinct lists.
+// Given a team, each shares its loops over the pairs (and the search over the particles) in
+// kPairParts fixed parts, whatever the team's size, and joins the parts in order: the lists are
+// the same with or without a team. Units: lengths a_s, velocities a_s/t0, rates 1/t0, time t0.
 #pragma once
 
 #include <vector>
@@ -12,6 +14,7 @@
 #include "geometry.hpp"
 #include "lfdem/config.hpp"
 #include "sim_state.hpp"
+#include "thread_team.hpp"
 
 namespace lfdem::detail {
 
@@ -20,9 +23,12 @@ void refresh_pair_geometry(const Particles& particles, Pair& p);
 
 // Workspaces of search_pairs, kept by its caller between steps so that the search and the merge
 // allocate only when the pair list outgrows them.
+inline constexpr int kPairParts = 2;
+
 struct PairSearchWork {
   PairSearch search;
   std::vector<Pair> merged;
+  std::vector<FoundPair> parts[kPairParts];  // the candidates' filter, by part
   // Candidates: the pairs within their cutoff widened by kSearchSkin (reduced gap) at the last
   // cell search, with the displacements and Lees-Edwards shift of then. While every particle
   // has moved less than a quarter of the skin's width (of the smallest radius) and the shift
@@ -40,7 +46,7 @@ inline constexpr double kSearchSkin = 0.2;
 // (i, j): a pair already listed keeps its entry (contact state, stretch); a new one gets its
 // geometry, and a contact with Coulomb's limit applied if it overlaps.
 void search_pairs(const Particles& particles, const ModelParams& model, std::vector<Pair>& pairs,
-                  PairSearchWork& work);
+                  PairSearchWork& work, ThreadTeam* team = nullptr);
 
 // Updates every pair after a move of duration dt with the total velocities vel/omega and shear
 // rate `rate` of that move: the stretch of each contact from its value at the start of the step,
@@ -48,6 +54,6 @@ void search_pairs(const Particles& particles, const ModelParams& model, std::vec
 // Returns the largest slip speed of the contacts that remain.
 double update_pairs(const Particles& particles, const ModelParams& model,
                     const std::vector<Vec3>& vel, const std::vector<Vec3>& omega, double rate,
-                    double dt, std::vector<Pair>& pairs);
+                    double dt, std::vector<Pair>& pairs, ThreadTeam* team = nullptr);
 
 }  // namespace lfdem::detail

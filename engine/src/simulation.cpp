@@ -15,19 +15,26 @@ const RunConfig& checked(const RunConfig& cfg) {
   return cfg;
 }
 
+std::unique_ptr<detail::ThreadTeam> make_team(const RunConfig& cfg) {
+  const int k = cfg.execution.threads;
+  return k > 1 ? std::make_unique<detail::ThreadTeam>(k) : nullptr;
+}
+
 }  // namespace
 
 SimulationImpl::SimulationImpl(const RunConfig& cfg, const Configuration& conf)
     : cfg_(checked(cfg)),
       state_(detail::state_from_configuration(cfg_, conf)),
-      balance_(cfg_),
-      integrator_(cfg_, state_) {}
+      team_(make_team(cfg_)),
+      balance_(cfg_, team_.get()),
+      integrator_(cfg_, state_, team_.get()) {}
 
 SimulationImpl::SimulationImpl(const RunConfig& cfg, const EngineState& st)
     : cfg_(checked(cfg)),
       state_(detail::state_from_export(cfg_, st)),
-      balance_(cfg_),
-      integrator_(cfg_, state_) {}
+      team_(make_team(cfg_)),
+      balance_(cfg_, team_.get()),
+      integrator_(cfg_, state_, team_.get()) {}
 
 Status SimulationImpl::sample_now(Sample& out) {
   const auto t0 = detail::PhaseClock::now();

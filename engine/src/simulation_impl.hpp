@@ -15,6 +15,7 @@
 #include "lfdem/simulation.hpp"
 #include "lfdem/state.hpp"
 #include "sim_state.hpp"
+#include "thread_team.hpp"
 
 namespace lfdem {
 
@@ -38,6 +39,9 @@ class SimulationImpl {
  private:
   RunConfig cfg_;
   detail::SimState state_;
+  // The team of execution.threads members that the solver and the pair updates share (null for
+  // one thread).
+  std::unique_ptr<detail::ThreadTeam> team_;
   detail::ForceBalance balance_;
   detail::Integrator integrator_;
   detail::Solution sample_;  // the split solve of the latest output row

@@ -60,8 +60,11 @@ class SymmetricSolver {
 };
 
 // threads: members of the team that runs the preconditioner's passes and CG's products (the
-// results do not depend on it). Pins the BLAS to one thread first (pin_blas_threads).
+// results do not depend on it), a team of the solver's own. Pins the BLAS to one thread first
+// (pin_blas_threads).
 std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {}, int threads = 1);
+// The same on a team its caller owns (null: one thread), which must outlive the solver.
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, ThreadTeam* team);
 // Sets OpenBLAS, when it is the process's BLAS, to one thread whatever OPENBLAS_NUM_THREADS
 // says: its threads in the factorisation's sgemm made a factor, and so a run, depend on the
 // machine's load at rounding level (a daemon's job and the same run in-process differed from

@@ -48,8 +48,8 @@ cholmod_dense dense_view(double* data, size_t rows, size_t cols) {
 
 class CholmodSolver final : public SymmetricSolver {
  public:
-  CholmodSolver(const SolverParams& params, int threads)
-      : params_(params), team_(threads > 1 ? std::make_unique<ThreadTeam>(threads) : nullptr) {
+  CholmodSolver(const SolverParams& params, std::unique_ptr<ThreadTeam> own_team, ThreadTeam* team)
+      : params_(params), own_team_(std::move(own_team)), team_(own_team_ ? own_team_.get() : team) {
     cholmod_start(&common_);
     common_.print = 0;  // the engine never prints; failures come back as errors
     // METIS nested dissection alone. CHOLMOD's default tries AMD first and METIS only when AMD's
@@ -86,7 +86,7 @@ class CholmodSolver final : public SymmetricSolver {
       if (float_structure_ok_ && !float_.ready()) {
         float_.take_values(*L_);
         double_values_ = false;
-        if (params_.half_preconditioner) float_.compress(float_.half_min_bytes(), team_.get());
+        if (params_.half_preconditioner) float_.compress(float_.half_min_bytes(), team_);
       }
     }
     counters_.factor_seconds += seconds_since(t0);
@@ -310,13 +310,13 @@ class CholmodSolver final : public SymmetricSolver {
       const int k = active_.size() - a >= 2 ? 2 : 1;
       const double* b[2] = {R_.col(active_[a]).data(), R_.col(active_[a + k - 1]).data()};
       double* x[2] = {Z_.col(active_[a]).data(), Z_.col(active_[a + k - 1]).data()};
-      float_.solve(k, b, x, team_.get());
+      float_.solve(k, b, x, team_);
     }
   }
 
   // CG's products: the split product, so that the result is the same for every thread count.
   void multiply(const double* x, double* y, int k) {
-    m_->multiply(x, y, k, team_.get(), product_work_);
+    m_->multiply(x, y, k, team_, product_work_);
   }
 
   bool analyze() {
@@ -348,8 +348,8 @@ class CholmodSolver final : public SymmetricSolver {
     float_structure_stale_ = false;
     if (!float_structure_ok_) return false;
     double_values_ = false;
-    if (float_.factorize(A_, team_.get())) {
-      if (params_.half_preconditioner) float_.compress(float_.half_min_bytes(), team_.get());
+    if (float_.factorize(A_, team_)) {
+      if (params_.half_preconditioner) float_.compress(float_.half_min_bytes(), team_);
       return true;
     }
     ++counters_.float_pivot_failures;
@@ -375,7 +375,8 @@ class CholmodSolver final : public SymmetricSolver {
   }
 
   const SolverParams params_;
-  std::unique_ptr<ThreadTeam> team_;  // null for one thread
+  std::unique_ptr<ThreadTeam> own_team_;  // the team made for this solver, if any
+  ThreadTeam* team_;                      // the team of the passes and products, null for one thread
   std::vector<double> product_work_;  // the split product's second half
   cholmod_common common_;
   cholmod_sparse A_{};  // a view of *m_ (view_matrix), as of the last analysis or factorisation
@@ -425,7 +426,13 @@ void pin_blas_threads() {
 
 std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, int threads) {
   pin_blas_threads();
-  return std::make_unique<CholmodSolver>(params, threads);
+  return std::make_unique<CholmodSolver>(params, threads > 1 ? std::make_unique<ThreadTeam>(threads) : nullptr,
+                                         nullptr);
+}
+
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, ThreadTeam* team) {
+  pin_blas_threads();
+  return std::make_unique<CholmodSolver>(params, nullptr, team);
 }
 
 }  // namespace lfdem::detail

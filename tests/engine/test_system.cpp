@@ -101,7 +101,7 @@ class PartsRun {
            std::unique_ptr<lfdem::detail::SymmetricSolver> solver)
       : cfg_(cfg),
         state_(lfdem::detail::state_from_configuration(cfg, conf)),
-        balance_(cfg, std::move(solver)),
+        balance_(cfg, nullptr, std::move(solver)),
         integrator_(cfg, state_) {}
   bool finished() const { return state_.strain >= cfg_.target_strain - 1e-12; }
   lfdem::Status advance(lfdem::Sample& out) {
