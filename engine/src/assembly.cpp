@@ -78,7 +78,7 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
       res_block_.push_back(static_cast<int>(q++));
     }
   }
-  R_.set_zero();
+  R_.set_zero_for_terms();
   const std::vector<double>& a = particles.a;
   const double sd = model_.drag;
   for (int i = 0; i < particles.n; ++i) {
@@ -94,11 +94,12 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
     else
       res_coeff_[s] = lubrication_resistance(
           ai, aj, lubrication_gap_factors(p.xi, model_.lub_regularization), tangential);
-    const PairBlocks b = blocks(s, p);
-    R_.add_diagonal(p.i, b.ii);
-    R_.add_diagonal(p.j, b.jj);
-    R_.add_pair_block(res_block_[s], b.ij);
+    // The diagonal blocks as resistance_blocks makes them; the (i, j) block by its terms.
+    R_.add_diagonal(p.i, pair_terms_ii(res_coeff_[s], p.n).block());
+    R_.add_diagonal(p.j, pair_terms_jj(res_coeff_[s], p.n).block());
+    R_.add_pair_terms(res_block_[s], pair_terms_ij(res_coeff_[s], p.n));
   }
+  R_.close_pair_terms();
   seconds_ += seconds_since(t0);
   return !covered;
 }

@@ -3,22 +3,10 @@
 namespace lfdem::detail {
 
 PairBlocks resistance_blocks(const PairResistance& r, const Vec3& n) {
-  const Mat3 P = n * n.transpose();
-  const Mat3 Q = Mat3::Identity() - P;
-  const Mat3 nx = cross_matrix(n);
   PairBlocks b;
-  b.ii.block<3, 3>(0, 0) = r.XA11 * P + r.YA11 * Q;
-  b.ii.block<3, 3>(0, 3) = r.YB11 * nx;
-  b.ii.block<3, 3>(3, 0) = -r.YB11 * nx;
-  b.ii.block<3, 3>(3, 3) = r.YC11 * Q;
-  b.ij.block<3, 3>(0, 0) = r.XA12 * P + r.YA12 * Q;
-  b.ij.block<3, 3>(0, 3) = r.YB21 * nx;
-  b.ij.block<3, 3>(3, 0) = -r.YB12 * nx;
-  b.ij.block<3, 3>(3, 3) = r.YC12 * Q;
-  b.jj.block<3, 3>(0, 0) = r.XA22 * P + r.YA22 * Q;
-  b.jj.block<3, 3>(0, 3) = r.YB22 * nx;
-  b.jj.block<3, 3>(3, 0) = -r.YB22 * nx;
-  b.jj.block<3, 3>(3, 3) = r.YC22 * Q;
+  b.ii = pair_terms_ii(r, n).block();
+  b.ij = pair_terms_ij(r, n).block();
+  b.jj = pair_terms_jj(r, n).block();
   return b;
 }
 

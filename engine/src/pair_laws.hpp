@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "lubrication.hpp"
+#include "sym_matrix.hpp"
 
 namespace lfdem::detail {
 
@@ -29,6 +30,17 @@ struct PairBlocks {
   Mat6 ii, ij, jj;
 };
 PairBlocks resistance_blocks(const PairResistance& r, const Vec3& n);
+// The coefficients of each of those blocks, in the matrix's compact form (the (i,j) block's are
+// what the split product reads).
+inline SymBlockMatrix::PairTerms pair_terms_ii(const PairResistance& r, const Vec3& n) {
+  return {r.XA11, r.YA11, r.YB11, r.YB11, r.YC11, {n.x(), n.y(), n.z()}};
+}
+inline SymBlockMatrix::PairTerms pair_terms_ij(const PairResistance& r, const Vec3& n) {
+  return {r.XA12, r.YA12, r.YB12, r.YB21, r.YC12, {n.x(), n.y(), n.z()}};
+}
+inline SymBlockMatrix::PairTerms pair_terms_jj(const PairResistance& r, const Vec3& n) {
+  return {r.XA22, r.YA22, r.YB22, r.YB22, r.YC22, {n.x(), n.y(), n.z()}};
+}
 
 // R_FE:E for a lubricated pair: forces and torques on i and j (stacked F;T).
 void rfe_forces(const PairResistance& r, const Vec3& n, const Mat3& E, Vec6& fi, Vec6& fj);

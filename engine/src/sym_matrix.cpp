@@ -11,6 +11,8 @@ namespace lfdem::detail {
 
 void SymBlockMatrix::set_pattern(int particles, const std::vector<std::pair<int, int>>& pairs) {
   particles_ = particles;
+  clear_terms();
+  terms_form_ = false;
   std::vector<int> count(particles, 0);
   for (const auto& p : pairs) ++count[p.first];
   slot_col_.resize(pairs.size());
@@ -49,16 +51,63 @@ void SymBlockMatrix::set_pattern(int particles, const std::vector<std::pair<int,
     }
 }
 
-void SymBlockMatrix::set_zero() { std::fill(values_.begin(), values_.end(), 0.0); }
+SymBlockMatrix::Mat6 SymBlockMatrix::PairTerms::block() const {
+  const Eigen::Vector3d v(n[0], n[1], n[2]);
+  const Eigen::Matrix3d P = v * v.transpose();
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity() - P;
+  Eigen::Matrix3d nx;  // [n]x w = n x w
+  nx << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  Mat6 b;
+  b.block<3, 3>(0, 0) = xa * P + ya * Q;
+  b.block<3, 3>(0, 3) = yb21 * nx;
+  b.block<3, 3>(3, 0) = -yb12 * nx;
+  b.block<3, 3>(3, 3) = yc * Q;
+  return b;
+}
+
+void SymBlockMatrix::clear_terms() {
+  terms_.clear();
+  term_slot_.clear();
+  term_j_.clear();
+  term_start_.assign(particles_ + 1, 0);
+  terms_closed_ = false;
+  values_stale_ = false;
+}
+
+void SymBlockMatrix::set_zero() {
+  std::fill(values_.begin(), values_.end(), 0.0);
+  clear_terms();
+  terms_form_ = false;
+}
+
+void SymBlockMatrix::set_zero_for_terms() {
+  clear_terms();
+  diag_.assign(static_cast<size_t>(21) * particles_, 0.0);
+  terms_form_ = true;
+  values_stale_ = true;
+}
+
+namespace {
+// Offset of column c's diagonal entry in a compact diagonal block (column c holds rows c..5).
+constexpr int kDiagColumn[6] = {0, 6, 11, 15, 18, 20};
+}  // namespace
 
 void SymBlockMatrix::add_diagonal(int i, const Mat6& b) {
   for (int c = 0; c < 6; ++c) {
-    double* v = &values_[col_ptr_[6 * i + c]];
+    double* v = terms_form_ ? &diag_[21 * static_cast<size_t>(i) + kDiagColumn[c]] : &values_[col_ptr_[6 * i + c]];
     for (int r = c; r < 6; ++r) v[r - c] += b(r, c);
   }
+  values_stale_ = terms_form_;
 }
 
-void SymBlockMatrix::add_diagonal_entry(int k, double v) { values_[col_ptr_[k]] += v; }
+void SymBlockMatrix::add_diagonal_entry(int k, double v) {
+  if (terms_form_) {
+    diag_[21 * static_cast<size_t>(k / 6) + kDiagColumn[k % 6]] += v;
+    values_stale_ = true;
+  } else {
+    values_[col_ptr_[k]] += v;
+  }
+}
 
 void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
   const int i = slot_col_[slot];
@@ -67,6 +116,41 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
     double* v = &values_[col_ptr_[6 * i + c] + (6 - c) + 6 * slot_rank_[slot]];
     for (int r = 0; r < 6; ++r) v[r] += b_ij(c, r);
   }
+}
+
+void SymBlockMatrix::add_pair_terms(int slot, const PairTerms& t) {
+  const int i = slot_col_[slot];
+  terms_.push_back(t);
+  term_slot_.push_back(slot);
+  term_j_.push_back(row_idx_[col_ptr_[6 * i] + 6 + 6 * slot_rank_[slot]] / 6);
+  ++term_start_[i + 1];
+  values_stale_ = true;
+}
+
+void SymBlockMatrix::close_pair_terms() {
+  for (int i = 0; i < particles_; ++i) term_start_[i + 1] += term_start_[i];
+  terms_closed_ = true;
+}
+
+void SymBlockMatrix::fill_values() const {
+  std::fill(values_.begin(), values_.end(), 0.0);
+  for (int i = 0; i < particles_; ++i) {
+    const double* d = &diag_[21 * static_cast<size_t>(i)];
+    for (int c = 0; c < 6; ++c) {
+      double* v = &values_[col_ptr_[6 * i + c]];
+      for (int r = c; r < 6; ++r) v[r - c] = d[kDiagColumn[c] + r - c];
+    }
+  }
+  for (size_t k = 0; k < terms_.size(); ++k) {
+    const Mat6 b = terms_[k].block();
+    const int slot = term_slot_[k];
+    const int i = slot_col_[slot];
+    for (int c = 0; c < 6; ++c) {
+      double* v = &values_[col_ptr_[6 * i + c] + (6 - c) + 6 * slot_rank_[slot]];
+      for (int r = 0; r < 6; ++r) v[r] = b(c, r);
+    }
+  }
+  values_stale_ = false;
 }
 
 namespace {
@@ -371,13 +455,132 @@ bool avx2_supported() { return false; }
 bool avx512_supported() { return false; }
 #endif
 
+#if defined(__x86_64__)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+namespace avx512 {
+
+// The split product's half made of the pair terms (SymBlockMatrix::PairTerms) for the particles
+// [i0, i1): the diagonal block from its compact copy d (21 values a particle), then each term of
+// particle i adds b_ij x_j to y_i and b_ij^T x_i to y_j. A particle's six values (u, w) sit in
+// lanes 0-5 of an AVX-512 vector, and a term, one cache line, is loaded whole and spread by
+// permutes into the lane-wise coefficients of
+//   b x = C1 x + C2 (n.u, n.u, n.u, n.w, n.w, n.w) + C3 (n x w, n x u),
+// C1 = (ya, ya, ya, yc, yc, yc), C2 = ((xa - ya) n, -yc n), C3 = (yb21, yb21, yb21, -yb12, ...)
+// (for b^T: yb12 and yb21 swapped). Each particle's sums run in a fixed order, so the result is
+// the same for any range of particles. With AVX-512 only: per lane the work is about twice that
+// of a stored block, for a quarter of the bytes.
+struct Coefficients {
+  __m512d nd, ny, nz, k1, k2;  // n twice, n rotated yzx and zxy, C1, C2
+};
+// acc + b v, with k3 the coefficients of the cross part.
+LFDEM_AVX512 inline __m512d apply(const Coefficients& c, __m512d k3, __m512d v, __m512d acc, __m512i rot1,
+                                  __m512i rot2, __m512i zxy, __m512i yzx) {
+  const __m512d p = _mm512_mul_pd(c.nd, v);
+  const __m512d dots = _mm512_add_pd(_mm512_add_pd(p, _mm512_permutexvar_pd(rot1, p)), _mm512_permutexvar_pd(rot2, p));
+  const __m512d cross =
+      _mm512_fmsub_pd(c.ny, _mm512_permutexvar_pd(zxy, v), _mm512_mul_pd(c.nz, _mm512_permutexvar_pd(yzx, v)));
+  __m512d r = _mm512_fmadd_pd(c.k1, v, acc);
+  r = _mm512_fmadd_pd(c.k2, dots, r);
+  return _mm512_fmadd_pd(k3, cross, r);
+}
+
+template <int K>
+LFDEM_AVX512 void multiply_terms(int n, const double* d, const int* start, const int* partner,
+                                 const SymBlockMatrix::PairTerms* terms, const double* x, double* y,
+                                 int i0, int i1, int off, int ld) {
+  constexpr __mmask8 six = 0x3f;
+  // Lane sources, lane 0 last (_mm512_set_epi64 order). Term lanes: xa ya yb12 yb21 yc n0 n1 n2.
+  const __m512i ndup = _mm512_set_epi64(0, 0, 7, 6, 5, 7, 6, 5);
+  const __m512i nyzx = _mm512_set_epi64(0, 0, 5, 7, 6, 5, 7, 6);
+  const __m512i nzxy = _mm512_set_epi64(0, 0, 6, 5, 7, 6, 5, 7);
+  const __m512i c1 = _mm512_set_epi64(0, 0, 4, 4, 4, 1, 1, 1);
+  const __m512i c3 = _mm512_set_epi64(0, 0, 2, 2, 2, 3, 3, 3);
+  const __m512i c3t = _mm512_set_epi64(0, 0, 3, 3, 3, 2, 2, 2);
+  const __m512i rot1 = _mm512_set_epi64(0, 0, 3, 5, 4, 0, 2, 1);
+  const __m512i rot2 = _mm512_set_epi64(0, 0, 4, 3, 5, 1, 0, 2);
+  const __m512i zxy = _mm512_set_epi64(0, 0, 1, 0, 2, 4, 3, 5);  // the other group, z x y
+  const __m512i yzx = _mm512_set_epi64(0, 0, 0, 2, 1, 3, 5, 4);  // the other group, y z x
+  const __m512i first = _mm512_setzero_si512();
+  const __m512d zero = _mm512_setzero_pd();
+  zero_rows<K>(y, n - off, ld);
+  for (int i = i0; i < i1; ++i) {
+    const int c0 = 6 * i;
+    double xi[K][6], yi[K][6];
+    const double* di = d + static_cast<size_t>(21) * i;
+    for (int q = 0; q < K; ++q)
+      for (int c = 0; c < 6; ++c) {
+        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
+        yi[q][c] = 0;
+      }
+    for (int c = 0, e = 0; c < 6; ++c) {
+      for (int q = 0; q < K; ++q) yi[q][c] = std::fma(di[e], xi[q][c], yi[q][c]);
+      for (int r = c + 1; r < 6; ++r)
+        for (int q = 0; q < K; ++q) {
+          yi[q][r] = std::fma(di[e + r - c], xi[q][c], yi[q][r]);
+          yi[q][c] = std::fma(di[e + r - c], xi[q][r], yi[q][c]);
+        }
+      e += 6 - c;
+    }
+    __m512d xv[K], acc[K];
+    for (int q = 0; q < K; ++q) {
+      xv[q] = _mm512_maskz_loadu_pd(six, xi[q]);
+      acc[q] = zero;
+    }
+    for (int k = start[i]; k < start[i + 1]; ++k) {
+      const __m512d t = _mm512_load_pd(&terms[k]);
+      const __m512d nd = _mm512_permutexvar_pd(ndup, t);
+      const __m512d ny = _mm512_permutexvar_pd(nyzx, t);
+      const __m512d nz = _mm512_permutexvar_pd(nzxy, t);
+      const __m512d k1 = _mm512_permutexvar_pd(c1, t);
+      // ((xa - ya) n, -yc n)
+      const __m512d k2 = _mm512_mul_pd(_mm512_sub_pd(_mm512_maskz_permutexvar_pd(0x07, first, t), k1), nd);
+      const __m512d e3 = _mm512_permutexvar_pd(c3, t), e3t = _mm512_permutexvar_pd(c3t, t);
+      const __m512d k3 = _mm512_mask_sub_pd(e3, 0x38, zero, e3);
+      const __m512d k3t = _mm512_mask_sub_pd(e3t, 0x38, zero, e3t);
+      const Coefficients co{nd, ny, nz, k1, k2};
+      const int r0 = 6 * partner[k];
+      for (int q = 0; q < K; ++q) {
+        double* yj = y + static_cast<size_t>(q) * ld + r0 - off;
+        const __m512d xj = _mm512_maskz_loadu_pd(six, x + static_cast<size_t>(q) * n + r0);
+        acc[q] = apply(co, k3, xj, acc[q], rot1, rot2, zxy, yzx);
+        _mm512_mask_storeu_pd(yj, six, apply(co, k3t, xv[q], _mm512_maskz_loadu_pd(six, yj), rot1, rot2, zxy, yzx));
+      }
+    }
+    for (int q = 0; q < K; ++q) {
+      double* yq = y + static_cast<size_t>(q) * ld + c0 - off;
+      const __m512d sum = _mm512_add_pd(_mm512_maskz_loadu_pd(six, yi[q]), acc[q]);
+      _mm512_mask_storeu_pd(yq, six, _mm512_add_pd(_mm512_maskz_loadu_pd(six, yq), sum));
+    }
+  }
+}
+
+}  // namespace avx512
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+// The pair terms' arrays (null terms: the stored blocks serve).
+struct TermsView {
+  const double* diag = nullptr;
+  const int* start = nullptr;
+  const int* partner = nullptr;
+  const SymBlockMatrix::PairTerms* terms = nullptr;
+};
+
 template <int K>
 void multiply_split(int n, int split, const int* cp, const int* ri, const double* v,
                     const double* x, double* y, ThreadTeam* team, std::vector<double>& work,
-                    int vector) {
+                    int vector, const TermsView& tv) {
   const int rest = n - split;
   work.resize(static_cast<size_t>(rest) * K);
   auto half = [&](double* out, int i0, int i1, int off, int ld) {
+#if defined(__x86_64__)
+    if (tv.terms) return avx512::multiply_terms<K>(n, tv.diag, tv.start, tv.partner, tv.terms, x, out, i0, i1, off, ld);
+#endif
 #if defined(__x86_64__)
     if (vector == 2) return avx512::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
     if (vector == 1) return avx2::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
@@ -408,7 +611,7 @@ void SymBlockMatrix::multiply(const double* x, double* y, int k) const {
   const int n = dimension();
   const int* cp = col_ptr_.data();
   const int* ri = row_idx_.data();
-  const double* v = values_.data();
+  const double* v = values().data();
   switch (k) {
     case 1: return multiply_lower<1>(n, cp, ri, v, x, y);
     case 2: return multiply_lower<2>(n, cp, ri, v, x, y);
@@ -425,16 +628,26 @@ void SymBlockMatrix::multiply(const double* x, double* y, int k, ThreadTeam* tea
   const int n = dimension();
   const int* cp = col_ptr_.data();
   const int* ri = row_idx_.data();
-  const double* v = values_.data();
+  const bool terms = terms_closed_ && vector_product_ == 2;
+  const double* v = terms ? values_.data() : values().data();
+  TermsView tv;
+  if (terms) {
+    tv.diag = diag_.data();
+    tv.start = term_start_.data();
+    tv.partner = term_j_.data();
+    tv.terms = terms_.empty() ? nullptr : terms_.data();
+    static const PairTerms none{};
+    if (!tv.terms) tv.terms = &none;  // no pair: the diagonal blocks alone
+  }
   switch (k) {
-    case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
-    case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
-    case 3: return multiply_split<3>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
-    case 4: return multiply_split<4>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_);
+    case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_, tv);
+    case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_, tv);
+    case 3: return multiply_split<3>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_, tv);
+    case 4: return multiply_split<4>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_, tv);
     default:
       for (int q = 0; q < k; ++q)
         multiply_split<1>(n, split_col_, cp, ri, v, x + static_cast<size_t>(q) * n,
-                          y + static_cast<size_t>(q) * n, team, work, vector_product_);
+                          y + static_cast<size_t>(q) * n, team, work, vector_product_, tv);
   }
 }
 
@@ -443,8 +656,8 @@ Eigen::MatrixXd SymBlockMatrix::to_dense() const {
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
   for (int c = 0; c < n; ++c)
     for (int p = col_ptr_[c]; p < col_ptr_[c + 1]; ++p) {
-      m(row_idx_[p], c) = values_[p];
-      m(c, row_idx_[p]) = values_[p];
+      m(row_idx_[p], c) = values()[p];
+      m(c, row_idx_[p]) = values()[p];
     }
   return m;
 }

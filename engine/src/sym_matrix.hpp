@@ -19,25 +19,59 @@ class SymBlockMatrix {
 
   // pairs: (i, j) with i < j, sorted lexicographically, no duplicates.
   void set_pattern(int particles, const std::vector<std::pair<int, int>>& pairs);
+  // Zeroes the matrix for the stored-blocks form: the add_* calls below write the stored
+  // triangle.
   void set_zero();
+  // Zeroes the matrix for the pair-terms form (PairTerms below): add_diagonal and
+  // add_diagonal_entry write a compact copy of the diagonal blocks, add_pair_terms gives each
+  // pair's block by its coefficients, and close_pair_terms() ends the assembly. The split product
+  // then reads these alone where it runs in AVX-512 lanes (vector_product 2; elsewhere it reads
+  // the stored triangle), and the stored triangle (values(), what the factorisation reads) is
+  // made from them the first time it is asked for.
+  void set_zero_for_terms();
   // Adds the lower triangle of a symmetric diagonal block for particle i.
   void add_diagonal(int i, const Mat6& b);
   // Adds a diagonal value (row = column = k).
   void add_diagonal_entry(int k, double v);
-  // Adds the block with rows of particle i and columns of particle j of pair slot k.
+  // Adds the block with rows of particle i and columns of particle j of pair slot k (stored
+  // blocks form).
   void add_pair_block(int slot, const Mat6& b_ij);
+
+  // A pair's off-diagonal block by its coefficients: b_ij = [[xa P + ya Q, yb21 [n]x],
+  // [-yb12 [n]x, yc Q]] with P = n n^T, Q = I - P, [n]x the cross-product matrix, 8 values
+  // instead of 36 (the diagonal blocks have the same form, with yb12 = yb21; resistance_blocks
+  // makes all three with block()). The pattern's blocks of pairs without terms (the pattern
+  // skin's zeros) are zero, and the product skips them.
+  struct alignas(64) PairTerms {  // one cache line
+    double xa, ya, yb12, yb21, yc;
+    double n[3];
+    Mat6 block() const;
+  };
+  // The terms of pair slot `slot` (i, j), in slot order.
+  void add_pair_terms(int slot, const PairTerms& t);
+  void close_pair_terms();
+  bool has_pair_terms() const { return terms_closed_; }
+  // The split product goes back to the stored blocks (tests compare the two).
+  void drop_pair_terms() {
+    values();
+    terms_closed_ = false;
+  }
 
   int dimension() const { return 6 * particles_; }
   const std::vector<int>& column_pointers() const { return col_ptr_; }
   const std::vector<int>& row_indices() const { return row_idx_; }
-  const std::vector<double>& values() const { return values_; }
+  // The stored triangle (made from the pair terms first if they are newer).
+  const std::vector<double>& values() const {
+    if (values_stale_) fill_values();
+    return values_;
+  }
   // Y = M X for k columns (column-major, leading dimension dimension(); Y is overwritten),
   // reading the stored triangle once for all columns. k in 1..4.
   void multiply(const double* x, double* y, int k = 1) const;
   // The same product in two halves of the columns, the second writing its rows into work, added
   // to Y afterwards; the halves run on the team's members when team is given. The result is
   // the same with or without the team, for any team size (it may differ from the one-pass
-  // product above in the last bits). k in 1..4.
+  // product above in the last bits). With pair terms, made of them (see PairTerms). k in 1..4.
   void multiply(const double* x, double* y, int k, ThreadTeam* team, std::vector<double>& work) const;
   // The split product's pair blocks in vector lanes: 0 the portable loop, 1 AVX2 and FMA, 2
   // AVX-512 (the default is the widest the CPU has). Each is the product to rounding, and each
@@ -50,10 +84,20 @@ class SymBlockMatrix {
  private:
   int particles_ = 0;
   std::vector<int> col_ptr_, row_idx_;
-  std::vector<double> values_;
+  mutable std::vector<double> values_;
   std::vector<int> slot_col_;   // particle i of each pair slot
   std::vector<int> slot_rank_;  // rank of j among the neighbours of i
   int split_col_ = 0;           // first column of the split product's second half
+  void fill_values() const;
+  void clear_terms();
+
+  std::vector<PairTerms> terms_;
+  std::vector<int> term_slot_, term_j_, term_start_;  // slot and partner of each term; first
+                                                      // term of each particle
+  std::vector<double> diag_;  // 21 values a particle: column c's rows c..5 in turn
+  bool terms_form_ = false;   // the add_* calls write diag_ and the terms
+  bool terms_closed_ = false;
+  mutable bool values_stale_ = false;  // values_ lags the terms
   int vector_product_ = widest_vector_product();
 };
 

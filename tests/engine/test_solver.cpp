@@ -73,15 +73,26 @@ TEST(Solver, MultiplyMatchesTheDenseProduct) {
   }
 }
 
-// CG's split product, with the pair blocks in each kernel the CPU has (portable, AVX2, AVX-512): each is the
-// dense product to rounding, for 1-4 columns, and the same with a team of any size.
+// CG's split product, with the pair blocks and with the assembly's pair terms, in each kernel
+// the CPU has (portable, AVX2, AVX-512; the terms' kernel is AVX-512's, the others read the
+// blocks made from the terms): each is the dense
+// product of the stored blocks to rounding, for 1-4 columns, and the same with a team of any size. Every third pair is
+// held in contact (dashpot blocks), and the pattern has the skin's zero blocks, which the terms
+// skip.
 TEST(Solver, SplitProductMatchesTheDenseProductInEitherKernel) {
-  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
-  SymBlockMatrix m = sys.matrix();
-  const Eigen::MatrixXd dense = m.to_dense();
+  lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  for (size_t k = 0; k < sys.state.pairs.size(); k += 3) sys.state.pairs[k].contact = lfdem::detail::kStatic;
+  sys.assembly.assemble(sys.state.particles, sys.state.pairs);
+  ASSERT_TRUE(sys.matrix().has_pair_terms());
+  ASSERT_GT(sys.matrix().row_indices().size(), 36 * sys.assembly.resisting_pairs().size() + 21 * 60)
+      << "the pattern should hold skin blocks";
+  const Eigen::MatrixXd dense = sys.matrix().to_dense();
   const int widest = SymBlockMatrix::widest_vector_product();
   if (widest < 2) std::printf("this CPU lacks AVX-512 (kernels up to %d checked)\n", widest);
+  for (const bool terms : {true, false})
   for (int vector = 0; vector <= widest; ++vector) {
+    SymBlockMatrix m = sys.matrix();
+    if (!terms) m.drop_pair_terms();
     m.set_vector_product(vector);
     ASSERT_EQ(m.vector_product(), vector);
     for (int k = 1; k <= 4; ++k) {
@@ -90,12 +101,12 @@ TEST(Solver, SplitProductMatchesTheDenseProductInEitherKernel) {
       std::vector<double> work;
       Eigen::MatrixXd y(m.dimension(), k);
       m.multiply(x.data(), y.data(), k, nullptr, work);
-      EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm()) << k << " columns, vector lanes " << vector;
+      EXPECT_LT((y - ref).norm(), 1e-13 * ref.norm()) << k << " columns, vector lanes " << vector << ", terms " << terms;
       for (int size : {2, 3}) {
         lfdem::detail::ThreadTeam team(size);
         Eigen::MatrixXd yt(m.dimension(), k);
         m.multiply(x.data(), yt.data(), k, &team, work);
-        EXPECT_TRUE(yt == y) << k << " columns, team " << size << ", vector lanes " << vector;
+        EXPECT_TRUE(yt == y) << k << " columns, team " << size << ", vector lanes " << vector << ", terms " << terms;
       }
     }
   }
