@@ -1,6 +1,7 @@
 // Resistance assembly with the pattern upkeep, and the right-hand sides (spec §3, §4.6, §6).
 #include "assembly.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "phase_clock.hpp"
@@ -15,8 +16,8 @@ Vec3 dashpot_uinf_force(const PairBlocks& b, const Pair& p, const Vec3& xi, cons
   return -(b.ii.topRows<3>() * ui + b.ij.topRows<3>() * uj);
 }
 
-Assembly::Assembly(const RunConfig& cfg)
-    : model_(cfg.model), pattern_skin_(cfg.solver.pattern_skin), Ehat_(unit_shear_rate_tensor()) {
+Assembly::Assembly(const RunConfig& cfg, ThreadTeam* team)
+    : model_(cfg.model), team_(team), pattern_skin_(cfg.solver.pattern_skin), Ehat_(unit_shear_rate_tensor()) {
   const ModelParams& m = model_;
   beta_n_ = m.contact_relaxation_time > 0 ? 4 * m.kn * m.contact_relaxation_time : 1 / m.lub_regularization;
   const bool tangential = m.lubrication == LubricationModel::Tangential;
@@ -78,27 +79,41 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
       res_block_.push_back(static_cast<int>(q++));
     }
   }
-  R_.set_zero_for_terms();
+  // Two parts for the team: the slots of the particles before `split`, and those after it, whose
+  // pairs have both particles after it (j > i). The split halves the slots, so it does not
+  // depend on the pattern (its skin) nor on the team.
+  const size_t slots = res_pair_.size();
+  const int split = slots > 0 ? pairs[res_pair_[slots / 2]].i : particles.n;
+  const size_t mid = static_cast<size_t>(
+      std::partition_point(res_pair_.begin(), res_pair_.end(), [&](int k) { return pairs[k].i < split; }) -
+      res_pair_.begin());
+  R_.set_zero_for_terms(static_cast<int>(slots), split);
   const std::vector<double>& a = particles.a;
   const double sd = model_.drag;
   for (int i = 0; i < particles.n; ++i) {
     for (int c = 0; c < 3; ++c) R_.add_diagonal_entry(6 * i + c, sd * a[i]);
     for (int c = 3; c < 6; ++c) R_.add_diagonal_entry(6 * i + c, sd * (4.0 / 3.0) * a[i] * a[i] * a[i]);
   }
-  res_coeff_.resize(res_pair_.size());
-  for (size_t s = 0; s < res_pair_.size(); ++s) {
-    const Pair& p = pairs[res_pair_[s]];
-    const double ai = a[p.i], aj = a[p.j];
-    if (p.contact != kNoContact)
-      res_coeff_[s] = dashpot_resistance(ai, aj, beta_n_, beta_t_);
-    else
-      res_coeff_[s] = lubrication_resistance(
-          ai, aj, lubrication_gap_factors(p.xi, model_.lub_regularization), tangential);
-    // The diagonal blocks as resistance_blocks makes them; the (i, j) block by its terms.
-    R_.add_diagonal(p.i, pair_terms_ii(res_coeff_[s], p.n).block());
-    R_.add_diagonal(p.j, pair_terms_jj(res_coeff_[s], p.n).block());
-    R_.add_pair_terms(res_block_[s], pair_terms_ij(res_coeff_[s], p.n));
-  }
+  res_coeff_.resize(slots);
+  auto part = [&](int t) {
+    for (size_t s = t == 0 ? 0 : mid, end = t == 0 ? mid : slots; s < end; ++s) {
+      const Pair& p = pairs[res_pair_[s]];
+      const double ai = a[p.i], aj = a[p.j];
+      if (p.contact != kNoContact)
+        res_coeff_[s] = dashpot_resistance(ai, aj, beta_n_, beta_t_);
+      else
+        res_coeff_[s] = lubrication_resistance(
+            ai, aj, lubrication_gap_factors(p.xi, model_.lub_regularization), tangential);
+      // The diagonal blocks as resistance_blocks makes them; the (i, j) block by its terms.
+      R_.add_diagonal(p.i, pair_terms_ii(res_coeff_[s], p.n).block(), t);
+      R_.add_diagonal(p.j, pair_terms_jj(res_coeff_[s], p.n).block(), t);
+      R_.set_pair_terms(static_cast<int>(s), res_block_[s], pair_terms_ij(res_coeff_[s], p.n));
+    }
+  };
+  if (team_)
+    team_->run(2, part);
+  else
+    for (int t = 0; t < 2; ++t) part(t);
   R_.close_pair_terms();
   seconds_ += seconds_since(t0);
   return !covered;

@@ -30,7 +30,9 @@ Vec3 dashpot_uinf_force(const PairBlocks& b, const Pair& p, const Vec3& xi, cons
 
 class Assembly {
  public:
-  explicit Assembly(const RunConfig& cfg);
+  // team: shares the resisting slots' coefficients and blocks (null: one thread; it must
+  // outlive the assembly). The matrix is the same either way.
+  explicit Assembly(const RunConfig& cfg, ThreadTeam* team = nullptr);
 
   // Assembles R_FU at the state. Returns true when the pattern changed (the solver analyses
   // the new one before its next factorisation).
@@ -59,6 +61,7 @@ class Assembly {
   void rebuild_pattern(const Particles& particles, const std::vector<Pair>& pairs);
 
   ModelParams model_;
+  ThreadTeam* team_;
   double pattern_skin_ = 0;
   double beta_n_ = 0, beta_t_ = 0;  // dashpot coefficients (spec §4.6)
   Mat3 Ehat_;

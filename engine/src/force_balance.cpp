@@ -17,7 +17,7 @@ constexpr double kEta0 = 1 / kSixPi;  // solvent viscosity in internal units
 ForceBalance::ForceBalance(const RunConfig& cfg, ThreadTeam* team, std::unique_ptr<SymmetricSolver> solver)
     : model_(cfg.model),
       control_(cfg.control),
-      assembly_(cfg),
+      assembly_(cfg, team),
       solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver, team)) {
   if (control_.mode == ControlMode::Stress) sigma_ = control_.value / kSixPi;
 }

@@ -65,10 +65,10 @@ SymBlockMatrix::Mat6 SymBlockMatrix::PairTerms::block() const {
   return b;
 }
 
+// The terms' arrays keep their entries (set_zero_for_terms sizes them, and every entry is then
+// set): zeroing them here would put all their cache lines in this thread's cache before the
+// assembly's second part writes half of them on another core.
 void SymBlockMatrix::clear_terms() {
-  terms_.clear();
-  term_slot_.clear();
-  term_j_.clear();
   term_start_.assign(particles_ + 1, 0);
   terms_closed_ = false;
   values_stale_ = false;
@@ -80,9 +80,14 @@ void SymBlockMatrix::set_zero() {
   terms_form_ = false;
 }
 
-void SymBlockMatrix::set_zero_for_terms() {
+void SymBlockMatrix::set_zero_for_terms(int terms, int part_split) {
+  part_split_ = part_split;
   clear_terms();
+  terms_.resize(terms);
+  term_slot_.resize(terms);
+  term_j_.resize(terms);
   diag_.assign(static_cast<size_t>(21) * particles_, 0.0);
+  diag_part_.assign(static_cast<size_t>(21) * (particles_ - part_split_), 0.0);
   terms_form_ = true;
   values_stale_ = true;
 }
@@ -92,12 +97,16 @@ namespace {
 constexpr int kDiagColumn[6] = {0, 6, 11, 15, 18, 20};
 }  // namespace
 
-void SymBlockMatrix::add_diagonal(int i, const Mat6& b) {
+void SymBlockMatrix::add_diagonal(int i, const Mat6& b, int part) {
+  double* d = !terms_form_ ? nullptr
+              : part == 0  ? &diag_[21 * static_cast<size_t>(i)]
+                           : &diag_part_[21 * static_cast<size_t>(i - part_split_)];
   for (int c = 0; c < 6; ++c) {
-    double* v = terms_form_ ? &diag_[21 * static_cast<size_t>(i) + kDiagColumn[c]] : &values_[col_ptr_[6 * i + c]];
+    double* v = d ? d + kDiagColumn[c] : &values_[col_ptr_[6 * i + c]];
     for (int r = c; r < 6; ++r) v[r - c] += b(r, c);
   }
-  values_stale_ = terms_form_;
+  // (Nothing shared is written here: the parts run at once. close_pair_terms() marks the stored
+  // triangle stale.)
 }
 
 void SymBlockMatrix::add_diagonal_entry(int k, double v) {
@@ -118,18 +127,19 @@ void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
   }
 }
 
-void SymBlockMatrix::add_pair_terms(int slot, const PairTerms& t) {
-  const int i = slot_col_[slot];
-  terms_.push_back(t);
-  term_slot_.push_back(slot);
-  term_j_.push_back(row_idx_[col_ptr_[6 * i] + 6 + 6 * slot_rank_[slot]] / 6);
-  ++term_start_[i + 1];
-  values_stale_ = true;
+void SymBlockMatrix::set_pair_terms(int k, int slot, const PairTerms& t) {
+  terms_[k] = t;
+  term_slot_[k] = slot;
+  term_j_[k] = row_idx_[col_ptr_[6 * slot_col_[slot]] + 6 + 6 * slot_rank_[slot]] / 6;
 }
 
 void SymBlockMatrix::close_pair_terms() {
+  const size_t first = static_cast<size_t>(21) * part_split_;
+  for (size_t e = 0; e < diag_part_.size(); ++e) diag_[first + e] += diag_part_[e];
+  for (const int slot : term_slot_) ++term_start_[slot_col_[slot] + 1];
   for (int i = 0; i < particles_; ++i) term_start_[i + 1] += term_start_[i];
   terms_closed_ = true;
+  values_stale_ = true;
 }
 
 void SymBlockMatrix::fill_values() const {

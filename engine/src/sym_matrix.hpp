@@ -22,15 +22,19 @@ class SymBlockMatrix {
   // Zeroes the matrix for the stored-blocks form: the add_* calls below write the stored
   // triangle.
   void set_zero();
-  // Zeroes the matrix for the pair-terms form (PairTerms below): add_diagonal and
-  // add_diagonal_entry write a compact copy of the diagonal blocks, add_pair_terms gives each
+  // Zeroes the matrix for the pair-terms form (PairTerms below) with `terms` pairs: add_diagonal
+  // and add_diagonal_entry write a compact copy of the diagonal blocks, set_pair_terms gives each
   // pair's block by its coefficients, and close_pair_terms() ends the assembly. The split product
   // then reads these alone where it runs in AVX-512 lanes (vector_product 2; elsewhere it reads
   // the stored triangle), and the stored triangle (values(), what the factorisation reads) is
   // made from them the first time it is asked for.
-  void set_zero_for_terms();
-  // Adds the lower triangle of a symmetric diagonal block for particle i.
-  void add_diagonal(int i, const Mat6& b);
+  // part_split: see add_diagonal.
+  void set_zero_for_terms(int terms, int part_split);
+  // Adds the lower triangle of a symmetric diagonal block for particle i. In the pair-terms
+  // form, two threads may assemble at once, one per part: part 1's blocks (of particles i >=
+  // part_split only) are summed apart and added to part 0's by close_pair_terms(), in that
+  // order, so the sums do not depend on which thread did what.
+  void add_diagonal(int i, const Mat6& b, int part = 0);
   // Adds a diagonal value (row = column = k).
   void add_diagonal_entry(int k, double v);
   // Adds the block with rows of particle i and columns of particle j of pair slot k (stored
@@ -47,8 +51,9 @@ class SymBlockMatrix {
     double n[3];
     Mat6 block() const;
   };
-  // The terms of pair slot `slot` (i, j), in slot order.
-  void add_pair_terms(int slot, const PairTerms& t);
+  // The terms of pair slot `slot` (i, j) as the k-th of the set_zero_for_terms count, k in (i, j)
+  // order; distinct k may be set from different threads.
+  void set_pair_terms(int k, int slot, const PairTerms& t);
   void close_pair_terms();
   bool has_pair_terms() const { return terms_closed_; }
   // The split product goes back to the stored blocks (tests compare the two).
@@ -95,6 +100,8 @@ class SymBlockMatrix {
   std::vector<int> term_slot_, term_j_, term_start_;  // slot and partner of each term; first
                                                       // term of each particle
   std::vector<double> diag_;  // 21 values a particle: column c's rows c..5 in turn
+  std::vector<double> diag_part_;  // part 1's sums, from particle part_split_ on
+  int part_split_ = 0;
   bool terms_form_ = false;   // the add_* calls write diag_ and the terms
   bool terms_closed_ = false;
   mutable bool values_stale_ = false;  // values_ lags the terms
