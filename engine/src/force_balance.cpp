@@ -16,6 +16,7 @@ constexpr double kEta0 = 1 / kSixPi;  // solvent viscosity in internal units
 
 ForceBalance::ForceBalance(const RunConfig& cfg, ThreadTeam* team, std::unique_ptr<SymmetricSolver> solver)
     : model_(cfg.model),
+      team_(team),
       control_(cfg.control),
       assembly_(cfg, team),
       solver_(solver ? std::move(solver) : make_cholmod_solver(cfg.solver, team)) {
@@ -51,10 +52,21 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
     using Shear = ShearComponent;
     const StressBySource stress(model_, particles, state.pairs, assembly_);
     const double V = particles.box.volume();
-    const double s0 = (stress.gu<Shear>(U0_) + stress.dashpot<Shear>(U0_, 0) + stress.springs<Shear>() +
-                       stress.repulsion<Shear>()) / V;
-    const double s1 = (stress.gu<Shear>(U1_) + stress.dashpot<Shear>(U1_, 1) + stress.me<Shear>()) / V +
-                      2 * kEta0 * Shear::of(unit_shear_rate_tensor());
+    // S0 and S1 are independent sums of about equal work: one each on a team of two.
+    double s[2];
+    auto sum = [&](int t) {
+      if (t == 0)
+        s[0] = (stress.gu<Shear>(U0_) + stress.dashpot<Shear>(U0_, 0) + stress.springs<Shear>() +
+                stress.repulsion<Shear>()) / V;
+      else
+        s[1] = (stress.gu<Shear>(U1_) + stress.dashpot<Shear>(U1_, 1) + stress.me<Shear>()) / V +
+               2 * kEta0 * Shear::of(unit_shear_rate_tensor());
+    };
+    if (team_)
+      team_->run(2, sum);
+    else
+      for (int t = 0; t < 2; ++t) sum(t);
+    const double s0 = s[0], s1 = s[1];
     sol.rate = s1 != 0 ? (sigma_ - s0) / s1 : 1.0;
   } else {
     sol.rate = control_.value;

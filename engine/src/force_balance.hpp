@@ -51,6 +51,7 @@ class ForceBalance {
 
  private:
   ModelParams model_;
+  ThreadTeam* team_;  // shares the stress sums (null: one thread)
   ControlParams control_;
   double sigma_ = 0;  // imposed shear stress, internal units
   Assembly assembly_;
