@@ -92,6 +92,23 @@ TEST(Box, MinimumImageCarriesTheLeesEdwardsFlag) {
   EXPECT_NEAR(x.x(), 9, 1e-15);  // 2 - 3 wrapped into [0, 10)
 }
 
+// Particles at uniform random positions in `box`, `density` per unit volume, every
+// `large_every`-th of radius 1.4, the others 1.
+Particles random_particles(const Box& box, double density, int large_every, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p;
+  p.box = box;
+  p.n = static_cast<int>(density * p.box.volume());
+  p.x.resize(p.n);
+  p.disp.assign(p.n, Vec3::Zero());
+  p.a.resize(p.n);
+  for (int k = 0; k < p.n; ++k) {
+    p.x[k] = Vec3(u(rng) * p.box.Lx, u(rng) * p.box.Ly, u(rng) * p.box.Lz);
+    p.a[k] = (k % large_every == 0) ? 1.4 : 1.0;
+  }
+  return p;
+}
+
 }  // namespace
 
 // The step loop's search reuses the candidates of a wider cell search while the particles and
@@ -99,17 +116,8 @@ TEST(Box, MinimumImageCarriesTheLeesEdwardsFlag) {
 // be those of a fresh cell search at every step, through rebuilds and boundary crossings.
 TEST(PairSearch, ReusedCandidatesGiveTheFreshSearchsList) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0, 1), v(-1, 1);
-  Particles p;
-  p.box = Box{16.0, 15.0, 14.0, 0};
-  p.n = static_cast<int>(0.06 * p.box.volume());
-  p.x.resize(p.n);
-  p.disp.assign(p.n, Vec3::Zero());
-  p.a.resize(p.n);
-  for (int k = 0; k < p.n; ++k) {
-    p.x[k] = Vec3(u(rng) * p.box.Lx, u(rng) * p.box.Ly, u(rng) * p.box.Lz);
-    p.a[k] = (k % 4 == 0) ? 1.4 : 1.0;
-  }
+  std::uniform_real_distribution<double> v(-1, 1);
+  Particles p = random_particles(Box{16.0, 15.0, 14.0, 0}, 0.06, 4, rng);
   lfdem::ModelParams model;
   PairSearchWork work;
   std::vector<Pair> pairs;
@@ -144,17 +152,8 @@ TEST(PairSearch, ReusedCandidatesGiveTheFreshSearchsList) {
 // touch, slide and leave.
 TEST(PairSearch, ATeamGivesTheSamePairsAsOneThread) {
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(0, 1), v(-1, 1);
-  Particles p;
-  p.box = Box{14.0, 13.0, 12.0, 0};
-  p.n = static_cast<int>(0.08 * p.box.volume());
-  p.x.resize(p.n);
-  p.disp.assign(p.n, Vec3::Zero());
-  p.a.resize(p.n);
-  for (int k = 0; k < p.n; ++k) {
-    p.x[k] = Vec3(u(rng) * p.box.Lx, u(rng) * p.box.Ly, u(rng) * p.box.Lz);
-    p.a[k] = (k % 3 == 0) ? 1.4 : 1.0;
-  }
+  std::uniform_real_distribution<double> v(-1, 1);
+  Particles p = random_particles(Box{14.0, 13.0, 12.0, 0}, 0.08, 3, rng);
   lfdem::ModelParams model;
   PairSearchWork work_one, work_team2, work_team3;
   ThreadTeam team2(2), team3(3);
