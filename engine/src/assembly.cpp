@@ -110,10 +110,7 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
       R_.set_pair_terms(static_cast<int>(s), res_block_[s], pair_terms_ij(res_coeff_[s], p.n));
     }
   };
-  if (team_)
-    team_->run(2, part);
-  else
-    for (int t = 0; t < 2; ++t) part(t);
+  run_tasks(team_, 2, part);
   R_.close_pair_terms();
   seconds_ += seconds_since(t0);
   return !covered;

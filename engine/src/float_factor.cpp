@@ -671,11 +671,7 @@ bool FloatFactor::compress(std::size_t min_bytes, ThreadTeam* team) {
   int mid = 0;
   while (mid < nsuper_ && 2 * static_cast<std::size_t>(px_[mid]) < entries_) ++mid;
   auto part = [&](int task) { compress_range(task == 0 ? 0 : mid, task == 0 ? mid : nsuper_); };
-  if (team) team->run(2, part);
-  else {
-    part(0);
-    part(1);
-  }
+  run_tasks(team, 2, part);
   compressed_ = true;
   return true;
 #else
@@ -755,8 +751,7 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
   };
   const bool split = !bins_[0].empty() || !bins_[1].empty();
   if (split) {
-    if (team) team->run(kBins, forward_bin);
-    else for (int bin = 0; bin < kBins; ++bin) forward_bin(bin);
+    run_tasks(team, kBins, forward_bin);
     // The bins' updates of the top rows, in bin order.
     for (int q = 0; q < k; ++q)
       for (int bin = 0; bin < kBins; ++bin)
@@ -879,8 +874,7 @@ void FloatFactor::solve(int k, const double* const* b, double* const* x, ThreadT
     if (r->first < run) bwd(r->first, run, t, true, 0, -1);
   }
   if (split) {
-    if (team) team->run(kBins, backward_bin);
-    else for (int bin = 0; bin < kBins; ++bin) backward_bin(bin);
+    run_tasks(team, kBins, backward_bin);
   }
   for (int q = 0; q < k; ++q)
     for (int i = 0; i < n_; ++i) x[q][perm_[i]] = y_[q][i];

@@ -155,8 +155,7 @@ bool FloatFactor::factorize(const cholmod_sparse& A, ThreadTeam* team) {
       for (int sn = r.first; sn < r.second && ok[bin]; ++sn)
         ok[bin] = factor_supernode(sn, bin, bin_head_[bin].data());
   };
-  if (team) team->run(kBins, bin_part);
-  else for (int bin = 0; bin < kBins; ++bin) bin_part(bin);
+  run_tasks(team, kBins, bin_part);
   if (!ok[0] || !ok[1]) return false;
   for (const auto& r : top_)
     for (int sn = r.first; sn < r.second; ++sn) {
@@ -289,10 +288,7 @@ bool FloatFactor::factor_wide_supernode(int sn, ThreadTeam* team) {
       apply_update(sn, d, p, q, part == 0 ? 0 : h, part == 0 ? h : ndrow2, rel, update);
     }
   };
-  auto both = [&](const std::function<void(int)>& f) {
-    if (team) team->run(2, f);
-    else for (int part = 0; part < 2; ++part) f(part);
-  };
+  auto both = [&](const std::function<void(int)>& f) { run_tasks(team, 2, f); };
   both(updates);
   const float one = 1.0f;
   for (int c0 = 0; c0 < ncol; c0 += kPanelColumns) {

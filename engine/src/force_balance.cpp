@@ -62,10 +62,7 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
         s[1] = (stress.gu<Shear>(U1_) + stress.dashpot<Shear>(U1_, 1) + stress.me<Shear>()) / V +
                2 * kEta0 * Shear::of(unit_shear_rate_tensor());
     };
-    if (team_)
-      team_->run(2, sum);
-    else
-      for (int t = 0; t < 2; ++t) sum(t);
+    run_tasks(team_, 2, sum);
     const double s0 = s[0], s1 = s[1];
     sol.rate = s1 != 0 ? (sigma_ - s0) / s1 : 1.0;
   } else {

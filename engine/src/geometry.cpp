@@ -136,10 +136,7 @@ const std::vector<FoundPair>& PairSearch::find(const std::vector<Vec3>& x,
     for (int j : found) list.push_back({i, j});
     }
   };
-  if (team)
-    team->run(kParts, scan);
-  else
-    for (int part = 0; part < kParts; ++part) scan(part);
+  run_tasks(team, kParts, scan);
   for (const auto& list : part_out_) out.insert(out.end(), list.begin(), list.end());
   return out;
 }

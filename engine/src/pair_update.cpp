@@ -23,15 +23,6 @@ void apply_coulomb(Pair& p, const ModelParams& m, double ai, double aj) {
   p.contact = sliding ? kSliding : kStatic;
 }
 
-// Runs part(t) for the kPairParts parts, on the team if there is one.
-template <class F>
-void for_parts(ThreadTeam* team, F&& part) {
-  if (team)
-    team->run(kPairParts, part);
-  else
-    for (int t = 0; t < kPairParts; ++t) part(t);
-}
-
 // First index of part t of n items.
 size_t part_begin(size_t n, int t) { return n * t / kPairParts; }
 
@@ -66,7 +57,7 @@ const std::vector<FoundPair>& candidate_search(const Particles& particles, const
   }
   // The cell search's own test on each candidate, by parts.
   const std::vector<FoundPair>& cand = work.candidates;
-  for_parts(team, [&](int t) {
+  run_tasks(team, kPairParts, [&](int t) {
     std::vector<FoundPair>& kept = work.parts[t];
     kept.clear();
     for (size_t k = part_begin(cand.size(), t), end = part_begin(cand.size(), t + 1); k < end; ++k) {
@@ -142,7 +133,7 @@ void search_pairs(const Particles& particles, const ModelParams& model, std::vec
   // first found pair and writes its own range of the merged list.
   std::vector<Pair>& merged = work.merged;
   merged.resize(found.size());
-  for_parts(team, [&](int t) {
+  run_tasks(team, kPairParts, [&](int t) {
     const size_t f0 = part_begin(found.size(), t), f1 = part_begin(found.size(), t + 1);
     if (f0 == f1) return;
     size_t k = std::partition_point(pairs.begin(), pairs.end(), [&](const Pair& p) { return before(p, found[f0]); }) -
@@ -175,7 +166,7 @@ double update_pairs(const Particles& particles, const ModelParams& model,
   size_t kept[kPairParts];
   double slip[kPairParts];
   const size_t n = pairs.size();
-  for_parts(team, [&](int t) {
+  run_tasks(team, kPairParts, [&](int t) {
     kept[t] = update_range(particles, model, vel, omega, rate, dt, pairs, part_begin(n, t),
                            part_begin(n, t + 1), &slip[t]);
   });

@@ -601,11 +601,7 @@ void multiply_split(int n, int split, const int* cp, const int* ri, const double
     if (b == 0) half(y, 0, split / 6, 0, n);
     else half(work.data(), split / 6, n / 6, split, rest);
   };
-  if (team) team->run(2, part);
-  else {
-    part(0);
-    part(1);
-  }
+  run_tasks(team, 2, part);
   for (int q = 0; q < K; ++q) {
     double* yq = y + static_cast<size_t>(q) * n + split;
     const double* wq = work.data() + static_cast<size_t>(q) * rest;

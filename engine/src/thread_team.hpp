@@ -59,4 +59,14 @@ class ThreadTeam {
   std::condition_variable start_, done_;
 };
 
+// Runs f(t) for every t in [0, tasks): on the team when there is one, else on the caller in
+// order. The tasks are the same either way, so are the results.
+template <class F>
+void run_tasks(ThreadTeam* team, int tasks, F&& f) {
+  if (team)
+    team->run(tasks, f);
+  else
+    for (int t = 0; t < tasks; ++t) f(t);
+}
+
 }  // namespace lfdem::detail
