@@ -59,12 +59,10 @@ class SymmetricSolver {
   SolverCounters counters_;
 };
 
-// threads: members of the team that runs the preconditioner's passes and CG's products (the
-// results do not depend on it), a team of the solver's own. Pins the BLAS to one thread first
-// (pin_blas_threads).
-std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {}, int threads = 1);
-// The same on a team its caller owns (null: one thread), which must outlive the solver.
-std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, ThreadTeam* team);
+// team: runs the preconditioner's passes, the factorisation and CG's products (null: one
+// thread; the results do not depend on it); its owner keeps it alive as long as the solver.
+// Pins the BLAS to one thread first (pin_blas_threads).
+std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params = {}, ThreadTeam* team = nullptr);
 // Sets OpenBLAS, when it is the process's BLAS, to one thread whatever OPENBLAS_NUM_THREADS
 // says: its threads in the factorisation's sgemm made a factor, and so a run, depend on the
 // machine's load at rounding level (a daemon's job and the same run in-process differed from

@@ -48,8 +48,7 @@ cholmod_dense dense_view(double* data, size_t rows, size_t cols) {
 
 class CholmodSolver final : public SymmetricSolver {
  public:
-  CholmodSolver(const SolverParams& params, std::unique_ptr<ThreadTeam> own_team, ThreadTeam* team)
-      : params_(params), own_team_(std::move(own_team)), team_(own_team_ ? own_team_.get() : team) {
+  CholmodSolver(const SolverParams& params, ThreadTeam* team) : params_(params), team_(team) {
     cholmod_start(&common_);
     common_.print = 0;  // the engine never prints; failures come back as errors
     // METIS nested dissection alone. CHOLMOD's default tries AMD first and METIS only when AMD's
@@ -375,8 +374,7 @@ class CholmodSolver final : public SymmetricSolver {
   }
 
   const SolverParams params_;
-  std::unique_ptr<ThreadTeam> own_team_;  // the team made for this solver, if any
-  ThreadTeam* team_;                      // the team of the passes and products, null for one thread
+  ThreadTeam* team_;  // the team of the passes and products, null for one thread
   std::vector<double> product_work_;  // the split product's second half
   cholmod_common common_;
   cholmod_sparse A_{};  // a view of *m_ (view_matrix), as of the last analysis or factorisation
@@ -424,15 +422,9 @@ void pin_blas_threads() {
   if (get && set && get() != 1) set(1);
 }
 
-std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, int threads) {
-  pin_blas_threads();
-  return std::make_unique<CholmodSolver>(params, threads > 1 ? std::make_unique<ThreadTeam>(threads) : nullptr,
-                                         nullptr);
-}
-
 std::unique_ptr<SymmetricSolver> make_cholmod_solver(const SolverParams& params, ThreadTeam* team) {
   pin_blas_threads();
-  return std::make_unique<CholmodSolver>(params, nullptr, team);
+  return std::make_unique<CholmodSolver>(params, team);
 }
 
 }  // namespace lfdem::detail
