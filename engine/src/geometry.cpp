@@ -48,7 +48,6 @@ const std::vector<FoundPair>& PairSearch::find(const std::vector<Vec3>& x,
   grids_.resize(nclass);
   for (int c = 0; c < nclass; ++c) {
     Grid& G = grids_[c];
-    G.radius = radii[c];
     // The edge is the shortest range into the class (small-small for a mixed one, as the cells
     // then serve every pair).
     double edge = mixed_ ? pair_cutoff(amin, amin, lub_max_gap) : reach(radii[0], c);
@@ -98,42 +97,42 @@ const std::vector<FoundPair>& PairSearch::find(const std::vector<Vec3>& x,
     const int i0 = static_cast<int>(static_cast<long>(N) * part / kParts);
     const int i1 = static_cast<int>(static_cast<long>(N) * (part + 1) / kParts);
     for (int i = i0; i < i1; ++i) {
-    found.clear();
-    for (int c = 0; c < nclass; ++c) {
-      const Grid& G = grids_[c];
-      const double r_i = reach(a[i], c);
-      int z0, z1, y0, y1;
-      span(x[i].z() - r_i, x[i].z() + r_i, G.wz, G.nz, &z0, &z1);
-      // When the reach exceeds half the box in z, a layer may hold both images of a particle:
-      // then scan the whole x row instead of the shifted window.
-      const bool z_capped = static_cast<int>(std::floor((x[i].z() + r_i) / G.wz)) > z1;
-      span(x[i].y() - r_i, x[i].y() + r_i, G.wy, G.ny, &y0, &y1);
-      for (int kz = z0; kz <= z1; ++kz) {
-        // Across the z boundary the image layer is displaced by the Lees-Edwards shift.
-        double xs = x[i].x();
-        if (kz >= G.nz) xs -= box.shift;
-        if (kz < 0) xs += box.shift;
-        int x0 = 0, x1 = G.nx - 1;
-        if (!z_capped) span(xs - r_i, xs + r_i, G.wx, G.nx, &x0, &x1);
-        const int cz = wrap_index(kz, G.nz);
-        for (int ky = y0; ky <= y1; ++ky) {
-          const int cy = wrap_index(ky, G.ny);
-          for (int kx = x0; kx <= x1; ++kx) {
-            const int cell = cell_of(G, wrap_index(kx, G.nx), cy, cz);
-            for (int q = G.start[cell]; q < G.start[cell + 1]; ++q) {
-              const int j = G.members[q];
-              if (j <= i) continue;
-              Vec3 r = x[j] - x[i];
-              box.minimum_image(r);
-              const double cut = pair_cutoff(a[i], a[j], lub_max_gap);
-              if (r.squaredNorm() < cut * cut) found.push_back(j);
+      found.clear();
+      for (int c = 0; c < nclass; ++c) {
+        const Grid& G = grids_[c];
+        const double r_i = reach(a[i], c);
+        int z0, z1, y0, y1;
+        span(x[i].z() - r_i, x[i].z() + r_i, G.wz, G.nz, &z0, &z1);
+        // When the reach exceeds half the box in z, a layer may hold both images of a particle:
+        // then scan the whole x row instead of the shifted window.
+        const bool z_capped = static_cast<int>(std::floor((x[i].z() + r_i) / G.wz)) > z1;
+        span(x[i].y() - r_i, x[i].y() + r_i, G.wy, G.ny, &y0, &y1);
+        for (int kz = z0; kz <= z1; ++kz) {
+          // Across the z boundary the image layer is displaced by the Lees-Edwards shift.
+          double xs = x[i].x();
+          if (kz >= G.nz) xs -= box.shift;
+          if (kz < 0) xs += box.shift;
+          int x0 = 0, x1 = G.nx - 1;
+          if (!z_capped) span(xs - r_i, xs + r_i, G.wx, G.nx, &x0, &x1);
+          const int cz = wrap_index(kz, G.nz);
+          for (int ky = y0; ky <= y1; ++ky) {
+            const int cy = wrap_index(ky, G.ny);
+            for (int kx = x0; kx <= x1; ++kx) {
+              const int cell = cell_of(G, wrap_index(kx, G.nx), cy, cz);
+              for (int q = G.start[cell]; q < G.start[cell + 1]; ++q) {
+                const int j = G.members[q];
+                if (j <= i) continue;
+                Vec3 r = x[j] - x[i];
+                box.minimum_image(r);
+                const double cut = pair_cutoff(a[i], a[j], lub_max_gap);
+                if (r.squaredNorm() < cut * cut) found.push_back(j);
+              }
             }
           }
         }
       }
-    }
-    std::sort(found.begin(), found.end());
-    for (int j : found) list.push_back({i, j});
+      std::sort(found.begin(), found.end());
+      for (int j : found) list.push_back({i, j});
     }
   };
   run_tasks(team, kParts, scan);

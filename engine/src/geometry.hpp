@@ -90,7 +90,6 @@ class PairSearch {
 
  private:
   struct Grid {
-    double radius = 0;  // the radius of the class (the largest one when the class mixes radii)
     int nx = 1, ny = 1, nz = 1;
     double wx = 0, wy = 0, wz = 0;
     std::vector<int> start, members, fill;

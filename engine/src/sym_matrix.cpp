@@ -188,13 +188,12 @@ inline PairColumns pair_columns(const int* col_ptr, const int* rows, const doubl
 }
 
 // Particle i's six values of each of the K columns of x (xi), and the product of its diagonal
-// block with them (yi): the stored lower triangle, column c holding rows c .. 5, each entry
+// block with them (yi): the lower triangle, column c's rows c .. 5 from col(c), each entry
 // applied to both of its places, one multiply-add per term, fused (std::fma) for the kernels
 // that fuse the rest.
-template <int K, bool Fused>
-inline __attribute__((always_inline)) void diagonal_block(int n, const int* col_ptr, const double* v,
-                                                          const double* x, int i, double (&xi)[K][6],
-                                                          double (&yi)[K][6]) {
+template <int K, bool Fused, class Column>
+inline __attribute__((always_inline)) void diagonal_product(int n, Column col, const double* x, int i,
+                                                            double (&xi)[K][6], double (&yi)[K][6]) {
   auto madd = [](double a, double b, double c) { return Fused ? std::fma(a, b, c) : c + a * b; };
   const int c0 = 6 * i;
   for (int q = 0; q < K; ++q)
@@ -203,7 +202,7 @@ inline __attribute__((always_inline)) void diagonal_block(int n, const int* col_
       yi[q][c] = 0;
     }
   for (int c = 0; c < 6; ++c) {
-    const double* d = v + col_ptr[c0 + c];
+    const double* d = col(c);
     for (int q = 0; q < K; ++q) yi[q][c] = madd(d[0], xi[q][c], yi[q][c]);
     for (int r = c + 1; r < 6; ++r)
       for (int q = 0; q < K; ++q) {
@@ -211,6 +210,14 @@ inline __attribute__((always_inline)) void diagonal_block(int n, const int* col_
         yi[q][c] = madd(d[r - c], xi[q][r], yi[q][c]);
       }
   }
+}
+
+// The same for the stored triangle's diagonal block of particle i.
+template <int K, bool Fused>
+inline __attribute__((always_inline)) void diagonal_block(int n, const int* col_ptr, const double* v,
+                                                          const double* x, int i, double (&xi)[K][6],
+                                                          double (&yi)[K][6]) {
+  diagonal_product<K, Fused>(n, [&](int c) { return v + col_ptr[6 * i + c]; }, x, i, xi, yi);
 }
 
 // Y = M X with the lower triangle in CSC, for the columns [c0, c1): column c adds its entries
@@ -520,20 +527,7 @@ LFDEM_AVX512 void multiply_terms(int n, const double* d, const int* start, const
     const int c0 = 6 * i;
     double xi[K][6], yi[K][6];
     const double* di = d + static_cast<size_t>(21) * i;
-    for (int q = 0; q < K; ++q)
-      for (int c = 0; c < 6; ++c) {
-        xi[q][c] = x[static_cast<size_t>(q) * n + c0 + c];
-        yi[q][c] = 0;
-      }
-    for (int c = 0, e = 0; c < 6; ++c) {
-      for (int q = 0; q < K; ++q) yi[q][c] = std::fma(di[e], xi[q][c], yi[q][c]);
-      for (int r = c + 1; r < 6; ++r)
-        for (int q = 0; q < K; ++q) {
-          yi[q][r] = std::fma(di[e + r - c], xi[q][c], yi[q][r]);
-          yi[q][c] = std::fma(di[e + r - c], xi[q][r], yi[q][c]);
-        }
-      e += 6 - c;
-    }
+    diagonal_product<K, true>(n, [&](int c) { return di + kDiagColumn[c]; }, x, i, xi, yi);
     __m512d xv[K], acc[K];
     for (int q = 0; q < K; ++q) {
       xv[q] = _mm512_maskz_loadu_pd(six, xi[q]);
@@ -573,8 +567,9 @@ LFDEM_AVX512 void multiply_terms(int n, const double* d, const int* start, const
 #endif
 #endif
 
-// The pair terms' arrays (null terms: the stored blocks serve).
+// The pair terms' arrays, when the product reads them (else the stored blocks serve).
 struct TermsView {
+  bool on = false;
   const double* diag = nullptr;
   const int* start = nullptr;
   const int* partner = nullptr;
@@ -589,7 +584,7 @@ void multiply_split(int n, int split, const int* cp, const int* ri, const double
   work.resize(static_cast<size_t>(rest) * K);
   auto half = [&](double* out, int i0, int i1, int off, int ld) {
 #if defined(__x86_64__)
-    if (tv.terms) return avx512::multiply_terms<K>(n, tv.diag, tv.start, tv.partner, tv.terms, x, out, i0, i1, off, ld);
+    if (tv.on) return avx512::multiply_terms<K>(n, tv.diag, tv.start, tv.partner, tv.terms, x, out, i0, i1, off, ld);
 #endif
 #if defined(__x86_64__)
     if (vector == 2) return avx512::multiply_blocks<K>(n, cp, ri, v, x, out, i0, i1, off, ld);
@@ -637,14 +632,7 @@ void SymBlockMatrix::multiply(const double* x, double* y, int k, ThreadTeam* tea
   const bool terms = terms_closed_ && vector_product_ == 2;
   const double* v = terms ? values_.data() : values().data();
   TermsView tv;
-  if (terms) {
-    tv.diag = diag_.data();
-    tv.start = term_start_.data();
-    tv.partner = term_j_.data();
-    tv.terms = terms_.empty() ? nullptr : terms_.data();
-    static const PairTerms none{};
-    if (!tv.terms) tv.terms = &none;  // no pair: the diagonal blocks alone
-  }
+  if (terms) tv = {true, diag_.data(), term_start_.data(), term_j_.data(), terms_.data()};
   switch (k) {
     case 1: return multiply_split<1>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_, tv);
     case 2: return multiply_split<2>(n, split_col_, cp, ri, v, x, y, team, work, vector_product_, tv);
