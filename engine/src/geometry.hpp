@@ -12,6 +12,12 @@ namespace lfdem::detail {
 
 using Vec3 = Eigen::Vector3d;
 
+inline Eigen::Matrix3d cross_matrix(const Vec3& n) {  // [n]x v = n x v
+  Eigen::Matrix3d m;
+  m << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
+  return m;
+}
+
 struct Box {
   double Lx = 0, Ly = 0, Lz = 0;
   double shift = 0;  // Lees-Edwards offset delta_x, in [0, Lx)

@@ -14,12 +14,6 @@ using Mat3 = Eigen::Matrix3d;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-inline Mat3 cross_matrix(const Vec3& n) {  // [n]x v = n x v
-  Mat3 m;
-  m << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
-  return m;
-}
-
 inline Mat3 sym_outer(const Vec3& a, const Vec3& b) {  // sym(ab)
   return 0.5 * (a * b.transpose() + b * a.transpose());
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry.hpp"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -55,8 +57,7 @@ SymBlockMatrix::Mat6 SymBlockMatrix::PairTerms::block() const {
   const Eigen::Vector3d v(n[0], n[1], n[2]);
   const Eigen::Matrix3d P = v * v.transpose();
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity() - P;
-  Eigen::Matrix3d nx;  // [n]x w = n x w
-  nx << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  const Eigen::Matrix3d nx = cross_matrix(v);
   Mat6 b;
   b.block<3, 3>(0, 0) = xa * P + ya * Q;
   b.block<3, 3>(0, 3) = yb21 * nx;
