@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
   app.add_option("--extrapolate", solver.extrapolate_guess,
                  "start CG from X1 + X2 - X3 of the last solutions (0: from X1)")
       ->capture_default_str();
+  app.add_option("--rescale-blocks", solver.rescale_blocks,
+                 "rescale the lagged factor by the current diagonal blocks (0: the factor as it is)")
+      ->capture_default_str();
   int threads = 1;
   app.add_option("--threads", threads, "threads of one run (lfdem run --threads)")
       ->capture_default_str()

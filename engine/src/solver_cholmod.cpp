@@ -18,6 +18,7 @@
 #include <mutex>
 #include <vector>
 
+#include "block_rescaling.hpp"
 #include "float_factor.hpp"
 #include "lfdem/process_memory.hpp"
 #include "solver.hpp"
@@ -161,6 +162,7 @@ class CholmodSolver final : public SymmetricSolver {
       pattern_pending_ = false;
     }
     view_matrix();
+    if (params_.rescale_blocks) rescaling_.set_factorised(*m_, team_);
     lagging_ = false;
     stale_ = false;
     age_.solves = 0;
@@ -222,6 +224,7 @@ class CholmodSolver final : public SymmetricSolver {
       *iterations = 0;
       return true;
     }
+    if (params_.rescale_blocks) rescaling_.set_current(*m_, team_);
     precondition();
     P_ = Z_;
     for (int c : active_) rz_[c] = R_.col(c).dot(Z_.col(c));
@@ -299,18 +302,28 @@ class CholmodSolver final : public SymmetricSolver {
   }
 
   // Z = M^-1 R for the active columns: with the single-precision copy two columns a pass, else
-  // with CHOLMOD's double factor one column at a time.
+  // with CHOLMOD's double factor one column at a time; between T and T^T where the factor is
+  // rescaled (SolverParams::rescale_blocks).
   void precondition() {
+    const bool rescale = rescaling_.ready();
+    const Eigen::Index n = R_.rows();
+    if (rescale) {
+      Rs_.resize(n, R_.cols());
+      for (int c : active_) rescaling_.apply(R_.col(c).data(), Rs_.col(c).data(), team_);
+    }
+    const Eigen::MatrixXd& R = rescale ? Rs_ : R_;
     if (!float_.ready()) {
-      for (int c : active_) apply_factor(R_.col(c).data(), Z_.col(c).data());
-      return;
+      for (int c : active_) apply_factor(R.col(c).data(), Z_.col(c).data());
+    } else {
+      for (size_t a = 0; a < active_.size(); a += 2) {
+        const int k = active_.size() - a >= 2 ? 2 : 1;
+        const double* b[2] = {R.col(active_[a]).data(), R.col(active_[a + k - 1]).data()};
+        double* x[2] = {Z_.col(active_[a]).data(), Z_.col(active_[a + k - 1]).data()};
+        float_.solve(k, b, x, team_);
+      }
     }
-    for (size_t a = 0; a < active_.size(); a += 2) {
-      const int k = active_.size() - a >= 2 ? 2 : 1;
-      const double* b[2] = {R_.col(active_[a]).data(), R_.col(active_[a + k - 1]).data()};
-      double* x[2] = {Z_.col(active_[a]).data(), Z_.col(active_[a + k - 1]).data()};
-      float_.solve(k, b, x, team_);
-    }
+    if (rescale)
+      for (int c : active_) rescaling_.apply_transpose(Z_.col(c).data(), team_);
   }
 
   // CG's products: the split product, so that the result is the same for every thread count.
@@ -382,6 +395,8 @@ class CholmodSolver final : public SymmetricSolver {
   bool double_values_ = false;  // L_->x holds the factor (else its pages went to float_)
   Work work_;
   FloatFactor float_;  // single-precision copy of L_ for the preconditioner
+  BlockRescaling rescaling_;  // of the factorised matrix's diagonal blocks, and T for *m_
+  Eigen::MatrixXd Rs_;        // T R, the rescaled residuals
   bool float_structure_stale_ = true, float_structure_ok_ = false;
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
   size_t pattern_entries_ = 0;         // stored entries of *m_

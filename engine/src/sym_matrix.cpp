@@ -119,6 +119,18 @@ void SymBlockMatrix::add_diagonal_entry(int k, double v) {
   }
 }
 
+SymBlockMatrix::Mat6 SymBlockMatrix::diagonal_block(int i) const {
+  Mat6 b;
+  for (int c = 0; c < 6; ++c)
+    for (int r = c; r < 6; ++r) {
+      const double v = terms_form_ ? diag_[21 * static_cast<size_t>(i) + kDiagColumn[c] + (r - c)]
+                                   : values_[col_ptr_[6 * i + c] + (r - c)];
+      b(r, c) = v;
+      b(c, r) = v;
+    }
+  return b;
+}
+
 void SymBlockMatrix::add_pair_block(int slot, const Mat6& b_ij) {
   const int i = slot_col_[slot];
   for (int c = 0; c < 6; ++c) {

@@ -84,7 +84,9 @@ class SymBlockMatrix {
   static int widest_vector_product();
   void set_vector_product(int lanes) { vector_product_ = std::min(lanes, widest_vector_product()); }
   int vector_product() const { return vector_product_; }
-  Eigen::MatrixXd to_dense() const;  // full symmetric matrix, for tests and the dense solver
+  Eigen::MatrixXd to_dense() const;
+  // Particle i's diagonal block, whole (from either form, without making the stored triangle).
+  Mat6 diagonal_block(int i) const;  // full symmetric matrix, for tests and the dense solver
 
  private:
   int particles_ = 0;

@@ -124,6 +124,12 @@ struct SolverParams {
   // Start CG from X_{k-1} + X_{k-2} - X_{k-3} (the last solutions of the same width) instead of
   // X_{k-1}.
   bool extrapolate_guess = true;
+  // Precondition CG with the lagged factor rescaled by the particles' diagonal blocks, T^T (L
+  // L^T)^-1 T with T_i = C0_i C_i^-1 from the Cholesky factors of particle i's diagonal block in
+  // the factorised and in the current matrix (src/block_rescaling.hpp), instead of (L L^T)^-1:
+  // the preconditioner then follows the blocks of particles that close in or draw apart since
+  // the factorisation.
+  bool rescale_blocks = true;
   // Precondition CG with a single-precision copy of the factor, two columns per pass over it
   // (CHOLMOD's double factor, one column at a time, otherwise). The acceptance bound is the same
   // (cg_tolerance on the true residual in double); direct solves keep the double factor.

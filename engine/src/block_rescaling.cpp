@@ -1,0 +1,137 @@
+// BlockRescaling (block_rescaling.hpp): per-particle 6x6 Cholesky factors and triangular
+// products on packed lower triangles.
+#include "block_rescaling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace lfdem::detail {
+namespace {
+
+constexpr int idx(int r, int c) { return r * (r + 1) / 2 + c; }
+
+// f(part, first, last) for the two halves of the particles, [0, N/2) and [N/2, N).
+template <class F>
+void on_halves(ThreadTeam* team, int particles, F&& f) {
+  const int mid = particles / 2;
+  run_tasks(team, 2, [&](int part) { part == 0 ? f(0, 0, mid) : f(1, mid, particles); });
+}
+
+// inv = c^-1 for a packed lower-triangular c with positive diagonal (inv packed lower too).
+void lower_inverse(const double* c, double* inv) {
+  for (int col = 0; col < 6; ++col) {
+    inv[idx(col, col)] = 1.0 / c[idx(col, col)];
+    for (int r = col + 1; r < 6; ++r) {
+      double s = 0;
+      for (int k = col; k < r; ++k) s += c[idx(r, k)] * inv[idx(k, col)];
+      inv[idx(r, col)] = -s / c[idx(r, r)];
+    }
+  }
+}
+
+}  // namespace
+
+bool BlockRescaling::cholesky(const SymBlockMatrix::Mat6& a, double* c) {
+  for (int j = 0; j < 6; ++j) {
+    double d = a(j, j);
+    for (int k = 0; k < j; ++k) d -= c[idx(j, k)] * c[idx(j, k)];
+    if (!(d > 0)) return false;
+    const double l = std::sqrt(d);
+    c[idx(j, j)] = l;
+    for (int i = j + 1; i < 6; ++i) {
+      double s = a(i, j);
+      for (int k = 0; k < j; ++k) s -= c[idx(i, k)] * c[idx(j, k)];
+      c[idx(i, j)] = s / l;
+    }
+  }
+  return true;
+}
+
+void BlockRescaling::set_factorised(const SymBlockMatrix& a0, ThreadTeam* team) {
+  particles_ = a0.dimension() / 6;
+  c0_.resize(static_cast<size_t>(kPacked) * particles_);
+  a0_.resize(c0_.size());
+  t_.resize(c0_.size());
+  on_halves(team, particles_, [&](int, int first, int last) {
+    for (int i = first; i < last; ++i) {
+      double* c = c0_.data() + static_cast<size_t>(kPacked) * i;
+      const SymBlockMatrix::Mat6 b = a0.diagonal_block(i);
+      double* a = a0_.data() + static_cast<size_t>(kPacked) * i;
+      for (int r = 0; r < 6; ++r)
+        for (int col = 0; col <= r; ++col) a[idx(r, col)] = b(r, col);
+      if (!cholesky(b, c))
+        for (int k = 0; k < kPacked; ++k) c[k] = 0;
+    }
+  });
+  ready_ = false;
+}
+
+void BlockRescaling::set_current(const SymBlockMatrix& a, ThreadTeam* team) {
+  ready_ = false;
+  rescaled_.clear();
+  if (a.dimension() != 6 * particles_ || particles_ == 0) return;
+  const double tau = kMinChange;
+  on_halves(team, particles_, [&](int part, int first, int last) {
+    std::vector<int>& list = part_rescaled_[part];
+    list.clear();
+    double c[kPacked], inv[kPacked];
+    for (int i = first; i < last; ++i) {
+      const double* c0 = c0_.data() + static_cast<size_t>(kPacked) * i;
+      const double* a0 = a0_.data() + static_cast<size_t>(kPacked) * i;
+      double* t = t_.data() + static_cast<size_t>(kPacked) * i;
+      if (!(c0[0] > 0)) continue;
+      const SymBlockMatrix::Mat6 b = a.diagonal_block(i);
+      double change = 0, size = 0;
+      for (int r = 0; r < 6; ++r)
+        for (int col = 0; col <= r; ++col) {
+          change = std::max(change, std::abs(b(r, col) - a0[idx(r, col)]));
+          size = std::max(size, std::abs(a0[idx(r, col)]));
+        }
+      if (!(change > tau * size)) continue;
+      if (!cholesky(b, c)) continue;
+      lower_inverse(c, inv);
+      for (int r = 0; r < 6; ++r)
+        for (int col = 0; col <= r; ++col) {
+          double s = 0;
+          for (int k = col; k <= r; ++k) s += c0[idx(r, k)] * inv[idx(k, col)];
+          t[idx(r, col)] = s;
+        }
+      list.push_back(i);
+    }
+  });
+  for (const auto& l : part_rescaled_) rescaled_.insert(rescaled_.end(), l.begin(), l.end());
+  ready_ = true;
+}
+
+void BlockRescaling::apply(const double* r, double* out, ThreadTeam* team) const {
+  on_halves(team, particles_, [&](int part, int first, int last) {
+    std::memcpy(out + 6 * static_cast<size_t>(first), r + 6 * static_cast<size_t>(first),
+                sizeof(double) * 6 * static_cast<size_t>(last - first));
+    for (int i : part_rescaled_[part]) {
+      const double* t = t_.data() + static_cast<size_t>(kPacked) * i;
+      const double* v = r + 6 * static_cast<size_t>(i);
+      double* o = out + 6 * static_cast<size_t>(i);
+      for (int row = 0; row < 6; ++row) {
+        double s = 0;
+        for (int col = 0; col <= row; ++col) s += t[idx(row, col)] * v[col];
+        o[row] = s;
+      }
+    }
+  });
+}
+
+void BlockRescaling::apply_transpose(double* z, ThreadTeam* team) const {
+  on_halves(team, particles_, [&](int part, int, int) {
+    for (int i : part_rescaled_[part]) {
+      const double* t = t_.data() + static_cast<size_t>(kPacked) * i;
+      double* v = z + 6 * static_cast<size_t>(i);
+      double o[6] = {0, 0, 0, 0, 0, 0};
+      for (int row = 0; row < 6; ++row)
+        for (int col = 0; col <= row; ++col) o[col] += t[idx(row, col)] * v[row];
+      for (int k = 0; k < 6; ++k) v[k] = o[k];
+    }
+  });
+}
+
+}  // namespace lfdem::detail
