@@ -54,14 +54,15 @@ void BlockRescaling::set_factorised(const SymBlockMatrix& a0, ThreadTeam* team) 
   a0_.resize(c0_.size());
   t_.resize(c0_.size());
   on_halves(team, particles_, [&](int, int first, int last) {
+    double c[kPacked];
     for (int i = first; i < last; ++i) {
-      double* c = c0_.data() + static_cast<size_t>(kPacked) * i;
       const SymBlockMatrix::Mat6 b = a0.diagonal_block(i);
-      double* a = a0_.data() + static_cast<size_t>(kPacked) * i;
+      float* a = a0_.data() + static_cast<size_t>(kPacked) * i;
       for (int r = 0; r < 6; ++r)
-        for (int col = 0; col <= r; ++col) a[idx(r, col)] = b(r, col);
-      if (!cholesky(b, c))
-        for (int k = 0; k < kPacked; ++k) c[k] = 0;
+        for (int col = 0; col <= r; ++col) a[idx(r, col)] = static_cast<float>(b(r, col));
+      const bool ok = cholesky(b, c);
+      float* c0 = c0_.data() + static_cast<size_t>(kPacked) * i;
+      for (int k = 0; k < kPacked; ++k) c0[k] = ok ? static_cast<float>(c[k]) : 0.0f;
     }
   });
   ready_ = false;
@@ -77,16 +78,16 @@ void BlockRescaling::set_current(const SymBlockMatrix& a, ThreadTeam* team) {
     list.clear();
     double c[kPacked], inv[kPacked];
     for (int i = first; i < last; ++i) {
-      const double* c0 = c0_.data() + static_cast<size_t>(kPacked) * i;
-      const double* a0 = a0_.data() + static_cast<size_t>(kPacked) * i;
-      double* t = t_.data() + static_cast<size_t>(kPacked) * i;
+      const float* c0 = c0_.data() + static_cast<size_t>(kPacked) * i;
+      const float* a0 = a0_.data() + static_cast<size_t>(kPacked) * i;
+      float* t = t_.data() + static_cast<size_t>(kPacked) * i;
       if (!(c0[0] > 0)) continue;
       const SymBlockMatrix::Mat6 b = a.diagonal_block(i);
       double change = 0, size = 0;
       for (int r = 0; r < 6; ++r)
         for (int col = 0; col <= r; ++col) {
-          change = std::max(change, std::abs(b(r, col) - a0[idx(r, col)]));
-          size = std::max(size, std::abs(a0[idx(r, col)]));
+          change = std::max(change, std::abs(b(r, col) - static_cast<double>(a0[idx(r, col)])));
+          size = std::max(size, std::abs(static_cast<double>(a0[idx(r, col)])));
         }
       if (!(change > tau * size)) continue;
       if (!cholesky(b, c)) continue;
@@ -94,8 +95,8 @@ void BlockRescaling::set_current(const SymBlockMatrix& a, ThreadTeam* team) {
       for (int r = 0; r < 6; ++r)
         for (int col = 0; col <= r; ++col) {
           double s = 0;
-          for (int k = col; k <= r; ++k) s += c0[idx(r, k)] * inv[idx(k, col)];
-          t[idx(r, col)] = s;
+          for (int k = col; k <= r; ++k) s += static_cast<double>(c0[idx(r, k)]) * inv[idx(k, col)];
+          t[idx(r, col)] = static_cast<float>(s);
         }
       list.push_back(i);
     }
@@ -109,7 +110,7 @@ void BlockRescaling::apply(const double* r, double* out, ThreadTeam* team) const
     std::memcpy(out + 6 * static_cast<size_t>(first), r + 6 * static_cast<size_t>(first),
                 sizeof(double) * 6 * static_cast<size_t>(last - first));
     for (int i : part_rescaled_[part]) {
-      const double* t = t_.data() + static_cast<size_t>(kPacked) * i;
+      const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
       const double* v = r + 6 * static_cast<size_t>(i);
       double* o = out + 6 * static_cast<size_t>(i);
       for (int row = 0; row < 6; ++row) {
@@ -124,7 +125,7 @@ void BlockRescaling::apply(const double* r, double* out, ThreadTeam* team) const
 void BlockRescaling::apply_transpose(double* z, ThreadTeam* team) const {
   on_halves(team, particles_, [&](int part, int, int) {
     for (int i : part_rescaled_[part]) {
-      const double* t = t_.data() + static_cast<size_t>(kPacked) * i;
+      const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
       double* v = z + 6 * static_cast<size_t>(i);
       double o[6] = {0, 0, 0, 0, 0, 0};
       for (int row = 0; row < 6; ++row)

@@ -48,9 +48,10 @@ class BlockRescaling {
 
  private:
   int particles_ = 0;
-  std::vector<double> c0_;  // kPacked a particle; all zero where the block's factor failed
-  std::vector<double> a0_;  // kPacked a particle: the factorised matrix's diagonal blocks
-  std::vector<double> t_;   // kPacked a particle, for the rescaled ones
+  // kPacked values a particle each, kept in single precision (0.25 KiB a particle; they shape
+  // the preconditioner only, computed in double): C0_i (all zero where the block's factor
+  // failed), the factorised matrix's diagonal blocks, and T_i of the rescaled particles.
+  std::vector<float> c0_, a0_, t_;
   std::vector<int> rescaled_, part_rescaled_[2];
   bool ready_ = false;
 };

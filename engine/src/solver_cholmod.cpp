@@ -303,15 +303,13 @@ class CholmodSolver final : public SymmetricSolver {
 
   // Z = M^-1 R for the active columns: with the single-precision copy two columns a pass, else
   // with CHOLMOD's double factor one column at a time; between T and T^T where the factor is
-  // rescaled (SolverParams::rescale_blocks).
+  // rescaled (SolverParams::rescale_blocks): Z = T R first, then the factor's solve in place
+  // (both solves copy their right-hand side before they write the solution).
   void precondition() {
     const bool rescale = rescaling_.ready();
-    const Eigen::Index n = R_.rows();
-    if (rescale) {
-      Rs_.resize(n, R_.cols());
-      for (int c : active_) rescaling_.apply(R_.col(c).data(), Rs_.col(c).data(), team_);
-    }
-    const Eigen::MatrixXd& R = rescale ? Rs_ : R_;
+    if (rescale)
+      for (int c : active_) rescaling_.apply(R_.col(c).data(), Z_.col(c).data(), team_);
+    const Eigen::MatrixXd& R = rescale ? Z_ : R_;
     if (!float_.ready()) {
       for (int c : active_) apply_factor(R.col(c).data(), Z_.col(c).data());
     } else {
@@ -396,7 +394,6 @@ class CholmodSolver final : public SymmetricSolver {
   Work work_;
   FloatFactor float_;  // single-precision copy of L_ for the preconditioner
   BlockRescaling rescaling_;  // of the factorised matrix's diagonal blocks, and T for *m_
-  Eigen::MatrixXd Rs_;        // T R, the rescaled residuals
   bool float_structure_stale_ = true, float_structure_ok_ = false;
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
   size_t pattern_entries_ = 0;         // stored entries of *m_

@@ -115,8 +115,9 @@ TEST(BlockRescaling, CarriesEachMovedBlockBackToTheFactorisedOne) {
   EXPECT_EQ(rs.rescaled(), odd);  // the unchanged blocks are left alone
   for (int i = 0; i < b0.particles; ++i) {
     const Mat6 t = unpack(rs, b0.particles, i);
-    // T A1_ii T^T = A0_ii: the rescaled preconditioner has the current diagonal blocks.
-    EXPECT_LT((t * b1.diagonal[i] * t.transpose() - b0.diagonal[i]).norm(), 1e-12 * b0.diagonal[i].norm()) << i;
+    // T A1_ii T^T = A0_ii: the rescaled preconditioner has the current diagonal blocks (to the
+    // single precision T is kept in).
+    EXPECT_LT((t * b1.diagonal[i] * t.transpose() - b0.diagonal[i]).norm(), 1e-6 * b0.diagonal[i].norm()) << i;
     EXPECT_EQ(t.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().norm(), 0.0) << i;
     if (i % 2 == 0) EXPECT_EQ((t - Mat6::Identity()).norm(), 0.0) << i;
   }
