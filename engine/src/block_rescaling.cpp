@@ -105,33 +105,36 @@ void BlockRescaling::set_current(const SymBlockMatrix& a, ThreadTeam* team) {
   ready_ = true;
 }
 
-void BlockRescaling::apply(const double* r, double* out, ThreadTeam* team) const {
+void BlockRescaling::apply(int k, const double* const* r, double* const* out, ThreadTeam* team) const {
   on_halves(team, particles_, [&](int part, int first, int last) {
-    std::memcpy(out + 6 * static_cast<size_t>(first), r + 6 * static_cast<size_t>(first),
-                sizeof(double) * 6 * static_cast<size_t>(last - first));
-    for (int i : part_rescaled_[part]) {
-      const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
-      const double* v = r + 6 * static_cast<size_t>(i);
-      double* o = out + 6 * static_cast<size_t>(i);
-      for (int row = 0; row < 6; ++row) {
-        double s = 0;
-        for (int col = 0; col <= row; ++col) s += t[idx(row, col)] * v[col];
-        o[row] = s;
+    for (int q = 0; q < k; ++q) {
+      std::memcpy(out[q] + 6 * static_cast<size_t>(first), r[q] + 6 * static_cast<size_t>(first),
+                  sizeof(double) * 6 * static_cast<size_t>(last - first));
+      for (int i : part_rescaled_[part]) {
+        const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
+        const double* v = r[q] + 6 * static_cast<size_t>(i);
+        double* o = out[q] + 6 * static_cast<size_t>(i);
+        for (int row = 0; row < 6; ++row) {
+          double s = 0;
+          for (int col = 0; col <= row; ++col) s += t[idx(row, col)] * v[col];
+          o[row] = s;
+        }
       }
     }
   });
 }
 
-void BlockRescaling::apply_transpose(double* z, ThreadTeam* team) const {
+void BlockRescaling::apply_transpose(int k, double* const* z, ThreadTeam* team) const {
   on_halves(team, particles_, [&](int part, int, int) {
-    for (int i : part_rescaled_[part]) {
-      const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
-      double* v = z + 6 * static_cast<size_t>(i);
-      double o[6] = {0, 0, 0, 0, 0, 0};
-      for (int row = 0; row < 6; ++row)
-        for (int col = 0; col <= row; ++col) o[col] += t[idx(row, col)] * v[row];
-      for (int k = 0; k < 6; ++k) v[k] = o[k];
-    }
+    for (int q = 0; q < k; ++q)
+      for (int i : part_rescaled_[part]) {
+        const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
+        double* v = z[q] + 6 * static_cast<size_t>(i);
+        double o[6] = {0, 0, 0, 0, 0, 0};
+        for (int row = 0; row < 6; ++row)
+          for (int col = 0; col <= row; ++col) o[col] += t[idx(row, col)] * v[row];
+        for (int c = 0; c < 6; ++c) v[c] = o[c];
+      }
   });
 }
 

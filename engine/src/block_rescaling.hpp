@@ -39,9 +39,10 @@ class BlockRescaling {
   // more than kMinChange of its largest entry since the factorisation.
   const std::vector<int>& rescaled() const { return rescaled_; }
   static constexpr double kMinChange = 1e-2;
-  // out = T r (out may not alias r), and z = T^T z in place, for vectors of 6 N entries.
-  void apply(const double* r, double* out, ThreadTeam* team) const;
-  void apply_transpose(double* z, ThreadTeam* team) const;
+  // out_c = T r_c (out_c may not alias r_c), and z_c = T^T z_c in place, for the k columns
+  // c < k, each of 6 N entries (one hand-over to the team for all of them).
+  void apply(int k, const double* const* r, double* const* out, ThreadTeam* team) const;
+  void apply_transpose(int k, double* const* z, ThreadTeam* team) const;
   // The lower-triangular Cholesky factor of a symmetric positive definite 6x6 block; false if
   // a pivot is not positive (public for the tests).
   static bool cholesky(const SymBlockMatrix::Mat6& a, double* c);

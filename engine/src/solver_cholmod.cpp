@@ -307,8 +307,15 @@ class CholmodSolver final : public SymmetricSolver {
   // (both solves copy their right-hand side before they write the solution).
   void precondition() {
     const bool rescale = rescaling_.ready();
-    if (rescale)
-      for (int c : active_) rescaling_.apply(R_.col(c).data(), Z_.col(c).data(), team_);
+    // The active columns' pointers, for T and T^T on all of them at once.
+    rcols_.clear();
+    zcols_.clear();
+    for (int c : active_) {
+      rcols_.push_back(R_.col(c).data());
+      zcols_.push_back(Z_.col(c).data());
+    }
+    const int na = static_cast<int>(active_.size());
+    if (rescale) rescaling_.apply(na, rcols_.data(), zcols_.data(), team_);
     const Eigen::MatrixXd& R = rescale ? Z_ : R_;
     if (!float_.ready()) {
       for (int c : active_) apply_factor(R.col(c).data(), Z_.col(c).data());
@@ -320,8 +327,7 @@ class CholmodSolver final : public SymmetricSolver {
         float_.solve(k, b, x, team_);
       }
     }
-    if (rescale)
-      for (int c : active_) rescaling_.apply_transpose(Z_.col(c).data(), team_);
+    if (rescale) rescaling_.apply_transpose(na, zcols_.data(), team_);
   }
 
   // CG's products: the split product, so that the result is the same for every thread count.
@@ -394,6 +400,8 @@ class CholmodSolver final : public SymmetricSolver {
   Work work_;
   FloatFactor float_;  // single-precision copy of L_ for the preconditioner
   BlockRescaling rescaling_;  // of the factorised matrix's diagonal blocks, and T for *m_
+  std::vector<const double*> rcols_;  // precondition()'s active columns of R_ and Z_
+  std::vector<double*> zcols_;
   bool float_structure_stale_ = true, float_structure_ok_ = false;
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
   size_t pattern_entries_ = 0;         // stored entries of *m_

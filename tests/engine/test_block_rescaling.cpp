@@ -95,7 +95,9 @@ Mat6 unpack(const BlockRescaling& rs, int particles, int i) {
   for (int c = 0; c < 6; ++c) {
     std::fill(r.begin(), r.end(), 0.0);
     r[6 * i + c] = 1;
-    rs.apply(r.data(), out.data(), nullptr);
+    const double* rp = r.data();
+    double* op = out.data();
+    rs.apply(1, &rp, &op, nullptr);
     for (int k = 0; k < 6; ++k) t(k, c) = out[6 * i + k];
   }
   return t;
@@ -127,9 +129,12 @@ TEST(BlockRescaling, CarriesEachMovedBlockBackToTheFactorisedOne) {
   std::vector<double> x(m0.dimension()), y(m0.dimension()), tx(m0.dimension());
   for (double& v : x) v = u(rng);
   for (double& v : y) v = u(rng);
-  rs.apply(x.data(), tx.data(), nullptr);
+  const double* xp = x.data();
+  double* txp = tx.data();
+  rs.apply(1, &xp, &txp, nullptr);
   std::vector<double> ty = y;
-  rs.apply_transpose(ty.data(), nullptr);
+  double* typ = ty.data();
+  rs.apply_transpose(1, &typ, nullptr);
   double a = 0, c = 0;
   for (size_t k = 0; k < x.size(); ++k) {
     a += tx[k] * y[k];
