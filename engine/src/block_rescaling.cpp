@@ -30,9 +30,9 @@ void lower_inverse(const double* c, double* inv) {
   }
 }
 
-}  // namespace
-
-bool BlockRescaling::cholesky(const SymBlockMatrix::Mat6& a, double* c) {
+// The lower-triangular Cholesky factor c (packed) of a symmetric positive definite 6x6 block;
+// false if a pivot is not positive.
+bool cholesky(const SymBlockMatrix::Mat6& a, double* c) {
   for (int j = 0; j < 6; ++j) {
     double d = a(j, j);
     for (int k = 0; k < j; ++k) d -= c[idx(j, k)] * c[idx(j, k)];
@@ -47,6 +47,8 @@ bool BlockRescaling::cholesky(const SymBlockMatrix::Mat6& a, double* c) {
   }
   return true;
 }
+
+}  // namespace
 
 void BlockRescaling::set_factorised(const SymBlockMatrix& a0, ThreadTeam* team) {
   particles_ = a0.dimension() / 6;

@@ -5,8 +5,8 @@
 // blocks grow with their off-diagonal block: A differs from A0 by a congruence on those
 // particles more than by anything else. So the preconditioner is taken as M = S A0 S^T, with S
 // block diagonal and S_i = C_i C0_i^-1 from the Cholesky factors A_ii = C_i C_i^T and
-// A0_ii = C0_i C0_i^T: M has A's diagonal blocks exactly and A0's couplings between them,
-// carried along. M^-1 = T^T A0^-1 T with T = S^-1 = blockdiag(C0_i C_i^-1), lower triangular, so
+// A0_ii = C0_i C0_i^T: M has A's diagonal blocks (to the single precision T is kept in) and
+// A0's couplings between them, carried along. M^-1 = T^T A0^-1 T with T = S^-1 = blockdiag(C0_i C_i^-1), lower triangular, so
 // a preconditioner solve is z = T^T (L L^T)^-1 (T r): two 6x6 triangular products per particle
 // around the factor's passes. M is symmetric positive definite for any nonsingular T, so CG's
 // convergence and its acceptance bound (cg_tolerance on the true residual) are untouched; only
@@ -43,10 +43,6 @@ class BlockRescaling {
   // c < k, each of 6 N entries (one hand-over to the team for all of them).
   void apply(int k, const double* const* r, double* const* out, ThreadTeam* team) const;
   void apply_transpose(int k, double* const* z, ThreadTeam* team) const;
-  // The lower-triangular Cholesky factor of a symmetric positive definite 6x6 block; false if
-  // a pivot is not positive (public for the tests).
-  static bool cholesky(const SymBlockMatrix::Mat6& a, double* c);
-
  private:
   int particles_ = 0;
   // kPacked values a particle each, kept in single precision (0.25 KiB a particle; they shape
