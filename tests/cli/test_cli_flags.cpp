@@ -2,6 +2,7 @@
 // exit status 0, and a bad value or an unknown flag exits 2 with an error naming the flag.
 // Runs the real binaries; nothing is simulated (every case is rejected or answered before).
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -18,7 +19,8 @@ struct Outcome {
 
 // Runs `binary args` in a shell, stdout and stderr captured apart.
 Outcome run(const std::string& binary, const std::string& args) {
-  const std::string base = ::testing::TempDir() + "lfdem_cli_flags";
+  // Named after the process: ctest runs tests two at a time, each in a process of its own.
+  const std::string base = ::testing::TempDir() + "lfdem_cli_flags_" + std::to_string(getpid());
   const std::string cmd = "'" + binary + "' " + args + " >'" + base + ".out' 2>'" + base + ".err'";
   const int raw = std::system(cmd.c_str());
   Outcome o;
@@ -29,6 +31,7 @@ Outcome run(const std::string& binary, const std::string& args) {
       for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text->append(buf, n);
       std::fclose(f);
     }
+    std::remove(path.c_str());
   }
   return o;
 }

@@ -132,7 +132,8 @@ TEST(FlagsCli, ValuesReachTheirFields) {
 }
 
 int run_lfdemd(const std::string& args, std::string& out) {
-  const std::string file = ::testing::TempDir() + "lfdemd_flags.out";
+  // Named after the process: ctest runs tests two at a time, each in a process of its own.
+  const std::string file = ::testing::TempDir() + "lfdemd_flags_" + std::to_string(getpid()) + ".out";
   const std::string cmd = "'" LFDEMD_PATH "' " + args + " >'" + file + "' 2>&1";
   const int raw = std::system(cmd.c_str());
   out.clear();
@@ -141,6 +142,7 @@ int run_lfdemd(const std::string& args, std::string& out) {
     for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
     std::fclose(f);
   }
+  std::remove(file.c_str());
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 

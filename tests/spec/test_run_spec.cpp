@@ -1,6 +1,7 @@
 // The run spec: defaults, canonical form and hash, file configurations, and rejections that
 // name the offending field.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -187,10 +188,18 @@ TEST(RunSpec, InvalidJsonText) {
 
 class SpecFiles : public ::testing::Test {
  protected:
+  // A directory of each test's own: ctest runs the tests as processes of their own, two at a
+  // time, and one test's SetUp once removed the shared directory under another.
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "lfdem_spec_test";
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("lfdem_spec_test_" + std::string(info->name()) + "_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "confs");
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
   }
   void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
   fs::path dir_;
