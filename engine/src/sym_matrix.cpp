@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "geometry.hpp"
 
@@ -99,35 +100,35 @@ constexpr int kDiagColumn[6] = {0, 6, 11, 15, 18, 20};
 }  // namespace
 
 void SymBlockMatrix::add_diagonal(int i, const Mat6& b, int part) {
-  double* d = !terms_form_ ? nullptr
-              : part == 0  ? &diag_[21 * static_cast<size_t>(i)]
-                           : &diag_part_[21 * static_cast<size_t>(i - part_split_)];
+  // Part 1's sums go to diag_part_, in the compact layout.
+  double* d = terms_form_ && part == 1 ? &diag_part_[21 * static_cast<size_t>(i - part_split_)] : nullptr;
   for (int c = 0; c < 6; ++c) {
-    double* v = d ? d + kDiagColumn[c] : &values_[col_ptr_[6 * i + c]];
+    double* v = d ? d + kDiagColumn[c] : diagonal_column(i, c);
     for (int r = c; r < 6; ++r) v[r - c] += b(r, c);
   }
   // (Nothing shared is written here: the parts run at once. close_pair_terms() marks the stored
   // triangle stale.)
 }
 
+const double* SymBlockMatrix::diagonal_column(int i, int c) const {
+  if (terms_form_) return &diag_[21 * static_cast<size_t>(i) + kDiagColumn[c]];
+  return &values_[col_ptr_[6 * i + c]];
+}
+double* SymBlockMatrix::diagonal_column(int i, int c) {
+  return const_cast<double*>(std::as_const(*this).diagonal_column(i, c));
+}
+
 void SymBlockMatrix::add_diagonal_entry(int k, double v) {
-  if (terms_form_) {
-    diag_[21 * static_cast<size_t>(k / 6) + kDiagColumn[k % 6]] += v;
-    values_stale_ = true;
-  } else {
-    values_[col_ptr_[k]] += v;
-  }
+  *diagonal_column(k / 6, k % 6) += v;
+  if (terms_form_) values_stale_ = true;
 }
 
 SymBlockMatrix::Mat6 SymBlockMatrix::diagonal_block(int i) const {
   Mat6 b;
-  for (int c = 0; c < 6; ++c)
-    for (int r = c; r < 6; ++r) {
-      const double v = terms_form_ ? diag_[21 * static_cast<size_t>(i) + kDiagColumn[c] + (r - c)]
-                                   : values_[col_ptr_[6 * i + c] + (r - c)];
-      b(r, c) = v;
-      b(c, r) = v;
-    }
+  for (int c = 0; c < 6; ++c) {
+    const double* d = diagonal_column(i, c);
+    for (int r = c; r < 6; ++r) b(r, c) = b(c, r) = d[r - c];
+  }
   return b;
 }
 

@@ -84,9 +84,9 @@ class SymBlockMatrix {
   static int widest_vector_product();
   void set_vector_product(int lanes) { vector_product_ = std::min(lanes, widest_vector_product()); }
   int vector_product() const { return vector_product_; }
-  Eigen::MatrixXd to_dense() const;
+  Eigen::MatrixXd to_dense() const;  // full symmetric matrix, for tests and the dense solver
   // Particle i's diagonal block, whole (from either form, without making the stored triangle).
-  Mat6 diagonal_block(int i) const;  // full symmetric matrix, for tests and the dense solver
+  Mat6 diagonal_block(int i) const;
 
  private:
   int particles_ = 0;
@@ -97,6 +97,10 @@ class SymBlockMatrix {
   int split_col_ = 0;           // first column of the split product's second half
   void fill_values() const;
   void clear_terms();
+  // Column c (rows c..5) of particle i's diagonal block where the add_* calls write it: the
+  // compact copy in the pair-terms form, else the stored triangle.
+  double* diagonal_column(int i, int c);
+  const double* diagonal_column(int i, int c) const;
 
   std::vector<PairTerms> terms_;
   std::vector<int> term_slot_, term_j_, term_start_;  // slot and partner of each term; first
