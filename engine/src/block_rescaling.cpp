@@ -72,12 +72,11 @@ void BlockRescaling::set_factorised(const SymBlockMatrix& a0, ThreadTeam* team) 
 
 void BlockRescaling::set_current(const SymBlockMatrix& a, ThreadTeam* team) {
   ready_ = false;
-  rescaled_.clear();
+  for (auto& p : part_rescaled_) p.list.clear();
   if (a.dimension() != 6 * particles_ || particles_ == 0) return;
   const double tau = kMinChange;
   on_halves(team, particles_, [&](int part, int first, int last) {
-    std::vector<int>& list = part_rescaled_[part];
-    list.clear();
+    std::vector<int>& list = part_rescaled_[part].list;
     double c[kPacked], inv[kPacked];
     for (int i = first; i < last; ++i) {
       const float* c0 = c0_.data() + static_cast<size_t>(kPacked) * i;
@@ -103,8 +102,13 @@ void BlockRescaling::set_current(const SymBlockMatrix& a, ThreadTeam* team) {
       list.push_back(i);
     }
   });
-  for (const auto& l : part_rescaled_) rescaled_.insert(rescaled_.end(), l.begin(), l.end());
   ready_ = true;
+}
+
+std::vector<int> BlockRescaling::rescaled() const {
+  std::vector<int> all = part_rescaled_[0].list;
+  all.insert(all.end(), part_rescaled_[1].list.begin(), part_rescaled_[1].list.end());
+  return all;
 }
 
 void BlockRescaling::apply(int k, const double* const* r, double* const* out, ThreadTeam* team) const {
@@ -112,7 +116,7 @@ void BlockRescaling::apply(int k, const double* const* r, double* const* out, Th
     for (int q = 0; q < k; ++q) {
       std::memcpy(out[q] + 6 * static_cast<size_t>(first), r[q] + 6 * static_cast<size_t>(first),
                   sizeof(double) * 6 * static_cast<size_t>(last - first));
-      for (int i : part_rescaled_[part]) {
+      for (int i : part_rescaled_[part].list) {
         const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
         const double* v = r[q] + 6 * static_cast<size_t>(i);
         double* o = out[q] + 6 * static_cast<size_t>(i);
@@ -129,7 +133,7 @@ void BlockRescaling::apply(int k, const double* const* r, double* const* out, Th
 void BlockRescaling::apply_transpose(int k, double* const* z, ThreadTeam* team) const {
   on_halves(team, particles_, [&](int part, int, int) {
     for (int q = 0; q < k; ++q)
-      for (int i : part_rescaled_[part]) {
+      for (int i : part_rescaled_[part].list) {
         const float* t = t_.data() + static_cast<size_t>(kPacked) * i;
         double* v = z[q] + 6 * static_cast<size_t>(i);
         double o[6] = {0, 0, 0, 0, 0, 0};

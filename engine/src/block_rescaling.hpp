@@ -37,7 +37,7 @@ class BlockRescaling {
   bool ready() const { return ready_; }
   // The particles whose T_i is not the identity (ascending): those whose diagonal block moved by
   // more than kMinChange of its largest entry since the factorisation.
-  const std::vector<int>& rescaled() const { return rescaled_; }
+  std::vector<int> rescaled() const;
   static constexpr double kMinChange = 1e-2;
   // out_c = T r_c (out_c may not alias r_c), and z_c = T^T z_c in place, for the k columns
   // c < k, each of 6 N entries (one hand-over to the team for all of them).
@@ -49,7 +49,12 @@ class BlockRescaling {
   // the preconditioner only, computed in double): C0_i (all zero where the block's factor
   // failed), the factorised matrix's diagonal blocks, and T_i of the rescaled particles.
   std::vector<float> c0_, a0_, t_;
-  std::vector<int> rescaled_, part_rescaled_[2];
+  // The rescaled particles of each half, filled by that half's thread: each list on a cache line
+  // of its own, so that the two threads' appends do not share one.
+  struct alignas(64) Rescaled {
+    std::vector<int> list;
+  };
+  Rescaled part_rescaled_[2];
   bool ready_ = false;
 };
 

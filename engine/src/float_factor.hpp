@@ -108,8 +108,8 @@ class FloatFactor {
   bool wide_half_kernels() const { return wide_half_; }
   static constexpr int kHalfTopExponent = 15;  // binary16 holds up to 65504 < 2^16
   // x_c = A^-1 b_c for c < k (k = 1 or 2), columns of length n (the matrix dimension); x_c may
-  // be b_c (b is read whole before x is written). The bins' parts run on the team's members when team is given; the result is the same with or
-  // without it, for any team size.
+  // be b_c (b is read whole before x is written). The bins' parts run on the team's members
+  // when team is given; the result is the same with or without it, for any team size.
   void solve(int k, const double* const* b, double* const* x, ThreadTeam* team = nullptr);
 
   // The schedule's two bins of independent subtrees (for tests): supernode ranges.

@@ -162,7 +162,7 @@ class CholmodSolver final : public SymmetricSolver {
       pattern_pending_ = false;
     }
     view_matrix();
-    if (params_.rescale_blocks) rescaling_.set_factorised(*m_, team_);
+    if (params_.rescale_blocks && params_.lagged_factor) rescaling_.set_factorised(*m_, team_);
     lagging_ = false;
     stale_ = false;
     age_.solves = 0;
@@ -306,28 +306,25 @@ class CholmodSolver final : public SymmetricSolver {
   // rescaled (SolverParams::rescale_blocks): Z = T R first, then the factor's solve in place
   // (both solves copy their right-hand side before they write the solution).
   void precondition() {
-    const bool rescale = rescaling_.ready();
-    // The active columns' pointers, for T and T^T on all of them at once.
-    rcols_.clear();
-    zcols_.clear();
-    for (int c : active_) {
-      rcols_.push_back(R_.col(c).data());
-      zcols_.push_back(Z_.col(c).data());
-    }
     const int na = static_cast<int>(active_.size());
-    if (rescale) rescaling_.apply(na, rcols_.data(), zcols_.data(), team_);
-    const Eigen::MatrixXd& R = rescale ? Z_ : R_;
-    if (!float_.ready()) {
-      for (int c : active_) apply_factor(R.col(c).data(), Z_.col(c).data());
-    } else {
-      for (size_t a = 0; a < active_.size(); a += 2) {
-        const int k = active_.size() - a >= 2 ? 2 : 1;
-        const double* b[2] = {R.col(active_[a]).data(), R.col(active_[a + k - 1]).data()};
-        double* x[2] = {Z_.col(active_[a]).data(), Z_.col(active_[a + k - 1]).data()};
-        float_.solve(k, b, x, team_);
-      }
+    in_.clear();
+    out_.clear();
+    for (int c : active_) {
+      in_.push_back(R_.col(c).data());
+      out_.push_back(Z_.col(c).data());
     }
-    if (rescale) rescaling_.apply_transpose(na, zcols_.data(), team_);
+    const bool rescale = rescaling_.ready();
+    if (rescale) {
+      rescaling_.apply(na, in_.data(), out_.data(), team_);
+      in_.assign(out_.begin(), out_.end());
+    }
+    if (!float_.ready()) {
+      for (int a = 0; a < na; ++a) apply_factor(in_[a], out_[a]);
+    } else {
+      for (int a = 0; a < na; a += 2)
+        float_.solve(na - a >= 2 ? 2 : 1, in_.data() + a, out_.data() + a, team_);
+    }
+    if (rescale) rescaling_.apply_transpose(na, out_.data(), team_);
   }
 
   // CG's products: the split product, so that the result is the same for every thread count.
@@ -400,8 +397,9 @@ class CholmodSolver final : public SymmetricSolver {
   Work work_;
   FloatFactor float_;  // single-precision copy of L_ for the preconditioner
   BlockRescaling rescaling_;  // of the factorised matrix's diagonal blocks, and T for *m_
-  std::vector<const double*> rcols_;  // precondition()'s active columns of R_ and Z_
-  std::vector<double*> zcols_;
+  // precondition()'s right-hand sides and solutions, one per active column.
+  std::vector<const double*> in_;
+  std::vector<double*> out_;
   bool float_structure_stale_ = true, float_structure_ok_ = false;
   const SymBlockMatrix* m_ = nullptr;  // the matrix of the coming solves
   size_t pattern_entries_ = 0;         // stored entries of *m_
