@@ -54,4 +54,20 @@ struct Chain {
   }
 };
 
+// The pairs of a periodic side^3 lattice of particles, each with its three forward neighbours:
+// sorted, i < j. Its matrices have wide separators (600 columns at the root for side 10).
+inline std::vector<std::pair<int, int>> lattice_pairs(int side) {
+  auto at = [&](int i, int j, int k) { return ((i % side) * side + (j % side)) * side + (k % side); };
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j)
+      for (int k = 0; k < side; ++k) {
+        const int a = at(i, j, k);
+        for (int b : {at(i + 1, j, k), at(i, j + 1, k), at(i, j, k + 1)})
+          pairs.emplace_back(std::min(a, b), std::max(a, b));
+      }
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
 }  // namespace lfdem::test

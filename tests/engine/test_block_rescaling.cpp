@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "block_rescaling.hpp"
+#include "chain_matrix.hpp"
 #include "solver.hpp"
 #include "sym_matrix.hpp"
 #include "thread_team.hpp"
@@ -48,14 +49,7 @@ struct Blocks {
 Blocks lattice(int side, std::uint64_t seed) {
   Blocks b;
   b.particles = side * side * side;
-  auto at = [&](int i, int j, int k) { return ((i % side) * side + (j % side)) * side + (k % side); };
-  for (int i = 0; i < side; ++i)
-    for (int j = 0; j < side; ++j)
-      for (int k = 0; k < side; ++k) {
-        const int a = at(i, j, k);
-        for (int o : {at(i + 1, j, k), at(i, j + 1, k), at(i, j, k + 1)}) b.pairs.emplace_back(std::min(a, o), std::max(a, o));
-      }
-  std::sort(b.pairs.begin(), b.pairs.end());
+  b.pairs = lfdem::test::lattice_pairs(side);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<double> row_sum(b.particles, 0);

@@ -257,15 +257,7 @@ TEST(FloatFactor, FactorisesInSinglePrecisionWhatCholmodFactorisesInDouble) {
 lfdem::detail::SymBlockMatrix lattice_matrix(int side, std::uint64_t seed) {
   using Mat6 = lfdem::detail::SymBlockMatrix::Mat6;
   const int n = side * side * side;
-  auto at = [&](int i, int j, int k) { return ((i % side) * side + (j % side)) * side + (k % side); };
-  std::vector<std::pair<int, int>> pairs;
-  for (int i = 0; i < side; ++i)
-    for (int j = 0; j < side; ++j)
-      for (int k = 0; k < side; ++k) {
-        const int a = at(i, j, k);
-        for (int b : {at(i + 1, j, k), at(i, j + 1, k), at(i, j, k + 1)}) pairs.emplace_back(std::min(a, b), std::max(a, b));
-      }
-  std::sort(pairs.begin(), pairs.end());
+  const std::vector<std::pair<int, int>> pairs = lfdem::test::lattice_pairs(side);
   lfdem::detail::SymBlockMatrix m;
   m.set_pattern(n, pairs);
   m.set_zero();
