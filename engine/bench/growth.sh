@@ -10,10 +10,12 @@
 # Prints per run: CPU and wall ms per step of the advance loop, steps per strain,
 # factorisations per step, CG iterations per solve, the shares of the step's wall time in
 # factorisations (with analyses) and in solves, and the process's peak resident set
-# (ru_maxrss) in MiB and in KiB per particle. Then per benchmark and stress the median CPU ms
-# per step of each case over the rounds, and the least-squares exponent b of those medians ~
-# N^b (CPU time, the steadier figure on a shared machine) with the local exponents between
-# sizes; with two or more benchmarks, the ratio of each one's medians to the first's, case by case.
+# (ru_maxrss) in MiB and in KiB per particle; at the end each benchmark's BLAS kernels (its
+# "# BLAS:" line; OPENBLAS_CORETYPE in the environment decides them). Then per benchmark and
+# stress the median CPU ms per step of each case over the rounds, and the least-squares
+# exponent b of those medians ~ N^b (CPU time, the steadier figure on a shared machine) with
+# the local exponents between sizes; with two or more benchmarks, the ratio of each one's
+# medians to the first's, case by case.
 # CPU ms per step = cpu_s/strain / steps/strain of lfdem_bench (the loop only: generation and
 # the first analysis are outside it).
 set -euo pipefail
@@ -59,11 +61,14 @@ for round in $(seq 1 "$reps"); do
           printf "%5d %5d %6d %7g %8g %10.2f %11.2f %12.0f %10.3f %9.2f %7.1f %7.1f %9.1f %9.1f\n",
                  r, b, n, s, e, 1e3 * cpu / steps, wall, steps, f, cg, pf, ps, rss / 1024, rss / n }'
         echo "$b $stress $n $(awk -v cpu="$cpu" -v steps="$steps" 'BEGIN { print 1e3 * cpu / steps }')" >>"$rows"
+        [ -e "$tmp/blas$b" ] || sed -n 's/^# BLAS: //p' "$tmp/out" >"$tmp/blas$b"
       done
     done
   done
 done
 echo "# load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+# The BLAS kernels change the factorisation's speed at large N (engine/README.md, "BLAS kernels").
+for b in "${!benches[@]}"; do echo "# bench $b BLAS kernels: $(cat "$tmp/blas$b")"; done
 echo "# per bench and stress: median CPU ms/step of each N over $reps round(s); least-squares exponent b"
 echo "# of the medians ~ N^b, and the local exponents between sizes; then the ratio of the medians to bench 0"
 sort -k1,1n -k2,2g -k3,3n -k4,4g "$rows" | awk '

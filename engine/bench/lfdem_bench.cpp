@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     solver.lagged_factor = false;
     solver.pattern_skin = 0;
   }
+  std::printf("# BLAS: %s\n", lfdem::blas_kernels().c_str());
   // cpu_s/strain is the process CPU time: on a shared machine it is the steadier figure.
   std::printf("%8s %10s %14s %14s %14s %10s %10s %11s\n", "N", "strain", "wall_s/strain", "cpu_s/strain",
               "steps/strain", "eta_r", "min_gap", "generate_s");

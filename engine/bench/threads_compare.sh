@@ -8,7 +8,9 @@
 # (OMP_THREAD_LIMIT=1 OPENBLAS_NUM_THREADS=1), and prints the wall seconds of every run, the
 # speed-up (one-thread time / two-thread time) of each round, their median and min-max, and
 # whether the two time series are identical (cmp). The load average is printed before and after:
-# the figure means something only when a second core is free.
+# the figure means something only when a second core is free. Before and after the runs it
+# prints whether CPUs 0 and 1 are two cores or two hardware threads of one core (lfdem_cores,
+# if built beside LFDEM); first, OPENBLAS_CORETYPE.
 set -euo pipefail
 if [ $# -lt 2 ]; then
   echo "usage: $0 LFDEM SPEC.json... (REPS=3 by default)" >&2
@@ -40,7 +42,21 @@ stats() {  # values... -> "median min max"
     printf "%.3f %.3f %.3f", m, v[1], v[NR] }'
 }
 
+# Whether CPUs 0 and 1 are two cores or one core's two hardware threads (lfdem_cores, built
+# beside lfdem): on one core, two threads gain only in the phases that wait on memory. A virtual
+# machine's host may move its CPUs between the two from one hour to the next, so this is
+# checked before and after the runs.
+cores=$(dirname "$lfdem")/lfdem_cores
+topology() {
+  if [ -x "$cores" ]; then
+    "$cores" | sed 's/^/# /'
+  else
+    echo "# (no $cores: CPU topology not checked)"
+  fi
+}
 echo "# $(date -u +%FT%TZ) load: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-(unset: OpenBLAS chooses)}"
+topology
 printf '%-28s %5s %10s %10s %8s %10s\n' spec round t1_s t2_s speedup same
 for spec in "$@"; do
   ups=()
@@ -60,4 +76,5 @@ for spec in "$@"; do
   read -r med lo hi <<<"$(stats "${ups[@]}")"
   printf '%-28s median speed-up %s  (min %s, max %s, %d rounds)\n' "$(basename "$spec")" "$med" "$lo" "$hi" "$reps"
 done
+topology
 echo "# $(date -u +%FT%TZ) load: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -1,5 +1,6 @@
 #include "lfdem/threads.hpp"
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -13,6 +14,12 @@ void limit_openmp_threads(char** argv) {
   if (std::getenv("OPENBLAS_NUM_THREADS") == nullptr) setenv("OPENBLAS_NUM_THREADS", "1", 1);
   execv("/proc/self/exe", argv);
   // execv returned: carry on with the runtime's default limit.
+}
+
+std::string blas_kernels() {
+  using Name = char* (*)();
+  const auto name = reinterpret_cast<Name>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  return name ? std::string("OpenBLAS ") + name() : std::string("not OpenBLAS");
 }
 
 }  // namespace lfdem

@@ -6,8 +6,9 @@ add_executable(lfdem_cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp
 target_link_libraries(lfdem_cli_tests PRIVATE lfdem_spec lfdem_store GTest::gtest_main)
 target_compile_definitions(lfdem_cli_tests PRIVATE LFDEM_BINARY="$<TARGET_FILE:lfdem>"
   LFDEM_BENCH_BINARY="$<TARGET_FILE:lfdem_bench>"
-  LFDEM_FLOW_CURVE_BINARY="$<TARGET_FILE:lfdem_flow_curve>")
-add_dependencies(lfdem_cli_tests lfdem lfdem_bench lfdem_flow_curve)
+  LFDEM_FLOW_CURVE_BINARY="$<TARGET_FILE:lfdem_flow_curve>"
+  LFDEM_CORES_BINARY="$<TARGET_FILE:lfdem_cores>")
+add_dependencies(lfdem_cli_tests lfdem lfdem_bench lfdem_flow_curve lfdem_cores)
 gtest_discover_tests(lfdem_cli_tests DISCOVERY_TIMEOUT 60)
 
 # The snapshot files read back by readers nobody here wrote: Debian's python3-ase, python3-gsd

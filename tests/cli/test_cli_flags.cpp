@@ -57,6 +57,7 @@ TEST(CommandLines, HelpListsEveryFlagAndExitsZero) {
       {LFDEM_FLOW_CURVE_BINARY, "--help",
        {"--particles", "--phi", "--size-ratio", "--large-fraction", "--strain", "--discard",
         "--stresses", "--threads", "--seed"}},
+      {LFDEM_CORES_BINARY, "--help", {"--cpus", "--repeats"}},
   };
   for (const Help& h : cases) {
     const Outcome o = run(h.binary, h.args);
@@ -102,6 +103,9 @@ TEST(CommandLines, BadValuesExitTwoNamingTheFlag) {
       {LFDEM_FLOW_CURVE_BINARY, "--threads 0", "--threads"},
       {LFDEM_FLOW_CURVE_BINARY, "--phi 0.9", "--phi"},
       {LFDEM_FLOW_CURVE_BINARY, "--bogus 1", "--bogus"},
+      {LFDEM_CORES_BINARY, "--cpus 0,0", "--cpus: the two CPUs must differ"},
+      {LFDEM_CORES_BINARY, "--cpus 0", "--cpus"},
+      {LFDEM_CORES_BINARY, "--repeats 0", "--repeats"},
   };
   for (const Bad& b : cases) {
     const Outcome o = run(b.binary, b.args);

@@ -7,6 +7,8 @@
 // OMP_THREAD_LIMIT before the process starts.
 #pragma once
 
+#include <string>
+
 namespace lfdem {
 
 // The BLAS must be a thread-safe build (Debian's libopenblas0-pthread, not -serial, whose
@@ -16,5 +18,10 @@ namespace lfdem {
 // program with the same arguments; returns normally when the limit is already set (by the
 // user, or by the re-execution) or when re-execution is impossible.
 void limit_openmp_threads(char** argv);
+
+// The BLAS kernels the process runs, for benchmark headers: "OpenBLAS <core>" (after the
+// engine's own choice of OpenBLAS's AVX-512 kernels where they apply, solver_cholmod.cpp), else
+// "not OpenBLAS".
+std::string blas_kernels();
 
 }  // namespace lfdem
