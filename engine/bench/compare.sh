@@ -10,6 +10,7 @@
 # paired ratios mean anything. Also checks that both binaries wrote the same number of rows.
 # MEASURE=cpu reports the CPU seconds (user + system) of each run instead of its wall time: on
 # an oversubscribed machine (load average above the core count) the steadier figure.
+# THREADS=K runs both with `--threads K` (default 1): two binaries' two-thread times, paired.
 set -euo pipefail
 if [ $# -lt 3 ]; then
   echo "usage: $0 OLD_LFDEM NEW_LFDEM SPEC.json... (REPS=3 by default)" >&2
@@ -26,7 +27,7 @@ run_once() {  # BINARY SPEC OUTDIR -> wall (or CPU) seconds on stdout
   local t0 t1
   rm -rf "$3"
   t0=$(date +%s.%N)
-  if ! /usr/bin/time -f "%U %S" -o "$3.time" "$1" run "$2" --out "$3" >"$3.log" 2>&1; then
+  if ! /usr/bin/time -f "%U %S" -o "$3.time" "$1" run "$2" --out "$3" --threads "${THREADS:-1}" >"$3.log" 2>&1; then
     echo "run failed: $1 run $2 (log below)" >&2
     cat "$3.log" >&2
     exit 1
