@@ -87,15 +87,22 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
   const size_t mid = static_cast<size_t>(
       std::partition_point(res_pair_.begin(), res_pair_.end(), [&](int k) { return pairs[k].i < split; }) -
       res_pair_.begin());
+  parts_.split = split;
+  parts_.pair_begin[1] = static_cast<size_t>(
+      std::partition_point(pairs.begin(), pairs.end(), [&](const Pair& p) { return p.i < split; }) - pairs.begin());
+  parts_.pair_begin[2] = pairs.size();
+  parts_.slot_begin[1] = mid;
+  parts_.slot_begin[2] = slots;
   R_.set_zero_for_terms(static_cast<int>(slots), split);
   const std::vector<double>& a = particles.a;
   const double sd = model_.drag;
   for (int i = 0; i < particles.n; ++i) {
-    for (int c = 0; c < 3; ++c) R_.add_diagonal_entry(6 * i + c, sd * a[i]);
-    for (int c = 3; c < 6; ++c) R_.add_diagonal_entry(6 * i + c, sd * (4.0 / 3.0) * a[i] * a[i] * a[i]);
+    const double t = sd * a[i], r = sd * (4.0 / 3.0) * a[i] * a[i] * a[i];
+    R_.add_diagonal_entries(i, {t, t, t, r, r, r});
   }
   res_coeff_.resize(slots);
   auto part = [&](int t) {
+    R_.begin_part(t);
     for (size_t s = t == 0 ? 0 : mid, end = t == 0 ? mid : slots; s < end; ++s) {
       const Pair& p = pairs[res_pair_[s]];
       const double ai = a[p.i], aj = a[p.j];
@@ -119,46 +126,61 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
 void Assembly::build_rhs(const Particles& particles, const std::vector<Pair>& pairs,
                          Eigen::MatrixXd& B) {
   const auto t0 = PhaseClock::now();
+  const int split = parts_.split;
   B.setZero(6 * particles.n, 4);
   const std::vector<double>& a = particles.a;
   const ModelParams& m = model_;
   const bool repulsion_on = m.debye_length > 0 && m.repulsion_amplitude > 0;
-  for (const Pair& p : pairs) {
-    const double ai = a[p.i], aj = a[p.j];
-    if (p.contact != kNoContact) {
-      const double abar = 0.5 * (ai + aj);
-      const Vec3 fn = normal_spring_on_i(m.kn, abar, p.xi, p.n);
-      const Vec3 ft = m.kt * abar * p.stretch;
-      B.block<3, 1>(6 * p.i, 0) += fn + ft;
-      B.block<3, 1>(6 * p.j, 0) -= fn + ft;
-      const Vec3 nft = p.n.cross(ft);
-      B.block<3, 1>(6 * p.i + 3, 0) += ai * nft;
-      B.block<3, 1>(6 * p.j + 3, 0) += aj * nft;
-    }
-    if (repulsion_on) {
-      const Vec3 f = repulsion_on_i(m.repulsion_amplitude, m.debye_length, ai, aj, p.r - ai - aj, p.n);
-      B.block<3, 1>(6 * p.i, 1) += f;
-      B.block<3, 1>(6 * p.j, 1) -= f;
-    }
-  }
-  for (size_t s = 0; s < res_pair_.size(); ++s) {
-    const Pair& p = pairs[res_pair_[s]];
-    if (p.contact == kNoContact) {
-      Vec6 fi, fj;
-      rfe_forces(res_coeff_[s], p.n, Ehat_, fi, fj);
-      B.block<6, 1>(6 * p.i, 2) += fi;
-      B.block<6, 1>(6 * p.j, 2) += fj;
-    } else {
-      const Vec3 f = dashpot_uinf_force(blocks(s, p), p, particles.x[p.i], particles.x[p.j], particles.box.Lz);
-      B.block<3, 1>(6 * p.i, 3) += f;
-      B.block<3, 1>(6 * p.j, 3) -= f;
-      if (beta_t_ > 0) {
-        const Vec3 nf = p.n.cross(f);
-        B.block<3, 1>(6 * p.i + 3, 3) += a[p.i] * nf;
-        B.block<3, 1>(6 * p.j + 3, 3) += a[p.j] * nf;
+  // Part 1's rows, the top rows of a buffer kept at 6N rows (the split moves every assembly).
+  const Eigen::Index part_rows = 6 * (particles.n - split);
+  if (rhs_part_.rows() != 6 * particles.n) rhs_part_.resize(6 * particles.n, 4);
+  auto part = [&](int t) {
+    // Part 1 writes rows 6 split on only, into its own buffer; part 0 any row, into B.
+    const int row0 = t == 0 ? 0 : 6 * split;
+    if (t == 1) rhs_part_.topRows(part_rows).setZero();
+    Eigen::MatrixXd& out = t == 0 ? B : rhs_part_;
+    auto add3 = [&](int row, int col, const Vec3& v) { out.block<3, 1>(row - row0, col) += v; };
+    auto add6 = [&](int row, int col, const Vec6& v) { out.block<6, 1>(row - row0, col) += v; };
+    for (size_t k = parts_.pair_begin[t]; k < parts_.pair_begin[t + 1]; ++k) {
+      const Pair& p = pairs[k];
+      const double ai = a[p.i], aj = a[p.j];
+      if (p.contact != kNoContact) {
+        const double abar = 0.5 * (ai + aj);
+        const Vec3 fn = normal_spring_on_i(m.kn, abar, p.xi, p.n);
+        const Vec3 ft = m.kt * abar * p.stretch;
+        add3(6 * p.i, 0, fn + ft);
+        add3(6 * p.j, 0, -(fn + ft));
+        const Vec3 nft = p.n.cross(ft);
+        add3(6 * p.i + 3, 0, ai * nft);
+        add3(6 * p.j + 3, 0, aj * nft);
+      }
+      if (repulsion_on) {
+        const Vec3 f = repulsion_on_i(m.repulsion_amplitude, m.debye_length, ai, aj, p.r - ai - aj, p.n);
+        add3(6 * p.i, 1, f);
+        add3(6 * p.j, 1, -f);
       }
     }
-  }
+    for (size_t s = parts_.slot_begin[t]; s < parts_.slot_begin[t + 1]; ++s) {
+      const Pair& p = pairs[res_pair_[s]];
+      if (p.contact == kNoContact) {
+        Vec6 fi, fj;
+        rfe_forces(res_coeff_[s], p.n, Ehat_, fi, fj);
+        add6(6 * p.i, 2, fi);
+        add6(6 * p.j, 2, fj);
+      } else {
+        const Vec3 f = dashpot_uinf_force(blocks(s, p), p, particles.x[p.i], particles.x[p.j], particles.box.Lz);
+        add3(6 * p.i, 3, f);
+        add3(6 * p.j, 3, -f);
+        if (beta_t_ > 0) {
+          const Vec3 nf = p.n.cross(f);
+          add3(6 * p.i + 3, 3, a[p.i] * nf);
+          add3(6 * p.j + 3, 3, a[p.j] * nf);
+        }
+      }
+    }
+  };
+  run_tasks(team_, 2, part);
+  B.bottomRows(part_rows) += rhs_part_.topRows(part_rows);
   seconds_ += seconds_since(t0);
 }
 

@@ -39,7 +39,9 @@ class Assembly {
   bool assemble(const Particles& particles, const std::vector<Pair>& pairs);
   // The right-hand sides at the state of the latest assemble(), one column per source:
   // spring, repulsion, E-flow (unit rate), dashpot U-inf (unit rate). B is resized to 6N x 4
-  // (kept storage when it already has that size).
+  // (kept storage when it already has that size). By the assembly's two parts on the team:
+  // part 1's sums (rows of particles from the split on) go to a buffer of their own, added to
+  // part 0's in a fixed order, so B is the same for any team.
   void build_rhs(const Particles& particles, const std::vector<Pair>& pairs,
                  Eigen::MatrixXd& B);
   // The next assemble() rebuilds the pattern (start of an output interval).
@@ -52,6 +54,18 @@ class Assembly {
   // the assembled state), not kept: 864 bytes a slot, which only the contacts' dashpot sums
   // and the frames read, written twice a step.
   const std::vector<int>& resisting_pairs() const { return res_pair_; }
+  // The latest assemble()'s two parts, which the right-hand sides and stress control's sums
+  // share with the assembly so that on a team of two each core reads and writes its own
+  // part's pairs and slots only (a line the other core has read since costs a transfer when it
+  // is written: engine/README.md, "Threads"). Part 0 is the pairs, and resisting slots, of the
+  // particles before `split`; part 1 the rest, whose pairs have both particles at or after it.
+  // The parts depend on the pairs alone, never on the team.
+  struct Parts {
+    int split = 0;
+    std::size_t pair_begin[3] = {0, 0, 0};  // part t: pairs [pair_begin[t], pair_begin[t + 1])
+    std::size_t slot_begin[3] = {0, 0, 0};  // part t: slots [slot_begin[t], slot_begin[t + 1])
+  };
+  const Parts& parts() const { return parts_; }
   const std::vector<PairResistance>& coefficients() const { return res_coeff_; }
   PairBlocks blocks(std::size_t slot, const Pair& p) const { return resistance_blocks(res_coeff_[slot], p.n); }
   // Wall time in assemble() and build_rhs() so far.
@@ -73,6 +87,8 @@ class Assembly {
   std::vector<int> res_pair_;                  // pair index of each resistance slot
   std::vector<int> res_block_;                 // pattern_ index of each resistance slot
   std::vector<PairResistance> res_coeff_;      // per resistance slot
+  Parts parts_;
+  Eigen::MatrixXd rhs_part_;  // part 1's right-hand sides (rows from 6 split on) in its top rows
   double seconds_ = 0;
 };
 

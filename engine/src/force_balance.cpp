@@ -50,20 +50,16 @@ Status ForceBalance::solve(const SimState& state, bool split, Solution& sol) {
   if (control_.mode == ControlMode::Stress) {
     // Only the shear components of S0 and S1 enter the rate (the sums' ShearComponent form).
     using Shear = ShearComponent;
-    const StressBySource stress(model_, particles, state.pairs, assembly_);
-    const double V = particles.box.volume();
-    // S0 and S1 are independent sums of about equal work: one each on a team of two.
-    double s[2];
+    // S0 and S1 by the assembly's two parts, one each on a team of two (each core reads the
+    // pairs and slots its part of the assembly wrote), added in part order.
+    double s[2][2];
     auto sum = [&](int t) {
-      if (t == 0)
-        s[0] = (stress.gu<Shear>(U0_) + stress.dashpot<Shear>(U0_, 0) + stress.springs<Shear>() +
-                stress.repulsion<Shear>()) / V;
-      else
-        s[1] = (stress.gu<Shear>(U1_) + stress.dashpot<Shear>(U1_, 1) + stress.me<Shear>()) / V +
-               2 * kEta0 * Shear::of(unit_shear_rate_tensor());
+      StressBySource(model_, particles, state.pairs, assembly_, t).control_sums<Shear>(U0_, U1_, s[t][0], s[t][1]);
     };
     run_tasks(team_, 2, sum);
-    const double s0 = s[0], s1 = s[1];
+    const double V = particles.box.volume();
+    const double s0 = (s[0][0] + s[1][0]) / V;
+    const double s1 = (s[0][1] + s[1][1]) / V + 2 * kEta0 * Shear::of(unit_shear_rate_tensor());
     sol.rate = s1 != 0 ? (sigma_ - s0) / s1 : 1.0;
   } else {
     sol.rate = control_.value;

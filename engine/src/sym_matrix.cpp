@@ -89,9 +89,13 @@ void SymBlockMatrix::set_zero_for_terms(int terms, int part_split) {
   term_slot_.resize(terms);
   term_j_.resize(terms);
   diag_.assign(static_cast<size_t>(21) * particles_, 0.0);
-  diag_part_.assign(static_cast<size_t>(21) * (particles_ - part_split_), 0.0);
+  diag_part_.resize(static_cast<size_t>(21) * (particles_ - part_split_));
   terms_form_ = true;
   values_stale_ = true;
+}
+
+void SymBlockMatrix::begin_part(int part) {
+  if (part == 1) std::fill(diag_part_.begin(), diag_part_.end(), 0.0);
 }
 
 namespace {
@@ -121,6 +125,16 @@ double* SymBlockMatrix::diagonal_column(int i, int c) {
 void SymBlockMatrix::add_diagonal_entry(int k, double v) {
   *diagonal_column(k / 6, k % 6) += v;
   if (terms_form_) values_stale_ = true;
+}
+
+void SymBlockMatrix::add_diagonal_entries(int i, const double (&v)[6]) {
+  if (terms_form_) {
+    double* d = &diag_[21 * static_cast<size_t>(i)];
+    for (int c = 0; c < 6; ++c) d[kDiagColumn[c]] += v[c];
+    values_stale_ = true;
+  } else {
+    for (int c = 0; c < 6; ++c) values_[col_ptr_[6 * i + c]] += v[c];
+  }
 }
 
 SymBlockMatrix::Mat6 SymBlockMatrix::diagonal_block(int i) const {

@@ -28,8 +28,11 @@ class SymBlockMatrix {
   // then reads these alone where it runs in AVX-512 lanes (vector_product 2; elsewhere it reads
   // the stored triangle), and the stored triangle (values(), what the factorisation reads) is
   // made from them the first time it is asked for.
-  // part_split: see add_diagonal.
+  // part_split: see add_diagonal. Part 1's sums start at zero only after begin_part(1).
   void set_zero_for_terms(int terms, int part_split);
+  // Called by the thread of each part before its add_diagonal calls: part 1 zeroes its sums
+  // there, so that their cache lines are first written by the core that fills them.
+  void begin_part(int part);
   // Adds the lower triangle of a symmetric diagonal block for particle i. In the pair-terms
   // form, two threads may assemble at once, one per part: part 1's blocks (of particles i >=
   // part_split only) are summed apart and added to part 0's by close_pair_terms(), in that
@@ -37,6 +40,9 @@ class SymBlockMatrix {
   void add_diagonal(int i, const Mat6& b, int part = 0);
   // Adds a diagonal value (row = column = k).
   void add_diagonal_entry(int k, double v);
+  // Adds v[c] to the diagonal entry c of particle i's block, c = 0..5 (the same sums as six
+  // add_diagonal_entry calls, without their index arithmetic).
+  void add_diagonal_entries(int i, const double (&v)[6]);
   // Adds the block with rows of particle i and columns of particle j of pair slot k (stored
   // blocks form).
   void add_pair_block(int slot, const Mat6& b_ij);
