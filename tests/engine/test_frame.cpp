@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "../bidisperse.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 
@@ -23,13 +24,7 @@ lfdem::RunConfig frictional_run(double strain) {
 }
 
 lfdem::Configuration dense_configuration() {
-  lfdem::GenerateParams g;
-  g.particles = 80;
-  g.phi = 0.56;
-  g.size_ratio = 1.4;
-  g.large_fraction = 0.5;
-  g.seed = 4;
-  return lfdem::generate_bidisperse(g).value();
+  return lfdem::test::bidisperse(80, 0.56, 1.4, 4);
 }
 
 // Net force of the pairs and the drag on each particle, and the largest pair force seen.

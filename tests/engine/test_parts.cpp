@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "../bidisperse.hpp"
 #include "assembly.hpp"
 #include "lfdem/configuration.hpp"
 #include "pair_laws.hpp"
@@ -31,13 +32,7 @@ lfdem::RunConfig run_config() {
 }
 
 lfdem::Configuration packing() {
-  lfdem::GenerateParams g;
-  g.particles = 300;
-  g.phi = 0.58;
-  g.size_ratio = 1.4;
-  g.large_fraction = 0.5;
-  g.seed = 11;
-  return lfdem::generate_bidisperse(g).value();
+  return lfdem::test::bidisperse(300, 0.58, 1.4, 11);
 }
 
 // A dense packing in which every third pair is made a contact with a stretched spring (a

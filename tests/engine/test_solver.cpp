@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "../bidisperse.hpp"
 #include "assembled.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
@@ -18,16 +19,6 @@
 namespace {
 
 using lfdem::detail::SymBlockMatrix;
-
-lfdem::Configuration configuration(int n, double phi, std::uint64_t seed) {
-  lfdem::GenerateParams g;
-  g.particles = n;
-  g.phi = phi;
-  g.size_ratio = 1.4;
-  g.large_fraction = 0.5;
-  g.seed = seed;
-  return lfdem::generate_bidisperse(g).value();
-}
 
 lfdem::RunConfig stress_run(double stress) {
   lfdem::RunConfig cfg;
@@ -62,7 +53,7 @@ SymBlockMatrix perturbed(const SymBlockMatrix& m, double s) {
 }
 
 TEST(Solver, MultiplyMatchesTheDenseProduct) {
-  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const lfdem::test::Assembled sys(stress_run(1), lfdem::test::bidisperse(60, 0.55, 1.4, 3));
   const SymBlockMatrix& m = sys.matrix();
   for (int k = 1; k <= 5; ++k) {
     const Eigen::MatrixXd x = Eigen::MatrixXd::Random(m.dimension(), k);
@@ -80,7 +71,7 @@ TEST(Solver, MultiplyMatchesTheDenseProduct) {
 // held in contact (dashpot blocks), and the pattern has the skin's zero blocks, which the terms
 // skip.
 TEST(Solver, SplitProductMatchesTheDenseProductInEitherKernel) {
-  lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  lfdem::test::Assembled sys(stress_run(1), lfdem::test::bidisperse(60, 0.55, 1.4, 3));
   for (size_t k = 0; k < sys.state.pairs.size(); k += 3) sys.state.pairs[k].contact = lfdem::detail::kStatic;
   sys.assembly.assemble(sys.state.particles, sys.state.pairs);
   ASSERT_TRUE(sys.matrix().has_pair_terms());
@@ -127,7 +118,7 @@ TEST(Solver, MakingASolverPinsOpenBlasToOneThread) {
 }
 
 TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
-  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const lfdem::test::Assembled sys(stress_run(1), lfdem::test::bidisperse(60, 0.55, 1.4, 3));
   const SymBlockMatrix& m0 = sys.matrix();
   const SymBlockMatrix m1 = perturbed(m0, 0.05);
   auto chol = lfdem::detail::make_cholmod_solver();
@@ -152,7 +143,7 @@ TEST(Solver, LaggedFactorSolvesTheNewMatrixToTheResidualBound) {
 // extrapolation of the last three solutions takes fewer iterations than starting from the last
 // one, and every solve still meets the residual bound.
 TEST(Solver, ExtrapolatedStartSavesIterationsOnASmoothSequence) {
-  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const lfdem::test::Assembled sys(stress_run(1), lfdem::test::bidisperse(60, 0.55, 1.4, 3));
   const SymBlockMatrix& m0 = sys.matrix();
   std::vector<SymBlockMatrix> seq;
   for (int t = 0; t < 8; ++t) seq.push_back(perturbed(m0, 0.01 * t));
@@ -178,7 +169,7 @@ TEST(Solver, ExtrapolatedStartSavesIterationsOnASmoothSequence) {
 }
 
 TEST(Solver, TooManyIterationsRefactorAtOnceAndExactlyWhenBound) {
-  const lfdem::test::Assembled sys(stress_run(1), configuration(60, 0.55, 3));
+  const lfdem::test::Assembled sys(stress_run(1), lfdem::test::bidisperse(60, 0.55, 1.4, 3));
   const SymBlockMatrix& m0 = sys.matrix();
   const SymBlockMatrix m1 = perturbed(m0, 0.5);
   lfdem::SolverParams p;
@@ -220,7 +211,7 @@ TEST(Solver, TooManyIterationsRefactorAtOnceAndExactlyWhenBound) {
 }
 
 TEST(Solver, PatternSkinAddsExplicitZerosOnly) {
-  const lfdem::Configuration conf = configuration(60, 0.55, 7);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(60, 0.55, 1.4, 7);
   const lfdem::test::Assembled a(skinned(0), conf), b(skinned(0.3), conf);
   const SymBlockMatrix& ma = a.matrix();
   const SymBlockMatrix& mb = b.matrix();
@@ -231,7 +222,7 @@ TEST(Solver, PatternSkinAddsExplicitZerosOnly) {
 TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
   // One output interval of 0.05 strain; without a skin every pair entering or leaving the
   // resisting set redoes the analysis.
-  const lfdem::Configuration conf = configuration(60, 0.55, 5);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(60, 0.55, 1.4, 5);
   int analyses[2];
   double eta[2];
   for (int k = 0; k < 2; ++k) {
@@ -255,7 +246,7 @@ TEST(Solver, PatternSkinMakesSymbolicAnalysesRarer) {
 // still preconditions CG on the new matrix, to the same residual bound, and the new pattern is
 // analysed only when the solver next refactorises, whatever pattern_changed says then.
 TEST(Solver, APatternChangeKeepsTheLaggedFactorUntilTheNextRefactorisation) {
-  const lfdem::Configuration conf = configuration(60, 0.55, 7);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(60, 0.55, 1.4, 7);
   const lfdem::test::Assembled a(skinned(0), conf), b(skinned(0.3), conf);
   const SymBlockMatrix& m0 = a.matrix();
   const SymBlockMatrix m1 = perturbed(b.matrix(), 0.05);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "../bidisperse.hpp"
 #include "assembled.hpp"
 #include "force_balance.hpp"
 #include "integrator.hpp"
@@ -16,16 +17,6 @@
 #include "sym_matrix.hpp"
 
 namespace {
-
-lfdem::Configuration dense_configuration(int n, double phi, double delta, std::uint64_t seed) {
-  lfdem::GenerateParams g;
-  g.particles = n;
-  g.phi = phi;
-  g.size_ratio = delta;
-  g.large_fraction = 0.5;
-  g.seed = seed;
-  return lfdem::generate_bidisperse(g).value();
-}
 
 lfdem::RunConfig stress_run(double stress) {
   lfdem::RunConfig cfg;
@@ -43,7 +34,7 @@ lfdem::RunConfig stress_run(double stress) {
 // of the system, the diagonal blocks must be symmetric and the law seen from j must give the
 // transposed (i, j) block and the swapped diagonal blocks.
 TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
-  const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 7);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(60, 0.55, 1.4, 7);
   const lfdem::test::Assembled sys(stress_run(1), conf);
   const std::vector<lfdem::detail::Pair>& pairs = sys.state.pairs;
   ASSERT_GT(pairs.size(), 40u);
@@ -76,7 +67,7 @@ TEST(System, ResistanceMatrixIsSymmetricPositiveDefinite) {
 }
 
 TEST(System, CholmodSolveMatchesDenseSolve) {
-  const lfdem::test::Assembled sys(stress_run(1), dense_configuration(60, 0.55, 1.4, 3));
+  const lfdem::test::Assembled sys(stress_run(1), lfdem::test::bidisperse(60, 0.55, 1.4, 3));
   const lfdem::detail::SymBlockMatrix& R = sys.matrix();
   auto chol = lfdem::detail::make_cholmod_solver();
   auto dense = lfdem::detail::make_dense_solver();
@@ -123,7 +114,7 @@ class PartsRun {
 };
 
 TEST(System, CholmodAndDenseRunsGiveTheSameTimeSeries) {
-  const lfdem::Configuration conf = dense_configuration(30, 0.5, 1.4, 11);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(30, 0.5, 1.4, 11);
   lfdem::RunConfig cfg = stress_run(2);
   cfg.target_strain = 0.02;
   PartsRun a(cfg, conf, lfdem::detail::make_cholmod_solver(cfg.solver));
@@ -141,7 +132,7 @@ TEST(System, SymbolicAnalysisIsReusedWhileThePatternHolds) {
   lfdem::RunConfig cfg = stress_run(1);
   cfg.target_strain = 0.01;
   cfg.output.every_strain = 0.01;
-  auto sim_owned = lfdem::Simulation::create(cfg, dense_configuration(60, 0.5, 1.4, 5)).value();
+  auto sim_owned = lfdem::Simulation::create(cfg, lfdem::test::bidisperse(60, 0.5, 1.4, 5)).value();
   lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
   ASSERT_TRUE(sim.advance(s).ok());
@@ -170,7 +161,7 @@ TEST(System, EmptyBoxHasSolventViscosity) {
 }
 
 TEST(System, StressControlImposesTheStress) {
-  auto sim_owned = lfdem::Simulation::create(stress_run(4), dense_configuration(60, 0.55, 1.4, 2)).value();
+  auto sim_owned = lfdem::Simulation::create(stress_run(4), lfdem::test::bidisperse(60, 0.55, 1.4, 2)).value();
   lfdem::Simulation& sim = *sim_owned;
   lfdem::Sample s;
   ASSERT_TRUE(sim.sample_now(s).ok());
@@ -183,7 +174,7 @@ TEST(System, StressControlImposesTheStress) {
 // part. A generated configuration has no contacts, so at strain 0 the contact and dashpot parts
 // are exactly zero and the repulsion part is not; with repulsion off it is exactly zero too.
 TEST(System, EtaPartsComeFromTheirSources) {
-  const lfdem::Configuration conf = dense_configuration(60, 0.55, 1.4, 2);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(60, 0.55, 1.4, 2);
   lfdem::Sample s;
   {
     auto sim_owned = lfdem::Simulation::create(stress_run(4), conf).value();
@@ -209,7 +200,7 @@ TEST(System, EtaPartsComeFromTheirSources) {
 TEST(System, RateControlIsLinearInTheRateWithoutStaticForces) {
   // With repulsion off and no contacts, the stress is purely hydrodynamic: eta_r does not depend
   // on the imposed rate.
-  const lfdem::Configuration conf = dense_configuration(40, 0.45, 1.4, 9);
+  const lfdem::Configuration conf = lfdem::test::bidisperse(40, 0.45, 1.4, 9);
   double eta[2];
   int k = 0;
   for (double rate : {0.5, 5.0}) {

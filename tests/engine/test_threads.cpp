@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "../bidisperse.hpp"
 #include "assembled.hpp"
 #include "float_factor.hpp"
 #include "lfdem/configuration.hpp"
@@ -22,13 +23,7 @@
 namespace {
 
 lfdem::Configuration paper_like(int n, std::uint64_t seed) {
-  lfdem::GenerateParams g;
-  g.particles = n;
-  g.phi = 0.57;
-  g.size_ratio = 3;
-  g.large_fraction = 0.5;
-  g.seed = seed;
-  return lfdem::generate_bidisperse(g).value();
+  return lfdem::test::bidisperse(n, 0.57, 3, seed);
 }
 
 TEST(ThreadTeam, RunsEveryTaskOnceOnItsMember) {

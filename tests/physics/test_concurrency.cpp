@@ -5,6 +5,7 @@
 #include <thread>
 #include <vector>
 
+#include "../bidisperse.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 
@@ -33,12 +34,7 @@ std::vector<lfdem::Sample> run(const lfdem::Configuration& conf, double stress) 
 
 TEST(Concurrency, ParallelRunsEqualSequentialRuns) {
   // Large particles (delta = 3) make big supernodes, so the BLAS is really exercised.
-  lfdem::GenerateParams g;
-  g.particles = 200;
-  g.phi = 0.57;
-  g.size_ratio = 3;
-  g.large_fraction = 0.5;
-  const lfdem::Configuration conf = lfdem::generate_bidisperse(g).value();
+  const lfdem::Configuration conf = lfdem::test::bidisperse(200, 0.57, 3, 1);
   const auto alone_a = run(conf, 0.5), alone_b = run(conf, 50);
   std::vector<lfdem::Sample> par_a, par_b;
   std::thread ta([&] { par_a = run(conf, 0.5); });

@@ -4,19 +4,14 @@
 #include <cmath>
 #include <vector>
 
+#include "../bidisperse.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 
 namespace {
 
 lfdem::Configuration frictional_configuration() {
-  lfdem::GenerateParams g;
-  g.particles = 80;
-  g.phi = 0.56;
-  g.size_ratio = 1.4;
-  g.large_fraction = 0.5;
-  g.seed = 4;
-  return lfdem::generate_bidisperse(g).value();
+  return lfdem::test::bidisperse(80, 0.56, 1.4, 4);
 }
 
 lfdem::RunConfig run(double strain) {

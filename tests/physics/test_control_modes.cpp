@@ -4,19 +4,14 @@
 
 #include <cmath>
 
+#include "../bidisperse.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 
 namespace {
 
 lfdem::Configuration configuration() {
-  lfdem::GenerateParams g;
-  g.particles = 120;
-  g.phi = 0.52;
-  g.size_ratio = 1.4;
-  g.large_fraction = 0.5;
-  g.seed = 8;
-  return lfdem::generate_bidisperse(g).value();
+  return lfdem::test::bidisperse(120, 0.52, 1.4, 8);
 }
 
 TEST(ControlModes, RateControlAtTheFoundRateGivesTheImposedStress) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "../bidisperse.hpp"
 #include "lfdem/configuration.hpp"
 #include "lfdem/simulation.hpp"
 
@@ -22,12 +23,7 @@ lfdem::RunConfig run(double stress, double strain, std::uint64_t seed) {
 }
 
 lfdem::Configuration configuration() {
-  lfdem::GenerateParams g;
-  g.particles = 60;
-  g.phi = 0.55;
-  g.size_ratio = 1.4;
-  g.seed = 6;
-  return lfdem::generate_bidisperse(g).value();
+  return lfdem::test::bidisperse(60, 0.55, 1.4, 6);
 }
 
 bool same(double a, double b) { return std::abs(a - b) <= 1e-10 * std::max(1.0, std::abs(b)); }
