@@ -103,7 +103,7 @@ bool Assembly::assemble(const Particles& particles, const std::vector<Pair>& pai
   res_coeff_.resize(slots);
   auto part = [&](int t) {
     R_.begin_part(t);
-    for (size_t s = t == 0 ? 0 : mid, end = t == 0 ? mid : slots; s < end; ++s) {
+    for (size_t s = parts_.slot_begin[t]; s < parts_.slot_begin[t + 1]; ++s) {
       const Pair& p = pairs[res_pair_[s]];
       const double ai = a[p.i], aj = a[p.j];
       if (p.contact != kNoContact)

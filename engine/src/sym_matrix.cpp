@@ -128,13 +128,8 @@ void SymBlockMatrix::add_diagonal_entry(int k, double v) {
 }
 
 void SymBlockMatrix::add_diagonal_entries(int i, const double (&v)[6]) {
-  if (terms_form_) {
-    double* d = &diag_[21 * static_cast<size_t>(i)];
-    for (int c = 0; c < 6; ++c) d[kDiagColumn[c]] += v[c];
-    values_stale_ = true;
-  } else {
-    for (int c = 0; c < 6; ++c) values_[col_ptr_[6 * i + c]] += v[c];
-  }
+  for (int c = 0; c < 6; ++c) *diagonal_column(i, c) += v[c];
+  if (terms_form_) values_stale_ = true;
 }
 
 SymBlockMatrix::Mat6 SymBlockMatrix::diagonal_block(int i) const {
